@@ -1,0 +1,30 @@
+# One library per module; each depends only on the modules before it:
+# core -> physics -> scenario -> io -> run -> validation -> cli
+function(stemdem_module name)
+  cmake_parse_arguments(M "" "" "SOURCES;DEPS" ${ARGN})
+  add_library(stemdem_${name} STATIC ${M_SOURCES})
+  target_include_directories(stemdem_${name} PUBLIC ${CMAKE_SOURCE_DIR}/src ${CMAKE_BINARY_DIR}/generated)
+  target_link_libraries(stemdem_${name} PUBLIC ${M_DEPS} PRIVATE stemdem_warnings)
+endfunction()
+
+stemdem_module(core SOURCES core/error.cpp core/piecewise_linear.cpp
+  DEPS Eigen3::Eigen fmt::fmt)
+stemdem_module(physics SOURCES physics/trilinear.cpp physics/bond.cpp physics/model.cpp
+  physics/step.cpp physics/timestep.cpp
+  DEPS stemdem_core)
+# The default scenario is the example file, embedded (re-run CMake when it changes).
+file(READ ${CMAKE_SOURCE_DIR}/examples/three_point_bending.toml STEMDEM_DEFAULT_SCENARIO)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/examples/three_point_bending.toml)
+configure_file(scenario/default_scenario.cpp.in ${CMAKE_BINARY_DIR}/generated/default_scenario.cpp @ONLY)
+stemdem_module(scenario SOURCES scenario/parse.cpp scenario/compile.cpp ${CMAKE_BINARY_DIR}/generated/default_scenario.cpp
+  DEPS stemdem_physics tomlplusplus::tomlplusplus)
+stemdem_module(io SOURCES io/csv.cpp io/outputs.cpp
+  DEPS stemdem_scenario nlohmann_json::nlohmann_json)
+stemdem_module(run SOURCES run/runner.cpp
+  DEPS stemdem_io)
+stemdem_module(validation SOURCES validation/cases.cpp validation/static_solve.cpp
+  DEPS stemdem_run)
+
+add_executable(stemdem cli/main.cpp)
+target_link_libraries(stemdem PRIVATE stemdem_validation CLI11::CLI11 stemdem_warnings)
+set_target_properties(stemdem PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

@@ -1,0 +1,23 @@
+#include "core/error.hpp"
+
+#include <fmt/format.h>
+
+namespace stemdem {
+
+std::string format_location(const SourceLocation& where) {
+  std::string out = where.file.empty() ? std::string("<input>") : where.file;
+  if (where.line > 0) out += fmt::format(":{}", where.line);
+  if (where.line > 0 && where.column > 0) out += fmt::format(":{}", where.column);
+  return out;
+}
+
+static std::string compose(const SourceLocation& where, const std::string& key,
+                           const std::string& message) {
+  if (key.empty()) return fmt::format("{}: {}", format_location(where), message);
+  return fmt::format("{}: key '{}': {}", format_location(where), key, message);
+}
+
+InputError::InputError(SourceLocation where, std::string key, const std::string& message)
+    : std::runtime_error(compose(where, key, message)), where_(std::move(where)), key_(std::move(key)) {}
+
+}  // namespace stemdem

@@ -1,0 +1,14 @@
+#pragma once
+// Writing files that a reader never sees half-written: content goes to a temporary file in the
+// same folder, which is then renamed over the target (atomic on POSIX).
+#include <string>
+
+namespace stemdem {
+
+// Writes text to path atomically; throws std::runtime_error naming the path on failure.
+void write_file_atomically(const std::string& path, const std::string& text);
+
+// A number as CSV/JSON text: shortest representation that reads back to the same double.
+std::string format_number(double v);
+
+}  // namespace stemdem

@@ -1,0 +1,212 @@
+#include "io/outputs.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <filesystem>
+
+#include "core/version.hpp"
+#include "io/csv.hpp"
+
+namespace stemdem {
+
+namespace {
+
+nlohmann::json vec_json(const Vec3& v) { return nlohmann::json::array({v.x(), v.y(), v.z()}); }
+
+nlohmann::json history_json(const PiecewiseLinear& f) {
+  return {{"times", f.times()}, {"values", f.values()}};
+}
+
+std::string stem_node_name(const Model& m, NodeIndex n) {
+  const StemInfo& s = m.stems[m.node_stem[n]];
+  return fmt::format("{}:{}", s.name, n - s.first_node);
+}
+
+}  // namespace
+
+std::string history_csv(const HistoryTable& t) {
+  std::string out;
+  for (std::size_t c = 0; c < t.column_count(); ++c)
+    out += fmt::format("{}{} [{}]", c ? "," : "", t.names[c], t.units[c]);
+  out += '\n';
+  for (std::size_t r = 0; r < t.row_count(); ++r) {
+    for (std::size_t c = 0; c < t.column_count(); ++c)
+      out += fmt::format("{}{}", c ? "," : "", t.at(r, c));
+    out += '\n';
+  }
+  return out;
+}
+
+std::string bonds_csv(const CompiledScenario& sc, const State& s) {
+  const Model& m = sc.model;
+  std::string out =
+      "stem,bond,node_i,node_j,midpoint_x [m],midpoint_y [m],midpoint_z [m],normal_force [N],"
+      "shear_force_y [N],shear_force_z [N],twist_moment [N*m],bending_moment [N*m],"
+      "bending_moment_y [N*m],bending_moment_z [N*m],envelope [N*m],m_elast [N*m],m_rupt [N*m],"
+      "utilisation [-],yielded,broken,broken_time [s],plastic_work [J]\n";
+  for (int b = 0; b < m.bond_count(); ++b) {
+    const BondParams& p = m.bonds[b];
+    const BondState& st = s.bonds[b];
+    const StemInfo& stem = m.stems[m.node_stem[p.node_i]];
+    const Vec3 mid = 0.5 * (s.position[p.node_i] + s.position[p.node_j]);
+    const double moment = st.bending.moment.norm();
+    out += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
+                       stem.name, b - stem.first_bond, p.node_i - stem.first_node,
+                       p.node_j - stem.first_node, mid.x(), mid.y(), mid.z(), st.normal_force,
+                       st.shear_force.x(), st.shear_force.y(), st.twist_moment, moment,
+                       st.bending.moment.x(), st.bending.moment.y(), st.bending.envelope,
+                       p.bending.m_elast, p.bending.m_rupt, moment / p.bending.m_rupt,
+                       st.bending.yielded ? 1 : 0, st.bending.broken ? 1 : 0, st.broken_time,
+                       st.bending.plastic_work);
+  }
+  return out;
+}
+
+nlohmann::json resolved_inputs_json(const CompiledScenario& sc) {
+  using nlohmann::json;
+  const Model& m = sc.model;
+  json stems = json::array();
+  for (const StemInfo& s : m.stems) {
+    const StemMaterial& mat = s.material;
+    const BondParams& first = m.bonds[static_cast<std::size_t>(s.first_bond)];
+    const BondParams& last = m.bonds[static_cast<std::size_t>(s.first_bond + s.bond_count - 1)];
+    stems.push_back({
+        {"name", s.name},
+        {"start", vec_json(m.node_initial_position[s.first_node])},
+        {"end", vec_json(m.node_initial_position[s.first_node + s.node_count - 1])},
+        {"length", s.length},
+        {"segments", s.bond_count},
+        {"segment_length", first.rest_length},
+        {"base_diameter", 2.0 * m.node_radius[s.first_node]},
+        {"top_diameter", 2.0 * m.node_radius[s.first_node + s.node_count - 1]},
+        {"material",
+         {{"youngs_modulus", mat.youngs_modulus},
+          {"shear_modulus", mat.shear_modulus},
+          {"density", mat.density},
+          {"modulus_of_rupture", mat.modulus_of_rupture},
+          {"elastic_limit", mat.elastic_limit},
+          {"alpha_nl", mat.alpha_nl},
+          {"alpha_unld", mat.alpha_unld},
+          {"shear_factor", mat.shear_factor},
+          {"damping", {{"normal", mat.damping_normal}, {"shear", mat.damping_shear},
+                       {"twist", mat.damping_twist}, {"bending", mat.damping_bending}}}}},
+        {"first_bond",
+         {{"k_normal", first.k_normal}, {"k_shear", first.k_shear}, {"k_twist", first.k_twist},
+          {"k_elast", first.bending.k_elast}, {"k_nl", first.bending.k_nl},
+          {"k_unld", first.bending.k_unld}, {"m_elast", first.bending.m_elast},
+          {"m_rupt", first.bending.m_rupt}}},
+        {"last_bond_m_rupt", last.bending.m_rupt},
+        {"mass", [&] {
+           double total = 0.0;
+           for (int n = s.first_node; n < s.first_node + s.node_count; ++n) total += m.node_mass[n];
+           return total;
+         }()},
+    });
+  }
+  json constraints = json::array();
+  for (const ConstrainedNode& c : m.constrained_nodes) {
+    json fixed = json::array(), driven = json::array();
+    for (int d = 0; d < kDofCount; ++d) {
+      if (!(c.mask & (1u << d))) continue;
+      if (c.motion[d] < 0) {
+        fixed.push_back(kDofNames[d]);
+      } else {
+        const PrescribedMotion& pm = m.motions[static_cast<std::size_t>(c.motion[d])];
+        driven.push_back({{"dof", kDofNames[d]},
+                          {pm.from_velocity ? "velocity" : "displacement", history_json(pm.history)}});
+      }
+    }
+    constraints.push_back({{"node", stem_node_name(m, c.node)},
+                           {"position", vec_json(m.node_initial_position[c.node])},
+                           {"fixed", fixed},
+                           {"prescribed", driven}});
+  }
+  json loads = json::array();
+  for (const PointLoad& l : m.loads) {
+    json item = {{"node", stem_node_name(m, l.node)}, {"force", vec_json(l.force)},
+                 {"moment", vec_json(l.moment)}};
+    if (l.ramped) item["ramp"] = history_json(l.ramp);
+    loads.push_back(item);
+  }
+  json out = {{"scenario_file", sc.spec.file},
+              {"name", sc.spec.name},
+              {"description", sc.spec.description},
+              {"duration", sc.duration},
+              {"gravity", vec_json(m.gravity)},
+              {"local_damping", m.local_damping},
+              {"stems", stems},
+              {"constraints", constraints},
+              {"loads", loads}};
+  if (sc.probe)
+    out["probe"] = {{"node", stem_node_name(m, sc.probe->node)},
+                    {"direction", vec_json(sc.probe->direction)}};
+  return out;
+}
+
+nlohmann::json summary_json(const CompiledScenario& sc, const RunResult& r) {
+  using nlohmann::json;
+  const Model& m = sc.model;
+  const State& s = r.final_state;
+  const EnergyLedger& e = s.energy;
+  json failures = json::array();
+  for (const FailureEvent& f : s.failures)
+    failures.push_back({{"stem", m.stems[static_cast<std::size_t>(f.stem)].name},
+                        {"bond", f.bond_in_stem},
+                        {"time", f.time},
+                        {"position", vec_json(f.position)},
+                        {"moment", f.moment}});
+  json out = {
+      {"stemdem_version", kVersion},
+      {"git_revision", kGitRevision},
+      {"inputs", resolved_inputs_json(sc)},
+      {"time_step",
+       {{"dt", m.time_step},
+        {"automatic", sc.automatic_time_step},
+        {"stability_limit", sc.stability.critical_time_step},
+        {"omega_max", sc.stability.omega_max},
+        {"governing_mode", sc.stability.governing_mode}}},
+      {"steps", r.steps},
+      {"end_time", r.end_time},
+      {"wall_time", r.wall_seconds},
+      {"node_steps_per_second",
+       r.wall_seconds > 0 ? static_cast<double>(r.steps) * m.node_count() / r.wall_seconds : 0.0},
+      {"stopped_after_failure", r.stopped_after_failure},
+      {"peak_load", r.peak_load},
+      {"deflection_at_peak", r.deflection_at_peak},
+      {"elastic_stiffness", r.elastic_stiffness},
+      {"first_yield", {{"time", r.first_yield_time}, {"load", r.first_yield_load}}},
+      {"failures", failures},
+      {"energy",
+       {{"kinetic_translation", e.kinetic_translation},
+        {"kinetic_rotation", e.kinetic_rotation},
+        {"elastic_normal", e.elastic_normal},
+        {"elastic_shear", e.elastic_shear},
+        {"elastic_twist", e.elastic_twist},
+        {"elastic_bending", e.elastic_bending},
+        {"plastic_work", e.plastic_work},
+        {"bond_damping", e.bond_damping},
+        {"local_damping", e.local_damping},
+        {"fracture_released", e.fracture_released},
+        {"work_external_loads", e.work_external_loads},
+        {"work_gravity", e.work_gravity},
+        {"work_prescribed", e.work_prescribed},
+        {"initial", s.initial_energy},
+        {"balance_error", energy_balance_error(s)}}},
+      {"units", {{"time", "s"}, {"load", "N"}, {"deflection", "m"}, {"stiffness", "N/m"},
+                 {"energy", "J"}, {"moment", "N*m"}}},
+  };
+  return out;
+}
+
+void write_run_outputs(const std::string& dir, const CompiledScenario& sc, const RunResult& r) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) throw std::runtime_error(fmt::format("cannot create output folder '{}': {}", dir, ec.message()));
+  const std::filesystem::path base(dir);
+  write_file_atomically((base / "history.csv").string(), history_csv(r.history));
+  write_file_atomically((base / "bonds.csv").string(), bonds_csv(sc, r.final_state));
+  write_file_atomically((base / "summary.json").string(), summary_json(sc, r).dump(2) + "\n");
+}
+
+}  // namespace stemdem

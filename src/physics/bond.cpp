@@ -1,0 +1,93 @@
+#include "physics/bond.hpp"
+
+#include <cmath>
+
+namespace stemdem {
+
+Vec3 rotation_vector(const Quat& q_in) {
+  // q and -q are the same rotation; take w >= 0 so the angle is in [0, pi].
+  const double sign = q_in.w() < 0.0 ? -1.0 : 1.0;
+  const double w = sign * q_in.w();
+  const Vec3 v = sign * q_in.vec();
+  const double s = v.norm();
+  // angle = 2 atan2(s, w); the factor angle / s by series when the angle is small (t < 0.05 keeps
+  // the truncation below 1e-15 relative), atan2 otherwise.
+  double factor;
+  if (s < 0.05 * w) {
+    const double t2 = (s * s) / (w * w);
+    factor = (2.0 / w) * (1.0 - t2 * (1.0 / 3.0 - t2 * (1.0 / 5.0 - t2 * (1.0 / 7.0 - t2 / 9.0))));
+  } else {
+    factor = 2.0 * std::atan2(s, w) / s;
+  }
+  return factor * v;
+}
+
+BondEnergy evaluate_bond(const BondParams& b, BondState& s, const State& st, Vec3* force,
+                         Vec3* torque, bool damped, double dt) {
+  BondEnergy e;
+  if (s.bending.broken) return e;
+  const NodeIndex i = b.node_i;
+  const NodeIndex j = b.node_j;
+  const Quat& qi = st.orientation[i];
+  Quat q_rel = qi.conjugate() * st.orientation[j];
+  if (q_rel.w() < 0.0) q_rel.coeffs() = -q_rel.coeffs();
+  // Half rotation: normalise (1 + w, v).
+  Quat half(1.0 + q_rel.w(), q_rel.x(), q_rel.y(), q_rel.z());
+  half.normalize();
+  const Mat3 r_m = (qi * half).toRotationMatrix();
+
+  const Vec3 theta = rotation_vector(q_rel);
+  const Vec3 d = st.position[j] - st.position[i];
+  const Vec3 d_local = r_m.transpose() * d;
+  const double u_x = d_local.x() - b.rest_length;
+
+  Vec3 f_local(b.k_normal * u_x, b.k_shear * d_local.y(), b.k_shear * d_local.z());
+  e.normal = 0.5 * b.k_normal * u_x * u_x;
+  e.shear = 0.5 * b.k_shear * (d_local.y() * d_local.y() + d_local.z() * d_local.z());
+  double twist = b.k_twist * theta.x();
+  e.twist = 0.5 * twist * theta.x();
+
+  const Vec2 theta_b(theta.y(), theta.z());
+  const BendingIncrement inc = update_bending(b.bending, s.bending, theta_b - s.theta_bending);
+  s.theta_bending = theta_b;
+  e.plastic = inc.plastic_work;
+  if (inc.just_broke) {
+    e.released = inc.released_energy;
+    e.just_broke = true;
+    s.broken_time = st.time;
+    s.normal_force = 0.0;
+    s.shear_force.setZero();
+    s.twist_moment = 0.0;
+    return e;  // carries nothing from now on
+  }
+  e.bending = bending_energy(b.bending, s.bending);
+  Vec3 m_local(twist, s.bending.moment.x(), s.bending.moment.y());
+
+  if (damped) {
+    // Rates in the bond frame: the frame turns with the mean spin of the two nodes.
+    const Vec3 w_mean = 0.5 * (st.angular_velocity[i] + st.angular_velocity[j]);
+    const Vec3 v_local = r_m.transpose() * (st.velocity[j] - st.velocity[i] - w_mean.cross(d));
+    const Vec3 w_local = r_m.transpose() * (st.angular_velocity[j] - st.angular_velocity[i]);
+    const Vec3 fd(b.c_normal * v_local.x(), b.c_shear * v_local.y(), b.c_shear * v_local.z());
+    const Vec3 md(b.c_twist * w_local.x(), b.c_bending * w_local.y(), b.c_bending * w_local.z());
+    f_local += fd;
+    m_local += md;
+    e.damping = (fd.dot(v_local) + md.dot(w_local)) * dt;
+  }
+
+  s.normal_force = f_local.x();
+  s.shear_force = Vec2(f_local.y(), f_local.z());
+  s.twist_moment = m_local.x();
+  s.axial_strain = u_x / b.rest_length;
+
+  const Vec3 f_world = r_m * f_local;
+  const Vec3 m_world = r_m * m_local;
+  const Vec3 arm_torque = 0.5 * d.cross(f_world);
+  force[i] += f_world;
+  force[j] -= f_world;
+  torque[i] += arm_torque + m_world;
+  torque[j] += arm_torque - m_world;
+  return e;
+}
+
+}  // namespace stemdem

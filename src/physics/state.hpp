@@ -1,0 +1,83 @@
+#pragma once
+// The mutable state of a run: everything a step changes. Flat arrays indexed like the Model's.
+#include <cstdint>
+#include <vector>
+
+#include "core/types.hpp"
+#include "physics/model.hpp"
+#include "physics/trilinear.hpp"
+
+namespace stemdem {
+
+// Per-bond state: the trilinear bending state plus what was last computed (for output).
+struct BondState {
+  BendingState bending;
+  Vec2 theta_bending = Vec2::Zero();  // [rad] last relative bending rotation (bond frame y, z)
+  double normal_force = 0.0;          // [N] tension positive, elastic + viscous
+  Vec2 shear_force = Vec2::Zero();    // [N] bond frame y, z
+  double twist_moment = 0.0;          // [N·m]
+  double axial_strain = 0.0;          // [-] u_x / l0
+  double broken_time = -1.0;          // [s], -1 while intact
+};
+
+// Energy terms [J], cumulative since the start. Stored energies are current values.
+// Balance: kinetic + elastic + plastic + dissipated + released = initial + work_in.
+struct EnergyLedger {
+  double kinetic_translation = 0.0;
+  double kinetic_rotation = 0.0;
+  double elastic_normal = 0.0;
+  double elastic_shear = 0.0;
+  double elastic_twist = 0.0;
+  double elastic_bending = 0.0;
+  double plastic_work = 0.0;          // bending plasticity of bonds
+  double bond_damping = 0.0;          // viscous bond damping, dissipated
+  double local_damping = 0.0;         // Cundall damping, dissipated
+  double fracture_released = 0.0;     // elastic energy of bonds when they broke
+  double work_external_loads = 0.0;   // point forces and moments
+  double work_gravity = 0.0;
+  double work_prescribed = 0.0;       // reactions of blocked and prescribed DOFs
+
+  double kinetic() const { return kinetic_translation + kinetic_rotation; }
+  double elastic() const { return elastic_normal + elastic_shear + elastic_twist + elastic_bending; }
+  double dissipated() const { return plastic_work + bond_damping + local_damping + fracture_released; }
+  double work_in() const { return work_external_loads + work_gravity + work_prescribed; }
+  double stored() const { return kinetic() + elastic(); }
+};
+
+struct FailureEvent {
+  BondIndex bond = 0;
+  StemIndex stem = 0;
+  int bond_in_stem = 0;
+  double time = 0.0;             // [s]
+  Vec3 position = Vec3::Zero();  // [m] bond midpoint at failure
+  double moment = 0.0;           // [N·m] bending moment norm that broke it
+};
+
+struct State {
+  double time = 0.0;      // [s]
+  std::int64_t step = 0;
+  std::vector<Vec3> position;          // [m]
+  std::vector<Quat> orientation;       // body -> world
+  std::vector<Vec3> velocity;          // [m/s]
+  std::vector<Vec3> angular_momentum;  // [kg·m^2/s] world
+  std::vector<Vec3> angular_velocity;  // [rad/s] world
+  std::vector<Vec3> force;             // [N] total, at the current time
+  std::vector<Vec3> torque;            // [N·m]
+  std::vector<Vec3> local_damping_force;   // [N] Cundall part of force (empty when unused)
+  std::vector<Vec3> local_damping_torque;  // [N·m]
+  std::vector<Vec3> load_force;        // [N] point loads of the current time, per PointLoad
+  std::vector<Vec3> load_moment;       // [N·m]
+  // Reaction of the supports/drives of each ConstrainedNode (same order), world frame.
+  std::vector<Vec3> reaction_force;    // [N]
+  std::vector<Vec3> reaction_torque;   // [N·m]
+  std::vector<BondState> bonds;
+  std::vector<FailureEvent> failures;
+  EnergyLedger energy;
+  double initial_energy = 0.0;  // [J] kinetic + elastic at the start
+};
+
+// The state at time 0: initial positions and orientations, at rest. The caller may then set
+// velocity / angular_velocity and must call initialize_dynamics (step.hpp) before stepping.
+State make_initial_state(const Model& model);
+
+}  // namespace stemdem

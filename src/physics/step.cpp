@@ -1,0 +1,304 @@
+#include "physics/step.hpp"
+
+#include <Eigen/LU>
+#include <cmath>
+
+#include "physics/bond.hpp"
+
+namespace stemdem {
+
+namespace {
+
+inline double sign_of(double v) { return static_cast<double>((v > 0.0) - (v < 0.0)); }
+
+// Rotation exp(phi) as a quaternion, phi = w dt [rad]; series for the tiny angles of one step.
+inline Quat exp_rotation(const Vec3& phi) {
+  const double a2 = phi.squaredNorm();
+  double c, s_over_a;  // cos(a/2), sin(a/2)/a
+  if (a2 < 1e-8) {
+    c = 1.0 - a2 / 8.0 + a2 * a2 / 384.0;
+    s_over_a = 0.5 - a2 / 48.0 + a2 * a2 / 3840.0;
+  } else {
+    const double a = std::sqrt(a2);
+    c = std::cos(0.5 * a);
+    s_over_a = std::sin(0.5 * a) / a;
+  }
+  return Quat(c, s_over_a * phi.x(), s_over_a * phi.y(), s_over_a * phi.z());
+}
+
+// World inverse inertia A = R I^-1 R^T of an axisymmetric body: inv_t 1 + (inv_a - inv_t) a a^T.
+inline Mat3 inverse_inertia_world(const Model& m, const State& s, NodeIndex n) {
+  const Vec3 a = s.orientation[n] * Vec3::UnitX();
+  const double inv_t = m.node_inv_inertia_transverse[n];
+  const double inv_a = m.node_inv_inertia_axial[n];
+  return inv_t * Mat3::Identity() + (inv_a - inv_t) * (a * a.transpose());
+}
+
+// Prescribed displacement of DOF d of a constrained node at time t (0 when only blocked).
+inline double prescribed(const Model& m, const ConstrainedNode& c, int d, double t) {
+  return c.motion[d] < 0 ? 0.0 : m.motions[static_cast<std::size_t>(c.motion[d])].displacement(t);
+}
+
+// Imposes angular velocity components w_target on the constrained rotational DOFs of a node and
+// finds the angular momentum L consistent with them: rows of free DOFs keep their L, rows of
+// constrained DOFs satisfy (A L)_d = w_d. Returns the new angular velocity, writes L.
+Vec3 impose_rotations(const Model& m, const State& s, const ConstrainedNode& c,
+                      const Vec3& w_target, Vec3& L) {
+  const Mat3 a = inverse_inertia_world(m, s, c.node);
+  Mat3 system = Mat3::Identity();
+  Vec3 rhs = L;
+  for (int d = 0; d < 3; ++d) {
+    if (c.mask & (1u << (3 + d))) {
+      system.row(d) = a.row(d);
+      rhs(d) = w_target(d);
+    }
+  }
+  L = system.partialPivLu().solve(rhs);
+  Vec3 w = a * L;
+  for (int d = 0; d < 3; ++d)
+    if (c.mask & (1u << (3 + d))) w(d) = w_target(d);  // exact, free of round-off
+  return w;
+}
+
+// Stage 1b: velocities of constrained DOFs over the step [t, t + dt].
+void apply_constraints_for_drift(const Model& m, State& s, double dt) {
+  const double t = s.time;
+  for (const ConstrainedNode& c : m.constrained_nodes) {
+    for (int d = 0; d < 3; ++d)
+      if (c.mask & (1u << d))
+        s.velocity[c.node](d) = (prescribed(m, c, d, t + dt) - prescribed(m, c, d, t)) / dt;
+    if (c.has_rotation_constraint()) {
+      Vec3 w_target = Vec3::Zero();
+      for (int d = 0; d < 3; ++d)
+        w_target(d) = (prescribed(m, c, 3 + d, t + dt) - prescribed(m, c, 3 + d, t)) / dt;
+      s.angular_velocity[c.node] = impose_rotations(m, s, c, w_target, s.angular_momentum[c.node]);
+    }
+  }
+}
+
+// Stage 3b: velocities of constrained DOFs at time t (central difference of the prescription).
+void apply_constraints_at_time(const Model& m, State& s, double dt) {
+  const double t = s.time;
+  for (const ConstrainedNode& c : m.constrained_nodes) {
+    for (int d = 0; d < 3; ++d)
+      if (c.mask & (1u << d))
+        s.velocity[c.node](d) =
+            (prescribed(m, c, d, t + dt) - prescribed(m, c, d, t - dt)) / (2.0 * dt);
+    if (c.has_rotation_constraint()) {
+      Vec3 w_target = Vec3::Zero();
+      for (int d = 0; d < 3; ++d)
+        w_target(d) =
+            (prescribed(m, c, 3 + d, t + dt) - prescribed(m, c, 3 + d, t - dt)) / (2.0 * dt);
+      s.angular_velocity[c.node] = impose_rotations(m, s, c, w_target, s.angular_momentum[c.node]);
+    }
+  }
+}
+
+// Stage 2: all forces and torques at the current positions, with the velocities of the half step
+// (viscous and Cundall terms). dt_work: the step over which works are accumulated (0 at start).
+void compute_forces(const Model& m, State& s, double dt_work) {
+  const int n = m.node_count();
+  for (int k = 0; k < n; ++k) {
+    s.force[k] = m.node_mass[k] * m.gravity;
+    s.torque[k].setZero();
+  }
+  EnergyLedger& e = s.energy;
+  double e_normal = 0.0, e_shear = 0.0, e_twist = 0.0, e_bending = 0.0;
+  const bool damped = m.has_bond_damping;
+  const double dt_bond = m.time_step;
+  for (int b = 0; b < m.bond_count(); ++b) {
+    const BondEnergy be = evaluate_bond(m.bonds[b], s.bonds[b], s, s.force.data(), s.torque.data(),
+                                        damped, dt_work > 0.0 ? dt_bond : 0.0);
+    e_normal += be.normal;
+    e_shear += be.shear;
+    e_twist += be.twist;
+    e_bending += be.bending;
+    e.plastic_work += be.plastic;
+    e.bond_damping += be.damping;
+    if (be.just_broke) {
+      e.fracture_released += be.released;
+      const BondParams& bp = m.bonds[b];
+      FailureEvent ev;
+      ev.bond = b;
+      ev.stem = m.node_stem[bp.node_i];
+      ev.bond_in_stem = b - m.stems[ev.stem].first_bond;
+      ev.time = s.time;
+      ev.position = 0.5 * (s.position[bp.node_i] + s.position[bp.node_j]);
+      ev.moment = m.bonds[b].bending.m_rupt;
+      s.failures.push_back(ev);
+    }
+  }
+  e.elastic_normal = e_normal;
+  e.elastic_shear = e_shear;
+  e.elastic_twist = e_twist;
+  e.elastic_bending = e_bending;
+
+  const double t = s.time;
+  for (std::size_t l = 0; l < m.loads.size(); ++l) {
+    const PointLoad& load = m.loads[l];
+    const double f = load.factor(t);
+    const Vec3 force = f * load.force;
+    const Vec3 moment = f * load.moment;
+    e.work_external_loads += 0.5 * dt_work *
+                             ((s.load_force[l] + force).dot(s.velocity[load.node]) +
+                              (s.load_moment[l] + moment).dot(s.angular_velocity[load.node]));
+    s.load_force[l] = force;
+    s.load_moment[l] = moment;
+    s.force[load.node] += force;
+    s.torque[load.node] += moment;
+  }
+
+  if (m.local_damping > 0.0) {
+    // Cundall: each component reduced by lambda |F| sign(v); not on constrained DOFs, whose
+    // force is the measured reaction.
+    const double lambda = m.local_damping;
+    double dissipated = 0.0;
+    for (int k = 0; k < n; ++k) {
+      Vec3 fd, td;
+      for (int d = 0; d < 3; ++d) {
+        fd(d) = -lambda * std::abs(s.force[k](d)) * sign_of(s.velocity[k](d));
+        td(d) = -lambda * std::abs(s.torque[k](d)) * sign_of(s.angular_velocity[k](d));
+      }
+      s.local_damping_force[k] = fd;
+      s.local_damping_torque[k] = td;
+    }
+    for (const ConstrainedNode& c : m.constrained_nodes)
+      for (int d = 0; d < 3; ++d) {
+        if (c.mask & (1u << d)) s.local_damping_force[c.node](d) = 0.0;
+        if (c.mask & (1u << (3 + d))) s.local_damping_torque[c.node](d) = 0.0;
+      }
+    for (int k = 0; k < n; ++k) {
+      s.force[k] += s.local_damping_force[k];
+      s.torque[k] += s.local_damping_torque[k];
+      // Dissipation over the step: the new damping force on the half-step displacement, which
+      // is never negative since the force opposes that very velocity.
+      dissipated -= dt_work * (s.local_damping_force[k].dot(s.velocity[k]) +
+                               s.local_damping_torque[k].dot(s.angular_velocity[k]));
+    }
+    e.local_damping += dissipated;
+  }
+
+  // Reactions of constrained DOFs: what the support/drive must add so that the DOF follows its
+  // prescription, R = m a_prescribed - F (a from the prescribed displacement history).
+  const double dt = m.time_step;
+  for (std::size_t ci = 0; ci < m.constrained_nodes.size(); ++ci) {
+    const ConstrainedNode& c = m.constrained_nodes[ci];
+    Vec3 r_force = Vec3::Zero();
+    Vec3 r_torque = Vec3::Zero();
+    const Mat3 inertia = c.has_rotation_constraint()
+                             ? Mat3(inverse_inertia_world(m, s, c.node).inverse())
+                             : Mat3::Identity();
+    for (int d = 0; d < 3; ++d) {
+      if (c.mask & (1u << d)) {
+        const double acc = (prescribed(m, c, d, t + dt) - 2.0 * prescribed(m, c, d, t) +
+                            prescribed(m, c, d, t - dt)) / (dt * dt);
+        r_force(d) = m.node_mass[c.node] * acc - s.force[c.node](d);
+      }
+      if (c.mask & (1u << (3 + d))) {
+        const double acc = (prescribed(m, c, 3 + d, t + dt) - 2.0 * prescribed(m, c, 3 + d, t) +
+                            prescribed(m, c, 3 + d, t - dt)) / (dt * dt);
+        r_torque(d) = inertia(d, d) * acc - s.torque[c.node](d);
+      }
+    }
+    e.work_prescribed += 0.5 * dt_work *
+                         ((s.reaction_force[ci] + r_force).dot(s.velocity[c.node]) +
+                          (s.reaction_torque[ci] + r_torque).dot(s.angular_velocity[c.node]));
+    s.reaction_force[ci] = r_force;
+    s.reaction_torque[ci] = r_torque;
+  }
+}
+
+void update_kinetic_energy(const Model& m, State& s) {
+  double kt = 0.0, kr = 0.0;
+  for (int k = 0; k < m.node_count(); ++k) {
+    kt += 0.5 * m.node_mass[k] * s.velocity[k].squaredNorm();
+    kr += 0.5 * s.angular_velocity[k].dot(s.angular_momentum[k]);
+  }
+  s.energy.kinetic_translation = kt;
+  s.energy.kinetic_rotation = kr;
+}
+
+// Half kick of every node, then the angular velocity that goes with the new momentum.
+void kick(const Model& m, State& s, double half_dt) {
+  for (int k = 0; k < m.node_count(); ++k) {
+    s.velocity[k] += (half_dt * m.node_inv_mass[k]) * s.force[k];
+    s.angular_momentum[k] += half_dt * s.torque[k];
+    s.angular_velocity[k] = angular_velocity_from_momentum(m, s, k, s.angular_momentum[k]);
+  }
+}
+
+void drift(const Model& m, State& s, double dt) {
+  Vec3 mass_weighted_displacement = Vec3::Zero();
+  for (int k = 0; k < m.node_count(); ++k) {
+    const Vec3 dx = dt * s.velocity[k];
+    s.position[k] += dx;
+    mass_weighted_displacement += m.node_mass[k] * dx;
+    s.orientation[k] = (exp_rotation(dt * s.angular_velocity[k]) * s.orientation[k]).normalized();
+  }
+  s.energy.work_gravity += m.gravity.dot(mass_weighted_displacement);
+}
+
+}  // namespace
+
+Vec3 angular_velocity_from_momentum(const Model& m, const State& s, NodeIndex n, const Vec3& L) {
+  const Vec3 a = s.orientation[n] * Vec3::UnitX();
+  const double inv_t = m.node_inv_inertia_transverse[n];
+  const double inv_a = m.node_inv_inertia_axial[n];
+  return inv_t * L + ((inv_a - inv_t) * a.dot(L)) * a;
+}
+
+Vec3 angular_momentum_from_velocity(const Model& m, const State& s, NodeIndex n, const Vec3& w) {
+  const Vec3 a = s.orientation[n] * Vec3::UnitX();
+  const double it = m.node_inertia_transverse[n];
+  const double ia = m.node_inertia_axial[n];
+  return it * w + ((ia - it) * a.dot(w)) * a;
+}
+
+State make_initial_state(const Model& m) {
+  State s;
+  const auto n = static_cast<std::size_t>(m.node_count());
+  s.position = m.node_initial_position;
+  s.orientation = m.node_initial_orientation;
+  s.velocity.assign(n, Vec3::Zero());
+  s.angular_momentum.assign(n, Vec3::Zero());
+  s.angular_velocity.assign(n, Vec3::Zero());
+  s.force.assign(n, Vec3::Zero());
+  s.torque.assign(n, Vec3::Zero());
+  if (m.local_damping > 0.0) {
+    s.local_damping_force.assign(n, Vec3::Zero());
+    s.local_damping_torque.assign(n, Vec3::Zero());
+  }
+  s.load_force.assign(m.loads.size(), Vec3::Zero());
+  s.load_moment.assign(m.loads.size(), Vec3::Zero());
+  s.reaction_force.assign(m.constrained_nodes.size(), Vec3::Zero());
+  s.reaction_torque.assign(m.constrained_nodes.size(), Vec3::Zero());
+  s.bonds.resize(m.bonds.size());
+  for (std::size_t b = 0; b < m.bonds.size(); ++b)
+    s.bonds[b].bending = initial_bending_state(m.bonds[b].bending);
+  s.failures.reserve(m.bonds.size());
+  return s;
+}
+
+void initialize_dynamics(const Model& m, State& s) {
+  for (int k = 0; k < m.node_count(); ++k)
+    s.angular_momentum[k] = angular_momentum_from_velocity(m, s, k, s.angular_velocity[k]);
+  if (m.time_step > 0.0) apply_constraints_at_time(m, s, m.time_step);
+  compute_forces(m, s, 0.0);
+  update_kinetic_energy(m, s);
+  s.initial_energy = s.energy.stored();
+}
+
+void step(const Model& m, State& s) {
+  const double dt = m.time_step;
+  kick(m, s, 0.5 * dt);
+  apply_constraints_for_drift(m, s, dt);
+  drift(m, s, dt);
+  s.time = static_cast<double>(s.step + 1) * dt;  // no drift of the clock by summation
+  s.step += 1;
+  compute_forces(m, s, dt);
+  kick(m, s, 0.5 * dt);
+  apply_constraints_at_time(m, s, dt);
+  update_kinetic_energy(m, s);
+}
+
+}  // namespace stemdem

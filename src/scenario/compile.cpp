@@ -1,0 +1,238 @@
+#include "scenario/compile.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+
+#include "physics/step.hpp"
+
+namespace stemdem {
+
+namespace {
+
+[[noreturn]] void fail(const SourceLocation& where, const std::string& key, const std::string& msg) {
+  throw InputError(where, key, msg);
+}
+
+StemMaterial resolve_material(const MaterialSpec& s) {
+  StemMaterial m;
+  m.youngs_modulus = s.youngs_modulus;
+  m.shear_modulus = s.shear_modulus.value_or(s.youngs_modulus / 16.0);
+  m.density = s.density;
+  m.modulus_of_rupture = s.modulus_of_rupture;
+  m.elastic_limit = s.elastic_limit ? *s.elastic_limit
+                                    : s.elastic_limit_ratio.value_or(0.0) * s.modulus_of_rupture;
+  m.alpha_nl = s.alpha_nl;
+  m.alpha_unld = s.alpha_unld;
+  m.shear_factor = s.shear_factor;
+  m.damping_normal = s.damping.normal;
+  m.damping_shear = s.damping.shear;
+  m.damping_twist = s.damping.twist;
+  m.damping_bending = s.damping.bending;
+  const std::string key = "materials." + s.name;
+  if (!(m.elastic_limit > 0.0 && m.elastic_limit < m.modulus_of_rupture))
+    fail(s.where, key, fmt::format("the elastic limit ({} Pa) must be > 0 and below "
+                                   "modulus_of_rupture ({} Pa)", m.elastic_limit,
+                                   m.modulus_of_rupture));
+  if (!(m.alpha_unld > m.alpha_nl))
+    fail(s.where, key + ".alpha_unld",
+         fmt::format("alpha_unld = {} must be greater than alpha_nl = {}", m.alpha_unld, m.alpha_nl));
+  return m;
+}
+
+StemGeometry resolve_geometry(const StemSpec& s) {
+  const std::string key = fmt::format("stems.{}", s.name);
+  StemGeometry g;
+  g.start = s.start;
+  if (s.end) {
+    g.end = *s.end;
+  } else if (s.direction && s.length) {
+    if (s.direction->norm() == 0.0) fail(s.where, key + ".direction", "must be a non-zero vector");
+    g.end = s.start + s.direction->normalized() * *s.length;
+  } else {
+    fail(s.where, key, "needs either 'end', or 'direction' and 'length'");
+  }
+  const double length = (g.end - g.start).norm();
+  if (!(length > 0.0)) fail(s.where, key + ".end", "the stem has zero length (end == start)");
+  if (s.diameter) {
+    g.base_radius = g.top_radius = 0.5 * *s.diameter;
+  } else if (s.base_diameter && s.top_diameter) {
+    g.base_radius = 0.5 * *s.base_diameter;
+    g.top_radius = 0.5 * *s.top_diameter;
+  } else {
+    fail(s.where, key, "needs either 'diameter', or 'base_diameter' and 'top_diameter' [m]");
+  }
+  if (!(g.base_radius > 0.0 && g.top_radius > 0.0))
+    fail(s.where, key + ".diameter", "diameters must be > 0 [m]");
+  if (s.segments) {
+    g.segments = *s.segments;
+  } else if (s.segment_length) {
+    g.segments = std::max(1, static_cast<int>(std::lround(length / *s.segment_length)));
+  } else {
+    fail(s.where, key, "needs either 'segments' or 'segment_length' [m]");
+  }
+  if (g.segments < 1) fail(s.where, key + ".segments", fmt::format("got {}, expected >= 1", g.segments));
+  return g;
+}
+
+const StemInfo* find_stem(const Model& m, const std::string& name) {
+  for (const StemInfo& s : m.stems)
+    if (s.name == name) return &s;
+  return nullptr;
+}
+
+ConstrainedNode& constrained_node(Model& m, NodeIndex node) {
+  for (ConstrainedNode& c : m.constrained_nodes)
+    if (c.node == node) return c;
+  ConstrainedNode c;
+  c.node = node;
+  m.constrained_nodes.push_back(c);
+  return m.constrained_nodes.back();
+}
+
+PiecewiseLinear to_function(const HistorySpec& h) { return PiecewiseLinear(h.times, h.values); }
+
+}  // namespace
+
+NodeIndex resolve_node(const Model& model, const NodeSelectorSpec& sel, const std::string& key) {
+  const StemInfo* stem = find_stem(model, sel.stem);
+  if (!stem) fail(sel.where, key + ".stem", fmt::format("no stem named '{}'", sel.stem));
+  const int count = stem->node_count;
+  if (sel.node) {
+    const int k = *sel.node < 0 ? count + *sel.node : *sel.node;
+    if (k < 0 || k >= count)
+      fail(sel.where, key + ".node",
+           fmt::format("got {}, expected a node index in [{}, {}] of stem '{}'", *sel.node, -count,
+                       count - 1, sel.stem));
+    return stem->first_node + k;
+  }
+  if (sel.at) {
+    if (!(*sel.at >= 0.0 && *sel.at <= 1.0))
+      fail(sel.where, key + ".at", fmt::format("got {}, expected a fraction in [0, 1]", *sel.at));
+    const int k = static_cast<int>(std::lround(*sel.at * (count - 1)));
+    return stem->first_node + k;
+  }
+  fail(sel.where, key, "needs either 'node' (index) or 'at' (fraction of the stem length)");
+}
+
+CompiledScenario compile(const ScenarioSpec& spec) {
+  CompiledScenario out;
+  out.spec = spec;
+  Model& m = out.model;
+  const SimulationSpec& sim = spec.simulation;
+  m.gravity = sim.gravity;
+  m.local_damping = sim.local_damping;
+
+  if (spec.stems.empty()) fail({spec.file, 0, 0}, "stems", "at least one [[stems]] is required");
+  for (std::size_t k = 0; k < spec.stems.size(); ++k) {
+    const StemSpec& s = spec.stems[k];
+    if (find_stem(m, s.name))
+      fail(s.where, fmt::format("stems[{}].name", k), fmt::format("stem name '{}' is used twice", s.name));
+    const MaterialSpec* mat = nullptr;
+    for (const MaterialSpec& ms : spec.materials)
+      if (ms.name == s.material) mat = &ms;
+    if (!mat)
+      fail(s.where, fmt::format("stems[{}].material", k), fmt::format("no material named '{}'", s.material));
+    append_stem(m, s.name, resolve_geometry(s), resolve_material(*mat));
+  }
+
+  for (std::size_t k = 0; k < spec.supports.size(); ++k) {
+    const SupportSpec& s = spec.supports[k];
+    const std::string key = fmt::format("supports[{}]", k);
+    ConstrainedNode& c = constrained_node(m, resolve_node(m, s.node, key));
+    for (Dof d : s.fixed) c.mask |= static_cast<std::uint8_t>(1u << static_cast<int>(d));
+  }
+  for (std::size_t k = 0; k < spec.motions.size(); ++k) {
+    const MotionSpec& s = spec.motions[k];
+    const std::string key = fmt::format("motions[{}]", k);
+    const NodeIndex node = resolve_node(m, s.node, key);
+    ConstrainedNode& c = constrained_node(m, node);
+    const int d = static_cast<int>(s.dof);
+    if (c.mask & (1u << d))
+      fail(s.where, key + ".dof",
+           fmt::format("DOF '{}' of this node is already fixed or driven by another entry",
+                       kDofNames[d]));
+    PrescribedMotion pm;
+    pm.node = node;
+    pm.dof = s.dof;
+    if (s.displacement) {
+      pm.history = to_function(*s.displacement);
+    } else if (s.velocity) {
+      pm.history = to_function(*s.velocity);
+      pm.from_velocity = true;
+    } else {
+      fail(s.where, key, "needs either 'displacement' or 'velocity'");
+    }
+    c.mask |= static_cast<std::uint8_t>(1u << d);
+    c.motion[d] = static_cast<std::int32_t>(m.motions.size());
+    m.motions.push_back(pm);
+  }
+  for (std::size_t k = 0; k < spec.loads.size(); ++k) {
+    const LoadSpec& s = spec.loads[k];
+    PointLoad load;
+    load.node = resolve_node(m, s.node, fmt::format("loads[{}]", k));
+    load.force = s.force;
+    load.moment = s.moment;
+    if (s.ramp) {
+      load.ramped = true;
+      load.ramp = to_function(*s.ramp);
+    }
+    m.loads.push_back(load);
+  }
+
+  // Time step: automatic from the stability limit, or the user's, refused above the limit.
+  out.stability = stability_limit(m);
+  const double dt_limit = out.stability.critical_time_step;
+  if (sim.time_step) {
+    out.automatic_time_step = false;
+    if (*sim.time_step >= dt_limit)
+      fail(sim.where, "simulation.time_step",
+           fmt::format("got {:.6g} s, above the stability limit {:.6g} s of this model (highest "
+                       "frequency {:.6g} rad/s, {} mode at node {}); use at most {:.6g} s or "
+                       "remove the key for the automatic step",
+                       *sim.time_step, dt_limit, out.stability.omega_max,
+                       out.stability.governing_mode, out.stability.governing_node,
+                       sim.time_step_safety * dt_limit));
+    m.time_step = *sim.time_step;
+  } else {
+    m.time_step = sim.time_step_safety * dt_limit;
+  }
+  if (!(sim.duration > 0.0)) fail(sim.where, "simulation.duration", "expected a number > 0 [s]");
+  out.duration = sim.duration;
+  out.step_count = static_cast<std::int64_t>(std::ceil(sim.duration / m.time_step - 1e-9));
+  out.stop_after_failure = sim.stop_after_failure;
+  out.history_interval = spec.output.history_interval.value_or(sim.duration / 2000.0);
+
+  State& st = out.initial_state;
+  st = make_initial_state(m);
+  for (std::size_t k = 0; k < spec.initial_velocities.size(); ++k) {
+    const InitialVelocitySpec& s = spec.initial_velocities[k];
+    const std::string key = fmt::format("initial_velocities[{}]", k);
+    const StemInfo* stem = find_stem(m, s.stem);
+    if (!stem) fail(s.where, key + ".stem", fmt::format("no stem named '{}'", s.stem));
+    NodeIndex first = stem->first_node, last = stem->first_node + stem->node_count - 1;
+    if (s.node) first = last = resolve_node(m, *s.node, key);
+    for (NodeIndex n = first; n <= last; ++n) {
+      st.velocity[n] = s.velocity;
+      st.angular_velocity[n] = s.angular_velocity;
+    }
+  }
+  initialize_dynamics(m, st);
+
+  if (spec.output.probe) {
+    const ProbeSpec& p = *spec.output.probe;
+    Probe probe;
+    probe.node = resolve_node(m, p.node, "output.probe");
+    if (p.direction.norm() == 0.0)
+      fail(p.where, "output.probe.direction", "must be a non-zero vector");
+    probe.direction = p.direction.normalized();
+    for (std::size_t c = 0; c < m.constrained_nodes.size(); ++c)
+      if (m.constrained_nodes[c].node == probe.node) probe.constrained_index = static_cast<int>(c);
+    for (std::size_t l = 0; l < m.loads.size(); ++l)
+      if (m.loads[l].node == probe.node) probe.loads.push_back(static_cast<int>(l));
+    out.probe = probe;
+  }
+  return out;
+}
+
+}  // namespace stemdem

@@ -1,0 +1,43 @@
+#pragma once
+// ScenarioSpec -> immutable Model + initial State, compiled once. Cross-checks what a single key
+// cannot tell (names, conflicting constraints, the time step against the stability limit) and
+// throws InputError pointing at the user's file and line.
+#include <optional>
+#include <vector>
+
+#include "physics/model.hpp"
+#include "physics/state.hpp"
+#include "physics/timestep.hpp"
+#include "scenario/spec.hpp"
+
+namespace stemdem {
+
+// The node reported as "load" and "deflection": load is the force its drive (reaction of its
+// prescribed/blocked DOFs) and its point loads apply to it, along `direction`; deflection is its
+// displacement along `direction`.
+struct Probe {
+  NodeIndex node = 0;
+  Vec3 direction = Vec3(0.0, 0.0, -1.0);  // unit
+  int constrained_index = -1;             // into Model::constrained_nodes, -1 if none
+  std::vector<int> loads;                 // indices into Model::loads acting on the node
+};
+
+struct CompiledScenario {
+  ScenarioSpec spec;       // as read, for the record
+  Model model;
+  State initial_state;     // ready to step (initialize_dynamics done)
+  double duration = 0.0;   // [s]
+  std::int64_t step_count = 0;
+  double history_interval = 0.0;             // [s]
+  std::optional<double> stop_after_failure;  // [s]
+  StabilityLimit stability;
+  bool automatic_time_step = true;
+  std::optional<Probe> probe;
+};
+
+CompiledScenario compile(const ScenarioSpec& spec);
+
+// Node index of a selector on a compiled model (InputError if out of range).
+NodeIndex resolve_node(const Model& model, const NodeSelectorSpec& selector, const std::string& key);
+
+}  // namespace stemdem

@@ -1,0 +1,20 @@
+#pragma once
+// TOML scenario file -> ScenarioSpec. Every key is checked: unknown keys are rejected with the
+// nearest valid name suggested; wrong types, out-of-range values and missing required keys throw
+// InputError naming the file, line, key, the value and what was expected.
+#include <string>
+#include <string_view>
+
+#include "scenario/spec.hpp"
+
+namespace stemdem {
+
+// file_name is used in messages and stored in ScenarioSpec::file.
+ScenarioSpec parse_scenario(std::string_view toml_text, const std::string& file_name);
+// Reads the file (InputError if it cannot be read) and parses it.
+ScenarioSpec parse_scenario_file(const std::string& path);
+
+// The candidate closest to `word` by edit distance, or "" when none is reasonably close.
+std::string nearest_name(std::string_view word, const std::vector<std::string>& candidates);
+
+}  // namespace stemdem

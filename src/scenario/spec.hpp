@@ -1,0 +1,150 @@
+#pragma once
+// The editable scenario: what a user writes in a TOML file, checked field by field but not yet
+// compiled. compile() (compile.hpp) turns it into an immutable Model plus an initial State.
+// Every item keeps the SourceLocation it came from so that later checks (unknown names,
+// incompatible combinations) can point at the user's file and line.
+#include <array>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/error.hpp"
+#include "core/types.hpp"
+
+namespace stemdem {
+
+// A history given as points: linear in between, constant outside (PiecewiseLinear).
+struct HistorySpec {
+  std::vector<double> times;   // [s], strictly increasing, at least one point
+  std::vector<double> values;  // same size as times; unit depends on the use
+  SourceLocation where;
+};
+
+// Fractions of critical damping of each bond mode (0 = undamped).
+struct BondDampingSpec {
+  double normal = 0.0;
+  double shear = 0.0;
+  double twist = 0.0;
+  double bending = 0.0;
+};
+
+struct MaterialSpec {
+  std::string name;                           // the table name, [materials.NAME]
+  double youngs_modulus = 0.0;                // E, MOE [Pa], > 0
+  std::optional<double> shear_modulus;        // G [Pa], > 0; default E/16 (wood along the grain)
+  double density = 0.0;                       // rho [kg/m^3], > 0
+  double modulus_of_rupture = 0.0;            // MOR [Pa], > 0
+  // Elastic-limit stress sigma_el: exactly one of the two keys. 0 < sigma_el < MOR.
+  std::optional<double> elastic_limit;        // sigma_el [Pa]
+  std::optional<double> elastic_limit_ratio;  // sigma_el / MOR, in (0, 1)
+  double alpha_nl = 0.0;                      // k_NL / k_Elast, in [0, 1)
+  double alpha_unld = 1.0;                    // k_Unld / k_Elast, > alpha_nl
+  double shear_factor = 0.89;                 // Timoshenko kappa of a circle, in (0, 1]
+  BondDampingSpec damping;                    // [materials.NAME.damping]
+  SourceLocation where;
+};
+
+struct StemSpec {
+  std::string name;                  // unique
+  std::string material;              // a key of [materials]
+  Vec3 start = Vec3::Zero();         // [m]
+  std::optional<Vec3> end;           // [m]; or direction + length
+  std::optional<Vec3> direction;     // non-zero, normalised by compile
+  std::optional<double> length;      // [m], > 0
+  // Diameter: either `diameter`, or `base_diameter` and `top_diameter` (linear taper from start
+  // to end). [m], > 0.
+  std::optional<double> diameter;
+  std::optional<double> base_diameter;
+  std::optional<double> top_diameter;
+  // Discretisation: exactly one of `segments` (>= 1) or `segment_length` [m] (> 0; rounded to the
+  // nearest whole number of segments, at least 1).
+  std::optional<int> segments;
+  std::optional<double> segment_length;
+  SourceLocation where;
+};
+
+// Which node: a stem and either a node index (0-based; negative counts from the end, -1 = last)
+// or a position `at` as a fraction of the stem's length in [0, 1] (the nearest node is taken).
+struct NodeSelectorSpec {
+  std::string stem;
+  std::optional<int> node;
+  std::optional<double> at;
+  SourceLocation where;
+};
+
+// [[supports]]: blocked degrees of freedom of a node (world frame).
+struct SupportSpec {
+  NodeSelectorSpec node;
+  std::vector<Dof> fixed;  // from names "x","y","z","rx","ry","rz", or "all", "translations", "rotations"
+  SourceLocation where;
+};
+
+// [[motions]]: a prescribed motion of one degree of freedom of a node, as a displacement
+// [m or rad] history or a velocity [m/s or rad/s] history (exactly one of the two), relative to
+// the initial position/orientation.
+struct MotionSpec {
+  NodeSelectorSpec node;
+  Dof dof = Dof::X;
+  std::optional<HistorySpec> displacement;
+  std::optional<HistorySpec> velocity;
+  SourceLocation where;
+};
+
+// [[loads]]: a point force [N] and/or moment [N·m] on a node (world frame), multiplied by an
+// optional `ramp` history (dimensionless; default 1 at all times).
+struct LoadSpec {
+  NodeSelectorSpec node;
+  Vec3 force = Vec3::Zero();
+  Vec3 moment = Vec3::Zero();
+  std::optional<HistorySpec> ramp;
+  SourceLocation where;
+};
+
+// [[initial_velocities]]: initial velocity of nodes of a stem: all of them, or one node.
+struct InitialVelocitySpec {
+  std::string stem;
+  std::optional<NodeSelectorSpec> node;  // absent: every node of the stem
+  Vec3 velocity = Vec3::Zero();          // [m/s]
+  Vec3 angular_velocity = Vec3::Zero();  // [rad/s]
+  SourceLocation where;
+};
+
+struct SimulationSpec {
+  double duration = 0.0;                       // [s], > 0, required
+  std::optional<double> time_step;             // [s], > 0; absent or "auto": automatic
+  double time_step_safety = 0.4;               // fraction of the stability limit, in (0, 1]
+  Vec3 gravity = Vec3(0.0, 0.0, -9.81);        // [m/s^2]
+  double local_damping = 0.0;                  // Cundall lambda, in [0, 1)
+  // Stop this long [s] after the first bond failure (>= 0); absent: run the whole duration.
+  std::optional<double> stop_after_failure;
+  SourceLocation where;
+};
+
+// The node whose drive force and displacement are reported as "load" and "deflection".
+struct ProbeSpec {
+  NodeSelectorSpec node;
+  Vec3 direction = Vec3(0.0, 0.0, -1.0);  // non-zero; normalised by compile
+  SourceLocation where;
+};
+
+struct OutputSpec {
+  std::optional<double> history_interval;  // [s], > 0; absent: about 2000 rows over the run
+  std::optional<ProbeSpec> probe;          // absent: load and deflection columns are zero
+  SourceLocation where;
+};
+
+struct ScenarioSpec {
+  std::string file;          // where it was read from ("<default>" for the built-in one)
+  std::string name;          // [scenario] name
+  std::string description;   // [scenario] description
+  SimulationSpec simulation;
+  std::vector<MaterialSpec> materials;
+  std::vector<StemSpec> stems;
+  std::vector<SupportSpec> supports;
+  std::vector<MotionSpec> motions;
+  std::vector<LoadSpec> loads;
+  std::vector<InitialVelocitySpec> initial_velocities;
+  OutputSpec output;
+};
+
+}  // namespace stemdem
