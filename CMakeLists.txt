@@ -16,13 +16,16 @@ find_package(CLI11 REQUIRED)
 find_package(fmt REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 
-add_library(stemdem_warnings INTERFACE)
-target_compile_options(stemdem_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
+# Warnings and code generation for every stemdem target. -fno-math-errno lets sqrt inline (no
+# errno to set); results are unchanged.
+add_library(stemdem_flags INTERFACE)
+target_compile_options(stemdem_flags INTERFACE -fno-math-errno)
+target_compile_options(stemdem_flags INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
   -Wno-sign-conversion -Wnon-virtual-dtor -Wold-style-cast -Wcast-align -Woverloaded-virtual)
 if(STEMDEM_SANITIZE)
-  target_compile_options(stemdem_warnings INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer
+  target_compile_options(stemdem_flags INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer
     -fno-sanitize-recover=undefined)
-  target_link_options(stemdem_warnings INTERFACE -fsanitize=address,undefined)
+  target_link_options(stemdem_flags INTERFACE -fsanitize=address,undefined)
 endif()
 
 # Git revision for the run manifest / summary.json; empty outside a checkout.

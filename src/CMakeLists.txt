@@ -4,7 +4,7 @@ function(stemdem_module name)
   cmake_parse_arguments(M "" "" "SOURCES;DEPS" ${ARGN})
   add_library(stemdem_${name} STATIC ${M_SOURCES})
   target_include_directories(stemdem_${name} PUBLIC ${CMAKE_SOURCE_DIR}/src ${CMAKE_BINARY_DIR}/generated)
-  target_link_libraries(stemdem_${name} PUBLIC ${M_DEPS} PRIVATE stemdem_warnings)
+  target_link_libraries(stemdem_${name} PUBLIC ${M_DEPS} PRIVATE stemdem_flags)
 endfunction()
 
 stemdem_module(core SOURCES core/error.cpp core/piecewise_linear.cpp
@@ -26,5 +26,5 @@ stemdem_module(validation SOURCES validation/cases.cpp validation/static_solve.c
   DEPS stemdem_run)
 
 add_executable(stemdem cli/main.cpp)
-target_link_libraries(stemdem PRIVATE stemdem_validation CLI11::CLI11 stemdem_warnings)
+target_link_libraries(stemdem PRIVATE stemdem_validation CLI11::CLI11 stemdem_flags)
 set_target_properties(stemdem PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

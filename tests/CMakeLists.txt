@@ -4,10 +4,12 @@ include(GoogleTest)
 # One test file per source file (tests/test_<source>.cpp).
 function(stemdem_test name)
   add_executable(${name} ${name}.cpp)
-  target_link_libraries(${name} PRIVATE stemdem_validation GTest::gtest_main GTest::gmock stemdem_warnings)
+  target_link_libraries(${name} PRIVATE stemdem_validation GTest::gtest_main GTest::gmock stemdem_flags)
   target_compile_definitions(${name} PRIVATE STEMDEM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endfunction()
 
 stemdem_test(test_piecewise_linear)
 stemdem_test(test_parse)
+stemdem_test(test_trilinear)
+stemdem_test(test_bond)

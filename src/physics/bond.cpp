@@ -4,22 +4,9 @@
 
 namespace stemdem {
 
-Vec3 rotation_vector(const Quat& q_in) {
-  // q and -q are the same rotation; take w >= 0 so the angle is in [0, pi].
-  const double sign = q_in.w() < 0.0 ? -1.0 : 1.0;
-  const double w = sign * q_in.w();
-  const Vec3 v = sign * q_in.vec();
+Vec3 rotation_vector_large(double w, const Vec3& v) {
   const double s = v.norm();
-  // angle = 2 atan2(s, w); the factor angle / s by series when the angle is small (t < 0.05 keeps
-  // the truncation below 1e-15 relative), atan2 otherwise.
-  double factor;
-  if (s < 0.05 * w) {
-    const double t2 = (s * s) / (w * w);
-    factor = (2.0 / w) * (1.0 - t2 * (1.0 / 3.0 - t2 * (1.0 / 5.0 - t2 * (1.0 / 7.0 - t2 / 9.0))));
-  } else {
-    factor = 2.0 * std::atan2(s, w) / s;
-  }
-  return factor * v;
+  return (2.0 * std::atan2(s, w) / s) * v;
 }
 
 BondEnergy evaluate_bond(const BondParams& b, BondState& s, const State& st, Vec3* force,

@@ -18,6 +18,8 @@
 
 namespace stemdem {
 
+Vec3 rotation_vector_large(double w, const Vec3& v);
+
 // Energy of one bond evaluation, summed by the caller into the ledger.
 struct BondEnergy {
   double normal = 0.0, shear = 0.0, twist = 0.0, bending = 0.0;  // [J] stored
@@ -28,8 +30,19 @@ struct BondEnergy {
 };
 
 // Rotation vector (axis * angle) of a unit quaternion, in its own frame; exact, cheap for the
-// small angles between neighbouring nodes.
-Vec3 rotation_vector(const Quat& q);
+// small angles between neighbouring nodes: angle = 2 atan2(s, w) with s = |v|, the factor
+// angle / s by its series while s/w < 0.05 (truncation below 1e-15 relative), atan2 beyond.
+inline Vec3 rotation_vector(const Quat& q_in) {
+  const double sign = q_in.w() < 0.0 ? -1.0 : 1.0;  // q and -q: the same rotation
+  const double w = sign * q_in.w();
+  const Vec3 v = sign * q_in.vec();
+  const double s2 = v.squaredNorm();
+  if (s2 < 0.0025 * w * w) {
+    const double t2 = s2 / (w * w);
+    return ((2.0 / w) * (1.0 - t2 * (1.0 / 3.0 - t2 * (1.0 / 5.0 - t2 * (1.0 / 7.0 - t2 / 9.0))))) * v;
+  }
+  return rotation_vector_large(w, v);
+}
 
 // Evaluates bond b from the node states, updates its state, and adds forces and torques to
 // force/torque. dt is used only for the viscous dissipation.

@@ -28,7 +28,7 @@ inline Quat exp_rotation(const Vec3& phi) {
 
 // World inverse inertia A = R I^-1 R^T of an axisymmetric body: inv_t 1 + (inv_a - inv_t) a a^T.
 inline Mat3 inverse_inertia_world(const Model& m, const State& s, NodeIndex n) {
-  const Vec3 a = s.orientation[n] * Vec3::UnitX();
+  const Vec3 a = body_axis(s.orientation[n]);
   const double inv_t = m.node_inv_inertia_transverse[n];
   const double inv_a = m.node_inv_inertia_axial[n];
   return inv_t * Mat3::Identity() + (inv_a - inv_t) * (a * a.transpose());
@@ -239,20 +239,6 @@ void drift(const Model& m, State& s, double dt) {
 }
 
 }  // namespace
-
-Vec3 angular_velocity_from_momentum(const Model& m, const State& s, NodeIndex n, const Vec3& L) {
-  const Vec3 a = s.orientation[n] * Vec3::UnitX();
-  const double inv_t = m.node_inv_inertia_transverse[n];
-  const double inv_a = m.node_inv_inertia_axial[n];
-  return inv_t * L + ((inv_a - inv_t) * a.dot(L)) * a;
-}
-
-Vec3 angular_momentum_from_velocity(const Model& m, const State& s, NodeIndex n, const Vec3& w) {
-  const Vec3 a = s.orientation[n] * Vec3::UnitX();
-  const double it = m.node_inertia_transverse[n];
-  const double ia = m.node_inertia_axial[n];
-  return it * w + ((ia - it) * a.dot(w)) * a;
-}
 
 State make_initial_state(const Model& m) {
   State s;

@@ -10,7 +10,8 @@ BendingState initial_bending_state(const TrilinearParams& p) {
   return s;
 }
 
-BendingIncrement update_bending(const TrilinearParams& p, BendingState& s, const Vec2& dtheta) {
+BendingIncrement update_bending_plastic(const TrilinearParams& p, BendingState& s,
+                                        const Vec2& dtheta) {
   BendingIncrement inc;
   if (s.broken) return inc;
   const double k_e = current_stiffness(p, s);

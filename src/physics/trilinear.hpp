@@ -54,8 +54,22 @@ inline double current_stiffness(const TrilinearParams& p, const BendingState& s)
 inline double bending_energy(const TrilinearParams& p, const BendingState& s) {
   return s.broken ? 0.0 : 0.5 * s.moment.squaredNorm() / current_stiffness(p, s);
 }
+// The increment that leaves the elastic range (or starts beyond it): return mapping, failure.
+BendingIncrement update_bending_plastic(const TrilinearParams& p, BendingState& s, const Vec2& dtheta);
+
 // Applies a relative-rotation increment dtheta [rad] (bending components). A broken bond stays at
-// zero moment.
-BendingIncrement update_bending(const TrilinearParams& p, BendingState& s, const Vec2& dtheta);
+// zero moment. Inline fast path for the common elastic increment, where the trapezoidal work
+// equals the change of stored energy exactly and no plastic work arises.
+inline BendingIncrement update_bending(const TrilinearParams& p, BendingState& s, const Vec2& dtheta) {
+  if (s.broken) return {};
+  const Vec2 trial = s.moment + current_stiffness(p, s) * dtheta;
+  if (trial.squaredNorm() <= s.envelope * s.envelope) {
+    BendingIncrement inc;
+    inc.work = 0.5 * (s.moment + trial).dot(dtheta);
+    s.moment = trial;
+    return inc;
+  }
+  return update_bending_plastic(p, s, dtheta);
+}
 
 }  // namespace stemdem

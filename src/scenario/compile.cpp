@@ -67,11 +67,18 @@ StemGeometry resolve_geometry(const StemSpec& s) {
   if (s.segments) {
     g.segments = *s.segments;
   } else if (s.segment_length) {
-    g.segments = std::max(1, static_cast<int>(std::lround(length / *s.segment_length)));
+    const double count = std::round(length / *s.segment_length);
+    if (!(count <= 1e7))
+      fail(s.where, key + ".segment_length",
+           fmt::format("got {} m for a {} m stem: {} segments, expected at most 10 million",
+                       *s.segment_length, length, count));
+    g.segments = std::max(1, static_cast<int>(count));
   } else {
     fail(s.where, key, "needs either 'segments' or 'segment_length' [m]");
   }
-  if (g.segments < 1) fail(s.where, key + ".segments", fmt::format("got {}, expected >= 1", g.segments));
+  if (g.segments < 1 || g.segments > 10'000'000)
+    fail(s.where, key + ".segments",
+         fmt::format("got {}, expected from 1 to 10 million segments", g.segments));
   return g;
 }
 

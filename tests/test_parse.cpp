@@ -1,0 +1,1018 @@
+// Tests of the scenario reader: a complete scenario lands in the right spec fields, and every
+// validation rule produces a message that names the file, line, key and value.
+#include "scenario/parse.hpp"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <ostream>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace stemdem {
+namespace {
+
+using ::testing::HasSubstr;
+using ::testing::StartsWith;
+
+// Every key, most with a value other than its default.
+constexpr std::string_view kFull = R"([scenario]
+name = "three-point bending"
+description = "full test"
+
+[simulation]
+duration = 0.5
+time_step = 2e-6
+time_step_safety = 0.3
+gravity = [0, 0, -9.8]
+local_damping = 0.1
+stop_after_failure = 0.005
+
+[materials.fresh_spruce]
+youngs_modulus = 13e9
+shear_modulus = 0.8e9
+density = 900
+modulus_of_rupture = 50e6
+elastic_limit = 30e6
+alpha_nl = 0.25
+alpha_unld = 1.5
+shear_factor = 0.85
+
+[materials.fresh_spruce.damping]
+normal = 0.01
+shear = 0.02
+twist = 0.03
+bending = 0.04
+
+[materials.dry_oak]
+youngs_modulus = 12000000000
+density = 700
+modulus_of_rupture = 90e6
+elastic_limit_ratio = 0.6
+
+[[stems]]
+name = "stem"
+material = "fresh_spruce"
+start = [0, 0, 0]
+end = [1, 0, 0]
+diameter = 0.08
+segments = 20
+
+[[stems]]
+name = "branch"
+material = "dry_oak"
+start = [0.5, 0, 0]
+direction = [0, 1, 1]
+length = 0.6
+base_diameter = 0.03
+top_diameter = 0.01
+segment_length = 0.05
+
+[[supports]]
+stem = "stem"
+node = 0
+fixed = ["translations", "rx"]
+
+[[supports]]
+stem = "stem"
+node = -1
+fixed = ["z", "y", "z"]
+
+[[motions]]
+stem = "stem"
+at = 0.5
+dof = "z"
+displacement = { times = [0, 0.1, 0.2], values = [0, -0.01, -0.005] }
+
+[[motions]]
+stem = "branch"
+node = -1
+dof = "rx"
+velocity = { times = [0, 0.01], values = [0, -0.05] }
+
+[[loads]]
+stem = "branch"
+node = 12
+force = [0, 0, -1000]
+ramp = { times = [0, 0.1], values = [0, 1] }
+
+[[loads]]
+stem = "stem"
+at = 1
+moment = [1, 2, 3]
+
+[[initial_velocities]]
+stem = "stem"
+velocity = [0, 0, 1]
+
+[[initial_velocities]]
+stem = "branch"
+node = 3
+angular_velocity = [0, 0, 2]
+
+[output]
+history_interval = 1e-4
+probe = { stem = "stem", at = 0.5, direction = [0, 0, -2] }
+)";
+
+// The smallest valid scenario (plus a support and a motion); the bad cases are edits of it.
+constexpr std::string_view kSimulation = "[simulation]\nduration = 0.5\n\n";
+constexpr std::string_view kMaterial =
+    "[materials.spruce]\nyoungs_modulus = 13e9\ndensity = 900\nmodulus_of_rupture = 50e6\n"
+    "elastic_limit = 30e6\n\n";
+constexpr std::string_view kStem =
+    "[[stems]]\nname = \"stem\"\nmaterial = \"spruce\"\nstart = [0, 0, 0]\nend = [1, 0, 0]\n"
+    "diameter = 0.08\nsegments = 20\n\n";
+constexpr std::string_view kSupport =
+    "[[supports]]\nstem = \"stem\"\nnode = 0\nfixed = [\"x\", \"y\", \"z\"]\n\n";
+constexpr std::string_view kMotion =
+    "[[motions]]\nstem = \"stem\"\nat = 0.5\ndof = \"z\"\n"
+    "displacement = { times = [0, 0.1], values = [0, -0.01] }\n\n";
+
+std::string base() {
+  return std::string(kSimulation) + std::string(kMaterial) + std::string(kStem) +
+         std::string(kSupport) + std::string(kMotion);
+}
+
+// doc with the first `from` replaced by `to`.
+std::string replaced(std::string doc, std::string_view from, std::string_view to) {
+  const auto pos = doc.find(from);
+  if (pos == std::string::npos)
+    throw std::logic_error("test bug: not in the document: " + std::string(from));
+  doc.replace(pos, from.size(), to);
+  return doc;
+}
+
+std::string edit(std::string_view from, std::string_view to) { return replaced(base(), from, to); }
+
+std::string repeated(std::string_view s, int n) {
+  std::string out;
+  for (int i = 0; i < n; ++i) out += s;
+  return out;
+}
+
+std::string appended(std::string_view extra) { return base() + std::string(extra); }
+
+// 1-based line of the first occurrence of `marker`.
+int line_of(std::string_view doc, std::string_view marker) {
+  const auto pos = doc.find(marker);
+  if (pos == std::string_view::npos)
+    throw std::logic_error("test bug: marker not found: " + std::string(marker));
+  return 1 + static_cast<int>(
+                 std::count(doc.begin(), doc.begin() + static_cast<std::ptrdiff_t>(pos), '\n'));
+}
+
+// The message of the InputError that parsing throws, or "" (with a test failure) if none.
+InputError parse_error(std::string_view doc, const std::string& file = "bad.toml") {
+  try {
+    parse_scenario(doc, file);
+  } catch (const InputError& e) {
+    return e;
+  }
+  ADD_FAILURE() << "no InputError for:\n" << doc;
+  return InputError({}, "", "");
+}
+
+// ---------------------------------------------------------------------------------------------
+// Valid input
+
+TEST(Parse, FullScenarioRoundTrips) {
+  const ScenarioSpec s = parse_scenario(kFull, "full.toml");
+  EXPECT_EQ(s.file, "full.toml");
+  EXPECT_EQ(s.name, "three-point bending");
+  EXPECT_EQ(s.description, "full test");
+
+  EXPECT_DOUBLE_EQ(s.simulation.duration, 0.5);
+  ASSERT_TRUE(s.simulation.time_step);
+  EXPECT_DOUBLE_EQ(*s.simulation.time_step, 2e-6);
+  EXPECT_DOUBLE_EQ(s.simulation.time_step_safety, 0.3);
+  EXPECT_EQ(s.simulation.gravity, Vec3(0, 0, -9.8));
+  EXPECT_DOUBLE_EQ(s.simulation.local_damping, 0.1);
+  ASSERT_TRUE(s.simulation.stop_after_failure);
+  EXPECT_DOUBLE_EQ(*s.simulation.stop_after_failure, 0.005);
+  EXPECT_EQ(s.simulation.where.line, line_of(kFull, "[simulation]"));
+
+  // In file order, not toml++'s alphabetical order.
+  ASSERT_EQ(s.materials.size(), 2U);
+  const MaterialSpec& spruce = s.materials[0];
+  EXPECT_EQ(spruce.name, "fresh_spruce");
+  EXPECT_DOUBLE_EQ(spruce.youngs_modulus, 13e9);
+  ASSERT_TRUE(spruce.shear_modulus);
+  EXPECT_DOUBLE_EQ(*spruce.shear_modulus, 0.8e9);
+  EXPECT_DOUBLE_EQ(spruce.density, 900);
+  EXPECT_DOUBLE_EQ(spruce.modulus_of_rupture, 50e6);
+  ASSERT_TRUE(spruce.elastic_limit);
+  EXPECT_DOUBLE_EQ(*spruce.elastic_limit, 30e6);
+  EXPECT_FALSE(spruce.elastic_limit_ratio);
+  EXPECT_DOUBLE_EQ(spruce.alpha_nl, 0.25);
+  EXPECT_DOUBLE_EQ(spruce.alpha_unld, 1.5);
+  EXPECT_DOUBLE_EQ(spruce.shear_factor, 0.85);
+  EXPECT_DOUBLE_EQ(spruce.damping.normal, 0.01);
+  EXPECT_DOUBLE_EQ(spruce.damping.shear, 0.02);
+  EXPECT_DOUBLE_EQ(spruce.damping.twist, 0.03);
+  EXPECT_DOUBLE_EQ(spruce.damping.bending, 0.04);
+  EXPECT_EQ(spruce.where.file, "full.toml");
+  EXPECT_EQ(spruce.where.line, line_of(kFull, "[materials.fresh_spruce]"));
+  const MaterialSpec& oak = s.materials[1];
+  EXPECT_EQ(oak.name, "dry_oak");
+  EXPECT_DOUBLE_EQ(oak.youngs_modulus, 12e9);  // an integer is a number
+  EXPECT_FALSE(oak.shear_modulus);
+  EXPECT_FALSE(oak.elastic_limit);
+  ASSERT_TRUE(oak.elastic_limit_ratio);
+  EXPECT_DOUBLE_EQ(*oak.elastic_limit_ratio, 0.6);
+  EXPECT_DOUBLE_EQ(oak.alpha_nl, 0.0);  // defaults
+  EXPECT_DOUBLE_EQ(oak.alpha_unld, 1.0);
+  EXPECT_DOUBLE_EQ(oak.shear_factor, 0.89);
+  EXPECT_DOUBLE_EQ(oak.damping.normal, 0.0);
+  EXPECT_DOUBLE_EQ(oak.damping.bending, 0.0);
+
+  ASSERT_EQ(s.stems.size(), 2U);
+  const StemSpec& stem = s.stems[0];
+  EXPECT_EQ(stem.name, "stem");
+  EXPECT_EQ(stem.material, "fresh_spruce");
+  EXPECT_EQ(stem.start, Vec3(0, 0, 0));
+  ASSERT_TRUE(stem.end);
+  EXPECT_EQ(*stem.end, Vec3(1, 0, 0));
+  EXPECT_FALSE(stem.direction);
+  EXPECT_FALSE(stem.length);
+  ASSERT_TRUE(stem.diameter);
+  EXPECT_DOUBLE_EQ(*stem.diameter, 0.08);
+  EXPECT_FALSE(stem.base_diameter);
+  ASSERT_TRUE(stem.segments);
+  EXPECT_EQ(*stem.segments, 20);
+  EXPECT_FALSE(stem.segment_length);
+  EXPECT_EQ(stem.where.line, line_of(kFull, "[[stems]]"));
+  const StemSpec& branch = s.stems[1];
+  EXPECT_EQ(branch.start, Vec3(0.5, 0, 0));
+  EXPECT_FALSE(branch.end);
+  ASSERT_TRUE(branch.direction);
+  EXPECT_EQ(*branch.direction, Vec3(0, 1, 1));  // normalised by compile, not here
+  ASSERT_TRUE(branch.length);
+  EXPECT_DOUBLE_EQ(*branch.length, 0.6);
+  EXPECT_FALSE(branch.diameter);
+  ASSERT_TRUE(branch.base_diameter && branch.top_diameter);
+  EXPECT_DOUBLE_EQ(*branch.base_diameter, 0.03);
+  EXPECT_DOUBLE_EQ(*branch.top_diameter, 0.01);
+  EXPECT_FALSE(branch.segments);
+  ASSERT_TRUE(branch.segment_length);
+  EXPECT_DOUBLE_EQ(*branch.segment_length, 0.05);
+
+  ASSERT_EQ(s.supports.size(), 2U);
+  EXPECT_EQ(s.supports[0].node.stem, "stem");
+  ASSERT_TRUE(s.supports[0].node.node);
+  EXPECT_EQ(*s.supports[0].node.node, 0);
+  EXPECT_FALSE(s.supports[0].node.at);
+  EXPECT_EQ(s.supports[0].fixed, (std::vector<Dof>{Dof::X, Dof::Y, Dof::Z, Dof::RX}));
+  EXPECT_EQ(*s.supports[1].node.node, -1);
+  EXPECT_EQ(s.supports[1].fixed, (std::vector<Dof>{Dof::Y, Dof::Z}));  // stored once, in order
+
+  ASSERT_EQ(s.motions.size(), 2U);
+  const MotionSpec& push = s.motions[0];
+  ASSERT_TRUE(push.node.at);
+  EXPECT_DOUBLE_EQ(*push.node.at, 0.5);
+  EXPECT_FALSE(push.node.node);
+  EXPECT_EQ(push.dof, Dof::Z);
+  ASSERT_TRUE(push.displacement);
+  EXPECT_FALSE(push.velocity);
+  EXPECT_EQ(push.displacement->times, (std::vector<double>{0, 0.1, 0.2}));
+  EXPECT_EQ(push.displacement->values, (std::vector<double>{0, -0.01, -0.005}));
+  EXPECT_EQ(push.displacement->where.line, line_of(kFull, "displacement = {"));
+  const MotionSpec& twist = s.motions[1];
+  EXPECT_EQ(twist.node.stem, "branch");
+  EXPECT_EQ(twist.dof, Dof::RX);
+  ASSERT_TRUE(twist.velocity);
+  EXPECT_EQ(twist.velocity->values, (std::vector<double>{0, -0.05}));
+
+  ASSERT_EQ(s.loads.size(), 2U);
+  EXPECT_EQ(*s.loads[0].node.node, 12);  // the last node: round(0.6 / 0.05) = 12 segments
+  EXPECT_EQ(s.loads[0].force, Vec3(0, 0, -1000));
+  EXPECT_EQ(s.loads[0].moment, Vec3::Zero());
+  ASSERT_TRUE(s.loads[0].ramp);
+  EXPECT_EQ(s.loads[0].ramp->values, (std::vector<double>{0, 1}));
+  EXPECT_DOUBLE_EQ(*s.loads[1].node.at, 1.0);
+  EXPECT_EQ(s.loads[1].force, Vec3::Zero());
+  EXPECT_EQ(s.loads[1].moment, Vec3(1, 2, 3));
+  EXPECT_FALSE(s.loads[1].ramp);
+
+  ASSERT_EQ(s.initial_velocities.size(), 2U);
+  EXPECT_EQ(s.initial_velocities[0].stem, "stem");
+  EXPECT_FALSE(s.initial_velocities[0].node);  // all nodes
+  EXPECT_EQ(s.initial_velocities[0].velocity, Vec3(0, 0, 1));
+  EXPECT_EQ(s.initial_velocities[0].angular_velocity, Vec3::Zero());
+  ASSERT_TRUE(s.initial_velocities[1].node);
+  EXPECT_EQ(s.initial_velocities[1].node->stem, "branch");
+  EXPECT_EQ(*s.initial_velocities[1].node->node, 3);
+  EXPECT_EQ(s.initial_velocities[1].velocity, Vec3::Zero());
+  EXPECT_EQ(s.initial_velocities[1].angular_velocity, Vec3(0, 0, 2));
+
+  ASSERT_TRUE(s.output.history_interval);
+  EXPECT_DOUBLE_EQ(*s.output.history_interval, 1e-4);
+  ASSERT_TRUE(s.output.probe);
+  EXPECT_EQ(s.output.probe->node.stem, "stem");
+  EXPECT_DOUBLE_EQ(*s.output.probe->node.at, 0.5);
+  EXPECT_EQ(s.output.probe->direction, Vec3(0, 0, -2));
+  EXPECT_EQ(s.output.probe->where.line, line_of(kFull, "probe = {"));
+}
+
+TEST(Parse, MinimalScenarioGetsDefaults) {
+  const ScenarioSpec s = parse_scenario(
+      std::string(kSimulation) + std::string(kMaterial) + std::string(kStem), "min.toml");
+  EXPECT_EQ(s.name, "");
+  EXPECT_EQ(s.description, "");
+  EXPECT_FALSE(s.simulation.time_step);
+  EXPECT_DOUBLE_EQ(s.simulation.time_step_safety, 0.4);
+  EXPECT_EQ(s.simulation.gravity, Vec3(0, 0, -9.81));
+  EXPECT_DOUBLE_EQ(s.simulation.local_damping, 0.0);
+  EXPECT_FALSE(s.simulation.stop_after_failure);
+  EXPECT_TRUE(s.supports.empty());
+  EXPECT_TRUE(s.motions.empty());
+  EXPECT_TRUE(s.loads.empty());
+  EXPECT_TRUE(s.initial_velocities.empty());
+  EXPECT_FALSE(s.output.history_interval);
+  EXPECT_FALSE(s.output.probe);
+}
+
+TEST(Parse, AutoTimeStepAndIntegerNumbers) {
+  const ScenarioSpec s = parse_scenario(
+      edit("duration = 0.5", "duration = 2\ntime_step = \"auto\"\ngravity = [0, 0, -10]"),
+      "x.toml");
+  EXPECT_DOUBLE_EQ(s.simulation.duration, 2.0);
+  EXPECT_FALSE(s.simulation.time_step);
+  EXPECT_EQ(s.simulation.gravity, Vec3(0, 0, -10));
+}
+
+TEST(Parse, FixedGroupsExpandAndDeduplicate) {
+  auto fixed = [](std::string_view list) {
+    return parse_scenario(edit("fixed = [\"x\", \"y\", \"z\"]", "fixed = " + std::string(list)),
+                          "x.toml")
+        .supports.at(0)
+        .fixed;
+  };
+  EXPECT_EQ(fixed(R"(["all"])"),
+            (std::vector<Dof>{Dof::X, Dof::Y, Dof::Z, Dof::RX, Dof::RY, Dof::RZ}));
+  EXPECT_EQ(fixed(R"(["rotations", "rx"])"), (std::vector<Dof>{Dof::RX, Dof::RY, Dof::RZ}));
+  EXPECT_EQ(fixed(R"(["rz", "translations", "x"])"),
+            (std::vector<Dof>{Dof::X, Dof::Y, Dof::Z, Dof::RZ}));
+}
+
+TEST(Parse, NodeIndexLimitsAreInclusive) {
+  EXPECT_EQ(*parse_scenario(edit("node = 0", "node = 20"), "x.toml").supports[0].node.node, 20);
+  EXPECT_EQ(*parse_scenario(edit("node = 0", "node = -21"), "x.toml").supports[0].node.node, -21);
+  // 1 / 0.3 = 3.33 rounds to 3 segments: nodes 0..3.
+  const std::string three = edit("segments = 20", "segment_length = 0.3");
+  EXPECT_EQ(*parse_scenario(three.substr(0, three.find("[[supports]]")) +
+                                "[[supports]]\nstem = \"stem\"\nnode = 3\nfixed = [\"x\"]\n",
+                            "x.toml")
+                 .supports[0]
+                 .node.node,
+            3);
+  // A segment_length longer than the stem still gives one segment.
+  const std::string one = edit("segments = 20", "segment_length = 5");
+  EXPECT_EQ(*parse_scenario(one.substr(0, one.find("[[supports]]")) +
+                                "[[supports]]\nstem = \"stem\"\nnode = 1\nfixed = [\"x\"]\n",
+                            "x.toml")
+                 .supports[0]
+                 .node.node,
+            1);
+}
+
+TEST(Parse, InlineAndSectionTablesAreEquivalent) {
+  const ScenarioSpec s =
+      parse_scenario(edit("displacement = { times = [0, 0.1], values = [0, -0.01] }",
+                          "[motions.velocity]\ntimes = [0]\nvalues = [-0.1]") +
+                         "[output.probe]\nstem = \"stem\"\nnode = -1\n",
+                     "x.toml");
+  ASSERT_TRUE(s.motions.at(0).velocity);
+  EXPECT_EQ(s.motions[0].velocity->times, std::vector<double>{0.0});
+  ASSERT_TRUE(s.output.probe);
+  EXPECT_EQ(*s.output.probe->node.node, -1);
+  EXPECT_EQ(s.output.probe->direction, Vec3(0, 0, -1));  // default
+}
+
+TEST(Parse, DocumentationExampleIsValid) {
+  const std::string path = std::string(STEMDEM_SOURCE_DIR) + "/docs/scenario.md";
+  std::ifstream in(path);
+  ASSERT_TRUE(in) << path;
+  std::stringstream text;
+  text << in.rdbuf();
+  const std::string doc = text.str();
+  const auto section = doc.find("## Complete example");
+  ASSERT_NE(section, std::string::npos);
+  const auto begin = doc.find("```toml\n", section);
+  ASSERT_NE(begin, std::string::npos);
+  const auto end = doc.find("```", begin + 8);
+  ASSERT_NE(end, std::string::npos);
+  const ScenarioSpec s = parse_scenario(doc.substr(begin + 8, end - begin - 8), "scenario.md");
+  EXPECT_EQ(s.name, "three-point bending");
+  EXPECT_EQ(s.stems.size(), 1U);
+  EXPECT_EQ(s.supports.size(), 2U);
+  EXPECT_TRUE(s.output.probe);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Invalid input: one case per rule. `line` is where the message must point: the offending value,
+// or for a missing key the table that should hold it.
+
+struct BadCase {
+  std::string name;
+  std::string toml;
+  std::vector<std::string> expected;  // substrings of the message: key, value, what was expected
+  int line;
+};
+
+void PrintTo(const BadCase& c, std::ostream* os) { *os << c.name; }
+
+// Shorthand: the line is that of `marker` in the document.
+BadCase bad(std::string name, std::string toml, std::vector<std::string> expected,
+            std::string_view marker) {
+  const int line = line_of(toml, marker);
+  return {std::move(name), std::move(toml), std::move(expected), line};
+}
+
+std::vector<BadCase> bad_cases() {
+  const std::string no_stems = std::string(kSimulation) + std::string(kMaterial);
+  return {
+      // Document structure
+      bad("UnknownSectionSuggested", edit("[simulation]", "[simulaton]"),
+          {"key 'simulaton'", "unknown key 'simulaton'; did you mean 'simulation'?"},
+          "[simulaton]"),
+      bad("UnknownSectionListsValid", appended("[plots]\nx = 1\n"),
+          {"key 'plots'", "unknown key 'plots'; valid keys here: scenario, simulation, materials"},
+          "[plots]"),
+      bad("UnknownScenarioKey", "[scenario]\nnam = \"x\"\n" + base(),
+          {"key 'scenario.nam'", "did you mean 'name'?"}, "nam ="),
+      bad("ScenarioNameNotString", "[scenario]\nname = 3\n" + base(),
+          {"key 'scenario.name'", "got 3, expected a string"}, "name = 3"),
+      bad("MissingSimulation", base().substr(kSimulation.size()),
+          {"key 'simulation'", "missing required section [simulation]"}, "[materials"),
+      bad("SimulationNotTable", "simulation = 1\n" + base().substr(kSimulation.size()),
+          {"key 'simulation'", "got 1, expected a table"}, "simulation = 1"),
+      bad("MissingMaterials", std::string(kSimulation) + std::string(kStem),
+          {"key 'materials'", "missing required section [materials]"}, "[simulation]"),
+      bad("MaterialsArray", edit("[materials.spruce]", "[[materials]]"),
+          {"key 'materials'", "got an array", "expected a table of materials"}, "[[materials]]"),
+      bad("MaterialWithoutName", edit("[materials.spruce]", "[materials]"),
+          {"key 'materials.youngs_modulus'",
+           "got 13000000000, expected a table of material properties", "[materials.NAME]"},
+          "youngs_modulus"),
+      bad("MissingStems", no_stems, {"key 'stems'", "missing required section [[stems]]"},
+          "[simulation]"),
+      bad("EmptyStems", "stems = []\n" + no_stems, {"key 'stems'", "got an empty array"},
+          "stems = []"),
+      bad("StemsAsTable", edit("[[stems]]", "[stems]"),
+          {"key 'stems'", "got a table", "write [[stems]]"}, "[stems]"),
+      bad("StemEntryNotTable", "stems = [1]\n" + no_stems,
+          {"key 'stems[0]'", "got 1, expected a table"}, "stems = [1]"),
+      bad("SyntaxError", edit("duration = 0.5", "duration = = 0.5"),
+          {"bad.toml:2:", "TOML syntax error"}, "duration"),
+      bad("SyntaxErrorDuplicateKey", edit("density = 900", "density = 900\ndensity = 800"),
+          {"TOML syntax error", "density"}, "density = 800"),
+      bad("SyntaxErrorUnterminatedString", edit("name = \"stem\"", "name = \"stem"),
+          {"TOML syntax error"}, "name = \"stem"),
+      bad("NestedTooDeeply", appended("[" + repeated("a.", 100) + "b]\nc = 1\n"),
+          {"nested more than 64 levels"}, "[a.a."),
+      bad("NestedTooDeeplyInline", appended("[output]\nprobe = " + repeated("{ a = ", 100) + "\n"),
+          {"nested more than 64 levels"}, "probe"),
+
+      // [simulation]
+      bad("MissingDuration", edit("duration = 0.5\n", ""),
+          {"key 'simulation.duration'", "missing required key 'duration' [s]"}, "[simulation]"),
+      bad("DurationString", edit("duration = 0.5", "duration = \"abc\""),
+          {"key 'simulation.duration'", "got a string \"abc\", expected a number > 0 [s]"},
+          "duration"),
+      bad("DurationNegative", edit("duration = 0.5", "duration = -1"),
+          {"simulation.duration", "got -1, expected a number > 0 [s]"}, "duration"),
+      bad("DurationZero", edit("duration = 0.5", "duration = 0"),
+          {"simulation.duration", "got 0, expected a number > 0"}, "duration"),
+      bad("DurationNan", edit("duration = 0.5", "duration = nan"),
+          {"simulation.duration", "got nan", "finite"}, "duration"),
+      bad("DurationInf", edit("duration = 0.5", "duration = -inf"),
+          {"simulation.duration", "got -inf", "finite"}, "duration"),
+      bad("DurationBoolean", edit("duration = 0.5", "duration = true"),
+          {"got a boolean true, expected a number"}, "duration"),
+      bad("TimeStepWord", edit("duration = 0.5", "duration = 0.5\ntime_step = \"fast\""),
+          {"key 'simulation.time_step'",
+           "got a string \"fast\", expected \"auto\" or a number > 0 [s]"},
+          "time_step"),
+      bad("TimeStepZero", edit("duration = 0.5", "duration = 0.5\ntime_step = 0"),
+          {"simulation.time_step", "got 0, expected a number > 0 [s]"}, "time_step"),
+      bad("SafetyAboveOne", edit("duration = 0.5", "duration = 0.5\ntime_step_safety = 1.5"),
+          {"simulation.time_step_safety", "got 1.5, expected a number in (0, 1]",
+           "time_step_safety = 1.5 must be <= 1"},
+          "time_step_safety"),
+      bad("SafetyZero", edit("duration = 0.5", "duration = 0.5\ntime_step_safety = 0"),
+          {"simulation.time_step_safety", "time_step_safety = 0 must be > 0"}, "time_step_safety"),
+      bad("GravityTwoComponents", edit("duration = 0.5", "duration = 0.5\ngravity = [0, -9.81]"),
+          {"key 'simulation.gravity'",
+           "got an array [0, -9.81], expected an array of 3 numbers [m/s^2]"},
+          "gravity"),
+      bad("GravityNotArray", edit("duration = 0.5", "duration = 0.5\ngravity = 9.81"),
+          {"simulation.gravity", "got 9.81, expected an array of 3 numbers"}, "gravity"),
+      bad("GravityComponentString",
+          edit("duration = 0.5", "duration = 0.5\ngravity = [0, \"down\", 0]"),
+          {"key 'simulation.gravity[1]'", "got a string \"down\", expected a number"}, "gravity"),
+      bad("LocalDampingOne", edit("duration = 0.5", "duration = 0.5\nlocal_damping = 1"),
+          {"simulation.local_damping", "got 1, expected a number in [0, 1)",
+           "local_damping = 1 must be < 1"},
+          "local_damping"),
+      bad("StopAfterFailureNegative",
+          edit("duration = 0.5", "duration = 0.5\nstop_after_failure = -0.1"),
+          {"simulation.stop_after_failure", "got -0.1, expected a number >= 0 [s]"},
+          "stop_after_failure"),
+      bad("UnknownSimulationKey", edit("duration = 0.5", "duration = 0.5\ngravty = [0, 0, -9.81]"),
+          {"key 'simulation.gravty'", "unknown key 'gravty'; did you mean 'gravity'?"}, "gravty"),
+
+      // [materials.NAME]
+      bad("AlphaNlAboveOne", edit("elastic_limit = 30e6", "elastic_limit = 30e6\nalpha_nl = 1.2"),
+          {"key 'materials.spruce.alpha_nl'", "got 1.2", "alpha_nl = 1.2 must be < 1"}, "alpha_nl"),
+      bad("AlphaNlOne", edit("elastic_limit = 30e6", "elastic_limit = 30e6\nalpha_nl = 1"),
+          {"materials.spruce.alpha_nl", "alpha_nl = 1 must be < 1"}, "alpha_nl"),
+      bad("AlphaNlNegative", edit("elastic_limit = 30e6", "elastic_limit = 30e6\nalpha_nl = -0.1"),
+          {"materials.spruce.alpha_nl", "alpha_nl = -0.1 must be >= 0"}, "alpha_nl"),
+      bad("AlphaUnldNotAboveAlphaNl",
+          edit("elastic_limit = 30e6", "elastic_limit = 30e6\nalpha_nl = 0.25\nalpha_unld = 0.2"),
+          {"key 'materials.spruce.alpha_unld'",
+           "alpha_unld (0.2) must be greater than alpha_nl (0.25)"},
+          "alpha_unld"),
+      bad("MorBelowElasticLimit",
+          edit("modulus_of_rupture = 50e6\nelastic_limit = 30e6",
+               "modulus_of_rupture = 40e6\nelastic_limit = 45e6"),
+          {"key 'materials.spruce.elastic_limit'",
+           "modulus_of_rupture (40000000) must be greater than elastic_limit (45000000)"},
+          "elastic_limit"),
+      bad("MorEqualsElasticLimit", edit("elastic_limit = 30e6", "elastic_limit = 50e6"),
+          {"modulus_of_rupture (50000000) must be greater than elastic_limit (50000000)"},
+          "elastic_limit"),
+      bad("BothElasticLimits",
+          edit("elastic_limit = 30e6", "elastic_limit = 30e6\nelastic_limit_ratio = 0.6"),
+          {"key 'materials.spruce.elastic_limit_ratio'",
+           "got both elastic_limit = 30000000 and elastic_limit_ratio = 0.6"},
+          "elastic_limit_ratio"),
+      bad("NoElasticLimit", edit("elastic_limit = 30e6\n", ""),
+          {"key 'materials.spruce.elastic_limit'",
+           "missing required key 'elastic_limit' or 'elastic_limit_ratio'"},
+          "[materials.spruce]"),
+      bad("ElasticLimitRatioOne", edit("elastic_limit = 30e6", "elastic_limit_ratio = 1"),
+          {"materials.spruce.elastic_limit_ratio", "got 1, expected a number in (0, 1)"},
+          "elastic_limit_ratio"),
+      bad("YoungsModulusZero", edit("youngs_modulus = 13e9", "youngs_modulus = 0"),
+          {"key 'materials.spruce.youngs_modulus'", "got 0, expected a number > 0 [Pa]"},
+          "youngs_modulus"),
+      bad("MissingDensity", edit("density = 900\n", ""),
+          {"key 'materials.spruce.density'", "missing required key 'density' [kg/m^3]"},
+          "[materials.spruce]"),
+      bad("ShearModulusNegative", edit("density = 900", "density = 900\nshear_modulus = -1e9"),
+          {"materials.spruce.shear_modulus", "got -1000000000, expected a number > 0 [Pa]"},
+          "shear_modulus"),
+      bad("ShearFactorZero", edit("density = 900", "density = 900\nshear_factor = 0"),
+          {"materials.spruce.shear_factor", "shear_factor = 0 must be > 0"}, "shear_factor"),
+      bad("DampingAboveOne",
+          edit("elastic_limit = 30e6", "elastic_limit = 30e6\ndamping = { normal = 1.5 }"),
+          {"key 'materials.spruce.damping.normal'", "got 1.5, expected a number in [0, 1]"},
+          "damping"),
+      bad("UnknownDampingKey",
+          edit("elastic_limit = 30e6",
+               "elastic_limit = 30e6\n[materials.spruce.damping]\nbendng = 0.1"),
+          {"key 'materials.spruce.damping.bendng'",
+           "unknown key 'bendng'; did you mean 'bending'?"},
+          "bendng ="),
+      bad("UnknownDampingKeyListsValid",
+          edit("elastic_limit = 30e6",
+               "elastic_limit = 30e6\n[materials.spruce.damping]\nbend = 0.1"),
+          {"key 'materials.spruce.damping.bend'",
+           "unknown key 'bend'; valid keys here: normal, shear, twist, bending"},
+          "bend ="),
+      bad("DampingNotTable", edit("elastic_limit = 30e6", "elastic_limit = 30e6\ndamping = 0.1"),
+          {"key 'materials.spruce.damping'", "got 0.1, expected a table"}, "damping"),
+      bad("UnknownMaterialKey", edit("density = 900", "density = 900\nyoungs_modulous = 1"),
+          {"key 'materials.spruce.youngs_modulous'", "did you mean 'youngs_modulus'?"},
+          "youngs_modulous"),
+      bad("QuotedMaterialNameInPath",
+          replaced(edit("[materials.spruce]", "[materials.\"old oak\"]\nalpha_nl = 2"),
+                   "material = \"spruce\"", "material = \"old oak\""),
+          {"key 'materials.\"old oak\".alpha_nl'", "alpha_nl = 2 must be < 1"}, "alpha_nl"),
+
+      // [[stems]]
+      bad("UnknownStemKey", edit("diameter = 0.08", "diameterr = 0.08"),
+          {"key 'stems[0].diameterr'", "unknown key 'diameterr'; did you mean 'diameter'?"},
+          "diameterr"),
+      bad("NegativeDiameter", edit("diameter = 0.08", "diameter = -0.08"),
+          {"key 'stems[0].diameter'", "got -0.08, expected a number > 0 [m]"}, "diameter"),
+      bad("DiameterString", edit("diameter = 0.08", "diameter = \"8 cm\""),
+          {"key 'stems[0].diameter'", "got a string \"8 cm\", expected a number > 0 [m]"},
+          "diameter"),
+      bad("MissingStemName", edit("name = \"stem\"\n", ""),
+          {"key 'stems[0].name'", "missing required key 'name'"}, "[[stems]]"),
+      bad("EmptyStemName", edit("name = \"stem\"", "name = \"\""),
+          {"key 'stems[0].name'", "got an empty string"}, "name ="),
+      bad("DuplicateStemName",
+          edit("[[supports]]",
+               "[[stems]]\nname = \"stem\" # again\nmaterial = \"spruce\"\nstart = [0, 0, 0]\n"
+               "end = [0, 1, 0]\ndiameter = 0.1\nsegments = 2\n\n[[supports]]"),
+          {"key 'stems[1].name'", "got \"stem\", expected a stem name not used by an earlier stem"},
+          "# again"),
+      bad("UnknownMaterialSuggested", edit("material = \"spruce\"", "material = \"sprce\""),
+          {"key 'stems[0].material'", "unknown material \"sprce\"; did you mean \"spruce\"?"},
+          "material ="),
+      bad("UnknownMaterialListed", edit("material = \"spruce\"", "material = \"birch\""),
+          {"key 'stems[0].material'", "unknown material \"birch\"; defined: \"spruce\""},
+          "material ="),
+      bad("MaterialNotString", edit("material = \"spruce\"", "material = 5"),
+          {"key 'stems[0].material'", "got 5, expected a string"}, "material ="),
+      bad("MissingStart", edit("start = [0, 0, 0]\n", ""),
+          {"key 'stems[0].start'", "missing required key 'start' [m]"}, "[[stems]]"),
+      bad("EndAndDirection", edit("end = [1, 0, 0]", "end = [1, 0, 0]\ndirection = [1, 0, 0]"),
+          {"key 'stems[0].direction'", "got both end = [1, 0, 0] and direction = [1, 0, 0]"},
+          "direction"),
+      bad("EndAndLength", edit("end = [1, 0, 0]", "length = 1\nend = [1, 0, 0]"),
+          {"key 'stems[0].end'", "got both end = [1, 0, 0] and length = 1"}, "end ="),
+      bad("NoEnd", edit("end = [1, 0, 0]\n", ""),
+          {"key 'stems[0].end'", "missing required key 'end' [m] (or 'direction' and 'length')"},
+          "[[stems]]"),
+      bad("DirectionWithoutLength", edit("end = [1, 0, 0]", "direction = [1, 0, 0]"),
+          {"key 'stems[0].length'", "missing required key 'length' [m]"}, "[[stems]]"),
+      bad("LengthWithoutDirection", edit("end = [1, 0, 0]", "length = 1"),
+          {"key 'stems[0].direction'", "missing required key 'direction'"}, "[[stems]]"),
+      bad("ZeroDirection", edit("end = [1, 0, 0]", "direction = [0, 0, 0]\nlength = 1"),
+          {"key 'stems[0].direction'", "got [0, 0, 0], expected a non-zero vector"}, "direction"),
+      bad("NegativeLength", edit("end = [1, 0, 0]", "direction = [1, 0, 0]\nlength = -1"),
+          {"key 'stems[0].length'", "got -1, expected a number > 0 [m]"}, "length"),
+      bad("EndEqualsStart", edit("end = [1, 0, 0]", "end = [0, 0, 0]"),
+          {"key 'stems[0].end'", "got [0, 0, 0] equal to start", "zero length"}, "end ="),
+      bad("DiameterAndTaper", edit("diameter = 0.08", "diameter = 0.08\nbase_diameter = 0.09"),
+          {"key 'stems[0].base_diameter'", "got both diameter = 0.08 and base_diameter = 0.09"},
+          "base_diameter"),
+      bad("BaseWithoutTop", edit("diameter = 0.08", "base_diameter = 0.09"),
+          {"key 'stems[0].top_diameter'", "missing required key 'top_diameter' [m]"}, "[[stems]]"),
+      bad("TopWithoutBase", edit("diameter = 0.08", "top_diameter = 0.07"),
+          {"key 'stems[0].base_diameter'", "missing required key 'base_diameter' [m]"},
+          "[[stems]]"),
+      bad("NoDiameter", edit("diameter = 0.08\n", ""),
+          {"key 'stems[0].diameter'", "missing required key 'diameter' [m]"}, "[[stems]]"),
+      bad("NegativeTopDiameter",
+          edit("diameter = 0.08", "base_diameter = 0.09\ntop_diameter = -0.07"),
+          {"key 'stems[0].top_diameter'", "got -0.07, expected a number > 0 [m]"}, "top_diameter"),
+      bad("SegmentsAndSegmentLength", edit("segments = 20", "segments = 20\nsegment_length = 0.05"),
+          {"key 'stems[0].segment_length'", "got both segments = 20 and segment_length = 0.05"},
+          "segment_length"),
+      bad("NoSegments", edit("segments = 20\n", ""),
+          {"key 'stems[0].segments'", "missing required key 'segments' or 'segment_length'"},
+          "[[stems]]"),
+      bad("ZeroSegments", edit("segments = 20", "segments = 0"),
+          {"key 'stems[0].segments'", "got 0, expected an integer >= 1"}, "segments"),
+      bad("FractionalSegments", edit("segments = 20", "segments = 2.5"),
+          {"key 'stems[0].segments'", "got 2.5, expected an integer"}, "segments"),
+      bad("HugeSegments", edit("segments = 20", "segments = 10000000000"),
+          {"key 'stems[0].segments'", "got 10000000000, expected at most 2147483647 segments"},
+          "segments"),
+      bad("ZeroSegmentLength", edit("segments = 20", "segment_length = 0"),
+          {"key 'stems[0].segment_length'", "got 0, expected a number > 0 [m]"}, "segment_length"),
+
+      // [[supports]]
+      bad("UnknownStemSuggested",
+          edit("[[supports]]\nstem = \"stem\"", "[[supports]]\nstem = \"stme\""),
+          {"key 'supports[0].stem'", "unknown stem \"stme\"; did you mean \"stem\"?"}, "\"stme\""),
+      bad("UnknownStemListed",
+          edit("[[supports]]\nstem = \"stem\"", "[[supports]]\nstem = \"trunk2000\""),
+          {"key 'supports[0].stem'", "unknown stem \"trunk2000\"; defined: \"stem\""},
+          "\"trunk2000\""),
+      bad("SupportWithoutStem", edit("[[supports]]\nstem = \"stem\"\n", "[[supports]]\n"),
+          {"key 'supports[0].stem'", "missing required key 'stem'"}, "[[supports]]"),
+      bad("NodeAndAt", edit("node = 0", "node = 0\nat = 0.5"),
+          {"key 'supports[0].at'", "got both node = 0 and at = 0.5, expected only one of them"},
+          "at = 0.5"),
+      bad("NeitherNodeNorAt", edit("node = 0\n", ""),
+          {"key 'supports[0].node'", "missing required key 'node' or 'at'"}, "[[supports]]"),
+      bad("NodeIndexTooLarge", edit("node = 0", "node = 21"),
+          {"key 'supports[0].node'", "got 21, expected an integer in [-21, 20]", "20 segments"},
+          "node = 21"),
+      bad("NodeIndexTooNegative", edit("node = 0", "node = -22"),
+          {"key 'supports[0].node'", "got -22, expected an integer in [-21, 20]"}, "node = -22"),
+      bad("NodeIndexWithSegmentLength",
+          replaced(edit("segments = 20", "segment_length = 0.1"), "node = 0", "node = 11"),
+          {"key 'supports[0].node'", "got 11, expected an integer in [-11, 10]", "10 segments"},
+          "node = 11"),
+      bad("NodeIndexFractional", edit("node = 0", "node = 0.5"),
+          {"key 'supports[0].node'", "got 0.5, expected an integer", "use 'at'"}, "node = 0.5"),
+      bad("AtAboveOne", edit("node = 0", "at = 1.5"),
+          {"key 'supports[0].at'", "got 1.5, expected a number in [0, 1]", "at = 1.5 must be <= 1"},
+          "at = 1.5"),
+      bad("BadDofInFixed", edit("fixed = [\"x\", \"y\", \"z\"]", "fixed = [\"x\", \"w\"]"),
+          {"key 'supports[0].fixed[1]'",
+           "got \"w\", expected one of \"x\", \"y\", \"z\", \"rx\", \"ry\", \"rz\", \"all\""},
+          "fixed"),
+      bad("MisspeltGroupInFixed",
+          edit("fixed = [\"x\", \"y\", \"z\"]", "fixed = [\"x\", \"y\", \"rotatons\"]"),
+          {"key 'supports[0].fixed[2]'", "got \"rotatons\"", "did you mean \"rotations\"?"},
+          "fixed"),
+      bad("EmptyFixed", edit("fixed = [\"x\", \"y\", \"z\"]", "fixed = []"),
+          {"key 'supports[0].fixed'",
+           "got an empty array, expected an array of degree of freedom names"},
+          "fixed"),
+      bad("FixedNotArray", edit("fixed = [\"x\", \"y\", \"z\"]", "fixed = \"all\""),
+          {"key 'supports[0].fixed'", "got a string \"all\", expected an array"}, "fixed"),
+      bad("FixedItemNotString", edit("fixed = [\"x\", \"y\", \"z\"]", "fixed = [1]"),
+          {"key 'supports[0].fixed[0]'", "got 1, expected a degree of freedom name"}, "fixed"),
+      bad("MissingFixed", edit("fixed = [\"x\", \"y\", \"z\"]\n", ""),
+          {"key 'supports[0].fixed'", "missing required key 'fixed'"}, "[[supports]]"),
+      bad("UnknownSupportKey", edit("fixed = [", "fixd = ["),
+          {"key 'supports[0].fixd'", "did you mean 'fixed'?"}, "fixd"),
+      bad("SupportsAsTable", edit("[[supports]]", "[supports]"),
+          {"key 'supports'", "write [[supports]]"}, "[supports]"),
+      bad("SecondSupportIndexed",
+          appended("[[supports]]\nstem = \"stem\"\nat = 2\nfixed = [\"x\"]\n"),
+          {"key 'supports[1].at'", "got 2"}, "at = 2"),
+
+      // [[motions]]
+      bad("BadDof", edit("dof = \"z\"", "dof = \"w\""),
+          {"key 'motions[0].dof'",
+           "got \"w\", expected one of \"x\", \"y\", \"z\", \"rx\", \"ry\", \"rz\""},
+          "dof"),
+      bad("GroupIsNotADof", edit("dof = \"z\"", "dof = \"all\""),
+          {"key 'motions[0].dof'", "got \"all\", expected one of"}, "dof"),
+      bad("DofNotString", edit("dof = \"z\"", "dof = 2"),
+          {"key 'motions[0].dof'", "got 2, expected a degree of freedom name"}, "dof"),
+      bad("DisplacementAndVelocity",
+          edit("displacement = {", "velocity = { times = [0], values = [1] }\ndisplacement = {"),
+          {"key 'motions[0].displacement'", "got both displacement = {...} and velocity = {...}"},
+          "displacement"),
+      bad("NoDisplacementNorVelocity",
+          edit("displacement = { times = [0, 0.1], values = [0, -0.01] }\n", ""),
+          {"key 'motions[0].displacement'", "missing required key 'displacement' or 'velocity'"},
+          "[[motions]]"),
+      bad("EqualTimes",
+          edit("times = [0, 0.1], values = [0, -0.01]",
+               "times = [0, 0.1, 0.1], values = [0, 1, 2]"),
+          {"key 'motions[0].displacement.times[2]'",
+           "got 0.1 after 0.1, expected strictly increasing times"},
+          "times"),
+      bad("DecreasingTimes",
+          edit("times = [0, 0.1], values = [0, -0.01]",
+               "times = [0, 0.2, 0.1], values = [0, 1, 2]"),
+          {"key 'motions[0].displacement.times[2]'", "got 0.1 after 0.2"}, "times"),
+      bad("ValuesTimesMismatch", edit("values = [0, -0.01]", "values = [0]"),
+          {"key 'motions[0].displacement.values'", "got 1 value for 2 times"}, "displacement"),
+      bad("EmptyTimes", edit("times = [0, 0.1], values = [0, -0.01]", "times = [], values = []"),
+          {"key 'motions[0].displacement.times'",
+           "got an empty array, expected at least one point"},
+          "displacement"),
+      bad("MissingValues", edit(", values = [0, -0.01]", ""),
+          {"key 'motions[0].displacement.values'", "missing required key 'values' [m]"},
+          "displacement"),
+      bad("UnknownKeyInInlineTable", edit("values = [0, -0.01]", "value = [0, -0.01]"),
+          {"key 'motions[0].displacement.value'", "unknown key 'value'; did you mean 'values'?"},
+          "displacement"),
+      bad("HistoryNotTable", edit("{ times = [0, 0.1], values = [0, -0.01] }", "[0, -0.01]"),
+          {"key 'motions[0].displacement'",
+           "got an array [0, -0.01], expected a table { times = [...], values = [...] }"},
+          "displacement"),
+      bad("TimeNotNumber", edit("times = [0, 0.1]", "times = [0, \"later\"]"),
+          {"key 'motions[0].displacement.times[1]'",
+           "got a string \"later\", expected a number [s]"},
+          "times"),
+      bad("ValueInfinite", edit("values = [0, -0.01]", "values = [0, inf]"),
+          {"key 'motions[0].displacement.values[1]'", "got inf, expected a finite number"},
+          "values"),
+
+      // [[loads]]
+      bad("LoadWithoutForceOrMoment", appended("[[loads]]\nstem = \"stem\"\nnode = -1\n"),
+          {"key 'loads[0].force'", "missing required key 'force' [N] or 'moment' [N m]"},
+          "[[loads]]"),
+      bad("ForceWrongSize",
+          appended("[[loads]]\nstem = \"stem\"\nnode = -1\nforce = [0, 0, 0, 1]\n"),
+          {"key 'loads[0].force'", "got an array [0, 0, 0, 1], expected an array of 3 numbers [N]"},
+          "force"),
+      bad("RampNotIncreasing",
+          appended("[[loads]]\nstem = \"stem\"\nat = 1\nmoment = [0, 0, 1]\nramp = { times = [1, "
+                   "0], values = [0, 1] }\n"),
+          {"key 'loads[0].ramp.times[1]'", "got 0 after 1"}, "ramp"),
+      bad("UnknownLoadKey", appended("[[loads]]\nstem = \"stem\"\nat = 1\nforse = [0, 0, 1]\n"),
+          {"key 'loads[0].forse'", "did you mean 'force'?"}, "forse"),
+
+      // [[initial_velocities]]
+      bad("InitialVelocityUnknownStem",
+          appended("[[initial_velocities]]\nstem = \"stm\"\nvelocity = [0, 0, 1]\n"),
+          {"key 'initial_velocities[0].stem'", "unknown stem \"stm\"; did you mean \"stem\"?"},
+          "\"stm\""),
+      bad("InitialVelocityNodeAndAt",
+          appended("[[initial_velocities]]\nstem = \"stem\"\nnode = 1\nat = 0\n"),
+          {"key 'initial_velocities[0].at'", "got both node = 1 and at = 0"}, "at = 0\n"),
+      bad("InitialVelocityNotVector",
+          appended("[[initial_velocities]]\nstem = \"stem\"\nvelocity = 1\n"),
+          {"key 'initial_velocities[0].velocity'", "got 1, expected an array of 3 numbers [m/s]"},
+          "velocity = 1"),
+      bad("InitialVelocityNodeOutOfRange",
+          appended("[[initial_velocities]]\nstem = \"stem\"\nnode = 100\n"),
+          {"key 'initial_velocities[0].node'", "got 100, expected an integer in [-21, 20]"},
+          "node = 100"),
+
+      // [output]
+      bad("HistoryIntervalZero", appended("[output]\nhistory_interval = 0\n"),
+          {"key 'output.history_interval'", "got 0, expected a number > 0 [s]"},
+          "history_interval"),
+      bad("UnknownProbeKey",
+          appended("[output]\nprobe = { stem = \"stem\", at = 0.5, dirction = [0, 0, 1] }\n"),
+          {"key 'output.probe.dirction'", "unknown key 'dirction'; did you mean 'direction'?"},
+          "probe"),
+      bad("ProbeZeroDirection",
+          appended("[output]\nprobe = { stem = \"stem\", at = 0.5, direction = [0, 0, 0] }\n"),
+          {"key 'output.probe.direction'", "got [0, 0, 0], expected a non-zero vector"}, "probe"),
+      bad("ProbeWithoutStem", appended("[output]\n\nprobe = { at = 0.5 }\n"),
+          {"key 'output.probe.stem'", "missing required key 'stem'"}, "probe"),
+      bad("ProbeNodeOutOfRange", appended("[output]\nprobe = { stem = \"stem\", node = 21 }\n"),
+          {"key 'output.probe.node'", "got 21, expected an integer in [-21, 20]"}, "probe"),
+      bad("ProbeNotTable", appended("[output]\nprobe = \"stem\"\n"),
+          {"key 'output.probe'", "got a string \"stem\", expected a table"}, "probe"),
+      bad("UnknownOutputKey", appended("[output]\nhistory_intervall = 1\n"),
+          {"key 'output.history_intervall'", "did you mean 'history_interval'?"},
+          "history_intervall"),
+  };
+}
+
+class BadScenario : public ::testing::TestWithParam<BadCase> {};
+
+TEST_P(BadScenario, ReportsFileLineKeyAndValue) {
+  const BadCase& c = GetParam();
+  const InputError e = parse_error(c.toml);
+  const std::string message = e.what();
+  EXPECT_EQ(e.where().file, "bad.toml");
+  EXPECT_EQ(e.where().line, c.line) << message;
+  EXPECT_THAT(message, StartsWith("bad.toml:" + std::to_string(c.line) + ":"));
+  for (const auto& part : c.expected) EXPECT_THAT(message, HasSubstr(part));
+}
+
+INSTANTIATE_TEST_SUITE_P(Parse, BadScenario, ::testing::ValuesIn(bad_cases()),
+                         [](const ::testing::TestParamInfo<BadCase>& param) {
+                           return param.param.name;
+                         });
+
+// ---------------------------------------------------------------------------------------------
+// nearest_name
+
+TEST(NearestName, SuggestsTheClosestCandidate) {
+  const std::vector<std::string> keys = {"diameter", "base_diameter", "top_diameter", "segments"};
+  EXPECT_EQ(nearest_name("diameterr", keys), "diameter");
+  EXPECT_EQ(nearest_name("diamter", keys), "diameter");
+  EXPECT_EQ(nearest_name("top_diametr", keys), "top_diameter");
+  EXPECT_EQ(nearest_name("segments", keys), "segments");  // exact
+  EXPECT_EQ(nearest_name("colour", keys), "");
+  EXPECT_EQ(nearest_name("x", {}), "");
+  EXPECT_EQ(nearest_name("", {"abc", "ab"}), "ab");  // 2 edits are always within reach
+}
+
+TEST(NearestName, LimitIsMaxOfTwoAndAThirdOfTheLength) {
+  // "abcdefghi" has 9 characters: up to 3 edits.
+  EXPECT_EQ(nearest_name("abcdefghi", {"abcdefxyz"}), "abcdefxyz");
+  EXPECT_EQ(nearest_name("abcdefghi", {"abcdewxyz"}), "");
+  // Short words: up to 2 edits.
+  EXPECT_EQ(nearest_name("ab", {"xy"}), "xy");
+  EXPECT_EQ(nearest_name("abc", {"xyz"}), "");
+  // Ties go to the first candidate.
+  EXPECT_EQ(nearest_name("ax", {"ay", "az"}), "ay");
+}
+
+TEST(NearestName, VeryLongWordsAreNotCompared) {
+  const std::string word(100000, 'a');
+  EXPECT_EQ(nearest_name(word, {word}), "");
+}
+
+// ---------------------------------------------------------------------------------------------
+// Files
+
+class ScenarioFile : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = std::filesystem::temp_directory_path() /
+           ("stemdem_test_parse_" +
+            std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+    std::filesystem::create_directories(dir_);
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+  std::string write(const std::string& name, std::string_view text) {
+    const auto path = (dir_ / name).string();
+    std::ofstream(path, std::ios::binary) << text;
+    return path;
+  }
+  std::filesystem::path dir_;
+};
+
+TEST_F(ScenarioFile, ReadsAFile) {
+  const std::string path = write("ok.toml", kFull);
+  const ScenarioSpec s = parse_scenario_file(path);
+  EXPECT_EQ(s.file, path);
+  EXPECT_EQ(s.stems.size(), 2U);
+  EXPECT_EQ(s.stems[0].where.file, path);
+}
+
+TEST_F(ScenarioFile, ErrorsNameThePathAndLine) {
+  const std::string path = write("bad.toml", edit("diameter = 0.08", "diameter = -0.08"));
+  try {
+    parse_scenario_file(path);
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(),
+                StartsWith(path + ":" + std::to_string(line_of(base(), "diameter")) + ":"));
+    EXPECT_EQ(e.key(), "stems[0].diameter");
+  }
+}
+
+TEST_F(ScenarioFile, MissingFileIsAnInputError) {
+  const std::string path = (dir_ / "nope.toml").string();
+  try {
+    parse_scenario_file(path);
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.where().file, path);
+    EXPECT_THAT(e.what(), HasSubstr("cannot read scenario file '" + path + "'"));
+    EXPECT_THAT(e.what(), HasSubstr("No such file"));
+  }
+}
+
+TEST_F(ScenarioFile, DirectoryIsAnInputError) {
+  try {
+    parse_scenario_file(dir_.string());
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("it is a directory"));
+  }
+  EXPECT_THROW(parse_scenario_file(""), InputError);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Robustness: whatever the bytes, the reader returns or throws InputError, nothing else (the
+// sanitizer build also checks for undefined behaviour).
+
+void parse_or_input_error(std::string_view doc) {
+  try {
+    parse_scenario(doc, "fuzz.toml");
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string_view(e.what()), "");
+  }
+}
+
+TEST(ParseRobustness, EveryPrefixOfAValidFile) {
+  for (std::size_t n = 0; n <= kFull.size(); ++n) parse_or_input_error(kFull.substr(0, n));
+}
+
+TEST(ParseRobustness, EverySingleCharacterMutation) {
+  const std::string doc(kFull.substr(0, kFull.find("[[supports]]")));
+  constexpr std::string_view kReplacements("\"'[]{}=.,#\n0-\\\0\xff", 16);
+  for (const char c : kReplacements) {
+    for (std::size_t i = 0; i < doc.size(); ++i) {
+      std::string mutated = doc;
+      mutated[i] = c;
+      parse_or_input_error(mutated);
+    }
+  }
+}
+
+TEST(ParseRobustness, DeepNestingIsRejected) {
+  const std::vector<std::string> docs = {"[" + repeated("a.", 100000) + "b]\n",
+                                         repeated("a.", 100000) + "b = 1\n",
+                                         "x = {" + repeated("a.", 100000) + "b = 1}\n",
+                                         "x = " + repeated("[", 100000),
+                                         "x = " + repeated("{a=", 100000),
+                                         "x = [" + repeated("{a.a.a.a.a.a.a.a = [", 1000)};
+  for (const std::string& doc : docs) {
+    const InputError e = parse_error(doc);
+    EXPECT_THAT(e.what(), HasSubstr("nested more than")) << e.what();
+  }
+  // Dots inside strings and comments do not count.
+  const std::string dotted = repeated("a.", 1000);
+  const InputError e =
+      parse_error("x = \"" + dotted + "\"\n# " + dotted + "\ny = '''" + repeated(".\n", 1000) +
+                  "'''\nz = \"\"\"" + dotted + "\"\"\"\"\n");
+  EXPECT_THAT(e.what(), HasSubstr("unknown key 'x'"));
+}
+
+TEST(ParseRobustness, HugeAndOddValues) {
+  parse_or_input_error(edit("segments = 20", "segment_length = 1e-300"));
+  parse_or_input_error(replaced(edit("end = [1, 0, 0]", "end = [1.7e308, 0, 0]"),
+                                "start = [0, 0, 0]", "start = [-1.7e308, 0, 0]"));
+  parse_or_input_error(
+      edit("end = [1, 0, 0]", "direction = [1e300, 1e300, 1e300]\nlength = 1e300"));
+  parse_or_input_error(edit("node = 0", "node = -9223372036854775808"));
+  parse_or_input_error(edit("node = 0", "node = 9223372036854775807"));
+  parse_or_input_error(edit("name = \"stem\"", "name = \"" + std::string(100000, 's') + "\""));
+  parse_or_input_error(edit("[[supports]]\nstem = \"stem\"",
+                            "[[supports]]\nstem = \"" + std::string(100000, 's') + "\""));
+  parse_or_input_error(edit("diameter = 0.08", "\"" + std::string(100000, 'd') + "\" = 1"));
+  parse_or_input_error(
+      edit("fixed = [\"x\", \"y\", \"z\"]", "fixed = [\"x\", \"\\u0000\\n\\t\u00e9\"]"));
+  // The start-to-end distance overflows: rejected, not passed on as inf.
+  const InputError far = parse_error(replaced(edit("end = [1, 0, 0]", "end = [1.7e308, 0, 0]"),
+                                              "start = [0, 0, 0]", "start = [-1.7e308, 0, 0]"));
+  EXPECT_THAT(far.what(), HasSubstr("finite"));
+  // The segment_length rule saturates instead of overflowing: 1e300 segments count as INT_MAX.
+  const InputError e = parse_error(
+      replaced(edit("segments = 20", "segment_length = 1e-300"), "node = 0", "node = 2147483648"));
+  EXPECT_THAT(e.what(), HasSubstr("[-2147483648, 2147483647]"));
+}
+
+}  // namespace
+}  // namespace stemdem
