@@ -325,7 +325,7 @@ TEST(Parse, MinimalScenarioGetsDefaults) {
   EXPECT_EQ(s.name, "");
   EXPECT_EQ(s.description, "");
   EXPECT_FALSE(s.simulation.time_step);
-  EXPECT_DOUBLE_EQ(s.simulation.time_step_safety, 0.4);
+  EXPECT_DOUBLE_EQ(s.simulation.time_step_safety, 0.2);
   EXPECT_EQ(s.simulation.gravity, Vec3(0, 0, -9.81));
   EXPECT_DOUBLE_EQ(s.simulation.local_damping, 0.0);
   EXPECT_FALSE(s.simulation.stop_after_failure);

@@ -112,7 +112,7 @@ struct InitialVelocitySpec {
 struct SimulationSpec {
   double duration = 0.0;                       // [s], > 0, required
   std::optional<double> time_step;             // [s], > 0; absent or "auto": automatic
-  double time_step_safety = 0.4;               // fraction of the stability limit, in (0, 1]
+  double time_step_safety = 0.2;               // fraction of the stability limit, in (0, 1]
   Vec3 gravity = Vec3(0.0, 0.0, -9.81);        // [m/s^2]
   double local_damping = 0.0;                  // Cundall lambda, in [0, 1)
   // Stop this long [s] after the first bond failure (>= 0); absent: run the whole duration.

@@ -151,6 +151,7 @@ namespace {
 // takes a bond past its elastic limit: the static answer must be the elastic one.
 double relaxed_deflection(ScenarioSpec spec, NodeIndex node, double force) {
   spec.simulation.local_damping = 0.7;
+  spec.simulation.time_step_safety = 0.5;  // a static answer needs stability, not accuracy
   for (LoadSpec& load : spec.loads) load.ramp = history({0.0, 0.05}, {0.0, 1.0});
   CompiledScenario sc = compile(spec);
   State s = sc.initial_state;
@@ -446,6 +447,7 @@ double rigid_motion_force_change() {
   load.moment = Vec3(150.0, 0.0, 0.0);        // [N·m]
   spec.loads.push_back(load);
   spec.simulation.local_damping = 0.7;
+  spec.simulation.time_step_safety = 0.5;
   CompiledScenario sc = compile(spec);
   const Model& m = sc.model;
   State s = sc.initial_state;
@@ -585,8 +587,10 @@ std::vector<ValidationCase> run_validation_group(const std::string& group) {
                             measured_axial_wave_speed(20), std::sqrt(e / mat.density), 0.02, "m/s",
                             "sqrt(E/rho) = 4 L f1"));
   } else if (group == "three_point") {
+    std::vector<ThreePointResult> runs;
     for (int n : {10, 20, 40}) {
       const ThreePointResult r = three_point_bending(n, 0.02);
+      runs.push_back(r);
       const std::string tag = fmt::format("{} segments", n);
       if (n == 20) {
         out.push_back(make_case("three-point elastic slope, " + tag, r.slope, r.slope_theory, 0.01,
@@ -609,6 +613,17 @@ std::vector<ValidationCase> run_validation_group(const std::string& group) {
                               "N", fmt::format("4 M_Rupt/(L - l); continuum 4 M_Rupt/L = {:.1f} N",
                                                r.peak_continuum)));
     }
+    // Towards the continuum: the gap to 4M/L is l/(L - l) = 1/(n - 1), so from 10 to 40 segments
+    // it shrinks by 9/39.
+    const auto gap = [](double model, double continuum) { return model / continuum - 1.0; };
+    out.push_back(make_case("three-point yield force approaches 4 M_Elast/L (gap 40 vs 10 segments)",
+                            gap(runs[2].first_yield_load, runs[2].yield_continuum) /
+                                gap(runs[0].first_yield_load, runs[0].yield_continuum),
+                            9.0 / 39.0, 0.05, "-", "ratio of the gaps to the continuum value"));
+    out.push_back(make_case("three-point peak force approaches 4 M_Rupt/L (gap 40 vs 10 segments)",
+                            gap(runs[2].peak_load, runs[2].peak_continuum) /
+                                gap(runs[0].peak_load, runs[0].peak_continuum),
+                            9.0 / 39.0, 0.05, "-", "ratio of the gaps to the continuum value"));
   } else if (group == "cyclic_bond") {
     const CyclicBondResult r = single_bond_cyclic(0.0);
     ValidationCase c = make_case("single bond cyclic rotation, moment history", r.max_rel_error,

@@ -1,0 +1,2 @@
+// placeholder: tests to come
+#include <gtest/gtest.h>

@@ -1,0 +1,121 @@
+// The integrator against exact answers: free flight under gravity, free rotation, prescribed
+// motions followed exactly, reactions of a static cantilever.
+#include "physics/step.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "physics/timestep.hpp"
+
+namespace stemdem {
+namespace {
+
+StemMaterial wood() {
+  StemMaterial m;
+  m.youngs_modulus = 12e9;
+  m.shear_modulus = 0.75e9;
+  m.density = 900.0;
+  m.modulus_of_rupture = 50e6;
+  m.elastic_limit = 30e6;
+  m.alpha_nl = 0.2;
+  m.alpha_unld = 1.2;
+  return m;
+}
+
+Model stem(int segments, double length = 1.0) {
+  Model m;
+  StemGeometry g;
+  g.end = Vec3(length, 0.0, 0.0);
+  g.base_radius = g.top_radius = 0.04;
+  g.segments = segments;
+  append_stem(m, "s", g, wood());
+  m.time_step = 0.4 * stability_limit(m).critical_time_step;
+  return m;
+}
+
+TEST(Step, FreeFlightUnderGravityIsExact) {
+  Model m = stem(3);
+  m.gravity = Vec3(0.0, 0.0, -9.81);
+  State s = make_initial_state(m);
+  const Vec3 v0(1.0, -0.5, 3.0);
+  for (Vec3& v : s.velocity) v = v0;
+  initialize_dynamics(m, s);
+  for (int k = 0; k < 1000; ++k) step(m, s);
+  const double t = s.time;
+  for (int n = 0; n < m.node_count(); ++n) {
+    const Vec3 expected = m.node_initial_position[n] + v0 * t + 0.5 * m.gravity * t * t;
+    EXPECT_NEAR((s.position[n] - expected).norm(), 0.0, 1e-12);
+  }
+  double mass = 0.0;
+  for (double x : m.node_mass) mass += x;
+  // Gravity work = m g . displacement; it went into kinetic energy.
+  EXPECT_NEAR(s.energy.work_gravity, mass * m.gravity.dot(v0 * t + 0.5 * m.gravity * t * t), 1e-9);
+  EXPECT_NEAR(s.energy.kinetic() - s.initial_energy, s.energy.work_gravity, 1e-9);
+}
+
+TEST(Step, FreeRotationKeepsAngularMomentum) {
+  Model m = stem(4);
+  m.gravity = Vec3::Zero();
+  State s = make_initial_state(m);
+  for (int n = 0; n < m.node_count(); ++n) {
+    // A rigid spin about the stem axis: no deformation, every node turns alike.
+    s.angular_velocity[n] = Vec3(50.0, 0.0, 0.0);
+  }
+  initialize_dynamics(m, s);
+  const Vec3 l0 = s.angular_momentum[2];
+  const double e0 = s.energy.kinetic();
+  for (int k = 0; k < 2000; ++k) step(m, s);
+  EXPECT_NEAR((s.angular_momentum[2] - l0).norm(), 0.0, 1e-9 * l0.norm());
+  EXPECT_NEAR(s.energy.kinetic(), e0, 1e-9 * e0);
+  // Turned by 50 rad/s * t about x.
+  const Quat expected(Eigen::AngleAxisd(50.0 * s.time, Vec3::UnitX()));
+  EXPECT_NEAR(s.orientation[2].angularDistance(expected), 0.0, 1e-9);
+}
+
+TEST(Step, PrescribedDisplacementIsFollowedExactly) {
+  Model m = stem(4);
+  m.gravity = Vec3::Zero();
+  ConstrainedNode c;
+  c.node = 2;
+  c.mask = 1u << 2;  // z
+  c.motion[2] = 0;
+  m.constrained_nodes.push_back(c);
+  PrescribedMotion pm;
+  pm.node = 2;
+  pm.dof = Dof::Z;
+  pm.history = PiecewiseLinear({0.0, 1e-3, 2e-3}, {0.0, -1e-4, 5e-5});
+  m.motions.push_back(pm);
+  State s = make_initial_state(m);
+  initialize_dynamics(m, s);
+  while (s.time < 3e-3) {
+    step(m, s);
+    ASSERT_NEAR(s.position[2].z(), pm.displacement(s.time), 1e-15);
+  }
+}
+
+TEST(Step, BlockedDofsStayPutAndReactionsBalanceTheLoad) {
+  Model m = stem(10);
+  m.gravity = Vec3::Zero();
+  m.local_damping = 0.7;
+  ConstrainedNode clamp;
+  clamp.node = 0;
+  clamp.mask = 0b111111;
+  m.constrained_nodes.push_back(clamp);
+  PointLoad load;
+  load.node = 10;
+  load.force = Vec3(0.0, 20.0, -50.0);
+  m.loads.push_back(load);
+  State s = make_initial_state(m);
+  initialize_dynamics(m, s);
+  for (int k = 0; k < 60000; ++k) step(m, s);
+  EXPECT_EQ(s.position[0], m.node_initial_position[0]);
+  EXPECT_EQ(s.orientation[0].coeffs(), m.node_initial_orientation[0].coeffs());
+  // Static equilibrium: the clamp takes the force and its moment about the clamp.
+  EXPECT_NEAR((s.reaction_force[0] + load.force).norm(), 0.0, 1e-6 * load.force.norm());
+  const Vec3 arm = s.position[10] - s.position[0];
+  EXPECT_NEAR((s.reaction_torque[0] + arm.cross(load.force)).norm(), 0.0, 1e-6 * load.force.norm());
+}
+
+}  // namespace
+}  // namespace stemdem
