@@ -18,9 +18,10 @@ BondEnergy evaluate_bond(const BondParams& b, BondState& s, const State& st, Vec
   const Quat& qi = st.orientation[i];
   Quat q_rel = qi.conjugate() * st.orientation[j];
   if (q_rel.w() < 0.0) q_rel.coeffs() = -q_rel.coeffs();
-  // Half rotation: normalise (1 + w, v).
-  Quat half(1.0 + q_rel.w(), q_rel.x(), q_rel.y(), q_rel.z());
-  half.normalize();
+  // Half rotation: (1 + w, v) normalised; for a unit q_rel its norm is sqrt(2 (1 + w)).
+  const double inv_norm = 1.0 / std::sqrt(2.0 * (1.0 + q_rel.w()));
+  const Quat half(inv_norm * (1.0 + q_rel.w()), inv_norm * q_rel.x(), inv_norm * q_rel.y(),
+                  inv_norm * q_rel.z());
   const Mat3 r_m = (qi * half).toRotationMatrix();
 
   const Vec3 theta = rotation_vector(q_rel);

@@ -38,8 +38,10 @@ inline Vec3 rotation_vector(const Quat& q_in) {
   const Vec3 v = sign * q_in.vec();
   const double s2 = v.squaredNorm();
   if (s2 < 0.0025 * w * w) {
-    const double t2 = s2 / (w * w);
-    return ((2.0 / w) * (1.0 - t2 * (1.0 / 3.0 - t2 * (1.0 / 5.0 - t2 * (1.0 / 7.0 - t2 / 9.0))))) * v;
+    const double inv_w = 1.0 / w;
+    const double t2 = s2 * inv_w * inv_w;
+    return ((2.0 * inv_w) *
+            (1.0 - t2 * (1.0 / 3.0 - t2 * (1.0 / 5.0 - t2 * (1.0 / 7.0 - t2 * (1.0 / 9.0)))))) * v;
   }
   return rotation_vector_large(w, v);
 }

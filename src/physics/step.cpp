@@ -233,7 +233,11 @@ void drift(const Model& m, State& s, double dt) {
     const Vec3 dx = dt * s.velocity[k];
     s.position[k] += dx;
     mass_weighted_displacement += m.node_mass[k] * dx;
-    s.orientation[k] = (exp_rotation(dt * s.angular_velocity[k]) * s.orientation[k]).normalized();
+    // Renormalise by one Newton step of 1/sqrt(n) about 1: the norm is 1 to round-off already,
+    // so this is exact to (n - 1)^2 and needs no square root.
+    Quat q = exp_rotation(dt * s.angular_velocity[k]) * s.orientation[k];
+    q.coeffs() *= 0.5 * (3.0 - q.squaredNorm());
+    s.orientation[k] = q;
   }
   s.energy.work_gravity += m.gravity.dot(mass_weighted_displacement);
 }
