@@ -4,9 +4,22 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <cmath>
+#include <cstdlib>
+#include <new>
 
 #include "physics/timestep.hpp"
+
+// Counts heap allocations of this test binary, to check that a step allocates nothing.
+static std::atomic<long> g_allocations{0};
+void* operator new(std::size_t size) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(size ? size : 1)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 namespace stemdem {
 namespace {
@@ -115,6 +128,43 @@ TEST(Step, BlockedDofsStayPutAndReactionsBalanceTheLoad) {
   EXPECT_NEAR((s.reaction_force[0] + load.force).norm(), 0.0, 1e-6 * load.force.norm());
   const Vec3 arm = s.position[10] - s.position[0];
   EXPECT_NEAR((s.reaction_torque[0] + arm.cross(load.force)).norm(), 0.0, 1e-6 * load.force.norm());
+}
+
+TEST(Step, AllocatesNothing) {
+  // Everything a step touches: bonds with damping, Cundall damping, a support, a prescribed
+  // motion, a ramped load, gravity, and a bond failure on the way.
+  Model m = stem(20);
+  m.local_damping = 0.1;
+  for (BondParams& b : m.bonds) b.c_bending = 1.0;
+  m.has_bond_damping = true;
+  ConstrainedNode clamp;
+  clamp.node = 0;
+  clamp.mask = 0b111111;
+  m.constrained_nodes.push_back(clamp);
+  ConstrainedNode drive;
+  drive.node = 20;
+  drive.mask = 1u << 2;
+  drive.motion[2] = 0;
+  m.constrained_nodes.push_back(drive);
+  PrescribedMotion pm;
+  pm.node = 20;
+  pm.dof = Dof::Z;
+  pm.from_velocity = true;
+  pm.history = PiecewiseLinear({0.0, 1e-3}, {0.0, -20.0});
+  m.motions.push_back(pm);
+  PointLoad load;
+  load.node = 10;
+  load.force = Vec3(0.0, 100.0, 0.0);
+  load.ramped = true;
+  load.ramp = PiecewiseLinear({0.0, 1e-3}, {0.0, 1.0});
+  m.loads.push_back(load);
+  State s = make_initial_state(m);
+  initialize_dynamics(m, s);
+  const long before = g_allocations.load();
+  for (int k = 0; k < 20000 && s.failures.empty(); ++k) step(m, s);
+  for (int k = 0; k < 100; ++k) step(m, s);
+  EXPECT_FALSE(s.failures.empty()) << "the drive should have broken a bond on the way";
+  EXPECT_EQ(g_allocations.load() - before, 0);
 }
 
 }  // namespace
