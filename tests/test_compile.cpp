@@ -1,2 +1,400 @@
-// placeholder: tests to come
+// Tests of compile(): ScenarioSpec (built here in C++) -> Model + initial State. Defaults are
+// resolved as documented, the geometry and masses match closed forms computed here, node
+// selectors pick the documented node, and inconsistent inputs are InputErrors naming the key.
+#include "scenario/compile.hpp"
+
+#include <fmt/format.h>
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdint>
+#include <numbers>
+#include <string>
+#include <vector>
+
+#include "validation/cases.hpp"
+
+namespace stemdem {
+namespace {
+
+using ::testing::HasSubstr;
+constexpr double kPi = std::numbers::pi;
+
+NodeSelectorSpec node_of(const std::string& stem, int node) {
+  NodeSelectorSpec s;
+  s.stem = stem;
+  s.node = node;
+  return s;
+}
+
+NodeSelectorSpec at_of(const std::string& stem, double at) {
+  NodeSelectorSpec s;
+  s.stem = stem;
+  s.at = at;
+  return s;
+}
+
+SupportSpec support(NodeSelectorSpec node, std::vector<Dof> fixed) {
+  SupportSpec s;
+  s.node = std::move(node);
+  s.fixed = std::move(fixed);
+  return s;
+}
+
+MotionSpec motion(NodeSelectorSpec node, Dof dof) {
+  MotionSpec m;
+  m.node = std::move(node);
+  m.dof = dof;
+  HistorySpec h;
+  h.times = {0.0, 1.0};
+  h.values = {0.0, -0.01};
+  m.displacement = h;
+  return m;
+}
+
+// A 1 m x 8 cm stem of 20 segments, 1 ms long run.
+ScenarioSpec beam(const MaterialSpec& material = validation_wood()) {
+  return beam_scenario(material, straight_stem("beam", 1.0, 0.08, 20), 1e-3);
+}
+
+// The InputError that compile throws (fails the test if none).
+InputError compile_error(const ScenarioSpec& spec) {
+  try {
+    compile(spec);
+  } catch (const InputError& e) {
+    return e;
+  }
+  ADD_FAILURE() << "compile() accepted the scenario";
+  return InputError({}, "", "");
+}
+
+const std::vector<Dof> kAll = {Dof::X, Dof::Y, Dof::Z, Dof::RX, Dof::RY, Dof::RZ};
+
+double relative(double a, double b) { return std::abs(a - b) / std::abs(b); }
+
+// --- Materials -----------------------------------------------------------------------------
+
+TEST(CompileMaterial, ShearModulusDefaultsToYoungsModulusOverSixteen) {
+  MaterialSpec mat = validation_wood();
+  mat.shear_modulus.reset();
+  const CompiledScenario sc = compile(beam(mat));
+  const double g = mat.youngs_modulus / 16.0;
+  EXPECT_DOUBLE_EQ(sc.model.stems[0].material.shear_modulus, g);
+  // And the bonds use it: k_shear = kappa G A / l0, k_twist = G J / l0.
+  const double r = 0.04, l0 = 0.05;
+  const double area = kPi * r * r, polar = kPi * std::pow(r, 4) / 2.0;
+  const BondParams& b = sc.model.bonds[0];
+  EXPECT_LT(relative(b.k_shear, mat.shear_factor * g * area / l0), 1e-12);
+  EXPECT_LT(relative(b.k_twist, g * polar / l0), 1e-12);
+}
+
+TEST(CompileMaterial, GivenShearModulusIsUsedAsIs) {
+  MaterialSpec mat = validation_wood();
+  mat.shear_modulus = 0.9e9;
+  const CompiledScenario sc = compile(beam(mat));
+  EXPECT_DOUBLE_EQ(sc.model.stems[0].material.shear_modulus, 0.9e9);
+}
+
+TEST(CompileMaterial, ElasticLimitRatioResolvesToRatioTimesModulusOfRupture) {
+  MaterialSpec mat = validation_wood();
+  mat.elastic_limit.reset();
+  mat.elastic_limit_ratio = 0.55;
+  const CompiledScenario sc = compile(beam(mat));
+  const double sigma_el = 0.55 * mat.modulus_of_rupture;
+  EXPECT_DOUBLE_EQ(sc.model.stems[0].material.elastic_limit, sigma_el);
+  // M_Elast = sigma_el I / r, M_Rupt = MOR I / r for every bond.
+  const double r = 0.04, inertia = kPi * std::pow(r, 4) / 4.0;
+  for (const BondParams& b : sc.model.bonds) {
+    EXPECT_LT(relative(b.bending.m_elast, sigma_el * inertia / r), 1e-12);
+    EXPECT_LT(relative(b.bending.m_rupt, mat.modulus_of_rupture * inertia / r), 1e-12);
+  }
+}
+
+TEST(CompileMaterial, ElasticLimitStressIsUsedAsIs) {
+  MaterialSpec mat = validation_wood();
+  mat.elastic_limit = 25e6;
+  const CompiledScenario sc = compile(beam(mat));
+  EXPECT_DOUBLE_EQ(sc.model.stems[0].material.elastic_limit, 25e6);
+}
+
+TEST(CompileMaterial, UnknownMaterialNameIsInputErrorNamingTheStemKey) {
+  ScenarioSpec spec = beam();
+  spec.stems[0].material = "oak";
+  const InputError e = compile_error(spec);
+  EXPECT_EQ(e.key(), "stems[0].material");
+  EXPECT_THAT(e.what(), HasSubstr("oak"));
+}
+
+// --- Geometry and masses --------------------------------------------------------------------
+
+TEST(CompileGeometry, TaperedStemHasLinearlyVaryingNodeRadii) {
+  ScenarioSpec spec = beam();
+  StemSpec& s = spec.stems[0];
+  s.diameter.reset();
+  s.base_diameter = 0.10;
+  s.top_diameter = 0.06;
+  s.end = Vec3(2.0, 0.0, 0.0);
+  s.segments = 8;
+  const CompiledScenario sc = compile(spec);
+  const Model& m = sc.model;
+  ASSERT_EQ(m.node_count(), 9);
+  for (int k = 0; k <= 8; ++k) {
+    const double expected = 0.05 + (0.03 - 0.05) * k / 8.0;
+    EXPECT_NEAR(m.node_radius[k], expected, 1e-15) << "node " << k;
+    EXPECT_NEAR(m.node_initial_position[k].x(), 2.0 * k / 8.0, 1e-15);
+  }
+  // Each bond has the mean radius of its two nodes.
+  for (int k = 0; k < 8; ++k)
+    EXPECT_NEAR(m.bonds[k].radius, 0.5 * (m.node_radius[k] + m.node_radius[k + 1]), 1e-15);
+}
+
+// The lumped mass of a segment is rho pi rbar^2 l0 with rbar the segment's mean radius: the
+// midpoint rule for the frustum, short of the frustum's rho pi l0 (ra^2 + ra rb + rb^2) / 3 by
+// rho pi l0 (ra - rb)^2 / 12. Summed over n equal segments of a linear taper from r_b to r_t:
+//   mass = rho pi L [(r_b^2 + r_b r_t + r_t^2) / 3 - (r_t - r_b)^2 / (12 n^2)].
+TEST(CompileGeometry, TaperedStemMassIsTheMidpointRuleOfTheFrustum) {
+  const double rho = validation_wood().density, length = 2.0, rb = 0.05, rt = 0.03;
+  for (int n : {1, 3, 8, 50}) {
+    SCOPED_TRACE(fmt::format("{} segments", n));
+    ScenarioSpec spec = beam();
+    StemSpec& s = spec.stems[0];
+    s.diameter.reset();
+    s.base_diameter = 2.0 * rb;
+    s.top_diameter = 2.0 * rt;
+    s.end = Vec3(length, 0.0, 0.0);
+    s.segments = n;
+    const CompiledScenario sc = compile(spec);
+    double total = 0.0;
+    for (double mass : sc.model.node_mass) total += mass;
+    const double frustum = rho * kPi * length * (rb * rb + rb * rt + rt * rt) / 3.0;
+    const double deficit = rho * kPi * length * (rt - rb) * (rt - rb) / (12.0 * n * n);
+    EXPECT_LT(relative(total, frustum - deficit), 1e-12);
+    // So it tends to the frustum's mass as 1/n^2.
+    EXPECT_LT(total, frustum);
+    EXPECT_LT(relative(total, frustum), 1.0 / (n * n));
+    // Half of each segment goes to each of its end nodes.
+    const double r0 = 0.5 * (sc.model.node_radius[0] + sc.model.node_radius[1]);
+    EXPECT_LT(relative(sc.model.node_mass[0], 0.5 * rho * kPi * r0 * r0 * length / n), 1e-12);
+  }
+}
+
+TEST(CompileGeometry, UniformStemMassIsDensityTimesCylinderVolume) {
+  const CompiledScenario sc = compile(beam());
+  double total = 0.0;
+  for (double mass : sc.model.node_mass) total += mass;
+  EXPECT_LT(relative(total, validation_wood().density * kPi * 0.04 * 0.04 * 1.0), 1e-12);
+}
+
+TEST(CompileGeometry, DirectionAndLengthGiveTheSameStemAsEnd) {
+  ScenarioSpec spec = beam();
+  StemSpec& s = spec.stems[0];
+  s.end.reset();
+  s.start = Vec3(1.0, 2.0, 3.0);
+  s.direction = Vec3(0.0, 3.0, 4.0);  // not a unit vector
+  s.length = 2.5;
+  const CompiledScenario sc = compile(spec);
+  const Vec3 last = sc.model.node_initial_position.back();
+  EXPECT_NEAR((last - Vec3(1.0, 2.0 + 1.5, 3.0 + 2.0)).norm(), 0.0, 1e-14);
+  EXPECT_DOUBLE_EQ(sc.model.stems[0].length, 2.5);
+}
+
+struct RoundingCase {
+  double segment_length;
+  int segments;  // round(1 m / segment_length), at least 1
+};
+
+class SegmentLengthRounding : public ::testing::TestWithParam<RoundingCase> {};
+
+TEST_P(SegmentLengthRounding, RoundsToNearestSegmentCountAtLeastOne) {
+  ScenarioSpec spec = beam();
+  spec.stems[0].segments.reset();
+  spec.stems[0].segment_length = GetParam().segment_length;
+  const CompiledScenario sc = compile(spec);
+  EXPECT_EQ(sc.model.bond_count(), GetParam().segments);
+  EXPECT_EQ(sc.model.stems[0].node_count, GetParam().segments + 1);
+  EXPECT_NEAR(sc.model.bonds[0].rest_length, 1.0 / GetParam().segments, 1e-15);
+}
+
+INSTANTIATE_TEST_SUITE_P(CompileGeometry, SegmentLengthRounding,
+                         ::testing::Values(RoundingCase{0.3, 3},     // 3.33 -> 3
+                                           RoundingCase{0.28, 4},    // 3.57 -> 4
+                                           RoundingCase{0.22, 5},    // 4.55 -> 5
+                                           RoundingCase{0.05, 20},   // exact
+                                           RoundingCase{0.045, 22},  // 22.2 -> 22
+                                           RoundingCase{0.7, 1},     // 1.43 -> 1
+                                           RoundingCase{5.0, 1}));   // 0.2 -> 0 -> at least 1
+
+// --- Node selectors -------------------------------------------------------------------------
+
+TEST(CompileSelectors, AtOneHalfSelectsTheMiddleNodeOfTheRightStem) {
+  ScenarioSpec spec = beam();
+  StemSpec second = straight_stem("second", 2.0, 0.05, 20);
+  second.start = Vec3(0.0, 1.0, 0.0);
+  second.end = Vec3(2.0, 1.0, 0.0);
+  spec.stems.push_back(second);
+  const CompiledScenario sc = compile(spec);
+  const Model& m = sc.model;
+  const NodeIndex first_of_second = m.stems[1].first_node;
+  EXPECT_EQ(first_of_second, 21);
+  EXPECT_EQ(resolve_node(m, at_of("beam", 0.5), "probe"), 10);
+  EXPECT_EQ(resolve_node(m, at_of("second", 0.5), "probe"), first_of_second + 10);
+  EXPECT_NEAR(m.node_initial_position[first_of_second + 10].x(), 1.0, 1e-15);
+  EXPECT_EQ(resolve_node(m, at_of("second", 0.0), "probe"), first_of_second);
+  EXPECT_EQ(resolve_node(m, at_of("second", 1.0), "probe"), first_of_second + 20);
+  // The nearest node: 0.26 of 20 segments is 5.2 -> node 5.
+  EXPECT_EQ(resolve_node(m, at_of("beam", 0.26), "probe"), 5);
+}
+
+TEST(CompileSelectors, NegativeNodeIndexCountsFromTheEnd) {
+  const CompiledScenario sc = compile(beam());
+  EXPECT_EQ(resolve_node(sc.model, node_of("beam", -1), "k"), 20);
+  EXPECT_EQ(resolve_node(sc.model, node_of("beam", -21), "k"), 0);
+}
+
+TEST(CompileSelectors, OutOfRangeNodeOrUnknownStemIsInputErrorNamingTheKey) {
+  const CompiledScenario sc = compile(beam());
+  try {
+    resolve_node(sc.model, node_of("beam", 21), "supports[3]");
+    ADD_FAILURE() << "node 21 of 21 nodes accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.key(), "supports[3].node");
+  }
+  try {
+    resolve_node(sc.model, node_of("trunk", 0), "loads[0]");
+    ADD_FAILURE() << "unknown stem accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.key(), "loads[0].stem");
+  }
+}
+
+TEST(CompileSelectors, ProbeAtHalfIsTheMiddleNodeWithUnitDirectionAndItsLoads) {
+  ScenarioSpec spec = beam();
+  LoadSpec load;
+  load.node = node_of("beam", 10);
+  load.force = Vec3(0.0, 0.0, -1.0);
+  spec.loads.push_back(load);
+  spec.supports.push_back(support(node_of("beam", 10), {Dof::Y}));
+  ProbeSpec probe;
+  probe.node = at_of("beam", 0.5);
+  probe.direction = Vec3(0.0, 0.0, -2.0);
+  spec.output.probe = probe;
+  const CompiledScenario sc = compile(spec);
+  ASSERT_TRUE(sc.probe);
+  EXPECT_EQ(sc.probe->node, 10);
+  EXPECT_NEAR((sc.probe->direction - Vec3(0.0, 0.0, -1.0)).norm(), 0.0, 1e-15);
+  ASSERT_GE(sc.probe->constrained_index, 0);
+  const auto index = static_cast<std::size_t>(sc.probe->constrained_index);
+  EXPECT_EQ(sc.model.constrained_nodes[index].node, 10);
+  EXPECT_EQ(sc.probe->loads, std::vector<int>{0});
+}
+
+// --- Supports and motions -------------------------------------------------------------------
+
+TEST(CompileConstraints, MotionOnADofFixedBySupportIsInputErrorNamingMotionsDof) {
+  ScenarioSpec spec = beam();
+  spec.supports.push_back(support(node_of("beam", 10), {Dof::Z}));
+  spec.motions.push_back(motion(at_of("beam", 0.5), Dof::Z));  // the same node, by `at`
+  const InputError e = compile_error(spec);
+  EXPECT_EQ(e.key(), "motions[0].dof");
+  EXPECT_THAT(e.what(), HasSubstr("motions[0].dof"));
+}
+
+TEST(CompileConstraints, MotionOnAClampedNodeIsInputError) {
+  ScenarioSpec spec = beam();
+  spec.supports.push_back(support(node_of("beam", 0), kAll));
+  spec.motions.push_back(motion(node_of("beam", 0), Dof::RY));
+  EXPECT_EQ(compile_error(spec).key(), "motions[0].dof");
+}
+
+TEST(CompileConstraints, SecondMotionOnTheSameDofIsInputErrorNamingIt) {
+  ScenarioSpec spec = beam();
+  spec.motions.push_back(motion(node_of("beam", 5), Dof::Z));
+  spec.motions.push_back(motion(node_of("beam", 5), Dof::Z));
+  EXPECT_EQ(compile_error(spec).key(), "motions[1].dof");
+}
+
+TEST(CompileConstraints, MotionOnAnotherDofOfASupportedNodeSharesItsConstrainedNode) {
+  ScenarioSpec spec = beam();
+  spec.supports.push_back(support(node_of("beam", 10), {Dof::Y}));
+  spec.motions.push_back(motion(node_of("beam", 10), Dof::Z));
+  const CompiledScenario sc = compile(spec);
+  ASSERT_EQ(sc.model.constrained_nodes.size(), 1u);
+  const ConstrainedNode& c = sc.model.constrained_nodes[0];
+  EXPECT_EQ(c.node, 10);
+  EXPECT_EQ(c.mask, (1u << 1) | (1u << 2));
+  EXPECT_EQ(c.motion[2], 0);
+  EXPECT_EQ(c.motion[1], -1);
+}
+
+// --- Time step ------------------------------------------------------------------------------
+
+TEST(CompileTimeStep, AutomaticStepIsTheSafetyFractionOfTheStabilityLimit) {
+  ScenarioSpec spec = beam();
+  spec.simulation.time_step_safety = 0.3;
+  const CompiledScenario sc = compile(spec);
+  EXPECT_TRUE(sc.automatic_time_step);
+  ASSERT_GT(sc.stability.critical_time_step, 0.0);
+  EXPECT_DOUBLE_EQ(sc.model.time_step, 0.3 * sc.stability.critical_time_step);
+  // The fewest steps that cover the duration.
+  const double dt = sc.model.time_step, duration = spec.simulation.duration;
+  EXPECT_GE(static_cast<double>(sc.step_count) * dt, duration * (1.0 - 1e-9));
+  EXPECT_LT(static_cast<double>(sc.step_count - 1) * dt, duration);
+  EXPECT_DOUBLE_EQ(sc.history_interval, spec.simulation.duration / 2000.0);
+}
+
+TEST(CompileTimeStep, StepAtOrAboveTheStabilityLimitIsInputErrorGivingTheLimit) {
+  const double limit = compile(beam()).stability.critical_time_step;
+  for (double factor : {1.0, 1.5, 100.0}) {
+    SCOPED_TRACE(factor);
+    ScenarioSpec spec = beam();
+    spec.simulation.time_step = factor * limit;
+    const InputError e = compile_error(spec);
+    EXPECT_EQ(e.key(), "simulation.time_step");
+    EXPECT_THAT(e.what(), HasSubstr("stability limit"));
+    EXPECT_THAT(e.what(), HasSubstr(fmt::format("{:.6g}", limit)));
+  }
+}
+
+TEST(CompileTimeStep, StepJustBelowTheStabilityLimitIsAccepted) {
+  const double limit = compile(beam()).stability.critical_time_step;
+  ScenarioSpec spec = beam();
+  spec.simulation.time_step = 0.99 * limit;
+  const CompiledScenario sc = compile(spec);
+  EXPECT_FALSE(sc.automatic_time_step);
+  EXPECT_DOUBLE_EQ(sc.model.time_step, 0.99 * limit);
+}
+
+// --- Initial state --------------------------------------------------------------------------
+
+TEST(CompileInitialState, InitialVelocityOfAStemSetsEveryFreeNodeAndSparesBlockedDofs) {
+  ScenarioSpec spec = beam();
+  spec.supports.push_back(support(node_of("beam", 0), kAll));
+  InitialVelocitySpec iv;
+  iv.stem = "beam";
+  iv.velocity = Vec3(0.0, 0.0, 0.05);
+  spec.initial_velocities.push_back(iv);
+  const CompiledScenario sc = compile(spec);
+  const State& s = sc.initial_state;
+  EXPECT_EQ(s.velocity[0], Vec3::Zero()) << "the clamped node stays at rest";
+  for (int k = 1; k <= 20; ++k) EXPECT_EQ(s.velocity[k], Vec3(0.0, 0.0, 0.05)) << "node " << k;
+  // Kinetic energy of the free nodes, 1/2 m v^2.
+  double mass = 0.0;
+  for (int k = 1; k <= 20; ++k) mass += sc.model.node_mass[k];
+  EXPECT_LT(relative(s.initial_energy, 0.5 * mass * 0.05 * 0.05), 1e-12);
+}
+
+TEST(CompileInitialState, InitialVelocityOfOneNodeSetsOnlyThatNode) {
+  ScenarioSpec spec = beam();
+  InitialVelocitySpec iv;
+  iv.stem = "beam";
+  iv.node = node_of("beam", -1);
+  iv.velocity = Vec3(0.1, 0.0, 0.0);
+  spec.initial_velocities.push_back(iv);
+  const CompiledScenario sc = compile(spec);
+  for (int k = 0; k < 20; ++k) EXPECT_EQ(sc.initial_state.velocity[k], Vec3::Zero());
+  EXPECT_EQ(sc.initial_state.velocity[20], Vec3(0.1, 0.0, 0.0));
+}
+
+}  // namespace
+}  // namespace stemdem

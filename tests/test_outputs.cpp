@@ -1,2 +1,370 @@
-// placeholder: tests to come
+// Tests of the run files (io/outputs.hpp, io/csv.hpp): the layout of history.csv, bonds.csv and
+// summary.json on short runs, numbers that read back exactly, and atomic writing that leaves no
+// temporary file behind and reports the path when it fails.
+#include "io/outputs.hpp"
+
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <numbers>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "io/csv.hpp"
+#include "run/runner.hpp"
+#include "scenario/compile.hpp"
+#include "validation/cases.hpp"
+
+namespace stemdem {
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+constexpr double kPi = std::numbers::pi;
+
+std::vector<std::string> lines_of(const std::string& text) {
+  std::vector<std::string> out;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) out.push_back(line);
+  return out;
+}
+
+std::vector<std::string> cells_of(const std::string& line) {
+  std::vector<std::string> out;
+  std::string cell;
+  std::istringstream in(line);
+  while (std::getline(in, cell, ',')) out.push_back(cell);
+  if (!line.empty() && line.back() == ',') out.emplace_back();
+  return out;
+}
+
+std::string read_text(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+double to_double(const std::string& cell) {
+  std::size_t used = 0;
+  const double v = std::stod(cell, &used);
+  EXPECT_EQ(used, cell.size()) << "'" << cell << "' is not a plain number";
+  return v;
+}
+
+NodeSelectorSpec node_of(const std::string& stem, int node) {
+  NodeSelectorSpec s;
+  s.stem = stem;
+  s.node = node;
+  return s;
+}
+
+// A 1 m x 8 cm cantilever of 10 segments under a 1 kN tip force, 2 ms, probe at the tip.
+ScenarioSpec short_cantilever() {
+  ScenarioSpec spec = beam_scenario(validation_wood(), straight_stem("beam", 1.0, 0.08, 10), 2e-3);
+  SupportSpec clamp;
+  clamp.node = node_of("beam", 0);
+  clamp.fixed = {Dof::X, Dof::Y, Dof::Z, Dof::RX, Dof::RY, Dof::RZ};
+  spec.supports.push_back(clamp);
+  LoadSpec load;
+  load.node = node_of("beam", -1);
+  load.force = Vec3(0.0, 0.0, -1000.0);
+  spec.loads.push_back(load);
+  ProbeSpec probe;
+  probe.node = node_of("beam", -1);
+  spec.output.probe = probe;
+  spec.output.history_interval = 1e-4;
+  return spec;
+}
+
+// One 5 cm bond turned to failure at its free end (user time step: no DOF is free).
+ScenarioSpec breaking_bond() {
+  ScenarioSpec spec = beam_scenario(validation_wood(), straight_stem("bond", 0.05, 0.08, 1), 0.02);
+  SupportSpec clamp;
+  clamp.node = node_of("bond", 0);
+  clamp.fixed = {Dof::X, Dof::Y, Dof::Z, Dof::RX, Dof::RY, Dof::RZ};
+  spec.supports.push_back(clamp);
+  SupportSpec guide;
+  guide.node = node_of("bond", 1);
+  guide.fixed = {Dof::X, Dof::Y, Dof::Z, Dof::RX, Dof::RZ};
+  spec.supports.push_back(guide);
+  MotionSpec turn;
+  turn.node = node_of("bond", 1);
+  turn.dof = Dof::RY;
+  HistorySpec h;
+  h.times = {0.0, 0.02};
+  h.values = {0.0, 0.05};  // [rad], far past the rupture rotation (0.0135 rad)
+  turn.displacement = h;
+  spec.motions.push_back(turn);
+  spec.simulation.time_step = 1e-5;
+  spec.output.history_interval = 1e-3;
+  return spec;
+}
+
+class TempDir : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    std::string pattern = (fs::temp_directory_path() / "stemdem_outputs_XXXXXX").string();
+    ASSERT_NE(::mkdtemp(pattern.data()), nullptr);
+    dir_ = pattern;
+  }
+  void TearDown() override {
+    std::error_code ec;
+    fs::remove_all(dir_, ec);
+  }
+  std::vector<std::string> entries() const {
+    std::vector<std::string> out;
+    for (const fs::directory_entry& e : fs::directory_iterator(dir_))
+      out.push_back(e.path().filename().string());
+    std::sort(out.begin(), out.end());
+    return out;
+  }
+  fs::path dir_;
+};
+
+// --- history.csv ----------------------------------------------------------------------------
+
+TEST(HistoryCsv, HandMadeTableGivesHeaderWithUnitsAndOneLinePerRow) {
+  HistoryTable t;
+  t.names = {"time", "load"};
+  t.units = {"s", "N"};
+  t.values = {0.0, 1.5, 0.25, -3.0};
+  EXPECT_EQ(history_csv(t), "time [s],load [N]\n0,1.5\n0.25,-3\n");
+}
+
+TEST(HistoryCsv, RunHistoryHasNameUnitHeaderFullRowsAndExactNumbers) {
+  const CompiledScenario sc = compile(short_cantilever());
+  const RunResult r = run(sc);
+  const HistoryTable& t = r.history;
+  const std::string csv = history_csv(t);
+  ASSERT_FALSE(csv.empty());
+  EXPECT_EQ(csv.back(), '\n');
+  const std::vector<std::string> lines = lines_of(csv);
+  ASSERT_EQ(lines.size(), t.row_count() + 1);
+  const std::vector<std::string> header = cells_of(lines[0]);
+  ASSERT_EQ(header.size(), t.column_count());
+  EXPECT_EQ(header[0], "time [s]");
+  for (std::size_t c = 0; c < header.size(); ++c)
+    EXPECT_EQ(header[c], t.names[c] + " [" + t.units[c] + "]");
+  for (std::size_t row = 0; row < t.row_count(); ++row) {
+    const std::vector<std::string> cells = cells_of(lines[row + 1]);
+    ASSERT_EQ(cells.size(), t.column_count()) << "row " << row;
+    for (std::size_t c = 0; c < cells.size(); ++c)
+      ASSERT_EQ(to_double(cells[c]), t.at(row, c)) << "row " << row << " column " << header[c];
+  }
+}
+
+// --- bonds.csv ------------------------------------------------------------------------------
+
+TEST(BondsCsv, OneRowPerBondWithStrengthsFromTheMaterial) {
+  const ScenarioSpec spec = short_cantilever();
+  const CompiledScenario sc = compile(spec);
+  const RunResult r = run(sc);
+  const std::vector<std::string> lines = lines_of(bonds_csv(sc, r.final_state));
+  ASSERT_EQ(lines.size(), 1u + 10u);
+  const std::vector<std::string> header = cells_of(lines[0]);
+  EXPECT_EQ(std::vector<std::string>(header.begin(), header.begin() + 4),
+            (std::vector<std::string>{"stem", "bond", "node_i", "node_j"}));
+  // Every quantity with a unit is written "name [unit]".
+  for (const std::string& cell : header) {
+    if (cell != "stem" && cell != "bond" && cell != "node_i" && cell != "node_j" &&
+        cell != "yielded" && cell != "broken") {
+      EXPECT_THAT(cell, ::testing::MatchesRegex(R"([a-z_]+ \[[^] ]+\])")) << cell;
+    }
+  }
+  auto col = [&](const std::string& name) {
+    const auto it = std::find(header.begin(), header.end(), name);
+    EXPECT_NE(it, header.end()) << name;
+    return static_cast<std::size_t>(it - header.begin());
+  };
+  const MaterialSpec mat = validation_wood();
+  const double r0 = 0.04, inertia = kPi * std::pow(r0, 4) / 4.0;
+  for (std::size_t b = 0; b < 10; ++b) {
+    const std::vector<std::string> cells = cells_of(lines[b + 1]);
+    ASSERT_EQ(cells.size(), header.size());
+    EXPECT_EQ(cells[0], "beam");
+    EXPECT_EQ(cells[1], std::to_string(b));
+    EXPECT_EQ(cells[2], std::to_string(b));
+    EXPECT_EQ(cells[3], std::to_string(b + 1));
+    const double midpoint = 0.1 * (static_cast<double>(b) + 0.5);  // moved by < 1 mm
+    EXPECT_NEAR(to_double(cells[col("midpoint_x [m]")]), midpoint, 1e-3);
+    EXPECT_NEAR(to_double(cells[col("m_elast [N*m]")]), *mat.elastic_limit * inertia / r0,
+                1e-9 * *mat.elastic_limit * inertia / r0);
+    const double m_rupt = mat.modulus_of_rupture * inertia / r0;
+    EXPECT_NEAR(to_double(cells[col("m_rupt [N*m]")]), m_rupt, 1e-9 * m_rupt);
+    const double moment = to_double(cells[col("bending_moment [N*m]")]);
+    EXPECT_NEAR(to_double(cells[col("utilisation [-]")]), moment / m_rupt, 1e-12);
+    EXPECT_EQ(cells[col("yielded")], "0");
+    EXPECT_EQ(cells[col("broken")], "0");
+    EXPECT_EQ(to_double(cells[col("broken_time [s]")]), -1.0);
+  }
+  // The root bond carries a bending moment.
+  EXPECT_GT(to_double(cells_of(lines[1])[col("bending_moment [N*m]")]), 0.0);
+}
+
+TEST(BondsCsv, BrokenBondIsMarkedWithItsTimeAndCarriesNothing) {
+  const CompiledScenario sc = compile(breaking_bond());
+  const RunResult r = run(sc);
+  ASSERT_EQ(r.final_state.failures.size(), 1u);
+  const std::vector<std::string> lines = lines_of(bonds_csv(sc, r.final_state));
+  ASSERT_EQ(lines.size(), 2u);
+  const std::vector<std::string> header = cells_of(lines[0]);
+  const std::vector<std::string> cells = cells_of(lines[1]);
+  auto value = [&](const std::string& name) {
+    const auto it = std::find(header.begin(), header.end(), name);
+    EXPECT_NE(it, header.end()) << name;
+    return cells[static_cast<std::size_t>(it - header.begin())];
+  };
+  EXPECT_EQ(value("broken"), "1");
+  EXPECT_EQ(value("yielded"), "1");
+  EXPECT_EQ(to_double(value("broken_time [s]")), r.final_state.failures[0].time);
+  EXPECT_EQ(to_double(value("bending_moment [N*m]")), 0.0);
+  EXPECT_GT(to_double(value("plastic_work [J]")), 0.0);
+}
+
+// --- summary.json ---------------------------------------------------------------------------
+
+TEST(SummaryJson, RecordsTheTimeStepStepsCurveAndEnergyOfTheRun) {
+  const ScenarioSpec spec = short_cantilever();
+  const CompiledScenario sc = compile(spec);
+  const RunResult r = run(sc);
+  const nlohmann::json j = summary_json(sc, r);
+  for (const char* key : {"stemdem_version", "inputs", "time_step", "steps", "end_time",
+                          "wall_time", "peak_load", "deflection_at_peak", "elastic_stiffness",
+                          "first_yield", "failures", "energy", "units"})
+    EXPECT_TRUE(j.contains(key)) << key;
+  EXPECT_EQ(j["time_step"]["dt"].get<double>(), sc.model.time_step);
+  EXPECT_EQ(j["time_step"]["automatic"].get<bool>(), true);
+  EXPECT_EQ(j["time_step"]["stability_limit"].get<double>(), sc.stability.critical_time_step);
+  EXPECT_EQ(j["steps"].get<std::int64_t>(), r.steps);
+  EXPECT_EQ(j["end_time"].get<double>(), r.end_time);
+  EXPECT_EQ(j["peak_load"].get<double>(), r.peak_load);
+  EXPECT_TRUE(j["failures"].is_array());
+  EXPECT_TRUE(j["failures"].empty());
+  const EnergyLedger& e = r.final_state.energy;
+  EXPECT_EQ(j["energy"]["kinetic_translation"].get<double>(), e.kinetic_translation);
+  EXPECT_EQ(j["energy"]["elastic_bending"].get<double>(), e.elastic_bending);
+  EXPECT_EQ(j["energy"]["work_external_loads"].get<double>(), e.work_external_loads);
+  EXPECT_EQ(j["energy"]["balance_error"].get<double>(), energy_balance_error(r.final_state));
+  // It survives a round trip through text.
+  EXPECT_EQ(nlohmann::json::parse(j.dump(2)), j);
+}
+
+TEST(SummaryJson, InputsShowResolvedDefaultsAndTheStemMass) {
+  ScenarioSpec spec = short_cantilever();
+  spec.materials[0].shear_modulus.reset();
+  const CompiledScenario sc = compile(spec);
+  const RunResult r = run(sc);
+  const nlohmann::json in = summary_json(sc, r)["inputs"];
+  const MaterialSpec mat = validation_wood();
+  const nlohmann::json stem = in["stems"][0];
+  EXPECT_EQ(stem["name"], "beam");
+  EXPECT_EQ(stem["segments"].get<int>(), 10);
+  EXPECT_DOUBLE_EQ(stem["material"]["shear_modulus"].get<double>(), mat.youngs_modulus / 16.0);
+  EXPECT_DOUBLE_EQ(stem["base_diameter"].get<double>(), 0.08);
+  const double mass = mat.density * kPi * 0.04 * 0.04 * 1.0;
+  EXPECT_NEAR(stem["mass"].get<double>(), mass, 1e-12 * mass);
+  ASSERT_EQ(in["constraints"].size(), 1u);
+  EXPECT_EQ(in["constraints"][0]["fixed"].size(), 6u);
+  ASSERT_EQ(in["loads"].size(), 1u);
+  EXPECT_EQ(in["loads"][0]["node"], "beam:10");
+  EXPECT_EQ(in["probe"]["node"], "beam:10");
+}
+
+TEST(SummaryJson, ListsEachFailureWithStemBondTimeAndMoment) {
+  const CompiledScenario sc = compile(breaking_bond());
+  const RunResult r = run(sc);
+  const nlohmann::json j = summary_json(sc, r);
+  ASSERT_EQ(j["failures"].size(), 1u);
+  const nlohmann::json f = j["failures"][0];
+  EXPECT_EQ(f["stem"], "bond");
+  EXPECT_EQ(f["bond"].get<int>(), 0);
+  EXPECT_EQ(f["time"].get<double>(), r.final_state.failures[0].time);
+  EXPECT_EQ(f["moment"].get<double>(), sc.model.bonds[0].bending.m_rupt);
+  EXPECT_EQ(f["position"].size(), 3u);
+  EXPECT_EQ(j["time_step"]["automatic"].get<bool>(), false);
+}
+
+// --- Writing files --------------------------------------------------------------------------
+
+using WriteFile = TempDir;
+
+TEST_F(WriteFile, WritesTheTextAndLeavesNoTemporaryFile) {
+  const fs::path path = dir_ / "out.csv";
+  write_file_atomically(path.string(), "a,b\n1,2\n");
+  EXPECT_EQ(read_text(path), "a,b\n1,2\n");
+  EXPECT_EQ(entries(), std::vector<std::string>{"out.csv"});
+}
+
+TEST_F(WriteFile, ReplacesAnExistingFileWhole) {
+  const fs::path path = dir_ / "out.csv";
+  write_file_atomically(path.string(), std::string(10000, 'x'));
+  write_file_atomically(path.string(), "short\n");
+  EXPECT_EQ(read_text(path), "short\n");
+  EXPECT_EQ(entries(), std::vector<std::string>{"out.csv"});
+}
+
+TEST_F(WriteFile, PathUnderARegularFileThrowsNamingThePath) {
+  const fs::path file = dir_ / "plain";
+  write_file_atomically(file.string(), "not a folder\n");
+  const std::string path = (file / "out.csv").string();
+  try {
+    write_file_atomically(path, "text");
+    ADD_FAILURE() << "no error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_THAT(e.what(), HasSubstr(path));
+  }
+  EXPECT_EQ(entries(), std::vector<std::string>{"plain"});
+  EXPECT_EQ(read_text(file), "not a folder\n");
+}
+
+TEST_F(WriteFile, FailedRenameOverAFolderThrowsAndRemovesTheTemporaryFile) {
+  const fs::path target = dir_ / "folder";
+  fs::create_directory(target);
+  try {
+    write_file_atomically(target.string(), "text");
+    ADD_FAILURE() << "renaming a file over a folder succeeded";
+  } catch (const std::runtime_error& e) {
+    EXPECT_THAT(e.what(), HasSubstr(target.string()));
+  }
+  EXPECT_EQ(entries(), std::vector<std::string>{"folder"});
+  EXPECT_TRUE(fs::is_directory(target));
+}
+
+TEST_F(WriteFile, RunOutputsCreateNestedFolderWithTheThreeFiles) {
+  const CompiledScenario sc = compile(short_cantilever());
+  const RunResult r = run(sc);
+  const fs::path out = dir_ / "a" / "b";
+  write_run_outputs(out.string(), sc, r);
+  std::vector<std::string> files;
+  for (const fs::directory_entry& e : fs::directory_iterator(out))
+    files.push_back(e.path().filename().string());
+  std::sort(files.begin(), files.end());
+  EXPECT_EQ(files, (std::vector<std::string>{"bonds.csv", "history.csv", "summary.json"}));
+  EXPECT_EQ(read_text(out / "history.csv"), history_csv(r.history));
+  EXPECT_EQ(read_text(out / "bonds.csv"), bonds_csv(sc, r.final_state));
+  EXPECT_EQ(nlohmann::json::parse(read_text(out / "summary.json")), summary_json(sc, r));
+}
+
+TEST_F(WriteFile, RunOutputsUnderARegularFileThrowNamingTheFolder) {
+  const CompiledScenario sc = compile(short_cantilever());
+  const RunResult r = run(sc);
+  const fs::path file = dir_ / "plain";
+  write_file_atomically(file.string(), "x");
+  const std::string out = (file / "run").string();
+  try {
+    write_run_outputs(out, sc, r);
+    ADD_FAILURE() << "no error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_THAT(e.what(), HasSubstr(out));
+  }
+}
+
+}  // namespace
+}  // namespace stemdem

@@ -1,2 +1,265 @@
-// placeholder: tests to come
+// Tests of the runner (run/runner.hpp): the history table, sampling every history_interval, the
+// probe, stopping after a failure, the energy balance and the detection of an unstable run.
+#include "run/runner.hpp"
+
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "scenario/compile.hpp"
+#include "validation/cases.hpp"
+
+namespace stemdem {
+namespace {
+
+using ::testing::HasSubstr;
+
+NodeSelectorSpec node_of(const std::string& stem, int node) {
+  NodeSelectorSpec s;
+  s.stem = stem;
+  s.node = node;
+  return s;
+}
+
+// A 1 m x 8 cm cantilever of 20 segments under a constant tip force F, probe at the tip.
+ScenarioSpec cantilever(double duration, double force = 1000.0) {
+  ScenarioSpec spec =
+      beam_scenario(validation_wood(), straight_stem("beam", 1.0, 0.08, 20), duration);
+  SupportSpec clamp;
+  clamp.node = node_of("beam", 0);
+  clamp.fixed = {Dof::X, Dof::Y, Dof::Z, Dof::RX, Dof::RY, Dof::RZ};
+  spec.supports.push_back(clamp);
+  LoadSpec load;
+  load.node = node_of("beam", -1);
+  load.force = Vec3(0.0, 0.0, -force);
+  spec.loads.push_back(load);
+  ProbeSpec probe;
+  probe.node = node_of("beam", -1);
+  probe.direction = Vec3(0.0, 0.0, -1.0);
+  spec.output.probe = probe;
+  return spec;
+}
+
+// One 5 cm bond whose free end is turned about y at a constant rate until it breaks, well
+// before `duration`. Every DOF is fixed or driven, so the time step is given.
+ScenarioSpec breaking_bond(double duration) {
+  ScenarioSpec spec =
+      beam_scenario(validation_wood(), straight_stem("bond", 0.05, 0.08, 1), duration);
+  SupportSpec clamp;
+  clamp.node = node_of("bond", 0);
+  clamp.fixed = {Dof::X, Dof::Y, Dof::Z, Dof::RX, Dof::RY, Dof::RZ};
+  spec.supports.push_back(clamp);
+  SupportSpec guide;
+  guide.node = node_of("bond", 1);
+  guide.fixed = {Dof::X, Dof::Y, Dof::Z, Dof::RX, Dof::RZ};
+  spec.supports.push_back(guide);
+  MotionSpec turn;
+  turn.node = node_of("bond", 1);
+  turn.dof = Dof::RY;
+  HistorySpec h;
+  h.times = {0.0};
+  h.values = {1.0};  // [rad/s]: the rupture rotation, 4.33 theta_el = 0.0135 rad, comes at 13.5 ms
+  turn.velocity = h;
+  spec.motions.push_back(turn);
+  spec.simulation.time_step = 1e-5;
+  return spec;
+}
+
+// --- HistoryTable ---------------------------------------------------------------------------
+
+HistoryTable small_table() {
+  HistoryTable t;
+  t.names = {"time", "load", "deflection"};
+  t.units = {"s", "N", "m"};
+  t.values = {0.0, 10.0, 0.001,  //
+              0.1, 20.0, 0.002,  //
+              0.2, 30.0, 0.004};
+  return t;
+}
+
+TEST(HistoryTable, ColumnGivesTheIndexOfANameAndThrowsForAnUnknownOne) {
+  const HistoryTable t = small_table();
+  EXPECT_EQ(t.column_count(), 3u);
+  EXPECT_EQ(t.row_count(), 3u);
+  EXPECT_EQ(t.column("time"), 0u);
+  EXPECT_EQ(t.column("deflection"), 2u);
+  EXPECT_THROW(t.column("Load"), std::out_of_range);
+  EXPECT_THROW(t.column(""), std::out_of_range);
+}
+
+TEST(HistoryTable, SeriesIsOneColumnInRowOrder) {
+  const HistoryTable t = small_table();
+  EXPECT_EQ(t.series("load"), (std::vector<double>{10.0, 20.0, 30.0}));
+  EXPECT_EQ(t.series("deflection"), (std::vector<double>{0.001, 0.002, 0.004}));
+  EXPECT_DOUBLE_EQ(t.at(1, 2), 0.002);
+  EXPECT_THROW(t.series("energy"), std::out_of_range);
+}
+
+TEST(HistoryTable, EmptyTableHasNoRows) {
+  const HistoryTable t;
+  EXPECT_EQ(t.row_count(), 0u);
+  EXPECT_EQ(t.column_count(), 0u);
+}
+
+TEST(HistoryTable, RunHistoryHasTimeProbeReactionAndEnergyColumns) {
+  const CompiledScenario sc = compile(cantilever(1e-3));
+  const RunResult r = run(sc);
+  const HistoryTable& t = r.history;
+  ASSERT_EQ(t.names.size(), t.units.size());
+  EXPECT_EQ(t.names[0], "time");
+  EXPECT_EQ(t.units[0], "s");
+  EXPECT_EQ(t.units[t.column("load")], "N");
+  EXPECT_EQ(t.units[t.column("deflection")], "m");
+  for (const char* axis : {"x", "y", "z"})
+    EXPECT_EQ(t.units[t.column(std::string("reaction_beam_node0_") + axis)], "N");
+  EXPECT_EQ(t.units[t.column("energy_kinetic_translation")], "J");
+  EXPECT_EQ(t.units[t.column("energy_plastic_work")], "J");
+  EXPECT_NO_THROW(t.column("energy_balance_error"));
+  EXPECT_NO_THROW(t.column("broken_bonds"));
+  EXPECT_EQ(t.values.size(), t.row_count() * t.column_count());
+}
+
+// --- Sampling -------------------------------------------------------------------------------
+
+TEST(Runner, HistoryRowsAreSpacedByTheHistoryInterval) {
+  ScenarioSpec spec = cantilever(5e-3);
+  const double interval = 2.5e-4;
+  spec.output.history_interval = interval;
+  const CompiledScenario sc = compile(spec);
+  const double dt = sc.model.time_step;
+  ASSERT_LT(dt, interval);
+  const RunResult r = run(sc);
+  const std::vector<double> t = r.history.series("time");
+  ASSERT_GE(t.size(), 2u);
+  EXPECT_EQ(t.front(), 0.0);
+  EXPECT_DOUBLE_EQ(t.back(), r.end_time) << "the last step is always recorded";
+  // Row k is the first step at or after k * interval.
+  const std::size_t sampled = t.size() - (std::fmod(r.end_time, interval) > dt ? 1 : 0);
+  for (std::size_t k = 1; k < sampled; ++k) {
+    const double target = static_cast<double>(k) * interval;
+    EXPECT_GE(t[k], target * (1.0 - 1e-9)) << "row " << k;
+    EXPECT_LT(t[k], target + dt * (1.0 + 1e-9)) << "row " << k;
+  }
+  // So there is one row per interval, plus the initial row (and the final one if off-grid).
+  const auto intervals = static_cast<std::size_t>(std::floor(r.end_time / interval + 1e-9));
+  EXPECT_GE(t.size(), intervals + 1);
+  EXPECT_LE(t.size(), intervals + 2);
+}
+
+TEST(Runner, DefaultHistoryIntervalGivesAbout2000RowsOverALongRun) {
+  const CompiledScenario sc = compile(cantilever(0.02));
+  ASSERT_GT(sc.step_count, 4000) << "more steps than rows, or every step is a row";
+  const RunResult r = run(sc);
+  EXPECT_GE(r.history.row_count(), 2000u);
+  EXPECT_LE(r.history.row_count(), 2002u);
+}
+
+// --- Probe ----------------------------------------------------------------------------------
+
+TEST(Runner, ProbeReadsThePointLoadAndTheDisplacementAlongItsDirection) {
+  const double force = 1000.0;
+  const CompiledScenario sc = compile(cantilever(2e-3, force));
+  EXPECT_DOUBLE_EQ(probe_load(sc, sc.initial_state), force);
+  EXPECT_EQ(probe_deflection(sc, sc.initial_state), 0.0);
+  const RunResult r = run(sc);
+  const State& s = r.final_state;
+  const NodeIndex tip = sc.model.node_count() - 1;
+  EXPECT_DOUBLE_EQ(probe_deflection(sc, s),
+                   -(s.position[tip] - sc.model.node_initial_position[tip]).z());
+  EXPECT_GT(probe_deflection(sc, s), 0.0) << "the tip moves down, along the probe direction";
+  EXPECT_DOUBLE_EQ(r.peak_load, force) << "a constant load";
+  EXPECT_EQ(r.first_yield_time, -1.0) << "never yielded";
+  EXPECT_EQ(r.first_yield_load, 0.0);
+}
+
+TEST(Runner, WithoutProbeLoadAndDeflectionAreZero) {
+  ScenarioSpec spec = cantilever(1e-3);
+  spec.output.probe.reset();
+  const CompiledScenario sc = compile(spec);
+  const RunResult r = run(sc);
+  for (double v : r.history.series("load")) EXPECT_EQ(v, 0.0);
+  for (double v : r.history.series("deflection")) EXPECT_EQ(v, 0.0);
+  EXPECT_EQ(r.peak_load, 0.0);
+  EXPECT_EQ(r.elastic_stiffness, 0.0);
+}
+
+// --- Failures -------------------------------------------------------------------------------
+
+TEST(Runner, StopAfterFailureEndsTheRunThatLongAfterTheFirstFailure) {
+  ScenarioSpec spec = breaking_bond(0.1);
+  const double after = 2e-3;
+  spec.simulation.stop_after_failure = after;
+  const CompiledScenario sc = compile(spec);
+  const RunResult r = run(sc);
+  ASSERT_EQ(r.final_state.failures.size(), 1u);
+  const double failure = r.final_state.failures.front().time;
+  const double dt = sc.model.time_step;
+  EXPECT_TRUE(r.stopped_after_failure);
+  EXPECT_LT(r.steps, sc.step_count);
+  EXPECT_GE(r.end_time, failure + after - 1e-9 * dt);
+  EXPECT_LE(r.end_time, failure + after + dt * (1.0 + 1e-9));
+  EXPECT_DOUBLE_EQ(r.history.series("time").back(), r.end_time);
+  EXPECT_EQ(r.history.series("broken_bonds").back(), 1.0);
+}
+
+TEST(Runner, StopAfterFailureOfZeroEndsAtTheFailureStep) {
+  ScenarioSpec spec = breaking_bond(0.1);
+  spec.simulation.stop_after_failure = 0.0;
+  const CompiledScenario sc = compile(spec);
+  const RunResult r = run(sc);
+  ASSERT_EQ(r.final_state.failures.size(), 1u);
+  EXPECT_TRUE(r.stopped_after_failure);
+  EXPECT_DOUBLE_EQ(r.end_time, r.final_state.failures.front().time);
+}
+
+TEST(Runner, WithoutStopAfterFailureTheRunGoesOnToTheEnd) {
+  const CompiledScenario sc = compile(breaking_bond(0.03));
+  const RunResult r = run(sc);
+  ASSERT_EQ(r.final_state.failures.size(), 1u);
+  EXPECT_LT(r.final_state.failures.front().time, 0.02);
+  EXPECT_FALSE(r.stopped_after_failure);
+  EXPECT_EQ(r.steps, sc.step_count);
+}
+
+// --- Energy balance and instability ---------------------------------------------------------
+
+TEST(Runner, EnergyBalanceErrorIsTheImbalanceOverTheInputEnergies) {
+  State s;
+  s.initial_energy = 1.0;
+  s.energy.kinetic_translation = 1.0;
+  s.energy.elastic_bending = 2.0;
+  s.energy.plastic_work = 0.5;
+  s.energy.work_external_loads = 2.0;
+  s.energy.work_prescribed = -1.0;
+  // stored + dissipated - initial - work in = 3.5 - 1 - 1 = 1.5; scale 1 + 2 + 1 = 4.
+  EXPECT_DOUBLE_EQ(energy_balance_scale(s), 4.0);
+  EXPECT_DOUBLE_EQ(energy_balance_error(s), 1.5 / 4.0);
+}
+
+TEST(Runner, UndampedElasticRunKeepsItsEnergyBalance) {
+  const CompiledScenario sc = compile(cantilever(0.02));
+  const RunResult r = run(sc);
+  EXPECT_LT(energy_balance_error(r.final_state), 1e-3);
+  for (double v : r.history.series("energy_balance_error")) ASSERT_LT(v, 1e-3);
+}
+
+TEST(Runner, TimeStepThreeTimesTheStabilityLimitThrowsUnstable) {
+  const CompiledScenario good = compile(cantilever(0.01));
+  CompiledScenario bad = good;
+  bad.model.time_step = 3.0 * good.stability.critical_time_step;
+  bad.step_count = static_cast<std::int64_t>(std::ceil(good.duration / bad.model.time_step));
+  try {
+    run(bad);
+    ADD_FAILURE() << "an unstable run went through";
+  } catch (const SimulationError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("unstable"));
+  }
+  EXPECT_NO_THROW(run(good));
+}
+
+}  // namespace
+}  // namespace stemdem

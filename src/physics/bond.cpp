@@ -40,7 +40,9 @@ BondEnergy evaluate_bond(const BondParams& b, BondState& s, const State& st, Vec
   s.theta_bending = theta_b;
   e.plastic = inc.plastic_work;
   if (inc.just_broke) {
-    e.released = inc.released_energy;
+    // Everything the bond stored goes: bending, and the normal, shear and twist energy too.
+    e.released = inc.released_energy + e.normal + e.shear + e.twist;
+    e.normal = e.shear = e.twist = 0.0;
     e.just_broke = true;
     s.broken_time = st.time;
     s.normal_force = 0.0;

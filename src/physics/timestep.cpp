@@ -52,17 +52,14 @@ StabilityLimit stability_limit(const Model& m) {
     add_bond_rows(b.c_normal, b.c_shear, b.c_twist, b.c_bending, b.rest_length, mi, mj, iti, itj,
                   iai, iaj, c_rows[i], c_rows[j]);
   }
-  // A node whose six DOFs are all constrained takes no part in the dynamics.
-  std::vector<bool> frozen(n, false);
-  for (const ConstrainedNode& c : m.constrained_nodes)
-    if (c.mask == 0b111111) frozen[static_cast<std::size_t>(c.node)] = true;
-
+  // Every node's rows count, constrained or not: the bound stays valid (constraints only remove
+  // modes) and stays finite for a model whose DOFs are all prescribed, whose histories then still
+  // need a step that resolves the bonds.
   StabilityLimit out;
   double omega2 = 0.0, c_max = 0.0;
   static constexpr std::array<const char*, 4> kModes = {"axial", "transverse", "bending rotation",
                                                         "twist"};
   for (std::size_t k = 0; k < n; ++k) {
-    if (frozen[k]) continue;
     const std::array<double, 4> rows = {k_rows[k].axial, k_rows[k].transverse, k_rows[k].bending,
                                         k_rows[k].twist};
     for (std::size_t r = 0; r < rows.size(); ++r) {

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 #include "physics/step.hpp"
@@ -120,18 +121,19 @@ void check_stability(const State& s) {
         s.time, s.step, imbalance, scale));
 }
 
-// Least-squares slope of load against deflection over the first loading, up to 50% of the peak
-// load before the first yield (or the peak), from 5% up: the elastic stiffness a lab would read.
+// Least-squares slope of load against deflection over the first loading (rows before end_row):
+// the rows whose deflection lies between 5% and 50% of the deflection at the end of the first
+// loading. Selecting by deflection keeps out the start-up impulse of a drive (a load at zero
+// deflection) and whatever happens after the first loading.
 double initial_slope(const std::vector<double>& load, const std::vector<double>& deflection,
                      std::size_t end_row) {
-  double peak = 0.0;
-  for (std::size_t r = 0; r < end_row; ++r) peak = std::max(peak, load[r]);
-  if (peak <= 0.0) return 0.0;
+  if (end_row == 0) return 0.0;
+  const double end_deflection = deflection[end_row - 1];
+  if (!(end_deflection > 0.0)) return 0.0;
   double sx = 0, sy = 0, sxx = 0, sxy = 0;
   int count = 0;
   for (std::size_t r = 0; r < end_row; ++r) {
-    if (load[r] > 0.5 * peak) break;
-    if (load[r] < 0.05 * peak) continue;
+    if (deflection[r] < 0.05 * end_deflection || deflection[r] > 0.5 * end_deflection) continue;
     sx += deflection[r];
     sy += load[r];
     sxx += deflection[r] * deflection[r];
@@ -160,7 +162,9 @@ RunResult run(const CompiledScenario& sc, const RunOptions& options) {
   bool any_yield = false;
   std::size_t failures_seen = 0;
 
-  double peak_load = probe_load(sc, s), deflection_at_peak = probe_deflection(sc, s);
+  // The state at t = 0 is left out of the peak: a drive that starts at speed needs an impulsive
+  // reaction m v / dt there, which is no load the specimen carries.
+  double peak_load = -std::numeric_limits<double>::infinity(), deflection_at_peak = 0.0;
   while (s.step < end_step) {
     step(m, s);
     if (sc.probe && s.failures.empty()) {  // the peak a press reads: before the stem breaks
@@ -221,7 +225,7 @@ RunResult run(const CompiledScenario& sc, const RunOptions& options) {
     std::size_t peak_row = 0;
     for (std::size_t r = 0; r < load.size(); ++r)
       if (load[r] > load[peak_row]) peak_row = r;
-    result.peak_load = peak_load;
+    result.peak_load = std::isfinite(peak_load) ? peak_load : 0.0;
     result.deflection_at_peak = deflection_at_peak;
     // The first loading ends at the first yield, else at the peak.
     std::size_t end_row = peak_row + 1;

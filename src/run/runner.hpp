@@ -46,7 +46,8 @@ struct RunResult {
   // Probe curve summaries (zero without a probe).
   double peak_load = 0.0;             // [N] largest load before the first failure
   double deflection_at_peak = 0.0;    // [m]
-  double elastic_stiffness = 0.0;     // [N/m] initial slope of load against deflection
+  double elastic_stiffness = 0.0;     // [N/m] slope of load against deflection over 5-50% of
+                                      // the deflection of the first loading (to first yield)
   double first_yield_load = 0.0;      // [N] load when the first bond first yielded (0: never)
   double first_yield_time = -1.0;     // [s]
 };

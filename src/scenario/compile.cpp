@@ -40,8 +40,8 @@ StemMaterial resolve_material(const MaterialSpec& s) {
   return m;
 }
 
-StemGeometry resolve_geometry(const StemSpec& s) {
-  const std::string key = fmt::format("stems.{}", s.name);
+StemGeometry resolve_geometry(const StemSpec& s, std::size_t index) {
+  const std::string key = fmt::format("stems[{}]", index);
   StemGeometry g;
   g.start = s.start;
   if (s.end) {
@@ -140,7 +140,7 @@ CompiledScenario compile(const ScenarioSpec& spec) {
       if (ms.name == s.material) mat = &ms;
     if (!mat)
       fail(s.where, fmt::format("stems[{}].material", k), fmt::format("no material named '{}'", s.material));
-    append_stem(m, s.name, resolve_geometry(s), resolve_material(*mat));
+    append_stem(m, s.name, resolve_geometry(s, k), resolve_material(*mat));
   }
 
   for (std::size_t k = 0; k < spec.supports.size(); ++k) {

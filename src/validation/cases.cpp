@@ -373,9 +373,10 @@ CyclicBondResult single_bond_cyclic(double direction) {
   const Section sec = section(kDiameter);
   const double k_elast = mat.youngs_modulus * sec.inertia / l;
   const double theta_el = *mat.elastic_limit * sec.inertia / sec.radius / k_elast;
-  // Angle history (in units of the elastic-limit rotation): past yield, unload, reload past the
-  // envelope, reverse past yield, then on to failure.
-  const std::vector<double> turns = {0.0, 2.0, 0.5, 3.0, -3.0, 1.0, 12.0};
+  // Angle history (in units of the elastic-limit rotation): past yield (envelope 1.2 M_Elast),
+  // unload, reload past the envelope (1.4 M_Elast), reverse past yield (-1.49 M_Elast), then on
+  // to failure (M_Rupt = 1.67 M_Elast, near 3.6 theta_el).
+  const std::vector<double> turns = {0.0, 2.0, 0.5, 3.0, 0.2, 12.0};
   std::vector<double> times, angles;
   for (std::size_t k = 0; k < turns.size(); ++k) {
     times.push_back(0.01 * static_cast<double>(k));
@@ -422,6 +423,7 @@ CyclicBondResult single_bond_cyclic(double direction) {
     r.max_rel_error = std::max({r.max_rel_error, std::abs(moment - expected.moment) / r.m_rupt,
                                 off_axis / r.m_rupt});
     if (b.yielded && r.yield_moment == 0.0) r.yield_moment = std::abs(previous_moment);
+    if (moment < -r.m_elast) r.yielded_in_reverse = true;
     if (b.broken) {
       r.broke = true;
       r.failure_moment = std::abs(previous_moment);
@@ -629,7 +631,7 @@ std::vector<ValidationCase> run_validation_group(const std::string& group) {
     ValidationCase c = make_case("single bond cyclic rotation, moment history", r.max_rel_error,
                                  0.0, 1e-9, "-", "max |M - exact piecewise-linear| / M_Rupt");
     c.rel_error = r.max_rel_error;
-    c.passed = r.max_rel_error <= 1e-9 && r.broke;
+    c.passed = r.max_rel_error <= 1e-9 && r.broke && r.yielded_in_reverse;
     out.push_back(c);
     out.push_back(make_case("single bond plastic work", r.plastic_work, r.plastic_work_expected,
                             1e-6, "J", "integral of M dtheta minus stored energy"));

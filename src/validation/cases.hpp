@@ -72,6 +72,7 @@ struct CyclicBondResult {
   double failure_moment = 0.0; // [N·m] |M| in the step before failure
   double m_elast = 0.0, m_rupt = 0.0;
   bool broke = false;
+  bool yielded_in_reverse = false;  // the moment reached the envelope on the reverse leg
   double plastic_work = 0.0, plastic_work_expected = 0.0;  // [J]
 };
 // One bond (one-segment stem), node 0 clamped, node 1 turned about the bending axis at angle
