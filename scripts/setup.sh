@@ -6,6 +6,7 @@ packages=(
   g++ cmake ninja-build pkg-config
   libeigen3-dev libtomlplusplus-dev libcli11-dev libfmt-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  libtinyxml2-dev python3-matplotlib
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -11,20 +11,24 @@ stemdem_module(core SOURCES core/error.cpp core/piecewise_linear.cpp
   DEPS Eigen3::Eigen fmt::fmt)
 stemdem_module(physics SOURCES physics/trilinear.cpp physics/bond.cpp physics/model.cpp
   physics/step.cpp physics/timestep.cpp
+  physics/contact_law.cpp physics/contact.cpp
   DEPS stemdem_core)
 # The default scenario is the example file, embedded (re-run CMake when it changes).
-file(READ ${CMAKE_SOURCE_DIR}/examples/three_point_bending.toml STEMDEM_DEFAULT_SCENARIO)
-set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/examples/three_point_bending.toml)
+file(READ ${CMAKE_SOURCE_DIR}/examples/drop_weight_impact.toml STEMDEM_DEFAULT_SCENARIO)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/examples/drop_weight_impact.toml)
 configure_file(scenario/default_scenario.cpp.in ${CMAKE_BINARY_DIR}/generated/default_scenario.cpp @ONLY)
 stemdem_module(scenario SOURCES scenario/parse.cpp scenario/compile.cpp ${CMAKE_BINARY_DIR}/generated/default_scenario.cpp
   DEPS stemdem_physics tomlplusplus::tomlplusplus)
-stemdem_module(io SOURCES io/csv.cpp io/outputs.cpp
+stemdem_module(io SOURCES io/csv.cpp io/outputs.cpp io/checkpoint.cpp io/manifest.cpp io/vtk.cpp
   DEPS stemdem_scenario nlohmann_json::nlohmann_json)
-stemdem_module(run SOURCES run/runner.cpp
+stemdem_module(run SOURCES run/runner.cpp run/bond_history.cpp
   DEPS stemdem_io)
 stemdem_module(validation SOURCES validation/cases.cpp validation/static_solve.cpp
+  validation/contact_cases.cpp
   DEPS stemdem_run)
 
 add_executable(stemdem cli/main.cpp)
 target_link_libraries(stemdem PRIVATE stemdem_validation CLI11::CLI11 stemdem_flags)
 set_target_properties(stemdem PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+# `stemdem plot` runs scripts/plot_run.py: next to the executable's folder, else in the source tree.
+target_compile_definitions(stemdem PRIVATE STEMDEM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

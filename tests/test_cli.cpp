@@ -16,6 +16,11 @@
 
 namespace {
 
+// The quasi-static three-point test (to failure): the default run is the drop-weight impact.
+std::string three_point_example() {
+  return std::string(STEMDEM_SOURCE_DIR) + "/examples/three_point_bending.toml";
+}
+
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 
@@ -132,7 +137,7 @@ TEST_F(Cli, QuietRunOfDefaultWritesTheThreeFilesAndPrintsNothing) {
 }
 
 TEST_F(Cli, SummaryJsonOfDefaultHasEveryKeyAndRecordsTheFailure) {
-  ASSERT_EQ(stemdem("run --quiet --out result").exit_code, 0);
+  ASSERT_EQ(stemdem("run '" + three_point_example() + "' --quiet --out result").exit_code, 0);
   const nlohmann::json j = nlohmann::json::parse(read_text(dir_ / "result" / "summary.json"));
   for (const char* key : {"inputs", "time_step", "steps", "wall_time", "peak_load",
                           "elastic_stiffness", "failures", "energy", "stemdem_version"})
@@ -159,7 +164,7 @@ TEST_F(Cli, SummaryJsonOfDefaultHasEveryKeyAndRecordsTheFailure) {
 }
 
 TEST_F(Cli, HistoryCsvOfDefaultHasUnitsInEveryHeaderCellAndFullRows) {
-  ASSERT_EQ(stemdem("run --quiet --out result").exit_code, 0);
+  ASSERT_EQ(stemdem("run '" + three_point_example() + "' --quiet --out result").exit_code, 0);
   const std::vector<std::string> lines = lines_of(read_text(dir_ / "result" / "history.csv"));
   ASSERT_GE(lines.size(), 3u);
   const std::vector<std::string> header = cells_of(lines[0]);
@@ -172,7 +177,7 @@ TEST_F(Cli, HistoryCsvOfDefaultHasUnitsInEveryHeaderCellAndFullRows) {
 }
 
 TEST_F(Cli, BondsCsvOfDefaultHasOneRowPerBond) {
-  ASSERT_EQ(stemdem("run --quiet --out result").exit_code, 0);
+  ASSERT_EQ(stemdem("run '" + three_point_example() + "' --quiet --out result").exit_code, 0);
   const std::vector<std::string> lines = lines_of(read_text(dir_ / "result" / "bonds.csv"));
   ASSERT_FALSE(lines.empty());
   const std::size_t columns = cells_of(lines[0]).size();

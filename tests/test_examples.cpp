@@ -118,7 +118,7 @@ TEST(Examples, DirectoryHoldsTheDocumentedExamples) {
   for (const fs::path& p : example_files()) names.push_back(p.filename().string());
   for (const char* expected : {"three_point_bending.toml", "cantilever_tip_load.toml",
                                "simply_supported_central_load.toml", "free_vibration.toml",
-                               "single_bond_cyclic.toml"})
+                               "single_bond_cyclic.toml", "drop_weight_impact.toml"})
     EXPECT_NE(std::find(names.begin(), names.end(), expected), names.end()) << expected;
 }
 
@@ -165,8 +165,8 @@ TEST(Examples, EveryExampleUsesFreshConiferWoodProperties) {
   }
 }
 
-TEST(Examples, BuiltInDefaultIsByteIdenticalToThreePointBendingExample) {
-  const std::string file = read_text(examples_dir() / "three_point_bending.toml");
+TEST(Examples, BuiltInDefaultIsByteIdenticalToDropWeightImpactExample) {
+  const std::string file = read_text(examples_dir() / "drop_weight_impact.toml");
   ASSERT_FALSE(file.empty());
   EXPECT_EQ(std::string(default_scenario_toml()), file);
 }
@@ -176,7 +176,8 @@ TEST(Examples, BuiltInDefaultParsesAndCompiles) {
   EXPECT_EQ(spec.file, kDefaultScenarioName);
   const CompiledScenario sc = compile(spec);
   EXPECT_TRUE(sc.probe.has_value());
-  EXPECT_EQ(sc.model.bond_count(), 20);
+  EXPECT_EQ(sc.model.bond_count(), 22);
+  EXPECT_EQ(sc.model.body_count(), 3);
   EXPECT_GT(sc.step_count, 0);
 }
 

@@ -120,6 +120,89 @@ history_interval = 1e-4
 probe = { stem = "stem", at = 0.5, direction = [0, 0, -2] }
 )";
 
+// Rigid bodies and contact laws: every key of both sections, and a body probe.
+constexpr std::string_view kImpact = R"([simulation]
+duration = 0.05
+
+[materials.fresh_spruce]
+youngs_modulus = 10e9
+density = 800
+modulus_of_rupture = 40e6
+elastic_limit_ratio = 0.6
+
+[[stems]]
+name = "stem"
+material = "fresh_spruce"
+start = [0, 0, 0]
+end = [1, 0, 0]
+diameter = 0.06
+segments = 20
+
+[[bodies]]
+name = "striker"
+shape = "cylinder"
+material = "steel"
+position = [0.5, 0, 0.08]
+axis = [0, 1, 0]
+radius = 0.05
+length = 0.1
+motion = "free"
+mass = 10
+velocity = [0, 0, -1]
+drop_height = 0.5
+fixed = ["x", "y", "rotations"]
+
+[[bodies]]
+name = "rock"
+shape = "sphere"
+material = "granite"
+position = [0.2, 0, 0.5]
+radius = 0.1
+motion = "free"
+density = 2700
+velocity = [1, 0, 0]
+angular_velocity = [0, 2, 0]
+
+[[bodies]]
+name = "ground"
+shape = "plane"
+material = "soil"
+position = [0, 0, -0.5]
+normal = [0, 0.1, 1]
+
+[[bodies]]
+name = "press"
+shape = "sphere"
+material = "steel"
+position = [0.8, 0, 0.2]
+radius = 0.02
+motion = "prescribed"
+velocity_x = { times = [0], values = [0.1] }
+velocity_z = { times = [0, 0.01], values = [0, -0.5] }
+
+[[contact_laws]]
+materials = ["steel", "fresh_spruce"]
+law = "hysteretic"
+stiffness = 1e7
+unloading_stiffness = 3e7
+friction = 0.4
+tangential_ratio = 0.3
+
+[[contact_laws]]
+materials = ["fresh_spruce", "granite"]
+law = "hertz"
+effective_modulus = 1e9
+restitution = 0.6
+
+[[contact_laws]]
+materials = ["soil", "soil"]
+law = "linear"
+stiffness = 5e6
+
+[output]
+probe = { body = "striker", direction = [0, 0, -2] }
+)";
+
 // The smallest valid scenario (plus a support and a motion); the bad cases are edits of it.
 constexpr std::string_view kSimulation = "[simulation]\nduration = 0.5\n\n";
 constexpr std::string_view kMaterial =
@@ -157,6 +240,45 @@ std::string repeated(std::string_view s, int n) {
 }
 
 std::string appended(std::string_view extra) { return base() + std::string(extra); }
+
+// base() plus one body of each shape and motion and a contact law; the bad cases of
+// [[bodies]] and [[contact_laws]] are edits of it.
+constexpr std::string_view kSphere =
+    "[[bodies]]\nname = \"rock\"\nshape = \"sphere\"\nmaterial = \"granite\"\n"
+    "position = [0.5, 0, 0.3]\nradius = 0.1\nmotion = \"free\"\ndensity = 2700\n"
+    "velocity = [0, 0, -3]\n\n";
+constexpr std::string_view kPlane =
+    "[[bodies]]\nname = \"ground\"\nshape = \"plane\"\nmaterial = \"soil\"\n"
+    "position = [0, 0, -0.5]\nnormal = [0, 0, 1]\n\n";
+constexpr std::string_view kCylinder =
+    "[[bodies]]\nname = \"nose\"\nshape = \"cylinder\"\nmaterial = \"steel\"\n"
+    "position = [0.5, 0, 0.1]\naxis = [0, 1, 0]\nlength = 0.2\nradius = 0.05\n"
+    "motion = \"prescribed\"\nvelocity_z = { times = [0, 0.1], values = [0, -0.02] }\n\n";
+constexpr std::string_view kLaw =
+    "[[contact_laws]]\nmaterials = [\"steel\", \"spruce\"]\nlaw = \"linear\"\nstiffness = 1e7\n\n";
+
+std::string with_bodies() {
+  return base() + std::string(kSphere) + std::string(kPlane) + std::string(kCylinder) +
+         std::string(kLaw);
+}
+
+std::string body_edit(std::string_view from, std::string_view to) {
+  return replaced(with_bodies(), from, to);
+}
+
+// The body or law section, edited.
+std::string sphere_edit(std::string_view from, std::string_view to) {
+  return base() + replaced(std::string(kSphere), from, to) + std::string(kLaw);
+}
+std::string plane_edit(std::string_view from, std::string_view to) {
+  return base() + replaced(std::string(kPlane), from, to) + std::string(kLaw);
+}
+std::string cylinder_edit(std::string_view from, std::string_view to) {
+  return base() + replaced(std::string(kCylinder), from, to) + std::string(kLaw);
+}
+std::string law_edit(std::string_view from, std::string_view to) {
+  return base() + std::string(kCylinder) + replaced(std::string(kLaw), from, to);
+}
 
 // 1-based line of the first occurrence of `marker`.
 int line_of(std::string_view doc, std::string_view marker) {
@@ -335,6 +457,17 @@ TEST(Parse, MinimalScenarioGetsDefaults) {
   EXPECT_TRUE(s.initial_velocities.empty());
   EXPECT_FALSE(s.output.history_interval);
   EXPECT_FALSE(s.output.probe);
+  EXPECT_FALSE(s.output.checkpoint_interval);
+}
+
+TEST(Parse, CheckpointIntervalIsReadInSeconds) {
+  const ScenarioSpec s =
+      parse_scenario(appended("[output]\ncheckpoint_interval = 0.25\n"), "x.toml");
+  ASSERT_TRUE(s.output.checkpoint_interval);
+  EXPECT_DOUBLE_EQ(*s.output.checkpoint_interval, 0.25);
+  EXPECT_DOUBLE_EQ(*parse_scenario(appended("[output]\ncheckpoint_interval = 2\n"), "x.toml")
+                        .output.checkpoint_interval,
+                   2.0);
 }
 
 TEST(Parse, AutoTimeStepAndIntegerNumbers) {
@@ -412,6 +545,204 @@ TEST(Parse, DocumentationExampleIsValid) {
   EXPECT_EQ(s.stems.size(), 1U);
   EXPECT_EQ(s.supports.size(), 2U);
   EXPECT_TRUE(s.output.probe);
+}
+
+TEST(Parse, BodiesAndContactLawsRoundTrip) {
+  const ScenarioSpec s = parse_scenario(kImpact, "impact.toml");
+  ASSERT_EQ(s.bodies.size(), 4U);
+
+  const BodySpec& striker = s.bodies[0];
+  EXPECT_EQ(striker.name, "striker");
+  EXPECT_EQ(striker.shape, BodyShapeSpec::Cylinder);
+  EXPECT_EQ(striker.material, "steel");
+  EXPECT_EQ(striker.position, Vec3(0.5, 0, 0.08));
+  ASSERT_TRUE(striker.axis);
+  EXPECT_EQ(*striker.axis, Vec3(0, 1, 0));
+  ASSERT_TRUE(striker.radius);
+  EXPECT_DOUBLE_EQ(*striker.radius, 0.05);
+  ASSERT_TRUE(striker.length);
+  EXPECT_DOUBLE_EQ(*striker.length, 0.1);
+  EXPECT_FALSE(striker.normal);
+  EXPECT_EQ(striker.motion, BodyMotionSpec::Free);
+  ASSERT_TRUE(striker.mass);
+  EXPECT_DOUBLE_EQ(*striker.mass, 10.0);
+  EXPECT_FALSE(striker.density);
+  EXPECT_EQ(striker.velocity, Vec3(0, 0, -1));
+  EXPECT_EQ(striker.angular_velocity, Vec3::Zero());
+  ASSERT_TRUE(striker.drop_height);
+  EXPECT_DOUBLE_EQ(*striker.drop_height, 0.5);
+  EXPECT_EQ(striker.fixed, (std::vector<Dof>{Dof::X, Dof::Y, Dof::RX, Dof::RY, Dof::RZ}));
+  EXPECT_FALSE(striker.velocity_x || striker.velocity_y || striker.velocity_z);
+  EXPECT_EQ(striker.where.file, "impact.toml");
+  EXPECT_EQ(striker.where.line, line_of(kImpact, "[[bodies]]"));
+
+  const BodySpec& rock = s.bodies[1];
+  EXPECT_EQ(rock.name, "rock");
+  EXPECT_EQ(rock.shape, BodyShapeSpec::Sphere);
+  EXPECT_EQ(rock.material, "granite");
+  EXPECT_EQ(rock.position, Vec3(0.2, 0, 0.5));
+  ASSERT_TRUE(rock.radius);
+  EXPECT_DOUBLE_EQ(*rock.radius, 0.1);
+  EXPECT_FALSE(rock.axis || rock.length || rock.normal);
+  EXPECT_EQ(rock.motion, BodyMotionSpec::Free);
+  EXPECT_FALSE(rock.mass);
+  ASSERT_TRUE(rock.density);
+  EXPECT_DOUBLE_EQ(*rock.density, 2700.0);
+  EXPECT_EQ(rock.velocity, Vec3(1, 0, 0));
+  EXPECT_EQ(rock.angular_velocity, Vec3(0, 2, 0));
+  EXPECT_FALSE(rock.drop_height);
+  EXPECT_TRUE(rock.fixed.empty());
+
+  const BodySpec& ground = s.bodies[2];
+  EXPECT_EQ(ground.name, "ground");
+  EXPECT_EQ(ground.shape, BodyShapeSpec::Plane);
+  EXPECT_EQ(ground.material, "soil");
+  EXPECT_EQ(ground.position, Vec3(0, 0, -0.5));
+  ASSERT_TRUE(ground.normal);
+  EXPECT_EQ(*ground.normal, Vec3(0, 0.1, 1));  // normalised by compile, not here
+  EXPECT_FALSE(ground.radius || ground.axis || ground.length);
+  EXPECT_EQ(ground.motion, BodyMotionSpec::Fixed);  // the default
+  EXPECT_FALSE(ground.mass || ground.density || ground.drop_height);
+  EXPECT_EQ(ground.velocity, Vec3::Zero());
+
+  const BodySpec& press = s.bodies[3];
+  EXPECT_EQ(press.motion, BodyMotionSpec::Prescribed);
+  ASSERT_TRUE(press.velocity_x);
+  EXPECT_EQ(press.velocity_x->times, std::vector<double>{0.0});
+  EXPECT_EQ(press.velocity_x->values, std::vector<double>{0.1});
+  EXPECT_FALSE(press.velocity_y);
+  ASSERT_TRUE(press.velocity_z);
+  EXPECT_EQ(press.velocity_z->times, (std::vector<double>{0, 0.01}));
+  EXPECT_EQ(press.velocity_z->values, (std::vector<double>{0, -0.5}));
+  EXPECT_EQ(press.velocity_z->where.line, line_of(kImpact, "velocity_z = {"));
+  EXPECT_FALSE(press.mass || press.density);
+
+  ASSERT_EQ(s.contact_laws.size(), 3U);
+  const ContactLawSpec& wood_steel = s.contact_laws[0];
+  EXPECT_EQ(wood_steel.material_a, "steel");  // as written
+  EXPECT_EQ(wood_steel.material_b, "fresh_spruce");
+  EXPECT_EQ(wood_steel.law, NormalLawSpec::Hysteretic);
+  ASSERT_TRUE(wood_steel.stiffness);
+  EXPECT_DOUBLE_EQ(*wood_steel.stiffness, 1e7);
+  ASSERT_TRUE(wood_steel.unloading_stiffness);
+  EXPECT_DOUBLE_EQ(*wood_steel.unloading_stiffness, 3e7);
+  EXPECT_FALSE(wood_steel.effective_modulus);
+  EXPECT_DOUBLE_EQ(wood_steel.restitution, 1.0);  // not used by a hysteretic law
+  EXPECT_DOUBLE_EQ(wood_steel.friction, 0.4);
+  EXPECT_DOUBLE_EQ(wood_steel.tangential_ratio, 0.3);
+  EXPECT_EQ(wood_steel.where.line, line_of(kImpact, "[[contact_laws]]"));
+  const ContactLawSpec& wood_rock = s.contact_laws[1];
+  EXPECT_EQ(wood_rock.material_a, "fresh_spruce");
+  EXPECT_EQ(wood_rock.material_b, "granite");
+  EXPECT_EQ(wood_rock.law, NormalLawSpec::Hertz);
+  ASSERT_TRUE(wood_rock.effective_modulus);
+  EXPECT_DOUBLE_EQ(*wood_rock.effective_modulus, 1e9);
+  EXPECT_FALSE(wood_rock.stiffness || wood_rock.unloading_stiffness);
+  EXPECT_DOUBLE_EQ(wood_rock.restitution, 0.6);
+  EXPECT_DOUBLE_EQ(wood_rock.friction, 0.0);  // defaults
+  EXPECT_DOUBLE_EQ(wood_rock.tangential_ratio, 0.5);
+  const ContactLawSpec& soil = s.contact_laws[2];
+  EXPECT_EQ(soil.material_a, "soil");
+  EXPECT_EQ(soil.material_b, "soil");
+  EXPECT_EQ(soil.law, NormalLawSpec::Linear);
+  ASSERT_TRUE(soil.stiffness);
+  EXPECT_DOUBLE_EQ(*soil.stiffness, 5e6);
+  EXPECT_DOUBLE_EQ(soil.restitution, 1.0);
+
+  ASSERT_TRUE(s.output.probe);
+  ASSERT_TRUE(s.output.probe->body);
+  EXPECT_EQ(*s.output.probe->body, "striker");
+  EXPECT_EQ(s.output.probe->node.stem, "");  // not a node
+  EXPECT_FALSE(s.output.probe->node.node || s.output.probe->node.at);
+  EXPECT_EQ(s.output.probe->direction, Vec3(0, 0, -2));
+  EXPECT_EQ(s.output.probe->where.line, line_of(kImpact, "probe = {"));
+}
+
+TEST(Parse, WithoutBodiesOrLaws) {
+  const ScenarioSpec s = parse_scenario(base(), "x.toml");
+  EXPECT_TRUE(s.bodies.empty());
+  EXPECT_TRUE(s.contact_laws.empty());
+  // A node probe has no body.
+  const ScenarioSpec p =
+      parse_scenario(appended("[output]\nprobe = { stem = \"stem\", node = -1 }\n"), "x.toml");
+  ASSERT_TRUE(p.output.probe);
+  EXPECT_FALSE(p.output.probe->body);
+  EXPECT_EQ(p.output.probe->node.stem, "stem");
+}
+
+TEST(Parse, BodyAndLawVariants) {
+  const ScenarioSpec s = parse_scenario(with_bodies(), "x.toml");
+  ASSERT_EQ(s.bodies.size(), 3U);
+  EXPECT_EQ(s.bodies[2].name, "nose");
+  EXPECT_EQ(s.bodies[2].motion, BodyMotionSpec::Prescribed);
+  EXPECT_FALSE(s.bodies[2].velocity_x);
+  ASSERT_TRUE(s.bodies[2].velocity_z);
+  ASSERT_EQ(s.contact_laws.size(), 1U);
+  EXPECT_DOUBLE_EQ(s.contact_laws[0].restitution, 1.0);
+
+  // A law needs only one of its materials in use (the other may be a body added later).
+  EXPECT_EQ(parse_scenario(law_edit("\"steel\", \"spruce\"", "\"rubber\", \"steel\""), "x.toml")
+                .contact_laws.at(0)
+                .material_a,
+            "rubber");
+  // The same pair in either order is one pair, but distinct pairs sharing a material are fine.
+  EXPECT_EQ(parse_scenario(with_bodies() +
+                               "[[contact_laws]]\nmaterials = [\"steel\", \"steel\"]\nlaw = "
+                               "\"hertz\"\neffective_modulus = 2e11\n\n"
+                               "[[contact_laws]]\nmaterials = [\"granite\", \"spruce\"]\nlaw = "
+                               "\"linear\"\nstiffness = 1\nrestitution = 1\n",
+                           "x.toml")
+                .contact_laws.size(),
+            3U);
+  // The probe's body, with the default direction; a section table works as well.
+  const ScenarioSpec probe =
+      parse_scenario(with_bodies() + "[output.probe]\nbody = \"nose\"\n", "x.toml");
+  ASSERT_TRUE(probe.output.probe && probe.output.probe->body);
+  EXPECT_EQ(*probe.output.probe->body, "nose");
+  EXPECT_EQ(probe.output.probe->direction, Vec3(0, 0, -1));
+  // A free sphere with a drop height of 0, a guided body with everything blocked but z.
+  const ScenarioSpec free = parse_scenario(
+      sphere_edit("velocity = [0, 0, -3]", "drop_height = 0\nfixed = [\"all\"]"), "x.toml");
+  ASSERT_TRUE(free.bodies.at(0).drop_height);
+  EXPECT_DOUBLE_EQ(*free.bodies[0].drop_height, 0.0);
+  EXPECT_EQ(free.bodies[0].fixed.size(), 6U);
+  EXPECT_EQ(free.bodies[0].velocity, Vec3::Zero());
+  // Inline and section forms of the velocity histories.
+  const ScenarioSpec press = parse_scenario(
+      cylinder_edit("velocity_z = { times = [0, 0.1], values = [0, -0.02] }\n",
+                    "[bodies.velocity_y]\ntimes = [0]\nvalues = [1]\n"),
+      "x.toml");
+  ASSERT_TRUE(press.bodies.at(0).velocity_y);
+  EXPECT_EQ(press.bodies[0].velocity_y->values, std::vector<double>{1.0});
+  EXPECT_FALSE(press.bodies[0].velocity_z);
+  // An explicit motion = "fixed" is the default.
+  EXPECT_EQ(parse_scenario(plane_edit("normal = [0, 0, 1]", "normal = [0, 0, 1]\nmotion = \"fixed\""),
+                           "x.toml")
+                .bodies.at(0)
+                .motion,
+            BodyMotionSpec::Fixed);
+}
+
+// The second toml block of the documentation: a drop-weight impact.
+TEST(Parse, DocumentationImpactExampleIsValid) {
+  const std::string path = std::string(STEMDEM_SOURCE_DIR) + "/docs/scenario.md";
+  std::ifstream in(path);
+  ASSERT_TRUE(in) << path;
+  std::stringstream text;
+  text << in.rdbuf();
+  const std::string doc = text.str();
+  const auto section = doc.find("## Example: drop-weight impact");
+  ASSERT_NE(section, std::string::npos);
+  const auto begin = doc.find("```toml\n", section);
+  ASSERT_NE(begin, std::string::npos);
+  const auto end = doc.find("```", begin + 8);
+  ASSERT_NE(end, std::string::npos);
+  const ScenarioSpec s = parse_scenario(doc.substr(begin + 8, end - begin - 8), "scenario.md");
+  ASSERT_EQ(s.bodies.size(), 3U);
+  EXPECT_EQ(s.bodies[0].shape, BodyShapeSpec::Cylinder);
+  EXPECT_EQ(s.bodies[2].motion, BodyMotionSpec::Free);
+  EXPECT_FALSE(s.contact_laws.empty());
+  ASSERT_TRUE(s.output.probe && s.output.probe->body);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -815,6 +1146,18 @@ std::vector<BadCase> bad_cases() {
       bad("HistoryIntervalZero", appended("[output]\nhistory_interval = 0\n"),
           {"key 'output.history_interval'", "got 0, expected a number > 0 [s]"},
           "history_interval"),
+      bad("CheckpointIntervalZero", appended("[output]\ncheckpoint_interval = 0\n"),
+          {"key 'output.checkpoint_interval'", "got 0, expected a number > 0 [s]"},
+          "checkpoint_interval"),
+      bad("CheckpointIntervalNegative", appended("[output]\ncheckpoint_interval = -60\n"),
+          {"key 'output.checkpoint_interval'", "got -60, expected a number > 0 [s]"},
+          "checkpoint_interval"),
+      bad("CheckpointIntervalString", appended("[output]\ncheckpoint_interval = \"1 min\"\n"),
+          {"key 'output.checkpoint_interval'", "expected a number > 0 [s]"},
+          "checkpoint_interval"),
+      bad("CheckpointIntervalMisspelt", appended("[output]\ncheckpoint_intervall = 1\n"),
+          {"key 'output.checkpoint_intervall'", "did you mean 'checkpoint_interval'?"},
+          "checkpoint_intervall"),
       bad("UnknownProbeKey",
           appended("[output]\nprobe = { stem = \"stem\", at = 0.5, dirction = [0, 0, 1] }\n"),
           {"key 'output.probe.dirction'", "unknown key 'dirction'; did you mean 'direction'?"},
@@ -831,6 +1174,360 @@ std::vector<BadCase> bad_cases() {
       bad("UnknownOutputKey", appended("[output]\nhistory_intervall = 1\n"),
           {"key 'output.history_intervall'", "did you mean 'history_interval'?"},
           "history_intervall"),
+
+      // [[bodies]]
+      bad("BodiesAsTable", appended("[bodies]\nname = \"rock\"\n"),
+          {"key 'bodies'", "got a table", "write [[bodies]]"}, "[bodies]"),
+      bad("BodyEntryNotTable", "bodies = [\"rock\"]\n" + base(),
+          {"key 'bodies[0]'", "got a string \"rock\", expected a table"}, "bodies ="),
+      bad("UnknownBodyKey", sphere_edit("radius = 0.1", "raduis = 0.1"),
+          {"key 'bodies[0].raduis'", "unknown key 'raduis'; did you mean 'radius'?"}, "raduis"),
+      bad("BodyMissingName", sphere_edit("name = \"rock\"\n", ""),
+          {"key 'bodies[0].name'", "missing required key 'name'"}, "[[bodies]]"),
+      bad("BodyEmptyName", sphere_edit("name = \"rock\"", "name = \"\""),
+          {"key 'bodies[0].name'", "got an empty string, expected a non-empty body name"},
+          "name = \"\""),
+      bad("BodyDuplicateName", body_edit("name = \"ground\"", "name = \"rock\""),
+          {"key 'bodies[1].name'", "got \"rock\", expected a body name not used by an earlier body"},
+          "name = \"rock\"\nshape = \"plane\""),
+      bad("BodyNamedLikeAStem", sphere_edit("name = \"rock\"", "name = \"stem\""),
+          {"key 'bodies[0].name'",
+           "got \"stem\", expected a body name different from the stem names"},
+          "name = \"stem\"\nshape"),
+      bad("BodyShapeSuggested", sphere_edit("shape = \"sphere\"", "shape = \"sphre\""),
+          {"key 'bodies[0].shape'",
+           "got \"sphre\", expected one of \"sphere\", \"plane\", \"cylinder\"; did you mean "
+           "\"sphere\"?"},
+          "sphre"),
+      bad("BodyShapeUnknownWord", sphere_edit("shape = \"sphere\"", "shape = \"cube\""),
+          {"key 'bodies[0].shape'",
+           "got \"cube\", expected one of \"sphere\", \"plane\", \"cylinder\""},
+          "cube"),
+      bad("BodyShapeNotString", sphere_edit("shape = \"sphere\"", "shape = 1"),
+          {"key 'bodies[0].shape'", "got 1, expected one of \"sphere\", \"plane\", \"cylinder\""},
+          "shape = 1"),
+      bad("BodyMissingShape", sphere_edit("shape = \"sphere\"\n", ""),
+          {"key 'bodies[0].shape'", "missing required key 'shape', expected one of \"sphere\""},
+          "[[bodies]]"),
+      bad("BodyMissingMaterial", sphere_edit("material = \"granite\"\n", ""),
+          {"key 'bodies[0].material'", "missing required key 'material'"}, "[[bodies]]"),
+      bad("BodyMaterialNotString", sphere_edit("material = \"granite\"", "material = 2"),
+          {"key 'bodies[0].material'", "got 2, expected a string"}, "material = 2"),
+      bad("BodyMissingPosition", sphere_edit("position = [0.5, 0, 0.3]\n", ""),
+          {"key 'bodies[0].position'", "missing required key 'position' [m]"}, "[[bodies]]"),
+      bad("BodyPositionTwoComponents",
+          sphere_edit("position = [0.5, 0, 0.3]", "position = [0.5, 0]"),
+          {"key 'bodies[0].position'", "got an array [0.5, 0], expected an array of 3 numbers [m]"},
+          "position"),
+      bad("RadiusOnPlane", plane_edit("normal = [0, 0, 1]", "normal = [0, 0, 1]\nradius = 1"),
+          {"key 'bodies[0].radius'",
+           "got 1, expected no 'radius' for a plane ('radius' is only for a sphere or a cylinder)"},
+          "radius"),
+      bad("NormalOnSphere", sphere_edit("radius = 0.1", "radius = 0.1\nnormal = [0, 0, 1]"),
+          {"key 'bodies[0].normal'", "got [0, 0, 1], expected no 'normal' for a sphere"},
+          "normal"),
+      bad("AxisOnPlane", plane_edit("normal = [0, 0, 1]", "normal = [0, 0, 1]\naxis = [1, 0, 0]"),
+          {"key 'bodies[0].axis'", "expected no 'axis' for a plane ('axis' is only for a cylinder)"},
+          "axis"),
+      bad("LengthOnSphere", sphere_edit("radius = 0.1", "length = 0.3\nradius = 0.1"),
+          {"key 'bodies[0].length'", "got 0.3, expected no 'length' for a sphere"}, "length"),
+      bad("FirstMisplacedKeyReported",
+          plane_edit("normal = [0, 0, 1]", "length = 2\nnormal = [0, 0, 1]\nradius = 1"),
+          {"key 'bodies[0].length'"}, "length"),
+      bad("PlaneMissingNormal", plane_edit("normal = [0, 0, 1]\n", ""),
+          {"key 'bodies[0].normal'",
+           "missing required key 'normal' for a plane, expected a non-zero array of 3 numbers"},
+          "[[bodies]]"),
+      bad("PlaneZeroNormal", plane_edit("normal = [0, 0, 1]", "normal = [0, 0, 0]"),
+          {"key 'bodies[0].normal'", "got [0, 0, 0], expected a non-zero vector"}, "normal"),
+      bad("SphereMissingRadius", sphere_edit("radius = 0.1\n", ""),
+          {"key 'bodies[0].radius'", "missing required key 'radius' [m] for a sphere, expected a "
+                                     "number > 0"},
+          "[[bodies]]"),
+      bad("SphereNegativeRadius", sphere_edit("radius = 0.1", "radius = -0.1"),
+          {"key 'bodies[0].radius'", "got -0.1, expected a number > 0 [m]"}, "radius"),
+      bad("CylinderMissingRadius", cylinder_edit("radius = 0.05\n", ""),
+          {"key 'bodies[0].radius'", "missing required key 'radius' [m] for a cylinder"},
+          "[[bodies]]"),
+      bad("CylinderMissingAxis", cylinder_edit("axis = [0, 1, 0]\n", ""),
+          {"key 'bodies[0].axis'", "missing required key 'axis' for a cylinder"}, "[[bodies]]"),
+      bad("CylinderZeroAxis", cylinder_edit("axis = [0, 1, 0]", "axis = [0, 0, 0]"),
+          {"key 'bodies[0].axis'", "got [0, 0, 0], expected a non-zero vector"}, "axis"),
+      bad("CylinderMissingLength", cylinder_edit("length = 0.2\n", ""),
+          {"key 'bodies[0].length'", "missing required key 'length' [m] for a cylinder"},
+          "[[bodies]]"),
+      bad("CylinderLengthZero", cylinder_edit("length = 0.2", "length = 0"),
+          {"key 'bodies[0].length'", "got 0, expected a number > 0 [m]"}, "length"),
+      bad("BodyMotionSuggested", sphere_edit("motion = \"free\"", "motion = \"fre\""),
+          {"key 'bodies[0].motion'",
+           "got \"fre\", expected one of \"free\", \"fixed\", \"prescribed\"; did you mean "
+           "\"free\"?"},
+          "motion = "),
+      bad("BodyMotionNotString", sphere_edit("motion = \"free\"", "motion = true"),
+          {"key 'bodies[0].motion'", "got a boolean true, expected one of \"free\""}, "motion = "),
+      bad("FreePlane", plane_edit("normal = [0, 0, 1]", "normal = [0, 0, 1]\nmotion = \"free\""),
+          {"key 'bodies[0].motion'",
+           "got \"free\", expected \"fixed\" or \"prescribed\" for a plane (a plane cannot move "
+           "freely"},
+          "motion = "),
+      bad("MassAndDensity", sphere_edit("density = 2700", "density = 2700\nmass = 10"),
+          {"key 'bodies[0].mass'", "got both mass = 10 and density = 2700, expected only one"},
+          "mass"),
+      bad("FreeBodyWithoutMass", sphere_edit("density = 2700\n", ""),
+          {"key 'bodies[0].mass'", "missing required key 'mass' or 'density': a free body needs"},
+          "[[bodies]]"),
+      bad("MassZero", sphere_edit("density = 2700", "mass = 0"),
+          {"key 'bodies[0].mass'", "got 0, expected a number > 0 [kg]"}, "mass"),
+      bad("DensityNegative", sphere_edit("density = 2700", "density = -1"),
+          {"key 'bodies[0].density'", "got -1, expected a number > 0 [kg/m^3]"}, "density = -1"),
+      bad("MassOnFixedBody",
+          cylinder_edit("motion = \"prescribed\"\nvelocity_z = { times = [0, 0.1], values = [0, "
+                        "-0.02] }",
+                        "mass = 3\nmotion = \"fixed\""),
+          {"key 'bodies[0].mass'",
+           "got 3, expected no 'mass' for a \"fixed\" body: 'mass' is only for \"free\" bodies"},
+          "mass"),
+      bad("DensityOnDefaultFixedBody",
+          plane_edit("normal = [0, 0, 1]", "normal = [0, 0, 1]\ndensity = 1000"),
+          {"key 'bodies[0].density'",
+           "expected no 'density' for a \"fixed\" body (motion = \"fixed\" is the default)"},
+          "density = 1000"),
+      bad("VelocityOnFixedBody",
+          plane_edit("normal = [0, 0, 1]", "normal = [0, 0, 1]\nvelocity = [0, 0, 1]"),
+          {"key 'bodies[0].velocity'",
+           "got [0, 0, 1], expected no 'velocity' for a \"fixed\" body", "only for \"free\" bodies"},
+          "velocity"),
+      bad("VelocityOnPrescribedBody",
+          cylinder_edit("motion = \"prescribed\"", "motion = \"prescribed\"\nvelocity = [1, 0, 0]"),
+          {"key 'bodies[0].velocity'", "expected no 'velocity' for a \"prescribed\" body",
+           "a prescribed body moves with velocity_x, velocity_y, velocity_z"},
+          "velocity = [1"),
+      bad("AngularVelocityOnFixedBody",
+          plane_edit("normal = [0, 0, 1]", "normal = [0, 0, 1]\nangular_velocity = [0, 0, 1]"),
+          {"key 'bodies[0].angular_velocity'", "expected no 'angular_velocity' for a \"fixed\" body"},
+          "angular_velocity"),
+      bad("AngularVelocityOnFreeCylinder",
+          cylinder_edit("motion = \"prescribed\"\nvelocity_z = { times = [0, 0.1], values = [0, "
+                        "-0.02] }",
+                        "motion = \"free\"\nmass = 5\nangular_velocity = [0, 1, 0]"),
+          {"key 'bodies[0].angular_velocity'", "a free cylinder only translates"},
+          "angular_velocity"),
+      bad("DropHeightOnPrescribedBody",
+          cylinder_edit("motion = \"prescribed\"", "drop_height = 1\nmotion = \"prescribed\""),
+          {"key 'bodies[0].drop_height'", "got 1, expected no 'drop_height' for a \"prescribed\""},
+          "drop_height"),
+      bad("DropHeightNegative", sphere_edit("density = 2700", "density = 2700\ndrop_height = -1"),
+          {"key 'bodies[0].drop_height'", "got -1, expected a number >= 0 [m]"}, "drop_height"),
+      bad("FixedDofsOnFixedBody",
+          plane_edit("normal = [0, 0, 1]", "normal = [0, 0, 1]\nfixed = [\"x\"]"),
+          {"key 'bodies[0].fixed'", "expected no 'fixed' for a \"fixed\" body"}, "fixed = [\"x\"]"),
+      bad("FreeBodyBadDof", sphere_edit("density = 2700", "density = 2700\nfixed = [\"z\", \"q\"]"),
+          {"key 'bodies[0].fixed[1]'", "got \"q\", expected one of \"x\""}, "fixed = [\"z\""),
+      bad("FreeBodyEmptyFixed", sphere_edit("density = 2700", "density = 2700\nfixed = []"),
+          {"key 'bodies[0].fixed'", "got an empty array"}, "fixed = []"),
+      bad("HistoryOnFreeBody",
+          sphere_edit("density = 2700",
+                      "density = 2700\nvelocity_x = { times = [0], values = [1] }"),
+          {"key 'bodies[0].velocity_x'",
+           "got {...}, expected no 'velocity_x' for a \"free\" body: 'velocity_x' is only for "
+           "\"prescribed\" bodies"},
+          "velocity_x"),
+      bad("HistoryOnDefaultFixedBody",
+          plane_edit("normal = [0, 0, 1]",
+                     "normal = [0, 0, 1]\nvelocity_y = { times = [0], values = [1] }"),
+          {"key 'bodies[0].velocity_y'", "(motion = \"fixed\" is the default)"}, "velocity_y"),
+      bad("PrescribedWithoutHistory",
+          cylinder_edit("velocity_z = { times = [0, 0.1], values = [0, -0.02] }\n", ""),
+          {"key 'bodies[0].velocity_x'",
+           "missing required key 'velocity_x', 'velocity_y' or 'velocity_z': a \"prescribed\" "
+           "body needs at least one velocity history [m/s]"},
+          "[[bodies]]"),
+      bad("PrescribedHistoryDecreasing",
+          cylinder_edit("times = [0, 0.1]", "times = [0.1, 0]"),
+          {"key 'bodies[0].velocity_z.times[1]'", "got 0 after 0.1, expected strictly increasing"},
+          "velocity_z"),
+      bad("PrescribedHistoryNotTable",
+          cylinder_edit("{ times = [0, 0.1], values = [0, -0.02] }", "-0.02"),
+          {"key 'bodies[0].velocity_z'",
+           "got -0.02, expected a table { times = [...], values = [...] }"},
+          "velocity_z"),
+      bad("PrescribedHistoryUnit", cylinder_edit(", values = [0, -0.02]", ""),
+          {"key 'bodies[0].velocity_z.values'", "missing required key 'values' [m/s]"},
+          "velocity_z"),
+      bad("SecondBodyIndexed", body_edit("normal = [0, 0, 1]", "normal = [0, 0, 1]\nmass = 1"),
+          {"key 'bodies[1].mass'"}, "mass = 1"),
+
+      // [[contact_laws]]
+      bad("ContactLawsAsTable", law_edit("[[contact_laws]]", "[contact_laws]"),
+          {"key 'contact_laws'", "write [[contact_laws]]"}, "[contact_laws]"),
+      bad("UnknownLawKey", law_edit("stiffness = 1e7", "stifness = 1e7"),
+          {"key 'contact_laws[0].stifness'", "did you mean 'stiffness'?"}, "stifness"),
+      bad("LawMissingMaterials", law_edit("materials = [\"steel\", \"spruce\"]\n", ""),
+          {"key 'contact_laws[0].materials'", "missing required key 'materials'",
+           "an array of 2 contact material names"},
+          "[[contact_laws]]"),
+      bad("LawMaterialsOne", law_edit("[\"steel\", \"spruce\"]", "[\"steel\"]"),
+          {"key 'contact_laws[0].materials'",
+           "got an array [\"steel\"], expected an array of 2 contact material names"},
+          "materials = ["),
+      bad("LawMaterialsThree", law_edit("[\"steel\", \"spruce\"]", "[\"a\", \"b\", \"c\"]"),
+          {"key 'contact_laws[0].materials'", "got an array [\"a\", \"b\", \"c\"], expected"},
+          "materials = ["),
+      bad("LawMaterialsEmptyArray", law_edit("[\"steel\", \"spruce\"]", "[]"),
+          {"key 'contact_laws[0].materials'", "got an empty array, expected an array of 2"},
+          "materials = ["),
+      bad("LawMaterialsString", law_edit("[\"steel\", \"spruce\"]", "\"steel\""),
+          {"key 'contact_laws[0].materials'", "got a string \"steel\", expected an array of 2"},
+          "materials = \""),
+      bad("LawMaterialNotString", law_edit("[\"steel\", \"spruce\"]", "[\"steel\", 1]"),
+          {"key 'contact_laws[0].materials[1]'", "got 1, expected a string"}, "materials = ["),
+      bad("LawMaterialEmpty", law_edit("[\"steel\", \"spruce\"]", "[\"\", \"spruce\"]"),
+          {"key 'contact_laws[0].materials[0]'",
+           "got an empty string, expected a non-empty contact material name"},
+          "materials = ["),
+      bad("LawMaterialsUnused", law_edit("[\"steel\", \"spruce\"]", "[\"stel\", \"sprce\"]"),
+          {"key 'contact_laws[0].materials[0]'",
+           "no stem or body uses material \"stel\" or \"sprce\", so this law would never apply; "
+           "the materials in use are \"spruce\", \"steel\" (a stem's is its [materials] name, a "
+           "body's its 'material'); did you mean \"steel\"?"},
+          "materials = ["),
+      bad("LawMaterialsUnusedSecondSuggested",
+          law_edit("[\"steel\", \"spruce\"]", "[\"rubber\", \"spruse\"]"),
+          {"key 'contact_laws[0].materials[1]'", "did you mean \"spruce\"?"}, "materials = ["),
+      bad("LawMaterialsUnusedNoSuggestion",
+          law_edit("[\"steel\", \"spruce\"]", "[\"granite\", \"granite\"]"),
+          {"key 'contact_laws[0].materials'", "no stem or body uses material \"granite\", so",
+           "the materials in use are \"spruce\", \"steel\""},
+          "materials = ["),
+      bad("DuplicateLawPairReversed",
+          with_bodies() + "[[contact_laws]]\nmaterials = [\"spruce\", \"steel\"]\nlaw = "
+                          "\"hertz\"\neffective_modulus = 1e9\n",
+          {"key 'contact_laws[1].materials'",
+           "got [\"spruce\", \"steel\"], expected a pair of materials without a law yet: the law "
+           "at line " +
+               std::to_string(line_of(with_bodies(), "[[contact_laws]]")) +
+               " is already between \"spruce\" and \"steel\" (the order does not matter)"},
+          "materials = [\"spruce\""),
+      bad("DuplicateLawPairSameMaterial",
+          law_edit("[\"steel\", \"spruce\"]", "[\"steel\", \"steel\"]") +
+              "[[contact_laws]]\nmaterials = [ \"steel\", \"steel\" ]\nlaw = \"linear\"\n",
+          {"key 'contact_laws[1].materials'", "without a law yet"}, "[ \"steel\""),
+      bad("LawSuggested", law_edit("law = \"linear\"", "law = \"lineer\""),
+          {"key 'contact_laws[0].law'",
+           "got \"lineer\", expected one of \"linear\", \"hertz\", \"hysteretic\"; did you mean "
+           "\"linear\"?"},
+          "lineer"),
+      bad("LawMissing", law_edit("law = \"linear\"\n", ""),
+          {"key 'contact_laws[0].law'", "missing required key 'law', expected one of \"linear\""},
+          "[[contact_laws]]"),
+      bad("LinearMissingStiffness", law_edit("stiffness = 1e7\n", ""),
+          {"key 'contact_laws[0].stiffness'",
+           "missing required key 'stiffness' [N/m], expected a number > 0 (the stiffness) for a "
+           "\"linear\" law"},
+          "[[contact_laws]]"),
+      bad("LinearStiffnessZero", law_edit("stiffness = 1e7", "stiffness = 0"),
+          {"key 'contact_laws[0].stiffness'", "got 0, expected a number > 0 [N/m]"}, "stiffness"),
+      bad("UnloadingStiffnessOnLinear",
+          law_edit("stiffness = 1e7", "stiffness = 1e7\nunloading_stiffness = 2e7"),
+          {"key 'contact_laws[0].unloading_stiffness'",
+           "expected no 'unloading_stiffness' for a \"linear\" law"},
+          "unloading_stiffness"),
+      bad("EffectiveModulusOnLinear",
+          law_edit("stiffness = 1e7", "stiffness = 1e7\neffective_modulus = 2e7"),
+          {"key 'contact_laws[0].effective_modulus'",
+           "expected no 'effective_modulus' for a \"linear\" law ('effective_modulus' is only for "
+           "a \"hertz\" law)"},
+          "effective_modulus"),
+      bad("StiffnessOnHertz", law_edit("law = \"linear\"", "law = \"hertz\""),
+          {"key 'contact_laws[0].stiffness'", "got 10000000, expected no 'stiffness' for a "
+                                              "\"hertz\" law"},
+          "stiffness"),
+      bad("HertzMissingModulus", law_edit("law = \"linear\"\nstiffness = 1e7", "law = \"hertz\""),
+          {"key 'contact_laws[0].effective_modulus'",
+           "missing required key 'effective_modulus' [Pa], expected a number > 0"},
+          "[[contact_laws]]"),
+      bad("HertzModulusNegative",
+          law_edit("law = \"linear\"\nstiffness = 1e7", "law = \"hertz\"\neffective_modulus = -1"),
+          {"key 'contact_laws[0].effective_modulus'", "got -1, expected a number > 0 [Pa]"},
+          "effective_modulus"),
+      bad("HystereticMissingUnloading", law_edit("law = \"linear\"", "law = \"hysteretic\""),
+          {"key 'contact_laws[0].unloading_stiffness'",
+           "missing required key 'unloading_stiffness' [N/m]"},
+          "[[contact_laws]]"),
+      bad("HystereticUnloadingEqual",
+          law_edit("law = \"linear\"\nstiffness = 1e7",
+                   "law = \"hysteretic\"\nstiffness = 1e7\nunloading_stiffness = 1e7"),
+          {"key 'contact_laws[0].unloading_stiffness'",
+           "got 10000000, expected a number > stiffness (10000000) [N/m]"},
+          "unloading_stiffness"),
+      bad("HystereticUnloadingLower",
+          law_edit("law = \"linear\"\nstiffness = 1e7",
+                   "law = \"hysteretic\"\nunloading_stiffness = 5e6\nstiffness = 1e7"),
+          {"key 'contact_laws[0].unloading_stiffness'",
+           "got 5000000, expected a number > stiffness (10000000) [N/m]"},
+          "unloading_stiffness"),
+      bad("RestitutionOnHysteretic",
+          law_edit("law = \"linear\"",
+                   "law = \"hysteretic\"\nunloading_stiffness = 3e7\nrestitution = 0.5"),
+          {"key 'contact_laws[0].restitution'",
+           "expected no 'restitution' for a \"hysteretic\" law (its restitution is "
+           "sqrt(stiffness / unloading_stiffness))"},
+          "restitution"),
+      bad("RestitutionZero", law_edit("stiffness = 1e7", "stiffness = 1e7\nrestitution = 0"),
+          {"key 'contact_laws[0].restitution'", "got 0, expected a number in (0, 1]",
+           "restitution = 0 must be > 0"},
+          "restitution"),
+      bad("RestitutionAboveOne",
+          law_edit("law = \"linear\"\nstiffness = 1e7",
+                   "law = \"hertz\"\neffective_modulus = 1e9\nrestitution = 1.5"),
+          {"key 'contact_laws[0].restitution'", "restitution = 1.5 must be <= 1"}, "restitution"),
+      bad("FrictionNegative", law_edit("stiffness = 1e7", "stiffness = 1e7\nfriction = -0.1"),
+          {"key 'contact_laws[0].friction'", "got -0.1, expected a number >= 0"}, "friction"),
+      bad("FrictionString", law_edit("stiffness = 1e7", "stiffness = 1e7\nfriction = \"high\""),
+          {"key 'contact_laws[0].friction'", "got a string \"high\", expected a number >= 0"},
+          "friction"),
+      bad("TangentialRatioAboveOne",
+          law_edit("stiffness = 1e7", "stiffness = 1e7\ntangential_ratio = 1.1"),
+          {"key 'contact_laws[0].tangential_ratio'", "got 1.1, expected a number in [0, 1]"},
+          "tangential_ratio"),
+      bad("SecondLawIndexed",
+          with_bodies() + "[[contact_laws]]\nmaterials = [\"granite\", \"spruce\"]\nlaw = "
+                          "\"linear\"\nstiffness = inf\n",
+          {"key 'contact_laws[1].stiffness'", "got inf, expected a finite number [N/m]"},
+          "stiffness = inf"),
+
+      // [output] probe on a body
+      bad("ProbeBodyAndStem",
+          with_bodies() + "[output]\nprobe = { body = \"nose\", stem = \"stem\", at = 0.5 }\n",
+          {"key 'output.probe.stem'",
+           "got both body = \"nose\" and stem = \"stem\", expected only one of them: the probe is "
+           "either a body ('body') or a node ('stem' with 'node' or 'at')"},
+          "probe"),
+      bad("ProbeNodeAndBody",
+          with_bodies() + "[output.probe]\nnode = 1\nbody = \"nose\"\n",
+          {"key 'output.probe.body'", "got both body = \"nose\" and node = 1"}, "body ="),
+      bad("ProbeUnknownBody", with_bodies() + "[output]\nprobe = { body = \"nos\" }\n",
+          {"key 'output.probe.body'", "unknown body \"nos\"; did you mean \"nose\"?"}, "probe"),
+      bad("ProbeUnknownBodyListsDefined", with_bodies() + "[output]\nprobe = { body = \"xyz\" }\n",
+          {"key 'output.probe.body'", "unknown body \"xyz\"; defined: \"rock\", \"ground\", \"nose\""},
+          "probe"),
+      bad("ProbeBodyWithoutBodies", appended("[output]\nprobe = { body = \"nose\" }\n"),
+          {"key 'output.probe.body'", "unknown body \"nose\"; no [[bodies]] are defined"}, "probe"),
+      bad("ProbeBodyIsAStem", with_bodies() + "[output]\nprobe = { body = \"stem\" }\n",
+          {"key 'output.probe.body'", "unknown body \"stem\""}, "probe"),
+      bad("ProbeBodyNotString", with_bodies() + "[output]\nprobe = { body = 1 }\n",
+          {"key 'output.probe.body'", "got 1, expected a string (the body name)"}, "probe"),
+      bad("ProbeNeitherBodyNorStem",
+          with_bodies() + "[output]\nprobe = { direction = [0, 0, 1] }\n",
+          {"key 'output.probe.stem'",
+           "missing required key 'stem' (with 'node' or 'at') or 'body'"},
+          "probe"),
+      bad("ProbeBodyZeroDirection",
+          with_bodies() + "[output]\nprobe = { body = \"nose\", direction = [0, 0, 0] }\n",
+          {"key 'output.probe.direction'", "expected a non-zero vector"}, "probe"),
+      bad("UnknownProbeKeyNearBody",
+          with_bodies() + "[output]\nprobe = { bodi = \"nose\" }\n",
+          {"key 'output.probe.bodi'", "did you mean 'body'?"}, "probe"),
   };
 }
 
@@ -964,6 +1661,22 @@ TEST(ParseRobustness, EverySingleCharacterMutation) {
   constexpr std::string_view kReplacements("\"'[]{}=.,#\n0-\\\0\xff", 16);
   for (const char c : kReplacements) {
     for (std::size_t i = 0; i < doc.size(); ++i) {
+      std::string mutated = doc;
+      mutated[i] = c;
+      parse_or_input_error(mutated);
+    }
+  }
+}
+
+TEST(ParseRobustness, EveryPrefixOfAScenarioWithBodies) {
+  for (std::size_t n = 0; n <= kImpact.size(); ++n) parse_or_input_error(kImpact.substr(0, n));
+}
+
+TEST(ParseRobustness, EverySingleCharacterMutationOfBodiesAndLaws) {
+  const std::string doc(kImpact);
+  constexpr std::string_view kReplacements("\"'[]{}=.,#\n0-\\\0\xff", 16);
+  for (const char c : kReplacements) {
+    for (std::size_t i = doc.find("[[bodies]]"); i < doc.size(); ++i) {
       std::string mutated = doc;
       mutated[i] = c;
       parse_or_input_error(mutated);

@@ -1,15 +1,27 @@
 // stemdem command line: run a scenario, run the validation suite.
-// Exit codes: 0 success, 1 simulation failure (or a failed validation case), 2 bad input.
+// Exit codes: 0 success, 1 simulation failure (or a failed validation case), 2 bad input,
+// 130 / 143 a run interrupted by SIGINT / SIGTERM (it wrote a checkpoint to resume from).
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
+#include <cerrno>
+#include <cmath>
+#include <csignal>
 #include <cstdio>
+#include <cstring>
+#include <filesystem>
 #include <iostream>
 #include <nlohmann/json.hpp>
 
 #include "core/error.hpp"
 #include "core/version.hpp"
+#include "io/checkpoint.hpp"
+#include "io/csv.hpp"
+#include "io/manifest.hpp"
 #include "io/outputs.hpp"
 #include "run/runner.hpp"
 #include "scenario/compile.hpp"
@@ -25,60 +37,197 @@ constexpr int kExitOk = 0;
 constexpr int kExitFailure = 1;
 constexpr int kExitBadInput = 2;
 
+// SIGINT / SIGTERM: the number of the first one; the runner polls it, checkpoints and stops.
+// A second signal ends the process at once (the default action).
+volatile std::sig_atomic_t g_stop_signal = 0;
+
+extern "C" void on_stop_signal(int sig) {
+  if (g_stop_signal != 0) {
+    std::signal(sig, SIG_DFL);
+    std::raise(sig);
+    return;
+  }
+  g_stop_signal = sig;
+}
+
+void install_stop_handlers() {
+  struct sigaction action {};
+  action.sa_handler = on_stop_signal;
+  sigemptyset(&action.sa_mask);
+  action.sa_flags = SA_RESTART;  // a checkpoint being written goes on writing
+  sigaction(SIGINT, &action, nullptr);
+  sigaction(SIGTERM, &action, nullptr);
+}
+
+// A wall-clock duration for people: "42 s", "12 min 05 s", "3 h 04 min".
+std::string format_duration(double seconds) {
+  if (!std::isfinite(seconds) || seconds < 0.0) return "?";
+  const auto s = static_cast<long long>(std::llround(seconds));
+  if (s < 60) return fmt::format("{} s", s);
+  if (s < 3600) return fmt::format("{} min {:02} s", s / 60, s % 60);
+  return fmt::format("{} h {:02} min", s / 3600, (s % 3600) / 60);
+}
+
 // Progress on stderr: a bar redrawn in place on a terminal, a plain line every 5 s otherwise;
-// nothing for runs shorter than 2 s.
-std::function<void(const Progress&)> progress_printer(bool quiet) {
+// nothing for runs shorter than 2 s. Sets *bar_drawn once the bar is on screen (the caller ends
+// its line).
+std::function<void(const Progress&)> progress_printer(bool quiet, std::shared_ptr<bool> bar_drawn) {
   if (quiet) return {};
   const bool tty = ::isatty(::fileno(stderr)) != 0;
   auto last_line = std::make_shared<double>(0.0);
-  return [tty, last_line](const Progress& p) {
+  return [tty, last_line, bar_drawn](const Progress& p) {
     if (p.wall_seconds < 2.0) return;
     const double fraction = p.end_time > 0 ? std::min(1.0, p.time / p.end_time) : 0.0;
-    const double left = fraction > 0 ? p.wall_seconds * (1.0 - fraction) / fraction : 0.0;
+    const std::string left = format_duration(p.seconds_left);
     if (tty) {
       const int width = 30;
       const int filled = static_cast<int>(fraction * width);
-      fmt::print(stderr, "\r[{}{}] {:5.1f}%  t = {:.4g}/{:.4g} s  {:.3g} steps/s  {:.0f} s left   ",
+      fmt::print(stderr, "\r[{}{}] {:5.1f}%  t = {:.4g}/{:.4g} s  {:.3g} steps/s  {} left   ",
                  std::string(static_cast<std::size_t>(filled), '#'),
                  std::string(static_cast<std::size_t>(width - filled), '.'), 100.0 * fraction,
                  p.time, p.end_time, p.steps_per_second, left);
+      *bar_drawn = true;
     } else if (p.wall_seconds - *last_line >= 5.0) {
       *last_line = p.wall_seconds;
-      fmt::print(stderr, "progress: {:.1f}% t = {:.4g}/{:.4g} s, {:.3g} steps/s, about {:.0f} s left\n",
+      fmt::print(stderr, "progress: {:.1f}% t = {:.4g}/{:.4g} s, {:.3g} steps/s, about {} left\n",
                  100.0 * fraction, p.time, p.end_time, p.steps_per_second, left);
     }
     std::fflush(stderr);
   };
 }
 
-int command_run(const std::string& scenario_path, const std::string& out_dir, bool quiet) {
-  const ScenarioSpec spec = scenario_path.empty()
-                                ? parse_scenario(default_scenario_toml(), kDefaultScenarioName)
-                                : parse_scenario_file(scenario_path);
+struct RunCommand {
+  std::string scenario;     // file, or "" for the built-in default
+  std::string out_dir;
+  std::string resume_dir;   // "" unless --resume DIR
+  bool quiet = false;
+  bool checkpoint_interval_given = false;
+  double checkpoint_interval = 0.0;  // [s] --checkpoint-interval
+  std::string command_line;
+};
+
+int command_run(const RunCommand& cmd) {
+  namespace fs = std::filesystem;
+  const bool resume = !cmd.resume_dir.empty();
+  const std::string dir = resume ? cmd.resume_dir : cmd.out_dir;
+  const std::string scenario_copy = (fs::path(dir) / "scenario.toml").string();
+  const std::string checkpoint_path = (fs::path(dir) / kCheckpointFileName).string();
+  const bool quiet = cmd.quiet;
+
+  // The scenario text (kept in DIR/scenario.toml, hashed into checkpoints) and its name.
+  std::string text, file;
+  std::optional<Checkpoint> checkpoint;
+  if (resume) {
+    std::error_code ec;
+    if (!fs::is_directory(dir, ec))
+      throw InputError(SourceLocation{dir, 0, 0}, "", "cannot resume: no such run folder");
+    text = read_scenario_text(scenario_copy);
+    checkpoint = read_checkpoint(checkpoint_path, text, scenario_copy);
+    file = checkpoint->info.scenario_file;
+  } else if (cmd.scenario.empty()) {
+    text = std::string(default_scenario_toml());
+    file = kDefaultScenarioName;
+  } else {
+    text = read_scenario_text(cmd.scenario);
+    file = cmd.scenario;
+  }
+  const ScenarioSpec spec = parse_scenario(text, file);
   const CompiledScenario sc = compile(spec);
+  if (checkpoint) check_snapshot_fits(sc, checkpoint->snapshot, checkpoint_path);
+  // The interval: the command line's, else that of the run resumed, else the scenario's.
+  std::optional<double> interval = spec.output.checkpoint_interval;
+  if (checkpoint && checkpoint->info.checkpoint_interval > 0.0)
+    interval = checkpoint->info.checkpoint_interval;
+  if (cmd.checkpoint_interval_given) {
+    if (!(cmd.checkpoint_interval > 0.0) || !std::isfinite(cmd.checkpoint_interval))
+      throw InputError(SourceLocation{}, "--checkpoint-interval",
+                       fmt::format("got {}, expected a number > 0 [s]", cmd.checkpoint_interval));
+    interval = cmd.checkpoint_interval;
+  }
   const Model& m = sc.model;
-  if (!quiet)
+  if (!quiet) {
     fmt::print("stemdem {}: {}\n  {} stem(s), {} nodes, {} bonds; dt = {:.4g} s ({}, stability limit "
                "{:.4g} s); {} steps planned\n",
                kVersion, spec.name.empty() ? spec.file : spec.name, m.stems.size(), m.node_count(),
                m.bond_count(), m.time_step, sc.automatic_time_step ? "automatic" : "user",
                sc.stability.critical_time_step, sc.step_count);
+    if (checkpoint)
+      fmt::print("  resuming from {} at step {}, t = {:.6g} s\n", checkpoint_path,
+                 checkpoint->snapshot.state.step, checkpoint->snapshot.state.time);
+  }
+
+  // The run folder: the scenario used, the manifest, no checkpoint of an earlier run.
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) throw std::runtime_error(fmt::format("cannot create output folder '{}': {}", dir, ec.message()));
+  if (!resume) {
+    write_file_atomically(scenario_copy, text);
+    fs::remove(checkpoint_path, ec);
+  }
+  RunManifest manifest;
+  manifest.scenario_file = file;
+  manifest.checkpoint_interval = interval;
+  manifest.start_time = iso8601_utc_now();
+  manifest.command_line = cmd.command_line;
+  if (checkpoint) {
+    manifest.resumed = true;
+    manifest.resumed_from_step = checkpoint->snapshot.state.step;
+    manifest.resumed_from_time = checkpoint->snapshot.state.time;
+  }
+  write_manifest(dir, sc, manifest);
+
+  auto bar_drawn = std::make_shared<bool>(false);
   RunOptions options;
-  options.on_progress = progress_printer(quiet);
-  const RunResult r = run(sc, options);
-  if (!quiet && ::isatty(::fileno(stderr)) && r.wall_seconds >= 2.0) fmt::print(stderr, "\n");
-  write_run_outputs(out_dir, sc, r);
+  options.on_progress = progress_printer(quiet, bar_drawn);
+  options.checkpoint_interval = interval.value_or(0.0);
+  options.on_checkpoint = [&](const RunSnapshot& snapshot) {
+    write_checkpoint(checkpoint_path, snapshot, text, file, interval.value_or(0.0));
+  };
+  options.stop_requested = &g_stop_signal;
+  options.output_dir = dir;
+  install_stop_handlers();
+  RunResult r;
+  try {
+    r = checkpoint ? run(sc, std::move(checkpoint->snapshot), options) : run(sc, options);
+    if (*bar_drawn) fmt::print(stderr, "\n");
+    write_run_outputs(dir, sc, r);
+  } catch (const std::exception& e) {
+    if (*bar_drawn) fmt::print(stderr, "\n");
+    manifest.status = fmt::format("failed: {}", e.what());
+    manifest.end_time = iso8601_utc_now();
+    try {
+      write_manifest(dir, sc, manifest);
+    } catch (const std::exception&) {  // the first error is the one to report
+    }
+    throw;
+  }
+  manifest.status = r.interrupted              ? "interrupted"
+                    : r.stopped_after_failure ? "stopped after failure"
+                                              : "completed";
+  manifest.end_time = iso8601_utc_now();
+  write_manifest(dir, sc, manifest);
   if (!quiet) {
     const EnergyLedger& e = r.final_state.energy;
+    const double segment_wall = r.wall_seconds - (checkpoint ? checkpoint->snapshot.progress.wall_seconds : 0.0);
     fmt::print("  ran {} steps to t = {:.4g} s in {:.2f} s ({:.3g} node-steps/s){}\n", r.steps,
                r.end_time, r.wall_seconds,
-               r.wall_seconds > 0 ? static_cast<double>(r.steps) * m.node_count() / r.wall_seconds : 0.0,
-               r.stopped_after_failure ? ", stopped after failure" : "");
-    if (sc.probe)
-      fmt::print("  peak load {:.4g} N at deflection {:.4g} mm; elastic stiffness {:.4g} N/mm; "
-                 "first yield at {:.4g} N\n",
-                 r.peak_load, 1e3 * r.deflection_at_peak, 1e-3 * r.elastic_stiffness,
-                 r.first_yield_load);
+               segment_wall > 0 ? static_cast<double>(r.steps - r.start_step) * m.node_count() / segment_wall : 0.0,
+               r.interrupted ? ", interrupted" : r.stopped_after_failure ? ", stopped after failure" : "");
+    const nlohmann::json bodies = bodies_summary_json(sc, r);
+    for (const nlohmann::json& b : bodies)
+      fmt::print("  body '{}': peak contact force {:.4g} N, contact {:.4g} ms, stem deflection under "
+                 "it {:.4g} mm, rebound {:.3g} m/s, energy given {:.4g} J\n",
+                 b["name"].get<std::string>(), b["peak_contact_force"].get<double>(),
+                 1e3 * b["contact_duration"].get<double>(),
+                 1e3 * b["max_stem_deflection_under"].get<double>(),
+                 b["final_velocity"][2].get<double>(), b["energy_transferred"].get<double>());
+    if (sc.probe) {
+      fmt::print("  peak load {:.4g} N at deflection {:.4g} mm", r.peak_load, 1e3 * r.deflection_at_peak);
+      if (r.elastic_stiffness > 0.0)  // a quasi-static curve's initial slope
+        fmt::print("; elastic stiffness {:.4g} N/mm", 1e-3 * r.elastic_stiffness);
+      if (r.first_yield_time >= 0.0) fmt::print("; first yield at {:.4g} N", r.first_yield_load);
+      fmt::print("\n");
+    }
     for (const FailureEvent& f : r.final_state.failures)
       fmt::print("  failure: stem '{}' bond {} at t = {:.5g} s, x = ({:.3f}, {:.3f}, {:.3f}) m\n",
                  m.stems[static_cast<std::size_t>(f.stem)].name, f.bond_in_stem, f.time,
@@ -88,9 +237,74 @@ int command_run(const std::string& scenario_path, const std::string& out_dir, bo
                e.work_in(), e.kinetic(), e.elastic(), e.plastic_work,
                e.bond_damping + e.local_damping, e.fracture_released,
                energy_balance_error(r.final_state));
-    fmt::print("  wrote {}/summary.json, history.csv, bonds.csv\n", out_dir);
+    fmt::print("  wrote {}/summary.json, history.csv, bonds.csv, manifest.json{}\n", dir,
+               interval || r.interrupted ? ", checkpoint.bin" : "");
+  }
+  std::fflush(stdout);
+  if (r.interrupted) {
+    const int sig = static_cast<int>(g_stop_signal);
+    fmt::print(stderr,
+               "interrupted by {} at t = {:.6g} s (step {} of {}); wrote {} and the outputs so far\n"
+               "resume with: stemdem run --resume {}\n",
+               sig == SIGINT ? "SIGINT" : sig == SIGTERM ? "SIGTERM" : fmt::format("signal {}", sig),
+               r.end_time, r.steps, sc.step_count, checkpoint_path, dir);
+    return 128 + sig;
   }
   return kExitOk;
+}
+
+// scripts/plot_run.py: next to the executable (build/<preset>/stemdem: ../../scripts; installed
+// bin/stemdem: ../share/stemdem), else in the source tree this was built from.
+std::filesystem::path find_plot_script() {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  std::vector<fs::path> candidates;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (!ec)
+    for (const char* rel : {"../../scripts", "../scripts", "../share/stemdem"})
+      candidates.push_back(exe.parent_path() / rel / "plot_run.py");
+  candidates.push_back(fs::path(STEMDEM_SOURCE_DIR) / "scripts" / "plot_run.py");
+  for (const fs::path& c : candidates)
+    if (fs::is_regular_file(c, ec)) return fs::weakly_canonical(c, ec);
+  return {};
+}
+
+// stemdem plot DIR: the figures of a run folder, drawn by scripts/plot_run.py with Debian's
+// Python and matplotlib. The script's exit code is passed on (2: no matplotlib, or no run).
+int command_plot(const std::string& dir) {
+  namespace fs = std::filesystem;
+  constexpr const char* kPython = "/usr/bin/python3";
+  std::error_code ec;
+  if (!fs::is_regular_file(fs::path(dir) / "history.csv", ec)) {
+    fmt::print(stderr, "error: '{}' has no history.csv: give the folder of a run (stemdem run --out DIR)\n",
+               dir);
+    return kExitBadInput;
+  }
+  if (::access(kPython, X_OK) != 0) {
+    fmt::print(stderr, "error: {} not found; stemdem plot needs Debian's python3 and python3-matplotlib "
+               "(apt-get install python3-matplotlib, or scripts/setup.sh)\n", kPython);
+    return kExitBadInput;
+  }
+  const fs::path script = find_plot_script();
+  if (script.empty()) {
+    fmt::print(stderr, "error: scripts/plot_run.py not found next to the stemdem executable nor in {}\n",
+               STEMDEM_SOURCE_DIR);
+    return kExitFailure;
+  }
+  std::string python = kPython, script_arg = script.string(), dir_arg = dir;
+  char* argv[] = {python.data(), script_arg.data(), dir_arg.data(), nullptr};
+  std::fflush(stdout);
+  pid_t pid = 0;
+  if (const int err = ::posix_spawn(&pid, kPython, nullptr, nullptr, argv, environ); err != 0) {
+    fmt::print(stderr, "error: cannot start {}: {}\n", kPython, std::strerror(err));
+    return kExitFailure;
+  }
+  int status = 0;
+  while (::waitpid(pid, &status, 0) < 0)
+    if (errno != EINTR) return kExitFailure;
+  if (!WIFEXITED(status)) return kExitFailure;
+  const int code = WEXITSTATUS(status);
+  return code == 0 ? kExitOk : code == kExitBadInput ? kExitBadInput : kExitFailure;
 }
 
 int command_validate(bool json, const std::string& group) {
@@ -133,18 +347,36 @@ int main(int argc, char** argv) {
 
   std::string scenario, out_dir = "out", group;
   bool quiet = false, json = false;
+  RunCommand run_args;
+  for (int k = 0; k < argc; ++k) run_args.command_line += fmt::format("{}{}", k ? " " : "", argv[k]);
   CLI::App* run_cmd = app.add_subcommand(
       "run", "Run a scenario (default: the built-in three-point bending test of a fresh stem)");
-  run_cmd->add_option("scenario", scenario, "Scenario file (TOML); omit for the built-in default");
-  run_cmd->add_option("--out,-o", out_dir, "Output folder for summary.json, history.csv, bonds.csv")
-      ->capture_default_str();
+  CLI::Option* scenario_option =
+      run_cmd->add_option("scenario", scenario, "Scenario file (TOML); omit for the built-in default");
+  CLI::Option* out_option =
+      run_cmd->add_option("--out,-o", out_dir, "Output folder for summary.json, history.csv, bonds.csv")
+          ->capture_default_str();
   run_cmd->add_flag("--quiet,-q", quiet, "Print nothing but errors");
+  CLI::Option* interval_option = run_cmd->add_option(
+      "--checkpoint-interval", run_args.checkpoint_interval,
+      "Simulated time [s] between checkpoints (DIR/checkpoint.bin); overrides [output] "
+      "checkpoint_interval");
+  interval_option->check(CLI::PositiveNumber);
+  run_cmd->add_option("--resume", run_args.resume_dir,
+                      "Continue the run in DIR from DIR/checkpoint.bin, with DIR/scenario.toml")
+      ->excludes(scenario_option)
+      ->excludes(out_option);
 
   CLI::App* validate_cmd = app.add_subcommand(
       "validate", "Run the validation suite against beam theory and exact expectations");
   validate_cmd->add_flag("--json", json, "Print the cases as a JSON array");
   validate_cmd->add_option("--group", group, "Run one group only")
       ->check(CLI::IsMember(stemdem::validation_case_groups()));
+
+  std::string plot_dir;
+  CLI::App* plot_cmd = app.add_subcommand(
+      "plot", "Draw the figures of a run folder into DIR/figures/ (PNG; needs python3-matplotlib)");
+  plot_cmd->add_option("dir", plot_dir, "Run folder (the --out DIR of stemdem run)")->required();
 
   try {
     app.parse(argc, argv);
@@ -153,8 +385,15 @@ int main(int argc, char** argv) {
     return code == 0 ? kExitOk : kExitBadInput;
   }
   try {
-    if (*run_cmd) return command_run(scenario, out_dir, quiet);
+    if (*run_cmd) {
+      run_args.scenario = scenario;
+      run_args.out_dir = out_dir;
+      run_args.quiet = quiet;
+      run_args.checkpoint_interval_given = interval_option->count() > 0;
+      return command_run(run_args);
+    }
     if (*validate_cmd) return command_validate(json, group);
+    if (*plot_cmd) return command_plot(plot_dir);
   } catch (const stemdem::InputError& e) {
     fmt::print(stderr, "error: {}\n", e.what());
     return kExitBadInput;

@@ -63,6 +63,19 @@ std::string bonds_csv(const CompiledScenario& sc, const State& s) {
   return out;
 }
 
+std::string shape_csv(const Model& m, const std::vector<Vec3>& positions) {
+  std::string out = "stem,node,x0 [m],y0 [m],z0 [m],x [m],y [m],z [m]\n";
+  for (std::size_t n = 0; n < positions.size(); ++n) {
+    const StemInfo& stem = m.stems[m.node_stem[n]];
+    const Vec3& x0 = m.node_initial_position[n];
+    const Vec3& x = positions[n];
+    out += fmt::format("{},{},{},{},{},{},{},{}\n", stem.name,
+                       static_cast<int>(n) - stem.first_node, x0.x(), x0.y(), x0.z(), x.x(), x.y(),
+                       x.z());
+  }
+  return out;
+}
+
 nlohmann::json resolved_inputs_json(const CompiledScenario& sc) {
   using nlohmann::json;
   const Model& m = sc.model;
@@ -144,6 +157,53 @@ nlohmann::json resolved_inputs_json(const CompiledScenario& sc) {
   return out;
 }
 
+// Impact measures of each free body, from the history samples: peak contact force, contact
+// start, end and duration, rebound, the stem's deflection under it, the energy it lost.
+nlohmann::json bodies_summary_json(const CompiledScenario& sc, const RunResult& r) {
+  nlohmann::json out = nlohmann::json::array();
+  const Model& m = sc.model;
+  const HistoryTable& h = r.history;
+  if (h.row_count() == 0) return out;
+  const std::vector<double> time = h.series("time");
+  for (std::size_t b = 0; b < m.bodies.size(); ++b) {
+    const BodyParams& body = m.bodies[b];
+    if (!body.free) continue;
+    const auto column = [&](const std::string& what, const char* axis) {
+      return h.series(fmt::format("body_{}_{}_{}", body.name, what, axis));
+    };
+    const std::vector<double> fx = column("force", "x"), fy = column("force", "y"), fz = column("force", "z");
+    const std::vector<double> deflection = h.series(fmt::format("deflection_under_{}", body.name));
+    double peak = 0.0, start = -1.0, end = -1.0, max_deflection = 0.0;
+    for (std::size_t k = 0; k < time.size(); ++k) {
+      const double f = std::sqrt(fx[k] * fx[k] + fy[k] * fy[k] + fz[k] * fz[k]);
+      peak = std::max(peak, f);
+      if (f > 0.0) {
+        if (start < 0.0) start = time[k];
+        end = time[k];
+      }
+      max_deflection = std::max(max_deflection, deflection[k]);
+    }
+    const Vec3 v0 = sc.initial_state.body_velocity[b], v1 = r.final_state.body_velocity[b];
+    const double ke0 = 0.5 * body.mass * v0.squaredNorm(), ke1 = 0.5 * body.mass * v1.squaredNorm();
+    const double gravity_work =
+        body.mass * m.gravity.dot(r.final_state.body_position[b] - m.body_initial_position[b]);
+    out.push_back({{"name", body.name},
+                   {"mass", body.mass},
+                   {"impact_velocity", vec_json(v0)},
+                   {"final_velocity", vec_json(v1)},
+                   {"peak_contact_force", peak},
+                   {"contact_start", start},
+                   {"contact_end", end},
+                   {"contact_duration", start >= 0.0 ? end - start : 0.0},
+                   {"max_stem_deflection_under", max_deflection},
+                   {"kinetic_energy_initial", ke0},
+                   {"kinetic_energy_final", ke1},
+                   // What the body gave to what it hit: kinetic energy lost plus gravity's work.
+                   {"energy_transferred", ke0 - ke1 + gravity_work}});
+  }
+  return out;
+}
+
 nlohmann::json summary_json(const CompiledScenario& sc, const RunResult& r) {
   using nlohmann::json;
   const Model& m = sc.model;
@@ -172,11 +232,13 @@ nlohmann::json summary_json(const CompiledScenario& sc, const RunResult& r) {
       {"node_steps_per_second",
        r.wall_seconds > 0 ? static_cast<double>(r.steps) * m.node_count() / r.wall_seconds : 0.0},
       {"stopped_after_failure", r.stopped_after_failure},
+      {"interrupted", r.interrupted},
       {"peak_load", r.peak_load},
       {"deflection_at_peak", r.deflection_at_peak},
       {"elastic_stiffness", r.elastic_stiffness},
       {"first_yield", {{"time", r.first_yield_time}, {"load", r.first_yield_load}}},
       {"failures", failures},
+      {"bodies", bodies_summary_json(sc, r)},
       {"energy",
        {{"kinetic_translation", e.kinetic_translation},
         {"kinetic_rotation", e.kinetic_rotation},
@@ -191,6 +253,15 @@ nlohmann::json summary_json(const CompiledScenario& sc, const RunResult& r) {
         {"work_external_loads", e.work_external_loads},
         {"work_gravity", e.work_gravity},
         {"work_prescribed", e.work_prescribed},
+        {"kinetic_bodies", e.kinetic_bodies},
+        {"contact_elastic", e.contact_elastic},
+        {"contact_damping", e.contact_damping},
+        {"contact_plastic", e.contact_plastic},
+        {"friction", e.friction},
+        // Energy held or dissipated by the stems: what an impact leaves in the structure.
+        {"absorbed_by_stems", e.kinetic_stems() + e.elastic_normal + e.elastic_shear +
+                                  e.elastic_twist + e.elastic_bending + e.plastic_work +
+                                  e.bond_damping + e.local_damping + e.fracture_released},
         {"initial", s.initial_energy},
         {"balance_error", energy_balance_error(s)}}},
       {"units", {{"time", "s"}, {"load", "N"}, {"deflection", "m"}, {"stiffness", "N/m"},
@@ -206,6 +277,10 @@ void write_run_outputs(const std::string& dir, const CompiledScenario& sc, const
   const std::filesystem::path base(dir);
   write_file_atomically((base / "history.csv").string(), history_csv(r.history));
   write_file_atomically((base / "bonds.csv").string(), bonds_csv(sc, r.final_state));
+  write_file_atomically((base / "bond_history.csv").string(), history_csv(r.bond_history));
+  if (!r.positions_at_peak.empty())
+    write_file_atomically((base / "shape_at_peak.csv").string(),
+                          shape_csv(sc.model, r.positions_at_peak));
   write_file_atomically((base / "summary.json").string(), summary_json(sc, r).dump(2) + "\n");
 }
 

@@ -1,5 +1,6 @@
 #pragma once
-// The files of a run directory: summary.json, history.csv, bonds.csv.
+// The files of a run directory: summary.json, history.csv, bonds.csv, bond_history.csv,
+// shape_at_peak.csv.
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -12,13 +13,19 @@ namespace stemdem {
 std::string history_csv(const HistoryTable& table);
 // bonds.csv: the final state of every bond.
 std::string bonds_csv(const CompiledScenario& scenario, const State& state);
+// shape_at_peak.csv: stem, node (in the stem), initial and current position [m] of every node.
+std::string shape_csv(const Model& model, const std::vector<Vec3>& positions);
 // summary.json: resolved inputs, time step, steps, wall time, curve summaries, failures, final
 // energies, version.
 nlohmann::json summary_json(const CompiledScenario& scenario, const RunResult& result);
+// Impact measures of each free rigid body (peak contact force, contact duration, rebound, the
+// stem's deflection under it, the energy it gave), from the history samples.
+nlohmann::json bodies_summary_json(const CompiledScenario& scenario, const RunResult& result);
 // The resolved model inputs (materials with defaults, stem geometry, supports, loads).
 nlohmann::json resolved_inputs_json(const CompiledScenario& scenario);
 
-// Creates dir if needed and writes the three files atomically.
+// Creates dir if needed and writes the files atomically: summary.json, history.csv, bonds.csv,
+// bond_history.csv (RunResult::bond_history) and, when there is a peak, shape_at_peak.csv.
 void write_run_outputs(const std::string& dir, const CompiledScenario& scenario,
                        const RunResult& result);
 

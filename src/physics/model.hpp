@@ -8,6 +8,8 @@
 
 #include "core/piecewise_linear.hpp"
 #include "core/types.hpp"
+#include "physics/body.hpp"
+#include "physics/contact_law.hpp"
 #include "physics/trilinear.hpp"
 
 namespace stemdem {
@@ -106,6 +108,24 @@ struct Model {
   std::vector<ConstrainedNode> constrained_nodes;
   std::vector<PrescribedMotion> motions;
   std::vector<PointLoad> loads;
+
+  // Rigid bodies and contacts.
+  std::vector<BodyParams> bodies;
+  std::vector<Vec3> body_initial_position;            // [m]
+  std::vector<PiecewiseLinear> body_velocity_histories;  // [m/s] of kinematic bodies
+  std::vector<std::string> contact_materials;          // index = contact material id
+  std::vector<std::int32_t> stem_contact_material;     // per stem
+  std::vector<ContactLaw> contact_laws;
+  std::vector<std::int32_t> contact_law_of_pair;       // [a * materials + b]: law index or -1
+  double contact_margin = 0.0;                         // [m] added to boxes (none needed: dt small)
+
+  int body_count() const { return static_cast<int>(bodies.size()); }
+  // Law index between two contact materials, -1 when they do not touch.
+  std::int32_t law_between(std::int32_t a, std::int32_t b) const {
+    if (contact_laws.empty()) return -1;
+    return contact_law_of_pair[static_cast<std::size_t>(a) * contact_materials.size() +
+                               static_cast<std::size_t>(b)];
+  }
 
   Vec3 gravity = Vec3(0.0, 0.0, -9.81);  // [m/s^2]
   double local_damping = 0.0;            // Cundall lambda

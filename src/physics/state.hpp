@@ -4,6 +4,7 @@
 #include <vector>
 
 #include "core/types.hpp"
+#include "physics/contact_state.hpp"
 #include "physics/model.hpp"
 #include "physics/trilinear.hpp"
 
@@ -35,11 +36,23 @@ struct EnergyLedger {
   double fracture_released = 0.0;     // elastic energy of bonds when they broke
   double work_external_loads = 0.0;   // point forces and moments
   double work_gravity = 0.0;
-  double work_prescribed = 0.0;       // reactions of blocked and prescribed DOFs
+  double work_prescribed = 0.0;       // reactions of blocked and prescribed DOFs, and the work
+                                      // of prescribed (kinematic) bodies on what they touch
+  double kinetic_bodies = 0.0;        // free rigid bodies (translation + rotation)
+  double contact_elastic = 0.0;       // stored in the contact springs
+  double contact_damping = 0.0;       // dissipated by contact dashpots
+  double contact_plastic = 0.0;       // dissipated by plastic indentation (hysteretic law)
+  double friction = 0.0;              // dissipated by sliding (and tangential springs released)
 
-  double kinetic() const { return kinetic_translation + kinetic_rotation; }
-  double elastic() const { return elastic_normal + elastic_shear + elastic_twist + elastic_bending; }
-  double dissipated() const { return plastic_work + bond_damping + local_damping + fracture_released; }
+  double kinetic_stems() const { return kinetic_translation + kinetic_rotation; }
+  double kinetic() const { return kinetic_translation + kinetic_rotation + kinetic_bodies; }
+  double elastic() const {
+    return elastic_normal + elastic_shear + elastic_twist + elastic_bending + contact_elastic;
+  }
+  double dissipated() const {
+    return plastic_work + bond_damping + local_damping + fracture_released + contact_damping +
+           contact_plastic + friction;
+  }
   double work_in() const { return work_external_loads + work_gravity + work_prescribed; }
   double stored() const { return kinetic() + elastic(); }
 };
@@ -72,6 +85,16 @@ struct State {
   std::vector<Vec3> reaction_torque;   // [N·m]
   std::vector<BondState> bonds;
   std::vector<FailureEvent> failures;
+  // Rigid bodies (same order as Model::bodies).
+  std::vector<Vec3> body_position;          // [m]
+  std::vector<Quat> body_orientation;
+  std::vector<Vec3> body_velocity;          // [m/s]
+  std::vector<Vec3> body_angular_velocity;  // [rad/s]
+  std::vector<Vec3> body_force;             // [N] contact forces (+ gravity for free bodies)
+  std::vector<Vec3> body_torque;            // [N·m]
+  std::vector<Vec3> body_contact_force;     // [N] contact forces alone, on each body
+  std::vector<Vec3> body_previous_contact_force;  // [N] of the step before (work of kinematic bodies)
+  ContactSet contacts;
   EnergyLedger energy;
   double initial_energy = 0.0;  // [J] kinetic + elastic at the start
 };

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "physics/bond.hpp"
+#include "physics/contact.hpp"
 
 namespace stemdem {
 
@@ -24,6 +25,32 @@ inline Quat exp_rotation(const Vec3& phi) {
     s_over_a = std::sin(0.5 * a) / a;
   }
   return Quat(c, s_over_a * phi.x(), s_over_a * phi.y(), s_over_a * phi.z());
+}
+
+// Velocity of kinematic body b over [t0, t1] (the mean, so that positions follow the integral of
+// the prescribed history exactly).
+inline Vec3 kinematic_velocity(const Model& m, const BodyParams& b, double t0, double t1) {
+  return (kinematic_displacement(b, m.body_velocity_histories, t1) -
+          kinematic_displacement(b, m.body_velocity_histories, t0)) / (t1 - t0);
+}
+
+// Half kick of the rigid bodies: free ones from their forces (blocked DOFs stay at rest),
+// kinematic ones take the velocity of the interval [t0, t1].
+void kick_bodies(const Model& m, State& s, double half_dt, double t0, double t1) {
+  for (int k = 0; k < m.body_count(); ++k) {
+    const BodyParams& b = m.bodies[static_cast<std::size_t>(k)];
+    const auto i = static_cast<std::size_t>(k);
+    if (!b.free) {
+      s.body_velocity[i] = kinematic_velocity(m, b, t0, t1);
+      continue;
+    }
+    s.body_velocity[i] += (half_dt / b.mass) * s.body_force[i];
+    if (b.inertia > 0.0) s.body_angular_velocity[i] += (half_dt / b.inertia) * s.body_torque[i];
+    for (int d = 0; d < 3; ++d) {
+      if (b.fixed_mask & (1u << d)) s.body_velocity[i](d) = 0.0;
+      if (b.fixed_mask & (1u << (3 + d))) s.body_angular_velocity[i](d) = 0.0;
+    }
+  }
 }
 
 // World inverse inertia A = R I^-1 R^T of an axisymmetric body: inv_t 1 + (inv_a - inv_t) a a^T.
@@ -133,6 +160,24 @@ void compute_forces(const Model& m, State& s, double dt_work) {
   e.elastic_twist = e_twist;
   e.elastic_bending = e_bending;
 
+  if (m.body_count() > 0) {
+    for (int k = 0; k < m.body_count(); ++k) {
+      const BodyParams& b = m.bodies[static_cast<std::size_t>(k)];
+      const auto i = static_cast<std::size_t>(k);
+      s.body_force[i] = b.free ? Vec3(b.mass * m.gravity) : Vec3::Zero();
+      s.body_torque[i].setZero();
+      s.body_previous_contact_force[i] = s.body_contact_force[i];
+    }
+  }
+  compute_contacts(m, s, dt_work);
+  // Kinematic bodies do work on what they touch: minus the force on them, on their displacement.
+  for (int k = 0; k < m.body_count(); ++k) {
+    const auto i = static_cast<std::size_t>(k);
+    if (m.bodies[i].free) continue;
+    e.work_prescribed -= 0.5 * dt_work *
+                         (s.body_previous_contact_force[i] + s.body_contact_force[i]).dot(s.body_velocity[i]);
+  }
+
   const double t = s.time;
   for (std::size_t l = 0; l < m.loads.size(); ++l) {
     const PointLoad& load = m.loads[l];
@@ -209,13 +254,21 @@ void compute_forces(const Model& m, State& s, double dt_work) {
 }
 
 void update_kinetic_energy(const Model& m, State& s) {
-  double kt = 0.0, kr = 0.0;
+  double kt = 0.0, kr = 0.0, kb = 0.0;
   for (int k = 0; k < m.node_count(); ++k) {
     kt += 0.5 * m.node_mass[k] * s.velocity[k].squaredNorm();
     kr += 0.5 * s.angular_velocity[k].dot(s.angular_momentum[k]);
   }
+  for (int k = 0; k < m.body_count(); ++k) {
+    const BodyParams& b = m.bodies[static_cast<std::size_t>(k)];
+    if (!b.free) continue;
+    const auto i = static_cast<std::size_t>(k);
+    kb += 0.5 * b.mass * s.body_velocity[i].squaredNorm() +
+          0.5 * b.inertia * s.body_angular_velocity[i].squaredNorm();
+  }
   s.energy.kinetic_translation = kt;
   s.energy.kinetic_rotation = kr;
+  s.energy.kinetic_bodies = kb;
 }
 
 // Half kick of every node, then the angular velocity that goes with the new momentum.
@@ -229,6 +282,18 @@ void kick(const Model& m, State& s, double half_dt) {
 
 void drift(const Model& m, State& s, double dt) {
   Vec3 mass_weighted_displacement = Vec3::Zero();
+  for (int k = 0; k < m.body_count(); ++k) {
+    const auto i = static_cast<std::size_t>(k);
+    const Vec3 dx = dt * s.body_velocity[i];
+    s.body_position[i] += dx;
+    const BodyParams& b = m.bodies[i];
+    if (b.free) {
+      mass_weighted_displacement += b.mass * dx;
+      Quat q = exp_rotation(dt * s.body_angular_velocity[i]) * s.body_orientation[i];
+      q.coeffs() *= 0.5 * (3.0 - q.squaredNorm());
+      s.body_orientation[i] = q;
+    }
+  }
   for (int k = 0; k < m.node_count(); ++k) {
     const Vec3 dx = dt * s.velocity[k];
     s.position[k] += dx;
@@ -266,13 +331,28 @@ State make_initial_state(const Model& m) {
   for (std::size_t b = 0; b < m.bonds.size(); ++b)
     s.bonds[b].bending = initial_bending_state(m.bonds[b].bending);
   s.failures.reserve(m.bonds.size());
+  const auto nb = m.bodies.size();
+  s.body_position = m.body_initial_position;
+  s.body_orientation.assign(nb, Quat::Identity());
+  s.body_velocity.assign(nb, Vec3::Zero());
+  s.body_angular_velocity.assign(nb, Vec3::Zero());
+  s.body_force.assign(nb, Vec3::Zero());
+  s.body_torque.assign(nb, Vec3::Zero());
+  s.body_contact_force.assign(nb, Vec3::Zero());
+  s.body_previous_contact_force.assign(nb, Vec3::Zero());
   return s;
 }
 
 void initialize_dynamics(const Model& m, State& s) {
   for (int k = 0; k < m.node_count(); ++k)
     s.angular_momentum[k] = angular_momentum_from_velocity(m, s, k, s.angular_velocity[k]);
-  if (m.time_step > 0.0) apply_constraints_at_time(m, s, m.time_step);
+  if (m.time_step > 0.0) {
+    apply_constraints_at_time(m, s, m.time_step);
+    for (int k = 0; k < m.body_count(); ++k) {
+      const BodyParams& b = m.bodies[static_cast<std::size_t>(k)];
+      if (!b.free) s.body_velocity[static_cast<std::size_t>(k)] = kinematic_velocity(m, b, -m.time_step, m.time_step);
+    }
+  }
   compute_forces(m, s, 0.0);
   update_kinetic_energy(m, s);
   s.initial_energy = s.energy.stored();
@@ -280,13 +360,16 @@ void initialize_dynamics(const Model& m, State& s) {
 
 void step(const Model& m, State& s) {
   const double dt = m.time_step;
+  const double t = s.time;
   kick(m, s, 0.5 * dt);
+  kick_bodies(m, s, 0.5 * dt, t, t + dt);
   apply_constraints_for_drift(m, s, dt);
   drift(m, s, dt);
   s.time = static_cast<double>(s.step + 1) * dt;  // no drift of the clock by summation
   s.step += 1;
   compute_forces(m, s, dt);
   kick(m, s, 0.5 * dt);
+  kick_bodies(m, s, 0.5 * dt, s.time - dt, s.time + dt);
   apply_constraints_at_time(m, s, dt);
   update_kinetic_energy(m, s);
 }

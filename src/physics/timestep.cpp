@@ -5,6 +5,8 @@
 #include <limits>
 #include <vector>
 
+#include "physics/contact.hpp"
+
 namespace stemdem {
 
 namespace {
@@ -71,6 +73,12 @@ StabilityLimit stability_limit(const Model& m) {
     }
     c_max = std::max({c_max, c_rows[k].axial, c_rows[k].transverse, c_rows[k].bending,
                       c_rows[k].twist});
+  }
+  // Contacts add to the rows of the masses they touch.
+  const double contact = contact_omega_squared(m);
+  if (contact > 0.0) {
+    omega2 += contact;
+    if (out.governing_mode.empty() || contact > 0.5 * omega2) out.governing_mode = "contact";
   }
   if (omega2 <= 0.0) {
     out.critical_time_step = std::numeric_limits<double>::infinity();

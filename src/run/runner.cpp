@@ -5,8 +5,10 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <stdexcept>
 
+#include "io/vtk.hpp"
 #include "physics/step.hpp"
 
 namespace stemdem {
@@ -40,6 +42,8 @@ double energy_balance_error(const State& s) {
 double probe_load(const CompiledScenario& sc, const State& s) {
   if (!sc.probe) return 0.0;
   const Probe& p = *sc.probe;
+  if (p.body >= 0)  // what the body pushes on the rest with
+    return -s.body_contact_force[static_cast<std::size_t>(p.body)].dot(p.direction);
   Vec3 f = Vec3::Zero();
   if (p.constrained_index >= 0) f += s.reaction_force[static_cast<std::size_t>(p.constrained_index)];
   for (int l : p.loads) f += s.load_force[static_cast<std::size_t>(l)];
@@ -49,18 +53,41 @@ double probe_load(const CompiledScenario& sc, const State& s) {
 double probe_deflection(const CompiledScenario& sc, const State& s) {
   if (!sc.probe) return 0.0;
   const Probe& p = *sc.probe;
+  if (p.body >= 0) {
+    const auto b = static_cast<std::size_t>(p.body);
+    return (s.body_position[b] - sc.model.body_initial_position[b]).dot(p.direction);
+  }
   return (s.position[p.node] - sc.model.node_initial_position[p.node]).dot(p.direction);
 }
 
 namespace {
 
+// Displacement along gravity (or -z without gravity) of the stem node nearest to where body b
+// started: the stem's deflection at the impact point.
+double deflection_under_body(const Model& m, const State& s, std::size_t b) {
+  if (m.node_count() == 0) return 0.0;
+  const Vec3& start = m.body_initial_position[b];
+  NodeIndex nearest = 0;
+  for (NodeIndex n = 1; n < m.node_count(); ++n)
+    if ((m.node_initial_position[n] - start).squaredNorm() <
+        (m.node_initial_position[nearest] - start).squaredNorm())
+      nearest = n;
+  const Vec3 down = m.gravity.norm() > 0.0 ? Vec3(m.gravity.normalized()) : Vec3(-Vec3::UnitZ());
+  return (s.position[nearest] - m.node_initial_position[nearest]).dot(down);
+}
+
+// The columns of history.csv and one row of them per sample.
 class HistoryRecorder {
  public:
-  explicit HistoryRecorder(const CompiledScenario& sc) : sc_(sc) {
+  explicit HistoryRecorder(const CompiledScenario& sc) : sc_(sc) {}
+
+  // The table with its columns and no rows.
+  HistoryTable empty_table() {
+    table_ = {};
     add("time", "s");
     add("load", "N");
     add("deflection", "m");
-    const Model& m = sc.model;
+    const Model& m = sc_.model;
     for (const ConstrainedNode& c : m.constrained_nodes) {
       const StemInfo& stem = m.stems[m.node_stem[c.node]];
       const int local = c.node - stem.first_node;
@@ -70,13 +97,28 @@ class HistoryRecorder {
     for (const char* name : {"kinetic_translation", "kinetic_rotation", "elastic_normal",
                              "elastic_shear", "elastic_twist", "elastic_bending", "plastic_work",
                              "bond_damping", "local_damping", "fracture_released",
-                             "work_external_loads", "work_gravity", "work_prescribed"})
+                             "work_external_loads", "work_gravity", "work_prescribed",
+                             "kinetic_bodies", "contact_elastic", "contact_damping",
+                             "contact_plastic", "friction"})
       add(fmt::format("energy_{}", name), "J");
+    // Every rigid body: the contact force on it, its displacement and velocity.
+    for (const BodyParams& b : sc_.model.bodies)
+      for (const char* what : {"force", "displacement", "velocity"})
+        for (const char* axis : {"x", "y", "z"})
+          add(fmt::format("body_{}_{}_{}", b.name, what, axis),
+              what[0] == 'f' ? "N" : (what[0] == 'd' ? "m" : "m/s"));
+    // Under every free body: the stem's deflection at the impact point (the node nearest to the
+    // body's start), along gravity.
+    for (const BodyParams& b : sc_.model.bodies)
+      if (b.free) add(fmt::format("deflection_under_{}", b.name), "m");
     add("energy_balance_error", "-");
     add("broken_bonds", "-");
+    return std::move(table_);
   }
 
-  void record(const State& s) {
+  void record(const State& s, HistoryTable& into) {
+    std::vector<double>& row = into.values;
+    auto push = [&row](double v) { row.push_back(v); };
     push(s.time);
     push(probe_load(sc_, s));
     push(probe_deflection(sc_, s));
@@ -86,20 +128,25 @@ class HistoryRecorder {
     for (double v : {e.kinetic_translation, e.kinetic_rotation, e.elastic_normal, e.elastic_shear,
                      e.elastic_twist, e.elastic_bending, e.plastic_work, e.bond_damping,
                      e.local_damping, e.fracture_released, e.work_external_loads, e.work_gravity,
-                     e.work_prescribed})
+                     e.work_prescribed, e.kinetic_bodies, e.contact_elastic, e.contact_damping,
+                     e.contact_plastic, e.friction})
       push(v);
+    for (std::size_t b = 0; b < s.body_position.size(); ++b) {
+      const Vec3 displacement = s.body_position[b] - sc_.model.body_initial_position[b];
+      for (const Vec3* v : {&s.body_contact_force[b], &displacement, &s.body_velocity[b]})
+        for (int d = 0; d < 3; ++d) push((*v)(d));
+    }
+    for (std::size_t b = 0; b < s.body_position.size(); ++b)
+      if (sc_.model.bodies[b].free) push(deflection_under_body(sc_.model, s, b));
     push(energy_balance_error(s));
     push(static_cast<double>(s.failures.size()));
   }
-
-  HistoryTable take() { return std::move(table_); }
 
  private:
   void add(std::string name, std::string unit) {
     table_.names.push_back(std::move(name));
     table_.units.push_back(std::move(unit));
   }
-  void push(double v) { table_.values.push_back(v); }
 
   const CompiledScenario& sc_;
   HistoryTable table_;
@@ -147,77 +194,143 @@ double initial_slope(const std::vector<double>& load, const std::vector<double>&
 
 }  // namespace
 
+RunSnapshot initial_snapshot(const CompiledScenario& sc) {
+  RunSnapshot start;
+  start.state = sc.initial_state;
+  RunProgress& p = start.progress;
+  HistoryRecorder recorder(sc);
+  p.history = recorder.empty_table();
+  recorder.record(start.state, p.history);
+  p.bond_samples.record(start.state, /*last=*/false);
+  p.next_sample = sc.history_interval;
+  p.end_step = sc.step_count;
+  return start;
+}
+
 RunResult run(const CompiledScenario& sc, const RunOptions& options) {
+  return run(sc, initial_snapshot(sc), options);
+}
+
+RunResult run(const CompiledScenario& sc, RunSnapshot from, const RunOptions& options) {
   using clock = std::chrono::steady_clock;
   const auto wall_start = clock::now();
   const Model& m = sc.model;
+  State& s = from.state;
+  RunProgress& p = from.progress;
   RunResult result;
-  State& s = result.final_state;
-  s = sc.initial_state;
+  result.start_step = s.step;
+  const double wall_before = p.wall_seconds;
+  auto wall_now = [&] {
+    return wall_before + std::chrono::duration<double>(clock::now() - wall_start).count();
+  };
   HistoryRecorder recorder(sc);
-  recorder.record(s);
-  double next_sample = sc.history_interval;
-  std::int64_t end_step = sc.step_count;
   auto next_progress = wall_start + std::chrono::seconds(1);
-  bool any_yield = false;
-  std::size_t failures_seen = 0;
+  // Checkpoints at the multiples of the interval: where they fall changes nothing in the run.
+  const double checkpoint_interval = options.on_checkpoint ? options.checkpoint_interval : 0.0;
+  auto next_multiple = [checkpoint_interval](double t) {
+    return (std::floor(t / checkpoint_interval) + 1.0) * checkpoint_interval;
+  };
+  double next_checkpoint = checkpoint_interval > 0.0 ? next_multiple(s.time)
+                                                     : std::numeric_limits<double>::infinity();
+  auto save_checkpoint = [&] {
+    p.wall_seconds = wall_now();
+    options.on_checkpoint(from);
+    p.wall_seconds = wall_before;
+  };
+  // For the time left: the step rate smoothed over the last few reports, not since the start.
+  std::int64_t rate_step = s.step;
+  auto rate_wall = wall_start;
+  double rate = 0.0;  // [steps/s]
+  // ParaView frames: at the start, every vtk_interval and at the last step (io/vtk.hpp).
+  std::optional<VtkSeries> vtk;
+  if (sc.spec.output.vtk_interval && !options.output_dir.empty())
+    vtk.emplace(options.output_dir, *sc.spec.output.vtk_interval, sc.spec.output.vtk_format, m, s);
 
   // The state at t = 0 is left out of the peak: a drive that starts at speed needs an impulsive
   // reaction m v / dt there, which is no load the specimen carries.
-  double peak_load = -std::numeric_limits<double>::infinity(), deflection_at_peak = 0.0;
-  while (s.step < end_step) {
+  while (s.step < p.end_step) {
     step(m, s);
     if (sc.probe && s.failures.empty()) {  // the peak a press reads: before the stem breaks
       const double load = probe_load(sc, s);
-      if (load > peak_load) {
-        peak_load = load;
-        deflection_at_peak = probe_deflection(sc, s);
+      if (load > p.peak_load) {
+        p.peak_load = load;
+        p.deflection_at_peak = probe_deflection(sc, s);
+        p.positions_at_peak = s.position;
       }
     }
-    if (!any_yield) {
+    if (!p.yielded) {
       for (const BondState& b : s.bonds)
         if (b.bending.yielded) {
-          any_yield = true;
-          result.first_yield_time = s.time;
-          result.first_yield_load = probe_load(sc, s);
+          p.yielded = true;
+          p.first_yield_time = s.time;
+          p.first_yield_load = probe_load(sc, s);
           break;
         }
     }
-    if (s.failures.size() != failures_seen) {
-      if (failures_seen == 0 && sc.stop_after_failure) {
+    if (s.failures.size() != p.failures_seen) {
+      if (p.failures_seen == 0 && sc.stop_after_failure) {
         const auto extra = static_cast<std::int64_t>(std::ceil(*sc.stop_after_failure / m.time_step));
-        if (s.step + extra < end_step) {
-          end_step = s.step + extra;
-          result.stopped_after_failure = true;
+        if (s.step + extra < p.end_step) {
+          p.end_step = s.step + extra;
+          p.stopped_after_failure = true;
         }
       }
-      failures_seen = s.failures.size();
+      p.failures_seen = s.failures.size();
     }
-    const bool last = s.step >= end_step;
-    if (s.time >= next_sample - 1e-12 * sc.history_interval || last) {
+    const bool last = s.step >= p.end_step;
+    if (s.time >= p.next_sample - 1e-12 * sc.history_interval || last) {
       check_stability(s);
-      recorder.record(s);
-      while (next_sample <= s.time + 1e-12 * sc.history_interval) next_sample += sc.history_interval;
+      recorder.record(s, p.history);
+      p.bond_samples.record(s, last);
+      while (p.next_sample <= s.time + 1e-12 * sc.history_interval) p.next_sample += sc.history_interval;
     }
-    if ((s.step & 1023) == 0 && options.on_progress) {
-      const auto now = clock::now();
-      if (now >= next_progress) {
-        Progress p;
-        p.time = s.time;
-        p.end_time = static_cast<double>(end_step) * m.time_step;
-        p.step = s.step;
-        p.wall_seconds = std::chrono::duration<double>(now - wall_start).count();
-        p.steps_per_second = static_cast<double>(s.step) / p.wall_seconds;
-        options.on_progress(p);
-        next_progress = now + std::chrono::seconds(1);
+    if (vtk) vtk->sample(m, s, last);
+    if (s.time >= next_checkpoint && !last) {
+      save_checkpoint();
+      next_checkpoint = next_multiple(s.time);
+    }
+    if ((s.step & 1023) == 0) {
+      if (options.stop_requested && *options.stop_requested != 0 && !last) {
+        result.interrupted = true;
+        break;
+      }
+      if (options.on_progress) {
+        const auto now = clock::now();
+        if (now >= next_progress) {
+          const double recent = static_cast<double>(s.step - rate_step) /
+                                std::chrono::duration<double>(now - rate_wall).count();
+          rate = rate > 0.0 ? 0.7 * rate + 0.3 * recent : recent;
+          rate_step = s.step;
+          rate_wall = now;
+          Progress pr;
+          pr.time = s.time;
+          pr.end_time = static_cast<double>(p.end_step) * m.time_step;
+          pr.step = s.step;
+          pr.wall_seconds = std::chrono::duration<double>(now - wall_start).count();
+          pr.steps_per_second = static_cast<double>(s.step - result.start_step) / pr.wall_seconds;
+          pr.seconds_left = static_cast<double>(p.end_step - s.step) / rate;
+          options.on_progress(pr);
+          next_progress = now + std::chrono::seconds(1);
+        }
       }
     }
   }
   check_stability(s);
+  if (vtk) {
+    vtk->sample(m, s, /*last=*/true);  // also where an interrupted run stopped
+    vtk->finish();
+  }
+  if (options.on_checkpoint && (result.interrupted || checkpoint_interval > 0.0)) save_checkpoint();
   result.steps = s.step;
   result.end_time = s.time;
-  result.wall_seconds = std::chrono::duration<double>(clock::now() - wall_start).count();
-  result.history = recorder.take();
+  result.stopped_after_failure = p.stopped_after_failure;
+  result.first_yield_time = p.first_yield_time;
+  result.first_yield_load = p.first_yield_load;
+  result.history = std::move(p.history);
+  // An interrupted run reports its curve up to where it stopped.
+  if (result.interrupted && result.history.at(result.history.row_count() - 1, 0) < s.time)
+    recorder.record(s, result.history);
+  result.wall_seconds = wall_now();
 
   if (sc.probe) {
     const std::vector<double> load = result.history.series("load");
@@ -225,8 +338,8 @@ RunResult run(const CompiledScenario& sc, const RunOptions& options) {
     std::size_t peak_row = 0;
     for (std::size_t r = 0; r < load.size(); ++r)
       if (load[r] > load[peak_row]) peak_row = r;
-    result.peak_load = std::isfinite(peak_load) ? peak_load : 0.0;
-    result.deflection_at_peak = deflection_at_peak;
+    result.peak_load = std::isfinite(p.peak_load) ? p.peak_load : 0.0;
+    result.deflection_at_peak = p.deflection_at_peak;
     // The first loading ends at the first yield, else at the peak.
     std::size_t end_row = peak_row + 1;
     if (result.first_yield_time >= 0.0) {
@@ -236,6 +349,9 @@ RunResult run(const CompiledScenario& sc, const RunOptions& options) {
     }
     result.elastic_stiffness = initial_slope(load, deflection, std::min(end_row, load.size()));
   }
+  result.bond_history = bond_history_table(m, s, p.bond_samples);
+  result.positions_at_peak = std::move(p.positions_at_peak);
+  result.final_state = std::move(s);
   return result;
 }
 

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <numbers>
 
 #include "physics/step.hpp"
 
@@ -99,6 +100,115 @@ ConstrainedNode& constrained_node(Model& m, NodeIndex node) {
 
 PiecewiseLinear to_function(const HistorySpec& h) { return PiecewiseLinear(h.times, h.values); }
 
+// Contact materials: stems' material names first, then bodies' labels, each once.
+std::int32_t contact_material(Model& m, const std::string& name) {
+  for (std::size_t k = 0; k < m.contact_materials.size(); ++k)
+    if (m.contact_materials[k] == name) return static_cast<std::int32_t>(k);
+  m.contact_materials.push_back(name);
+  return static_cast<std::int32_t>(m.contact_materials.size() - 1);
+}
+
+ContactLaw resolve_law(const ContactLawSpec& s, const std::string& key) {
+  ContactLaw law;
+  law.restitution = s.restitution;
+  law.friction = s.friction;
+  law.tangential_ratio = s.tangential_ratio;
+  auto need = [&](const std::optional<double>& v, const char* name) {
+    if (!v || !(*v > 0.0))
+      fail(s.where, key + "." + name, "required for this law, a number > 0");
+    return *v;
+  };
+  switch (s.law) {
+    case NormalLawSpec::Linear:
+      law.normal = NormalLaw::Linear;
+      law.stiffness = need(s.stiffness, "stiffness");
+      break;
+    case NormalLawSpec::Hertz:
+      law.normal = NormalLaw::Hertz;
+      law.effective_modulus = need(s.effective_modulus, "effective_modulus");
+      break;
+    case NormalLawSpec::Hysteretic:
+      law.normal = NormalLaw::Hysteretic;
+      law.stiffness = need(s.stiffness, "stiffness");
+      law.unloading_stiffness = need(s.unloading_stiffness, "unloading_stiffness");
+      if (!(law.unloading_stiffness > law.stiffness))
+        fail(s.where, key + ".unloading_stiffness",
+             fmt::format("got {} N/m, expected more than stiffness = {} N/m", law.unloading_stiffness,
+                         law.stiffness));
+      law.restitution = std::sqrt(law.stiffness / law.unloading_stiffness);
+      break;
+  }
+  return law;
+}
+
+void add_bodies_and_laws(const ScenarioSpec& spec, Model& m) {
+  for (std::size_t k = 0; k < spec.stems.size(); ++k)
+    m.stem_contact_material.push_back(contact_material(m, spec.stems[k].material));
+  for (std::size_t k = 0; k < spec.bodies.size(); ++k) {
+    const BodySpec& s = spec.bodies[k];
+    const std::string key = fmt::format("bodies[{}]", k);
+    BodyParams b;
+    b.name = s.name;
+    b.material = contact_material(m, s.material);
+    switch (s.shape) {
+      case BodyShapeSpec::Sphere: b.shape = BodyShape::Sphere; break;
+      case BodyShapeSpec::Plane: b.shape = BodyShape::Plane; break;
+      case BodyShapeSpec::Cylinder: b.shape = BodyShape::Cylinder; break;
+    }
+    if (b.shape != BodyShape::Plane) {
+      if (!s.radius || !(*s.radius > 0.0)) fail(s.where, key + ".radius", "required, a number > 0 [m]");
+      b.radius = *s.radius;
+    }
+    if (b.shape == BodyShape::Plane) {
+      if (!s.normal || s.normal->norm() == 0.0) fail(s.where, key + ".normal", "required, a non-zero vector");
+      b.axis = s.normal->normalized();
+    }
+    if (b.shape == BodyShape::Cylinder) {
+      if (!s.axis || s.axis->norm() == 0.0) fail(s.where, key + ".axis", "required, a non-zero vector");
+      if (!s.length || !(*s.length > 0.0)) fail(s.where, key + ".length", "required, a number > 0 [m]");
+      b.axis = s.axis->normalized();
+      b.length = *s.length;
+    }
+    b.free = s.motion == BodyMotionSpec::Free;
+    if (b.free) {
+      if (b.shape == BodyShape::Plane) fail(s.where, key + ".motion", "a plane cannot be free");
+      const double volume = b.shape == BodyShape::Sphere
+                                ? 4.0 / 3.0 * std::numbers::pi * std::pow(b.radius, 3)
+                                : std::numbers::pi * b.radius * b.radius * b.length;
+      if (s.mass) b.mass = *s.mass;
+      else if (s.density) b.mass = *s.density * volume;
+      else fail(s.where, key, "a free body needs 'mass' [kg] or 'density' [kg/m^3]");
+      // A sphere turns (2/5 m R^2); a free cylinder only translates (a guided drop weight).
+      b.inertia = b.shape == BodyShape::Sphere ? 0.4 * b.mass * b.radius * b.radius : 0.0;
+      for (Dof d : s.fixed) b.fixed_mask |= static_cast<std::uint8_t>(1u << static_cast<int>(d));
+      if (b.shape == BodyShape::Cylinder) b.fixed_mask |= 0b111000;
+    }
+    const std::optional<HistorySpec>* histories[3] = {&s.velocity_x, &s.velocity_y, &s.velocity_z};
+    for (int d = 0; d < 3; ++d)
+      if (*histories[d]) {
+        b.velocity_history[d] = static_cast<std::int32_t>(m.body_velocity_histories.size());
+        m.body_velocity_histories.push_back(to_function(**histories[d]));
+      }
+    m.bodies.push_back(b);
+    m.body_initial_position.push_back(s.position);
+  }
+  const std::size_t count = m.contact_materials.size();
+  m.contact_law_of_pair.assign(count * count, -1);
+  for (std::size_t k = 0; k < spec.contact_laws.size(); ++k) {
+    const ContactLawSpec& s = spec.contact_laws[k];
+    const std::int32_t a = contact_material(m, s.material_a), b = contact_material(m, s.material_b);
+    if (m.contact_materials.size() != count) {
+      // A law between materials nothing uses: no contact can use it.
+      m.contact_materials.resize(count);
+      continue;
+    }
+    const auto index = static_cast<std::int32_t>(m.contact_laws.size());
+    m.contact_laws.push_back(resolve_law(s, fmt::format("contact_laws[{}]", k)));
+    m.contact_law_of_pair[static_cast<std::size_t>(a) * count + static_cast<std::size_t>(b)] = index;
+    m.contact_law_of_pair[static_cast<std::size_t>(b) * count + static_cast<std::size_t>(a)] = index;
+  }
+}
+
 }  // namespace
 
 NodeIndex resolve_node(const Model& model, const NodeSelectorSpec& sel, const std::string& key) {
@@ -187,6 +297,8 @@ CompiledScenario compile(const ScenarioSpec& spec) {
     m.loads.push_back(load);
   }
 
+  add_bodies_and_laws(spec, m);
+
   // Time step: automatic from the stability limit, or the user's, refused above the limit.
   out.stability = stability_limit(m);
   const double dt_limit = out.stability.critical_time_step;
@@ -224,18 +336,33 @@ CompiledScenario compile(const ScenarioSpec& spec) {
       st.angular_velocity[n] = s.angular_velocity;
     }
   }
+  for (std::size_t k = 0; k < spec.bodies.size(); ++k) {
+    const BodySpec& b = spec.bodies[k];
+    if (!m.bodies[k].free) continue;
+    Vec3 v = b.velocity;
+    if (b.drop_height && m.gravity.norm() > 0.0)
+      v += std::sqrt(2.0 * m.gravity.norm() * *b.drop_height) * m.gravity.normalized();
+    st.body_velocity[k] = v;
+    st.body_angular_velocity[k] = m.bodies[k].inertia > 0.0 ? b.angular_velocity : Vec3::Zero();
+  }
   initialize_dynamics(m, st);
 
   if (spec.output.probe) {
     const ProbeSpec& p = *spec.output.probe;
     Probe probe;
-    probe.node = resolve_node(m, p.node, "output.probe");
+    if (p.body) {
+      for (std::size_t k = 0; k < m.bodies.size(); ++k)
+        if (m.bodies[k].name == *p.body) probe.body = static_cast<int>(k);
+      if (probe.body < 0) fail(p.where, "output.probe.body", fmt::format("no body named '{}'", *p.body));
+    } else {
+      probe.node = resolve_node(m, p.node, "output.probe");
+    }
     if (p.direction.norm() == 0.0)
       fail(p.where, "output.probe.direction", "must be a non-zero vector");
     probe.direction = p.direction.normalized();
-    for (std::size_t c = 0; c < m.constrained_nodes.size(); ++c)
+    for (std::size_t c = 0; c < m.constrained_nodes.size() && probe.body < 0; ++c)
       if (m.constrained_nodes[c].node == probe.node) probe.constrained_index = static_cast<int>(c);
-    for (std::size_t l = 0; l < m.loads.size(); ++l)
+    for (std::size_t l = 0; l < m.loads.size() && probe.body < 0; ++l)
       if (m.loads[l].node == probe.node) probe.loads.push_back(static_cast<int>(l));
     out.probe = probe;
   }

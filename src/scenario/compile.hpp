@@ -16,6 +16,7 @@ namespace stemdem {
 // prescribed/blocked DOFs) and its point loads apply to it, along `direction`; deflection is its
 // displacement along `direction`.
 struct Probe {
+  int body = -1;                          // a body probe: index into Model::bodies, else -1
   NodeIndex node = 0;
   Vec3 direction = Vec3(0.0, 0.0, -1.0);  // unit
   int constrained_index = -1;             // into Model::constrained_nodes, -1 if none

@@ -13,12 +13,14 @@
 #include <fstream>
 #include <initializer_list>
 #include <limits>
+#include <map>
 #include <optional>
 #include <sstream>
 #include <string>
 #include <string_view>
 #include <system_error>
 #include <unordered_map>
+#include <unordered_set>
 #include <utility>
 #include <vector>
 
@@ -811,18 +813,367 @@ InitialVelocitySpec read_initial_velocity(const Table& t, const StemRegistry& st
   return v;
 }
 
-OutputSpec read_output(const Table& t, const StemRegistry& stems) {
-  t.allow_only({"history_interval", "probe"});
+// ---------------------------------------------------------------------------------------------
+// [[bodies]], [[contact_laws]] and the body of a probe
+
+// Names in file order, each once, with a fast membership test (a file may hold many).
+class NameSet {
+ public:
+  // False when the name is already there.
+  bool add(const std::string& name) {
+    if (!set_.insert(name).second) return false;
+    names_.push_back(name);
+    return true;
+  }
+  bool contains(const std::string& name) const { return set_.count(name) != 0; }
+  const std::vector<std::string>& names() const { return names_; }
+
+ private:
+  std::unordered_set<std::string> set_;
+  std::vector<std::string> names_;
+};
+
+// One of a few keywords; returns its index in `choices` (the order of the spec's enum).
+std::size_t read_choice(const Field& f, const std::vector<std::string>& choices) {
+  const std::string list = join_names(choices, true);
+  const std::string word = read_string(f, fmt::format("one of {}", list));
+  const auto it = std::find(choices.begin(), choices.end(), word);
+  if (it != choices.end()) return static_cast<std::size_t>(it - choices.begin());
+  const std::string suggestion = nearest_name(word, choices);
+  f.fail(
+      fmt::format("got {}, expected one of {}{}", quote(word), list,
+                  suggestion.empty() ? "" : fmt::format("; did you mean {}?", quote(suggestion))));
+}
+
+// A key that this kind of entry must not have, and why.
+struct ForbiddenKey {
+  std::string_view key;
+  std::string why;  // completes "got V, expected no 'key' ..."
+};
+
+// Rejects the first (in the file) of the keys present in t that are not allowed here.
+void reject_forbidden(const Table& t, const std::vector<ForbiddenKey>& keys) {
+  std::optional<Field> first;
+  const ForbiddenKey* first_key = nullptr;
+  for (const auto& k : keys) {
+    const auto f = t.get(k.key);
+    if (f && (!first || Table::before(f->node->source(), first->node->source()))) {
+      first = f;
+      first_key = &k;
+    }
+  }
+  if (first) {
+    first->fail(fmt::format("got {}, expected no '{}' {}", show(*first->node), first_key->key,
+                            first_key->why));
+  }
+}
+
+const std::vector<std::string>& body_shape_names() {
+  static const std::vector<std::string> names = {"sphere", "plane", "cylinder"};  // BodyShapeSpec
+  return names;
+}
+const std::vector<std::string>& body_motion_names() {
+  static const std::vector<std::string> names = {"free", "fixed", "prescribed"};  // BodyMotionSpec
+  return names;
+}
+const std::vector<std::string>& normal_law_names() {
+  static const std::vector<std::string> names = {"linear", "hertz", "hysteretic"};  // NormalLawSpec
+  return names;
+}
+
+// bodies: the names of the earlier bodies (this one is added).
+BodySpec read_body(const Table& t, const NameSet& stems, NameSet& bodies) {
+  t.allow_only({"name", "shape", "material", "position", "radius", "normal", "axis", "length",
+                "motion", "mass", "density", "velocity", "angular_velocity", "drop_height", "fixed",
+                "velocity_x", "velocity_y", "velocity_z"});
+  BodySpec b;
+  b.where = t.where();
+  const Field name_field = t.require("name", {}, "a unique body name");
+  b.name = read_name(name_field, "body name");
+  if (stems.contains(b.name)) {
+    name_field.fail(
+        fmt::format("got {}, expected a body name different from the stem names ({} is a stem)",
+                    quote(b.name), quote(b.name)));
+  }
+  if (!bodies.add(b.name)) {
+    name_field.fail(
+        fmt::format("got {}, expected a body name not used by an earlier body", quote(b.name)));
+  }
+
+  const std::vector<std::string>& shapes = body_shape_names();
+  const std::size_t shape_index = read_choice(
+      t.require("shape", {}, fmt::format("one of {}", join_names(shapes, true))), shapes);
+  b.shape = static_cast<BodyShapeSpec>(shape_index);
+  const std::string& shape = shapes[shape_index];
+  b.material = read_name(
+      t.require("material", {}, "a contact material name (the label used by [[contact_laws]])"),
+      "contact material name");
+  b.position = read_vec3(t.require("position", "m", "an array of 3 numbers"), "m");
+
+  // The geometry keys of each shape.
+  const bool sphere = b.shape == BodyShapeSpec::Sphere;
+  const bool plane = b.shape == BodyShapeSpec::Plane;
+  const bool cylinder = b.shape == BodyShapeSpec::Cylinder;
+  const std::string for_shape = fmt::format("for a {}", shape);
+  std::vector<ForbiddenKey> forbidden;
+  if (plane)
+    forbidden.push_back({"radius", for_shape + " ('radius' is only for a sphere or a cylinder)"});
+  if (!plane) forbidden.push_back({"normal", for_shape + " ('normal' is only for a plane)"});
+  if (!cylinder) {
+    forbidden.push_back({"axis", for_shape + " ('axis' is only for a cylinder)"});
+    forbidden.push_back({"length", for_shape + " ('length' is only for a cylinder)"});
+  }
+  reject_forbidden(t, forbidden);
+  auto require_for_shape = [&](std::string_view key, std::string_view unit,
+                               std::string_view expected) {
+    if (!t.get(key)) {
+      t.fail_missing(key, fmt::format("missing required key '{}'{} for a {}, expected {}", key,
+                                      unit_suffix(unit), shape, expected));
+    }
+  };
+  if (sphere || cylinder) {
+    require_for_shape("radius", "m", "a number > 0");
+    b.radius = t.opt_number("radius", kPositive, "m");
+  }
+  if (plane) {
+    require_for_shape("normal", {}, "a non-zero array of 3 numbers (the outward normal)");
+    b.normal = t.opt_vec3("normal", {}, /*nonzero=*/true);
+  }
+  if (cylinder) {
+    require_for_shape("axis", {}, "a non-zero array of 3 numbers (the axis direction)");
+    b.axis = t.opt_vec3("axis", {}, /*nonzero=*/true);
+    require_for_shape("length", "m", "a number > 0 (along the axis)");
+    b.length = t.opt_number("length", kPositive, "m");
+  }
+
+  // How it moves, and the keys of each kind of motion.
+  const std::vector<std::string>& motions = body_motion_names();
+  const auto motion_field = t.get("motion");
+  if (motion_field) b.motion = static_cast<BodyMotionSpec>(read_choice(*motion_field, motions));
+  const std::string& motion = motions[static_cast<std::size_t>(b.motion)];
+  if (plane && b.motion == BodyMotionSpec::Free) {
+    motion_field->fail(
+        "got \"free\", expected \"fixed\" or \"prescribed\" for a plane (a plane cannot move "
+        "freely; use a sphere or a cylinder)");
+  }
+  const std::string for_motion = fmt::format(
+      "for a \"{}\" body{}", motion, motion_field ? "" : " (motion = \"fixed\" is the default)");
+  forbidden.clear();
+  if (b.motion != BodyMotionSpec::Free) {
+    const std::string not_moved =
+        "is only for \"free\" bodies (a fixed or prescribed body is not moved by forces)";
+    forbidden.push_back({"mass", fmt::format("{}: 'mass' {}", for_motion, not_moved)});
+    forbidden.push_back({"density", fmt::format("{}: 'density' {}", for_motion, not_moved)});
+    forbidden.push_back(
+        {"velocity",
+         fmt::format("{}: 'velocity' (the initial velocity) is only for \"free\" bodies{}",
+                     for_motion,
+                     b.motion == BodyMotionSpec::Prescribed
+                         ? "; a prescribed body moves with velocity_x, velocity_y, velocity_z"
+                         : "")});
+    forbidden.push_back(
+        {"angular_velocity",
+         fmt::format("{}: 'angular_velocity' is only for \"free\" spheres", for_motion)});
+    forbidden.push_back(
+        {"drop_height", fmt::format("{}: 'drop_height' is only for \"free\" bodies", for_motion)});
+    forbidden.push_back(
+        {"fixed",
+         fmt::format("{}: 'fixed' (blocked degrees of freedom) is only for \"free\" bodies",
+                     for_motion)});
+  } else if (cylinder) {
+    forbidden.push_back(
+        {"angular_velocity",
+         "for a cylinder: a free cylinder only translates ('angular_velocity' is only for \"free\" "
+         "spheres)"});
+  }
+  if (b.motion != BodyMotionSpec::Prescribed) {
+    for (const std::string_view key : {"velocity_x", "velocity_y", "velocity_z"}) {
+      forbidden.push_back(
+          {key, fmt::format("{}: '{}' is only for \"prescribed\" bodies", for_motion, key)});
+    }
+  }
+  reject_forbidden(t, forbidden);
+
+  if (b.motion == BodyMotionSpec::Free) {
+    exactly_one(t, "mass", "density",
+                "a free body needs its mass [kg], or its density [kg/m^3] to compute it from its "
+                "volume");
+    b.mass = t.opt_number("mass", kPositive, "kg");
+    b.density = t.opt_number("density", kPositive, "kg/m^3");
+    b.velocity = t.opt_vec3("velocity", "m/s").value_or(Vec3::Zero());
+    b.angular_velocity = t.opt_vec3("angular_velocity", "rad/s").value_or(Vec3::Zero());
+    b.drop_height = t.opt_number("drop_height", kNonNegative, "m");
+    if (const auto f = t.get("fixed")) b.fixed = read_fixed(*f);
+  } else if (b.motion == BodyMotionSpec::Prescribed) {
+    if (!t.get("velocity_x") && !t.get("velocity_y") && !t.get("velocity_z")) {
+      t.fail_missing("velocity_x",
+                     "missing required key 'velocity_x', 'velocity_y' or 'velocity_z': a "
+                     "\"prescribed\" body needs at least one velocity history [m/s] (or use "
+                     "motion = \"fixed\")");
+    }
+    if (const auto f = t.get("velocity_x")) b.velocity_x = read_history(*f, "m/s");
+    if (const auto f = t.get("velocity_y")) b.velocity_y = read_history(*f, "m/s");
+    if (const auto f = t.get("velocity_z")) b.velocity_z = read_history(*f, "m/s");
+  }
+  return b;
+}
+
+// The material pairs that have a law (in alphabetical order within the pair), and the line of
+// that law.
+using LawPairs = std::map<std::pair<std::string, std::string>, int>;
+
+// in_use: the contact materials of the stems and bodies (a law between two other materials
+// never applies, so it is most likely a typo). pairs: those of the laws read so far (this one is
+// added).
+ContactLawSpec read_contact_law(const Table& t, const NameSet& in_use, LawPairs& pairs) {
+  t.allow_only({"materials", "law", "stiffness", "unloading_stiffness", "effective_modulus",
+                "restitution", "friction", "tangential_ratio"});
+  ContactLawSpec c;
+  c.where = t.where();
+  const std::string expected =
+      "an array of 2 contact material names, such as [\"steel\", \"fresh_spruce\"]";
+  const Field materials_field = t.require("materials", {}, expected);
+  const auto& pair = read_array(materials_field, expected);
+  if (pair.size() != 2) {
+    materials_field.fail(
+        fmt::format("got {}, expected {}", describe(*materials_field.node), expected));
+  }
+  const Field field_a = materials_field.element(0, pair[0]);
+  const Field field_b = materials_field.element(1, pair[1]);
+  c.material_a = read_name(field_a, "contact material name");
+  c.material_b = read_name(field_b, "contact material name");
+  if (!in_use.contains(c.material_a) && !in_use.contains(c.material_b)) {
+    const std::string names =
+        c.material_a == c.material_b
+            ? quote(c.material_a)
+            : fmt::format("{} or {}", quote(c.material_a), quote(c.material_b));
+    const std::string suggestion_a = nearest_name(c.material_a, in_use.names());
+    const std::string suggestion_b = nearest_name(c.material_b, in_use.names());
+    const bool blame_b = suggestion_a.empty() && !suggestion_b.empty();
+    const Field& culprit = suggestion_a.empty() && suggestion_b.empty() ? materials_field
+                           : blame_b                                    ? field_b
+                                                                        : field_a;
+    const std::string& suggestion = blame_b ? suggestion_b : suggestion_a;
+    culprit.fail(fmt::format(
+        "no stem or body uses material {}, so this law would never apply; the materials in use "
+        "are {} (a stem's is its [materials] name, a body's its 'material'){}",
+        names, join_names(in_use.names(), true),
+        suggestion.empty() ? "" : fmt::format("; did you mean {}?", quote(suggestion))));
+  }
+  const auto [earlier, added] =
+      pairs.emplace(std::minmax(c.material_a, c.material_b), c.where.line);
+  if (!added) {
+    materials_field.fail(fmt::format(
+        "got {}, expected a pair of materials without a law yet: the law at line {} is already "
+        "between {} and {} (the order does not matter)",
+        show(*materials_field.node), earlier->second, quote(earlier->first.first),
+        quote(earlier->first.second)));
+  }
+
+  const std::vector<std::string>& laws = normal_law_names();
+  const std::size_t law_index =
+      read_choice(t.require("law", {}, fmt::format("one of {}", join_names(laws, true))), laws);
+  c.law = static_cast<NormalLawSpec>(law_index);
+  const std::string for_law = fmt::format("for a \"{}\" law", laws[law_index]);
+  const bool hertz = c.law == NormalLawSpec::Hertz;
+  const bool hysteretic = c.law == NormalLawSpec::Hysteretic;
+  std::vector<ForbiddenKey> forbidden;
+  if (hertz) {
+    forbidden.push_back(
+        {"stiffness", for_law + " ('stiffness' is only for \"linear\" and \"hysteretic\" laws; "
+                                "a Hertz law is given by its 'effective_modulus')"});
+  }
+  if (!hysteretic) {
+    forbidden.push_back({"unloading_stiffness",
+                         for_law + " ('unloading_stiffness' is only for a \"hysteretic\" law)"});
+  }
+  if (!hertz) {
+    forbidden.push_back(
+        {"effective_modulus", for_law + " ('effective_modulus' is only for a \"hertz\" law)"});
+  }
+  if (hysteretic) {
+    forbidden.push_back(
+        {"restitution", for_law + " (its restitution is sqrt(stiffness / unloading_stiffness))"});
+  }
+  reject_forbidden(t, forbidden);
+  auto require_for_law = [&](std::string_view key, std::string_view unit, std::string_view what) {
+    return t.require(key, unit,
+                     fmt::format("a number > 0 ({}) for a \"{}\" law", what, laws[law_index]));
+  };
+  if (hertz) {
+    c.effective_modulus = read_number(
+        require_for_law("effective_modulus", "Pa", "the effective modulus E*"), kPositive, "Pa");
+  } else {
+    c.stiffness = read_number(
+        require_for_law("stiffness", "N/m", hysteretic ? "the loading stiffness" : "the stiffness"),
+        kPositive, "N/m");
+  }
+  if (hysteretic) {
+    const Field f =
+        require_for_law("unloading_stiffness", "N/m", "the unloading stiffness, > stiffness");
+    c.unloading_stiffness = read_number(f, kPositive, "N/m");
+    if (*c.unloading_stiffness <= *c.stiffness) {
+      f.fail(fmt::format(
+          "got {}, expected a number > stiffness ({}) [N/m]: the unloading stiffness must exceed "
+          "the loading stiffness (the restitution is sqrt(stiffness / unloading_stiffness) < 1)",
+          format_number(*c.unloading_stiffness), format_number(*c.stiffness)));
+    }
+  } else {
+    c.restitution = t.number_or("restitution", c.restitution, kLeftOpenUnit);
+  }
+  c.friction = t.number_or("friction", c.friction, kNonNegative);
+  c.tangential_ratio = t.number_or("tangential_ratio", c.tangential_ratio, kClosedUnit);
+  return c;
+}
+
+// The `body` of a probe (instead of a node selector), or nothing when the probe is a node.
+std::optional<std::string> read_probe_body(const Table& probe,
+                                           const std::vector<std::string>& bodies) {
+  const auto f = probe.get("body");
+  if (!f) {
+    if (!probe.get("stem")) {
+      probe.fail_missing(
+          "stem",
+          "missing required key 'stem' (with 'node' or 'at') or 'body': the probe is a "
+          "node of a stem or a body");
+    }
+    return std::nullopt;
+  }
+  for (const std::string_view key : {"stem", "node", "at"}) {
+    if (probe.get(key)) {
+      fail_both(probe, "body", key,
+                "the probe is either a body ('body') or a node ('stem' with 'node' or 'at')");
+    }
+  }
+  std::string name = read_name(*f, "body name");
+  if (std::find(bodies.begin(), bodies.end(), name) == bodies.end()) {
+    if (bodies.empty())
+      f->fail(fmt::format("unknown body {}; no [[bodies]] are defined", quote(name)));
+    fail_unknown_name(*f, "body", name, bodies);
+  }
+  return name;
+}
+
+OutputSpec read_output(const Table& t, const StemRegistry& stems,
+                       const std::vector<std::string>& bodies) {
+  t.allow_only({"history_interval", "probe", "vtk_interval", "vtk_format", "checkpoint_interval"});
   OutputSpec o;
   o.where = t.where();
   o.history_interval = t.opt_number("history_interval", kPositive, "s");
+  o.checkpoint_interval = t.opt_number("checkpoint_interval", kPositive, "s");
+  o.vtk_interval = t.opt_number("vtk_interval", kPositive, "s");
+  if (const auto f = t.get("vtk_format"))
+    o.vtk_format = static_cast<VtkFormat>(read_choice(*f, {"binary", "ascii"}));  // VtkFormat
   if (const auto f = t.get("probe")) {
     const Table probe =
-        read_table(*f, "a table { stem = \"...\", at = 0.5, direction = [0, 0, -1] }");
-    probe.allow_only({"stem", "node", "at", "direction"});
+        read_table(*f,
+                   "a table { stem = \"...\", at = 0.5, direction = [0, 0, -1] } or "
+                   "{ body = \"...\", direction = [0, 0, -1] }");
+    probe.allow_only({"stem", "node", "at", "body", "direction"});
     ProbeSpec p;
     p.where = probe.where();
-    p.node = read_node_selector(probe, stems);
+    p.body = read_probe_body(probe, bodies);
+    if (!p.body) p.node = read_node_selector(probe, stems);
     p.direction = probe.opt_vec3("direction", {}, /*nonzero=*/true).value_or(p.direction);
     o.probe = std::move(p);
   }
@@ -927,7 +1278,7 @@ std::int64_t line_nested_too_deeply(std::string_view text, int max_depth) {
 ScenarioSpec read_scenario(const toml::table& document, const Context& ctx) {
   const Table root(document, "", ctx);
   root.allow_only({"scenario", "simulation", "materials", "stems", "supports", "motions", "loads",
-                   "initial_velocities", "output"});
+                   "initial_velocities", "bodies", "contact_laws", "output"});
   ScenarioSpec spec;
   spec.file = ctx.file;
   if (const auto f = root.get("scenario")) {
@@ -965,8 +1316,22 @@ ScenarioSpec read_scenario(const toml::table& document, const Context& ctx) {
   for_each_entry(root, "initial_velocities", [&](const Table& t) {
     spec.initial_velocities.push_back(read_initial_velocity(t, stems));
   });
+  NameSet stem_names, body_names, contact_materials;  // contact materials in use
+  for (const auto& s : spec.stems) {
+    stem_names.add(s.name);
+    contact_materials.add(s.material);
+  }
+  for_each_entry(root, "bodies", [&](const Table& t) {
+    spec.bodies.push_back(read_body(t, stem_names, body_names));
+    contact_materials.add(spec.bodies.back().material);
+  });
+  LawPairs law_pairs;
+  for_each_entry(root, "contact_laws", [&](const Table& t) {
+    spec.contact_laws.push_back(read_contact_law(t, contact_materials, law_pairs));
+  });
   spec.output.where = SourceLocation{ctx.file, 0, 0};
-  if (const auto f = root.get("output")) spec.output = read_output(read_table(*f), stems);
+  if (const auto f = root.get("output"))
+    spec.output = read_output(read_table(*f), stems, body_names.names());
   return spec;
 }
 
@@ -1033,6 +1398,10 @@ ScenarioSpec parse_scenario(std::string_view toml_text, const std::string& file_
 }
 
 ScenarioSpec parse_scenario_file(const std::string& path) {
+  return parse_scenario(read_scenario_text(path), path);
+}
+
+std::string read_scenario_text(const std::string& path) {
   namespace fs = std::filesystem;
   const SourceLocation where{path, 0, 0};
   if (path.empty()) throw InputError(where, "", "no scenario file name given");
@@ -1060,7 +1429,7 @@ ScenarioSpec parse_scenario_file(const std::string& path) {
   text << in.rdbuf();
   if (in.bad())
     throw InputError(where, "", fmt::format("error while reading scenario file '{}'", path));
-  return parse_scenario(text.str(), path);
+  return text.str();
 }
 
 }  // namespace stemdem

@@ -13,6 +13,8 @@ namespace stemdem {
 ScenarioSpec parse_scenario(std::string_view toml_text, const std::string& file_name);
 // Reads the file (InputError if it cannot be read) and parses it.
 ScenarioSpec parse_scenario_file(const std::string& path);
+// The text of a scenario file (InputError naming it if it cannot be read).
+std::string read_scenario_text(const std::string& path);
 
 // The candidate closest to `word` by edit distance, or "" when none is reasonably close.
 std::string nearest_name(std::string_view word, const std::vector<std::string>& candidates);

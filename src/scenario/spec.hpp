@@ -120,16 +120,74 @@ struct SimulationSpec {
   SourceLocation where;
 };
 
-// The node whose drive force and displacement are reported as "load" and "deflection".
+// [[bodies]]: a rigid body. Spheres (rock blocks, impactors) move freely under gravity and contact
+// forces, or are fixed, or follow a prescribed velocity; planes (ground, slopes) and cylinders
+// (test supports, press noses, drop-weight noses) are fixed or prescribed, or free (cylinders:
+// translation only, e.g. a guided drop weight).
+enum class BodyShapeSpec { Sphere, Plane, Cylinder };
+enum class BodyMotionSpec { Free, Fixed, Prescribed };
+
+struct BodySpec {
+  std::string name;                    // unique among bodies
+  BodyShapeSpec shape = BodyShapeSpec::Sphere;
+  std::string material;                // contact material name (any label; see [[contact_laws]])
+  Vec3 position = Vec3::Zero();        // [m] sphere centre, a point of the plane, cylinder centre
+  std::optional<double> radius;        // [m] > 0, sphere and cylinder
+  std::optional<Vec3> normal;          // plane: outward unit normal (non-zero, normalised)
+  std::optional<Vec3> axis;            // cylinder: axis direction (non-zero, normalised)
+  std::optional<double> length;        // [m] > 0, cylinder length along its axis
+  // Mass of a free body: exactly one of mass [kg] > 0 or density [kg/m^3] > 0 (sphere:
+  // 4/3 pi R^3 rho; cylinder: pi R^2 length rho).
+  std::optional<double> mass;
+  std::optional<double> density;
+  BodyMotionSpec motion = BodyMotionSpec::Fixed;  // "free", "fixed" (default), "prescribed"
+  Vec3 velocity = Vec3::Zero();          // [m/s] initial (free bodies)
+  Vec3 angular_velocity = Vec3::Zero();  // [rad/s] initial (free spheres)
+  std::optional<double> drop_height;     // [m] >= 0: adds sqrt(2 |g| h) along gravity (free)
+  std::vector<Dof> fixed;                // free bodies: blocked DOFs (a guided drop weight)
+  // Prescribed bodies: velocity histories [m/s] of x, y, z (absent axis: not moving along it).
+  std::optional<HistorySpec> velocity_x, velocity_y, velocity_z;
+  SourceLocation where;
+};
+
+// [[contact_laws]]: the law between two contact materials (a stem's contact material is the name
+// of its [materials] entry; a body's is its `material`). Pairs without a law do not touch.
+enum class NormalLawSpec { Linear, Hertz, Hysteretic };
+
+struct ContactLawSpec {
+  std::string material_a, material_b;  // `materials = ["steel", "fresh_spruce"]` (may be equal)
+  NormalLawSpec law = NormalLawSpec::Linear;
+  std::optional<double> stiffness;            // linear k, hysteretic loading k1 [N/m] > 0
+  std::optional<double> unloading_stiffness;  // hysteretic k2 [N/m] > stiffness
+  std::optional<double> effective_modulus;    // hertz E* [Pa] > 0
+  double restitution = 1.0;                   // linear, hertz: (0, 1]
+  double friction = 0.0;                      // Coulomb mu >= 0
+  double tangential_ratio = 0.5;              // k_t / k_n, in [0, 1]
+  SourceLocation where;
+};
+
+// The node or body whose drive force and displacement are reported as "load" and "deflection".
+// A node selector (`stem` + `node`/`at`), or `body = "name"`: then the load is the contact force
+// the body applies to the rest along `direction`, and the deflection its displacement along it.
 struct ProbeSpec {
+  std::optional<std::string> body;
   NodeSelectorSpec node;
   Vec3 direction = Vec3(0.0, 0.0, -1.0);  // non-zero; normalised by compile
   SourceLocation where;
 };
 
+// Encoding of the ParaView (.vtp) data arrays: base64 binary (compact) or ASCII (readable).
+enum class VtkFormat { Binary, Ascii };
+
 struct OutputSpec {
   std::optional<double> history_interval;  // [s], > 0; absent: about 2000 rows over the run
   std::optional<ProbeSpec> probe;          // absent: load and deflection columns are zero
+  // Simulated time [s] between checkpoints (DIR/checkpoint.bin), > 0; absent: none.
+  std::optional<double> checkpoint_interval;
+  // ParaView output (DIR/paraview/stems.pvd + one .vtp per step) every vtk_interval [s] (> 0);
+  // absent: none.
+  std::optional<double> vtk_interval;
+  VtkFormat vtk_format = VtkFormat::Binary;  // "binary" (default) or "ascii"
   SourceLocation where;
 };
 
@@ -144,6 +202,8 @@ struct ScenarioSpec {
   std::vector<MotionSpec> motions;
   std::vector<LoadSpec> loads;
   std::vector<InitialVelocitySpec> initial_velocities;
+  std::vector<BodySpec> bodies;
+  std::vector<ContactLawSpec> contact_laws;
   OutputSpec output;
 };
 

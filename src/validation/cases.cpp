@@ -11,6 +11,7 @@
 #include "physics/step.hpp"
 #include "run/runner.hpp"
 #include "scenario/compile.hpp"
+#include "validation/contact_cases.hpp"
 #include "validation/static_solve.hpp"
 
 namespace stemdem {
@@ -529,8 +530,10 @@ double free_vibration_energy_drift(int periods) {
 // The suite.
 
 std::vector<std::string> validation_case_groups() {
-  return {"cantilever", "simply_supported", "frequencies", "axial_wave", "three_point",
-          "cyclic_bond", "objectivity", "energy"};
+  std::vector<std::string> groups = {"cantilever", "simply_supported", "frequencies", "axial_wave",
+                                     "three_point", "cyclic_bond", "objectivity", "energy"};
+  for (const std::string& g : contact_validation_groups()) groups.push_back(g);
+  return groups;
 }
 
 std::vector<ValidationCase> run_validation_group(const std::string& group) {
@@ -661,7 +664,7 @@ std::vector<ValidationCase> run_validation_group(const std::string& group) {
     c.passed = drift <= 0.005;
     out.push_back(c);
   } else {
-    throw std::invalid_argument("unknown validation group '" + group + "'");
+    return contact_validation_group(group);
   }
   return out;
 }

@@ -1,0 +1,402 @@
+#!/usr/bin/python3
+"""Figures of a stemdem run folder, as PNG files in DIR/figures/.
+
+Usage: /usr/bin/python3 scripts/plot_run.py DIR     (or: stemdem plot DIR)
+
+Reads DIR/history.csv (header cells "name [unit]"), DIR/summary.json, DIR/bonds.csv,
+DIR/bond_history.csv and DIR/shape_at_peak.csv, all written by `stemdem run --out DIR`, and draws:
+
+  load_deflection.png       load [kN] against deflection [mm] of the probe (quasi-static curve)
+  load_deflection_time.png  load and deflection against time (two axes)
+  energy_budget.png         where the work went, against time (stacked areas; work input as a line)
+  moment_rotation.png       bending moment against bending rotation of the most loaded bond
+  shape_at_peak.png         the stem's deformed shape at the peak load
+
+A figure whose data the run does not have (no probe: no load curves) is skipped with a note.
+Exit codes: 0 success, 2 bad input (no history.csv in DIR, or matplotlib missing), 1 other errors.
+Needs Debian's python3-matplotlib (scripts/setup.sh installs it).
+"""
+
+import csv
+import json
+import math
+import os
+import sys
+
+FIGSIZE = (8, 5)  # [in]
+DPI = 150
+
+
+def fail(message, code=2):
+    print(f"error: {message}", file=sys.stderr)
+    sys.exit(code)
+
+
+try:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+except ImportError:
+    fail("matplotlib is not installed for /usr/bin/python3: install Debian's python3-matplotlib "
+         "(apt-get install python3-matplotlib, or bash scripts/setup.sh)")
+
+
+# --- Reading the run folder ----------------------------------------------------------------------
+
+
+def split_header(cell):
+    """'load [N]' -> ('load', 'N'); 'stem' -> ('stem', '')."""
+    cell = cell.strip()
+    if cell.endswith("]") and " [" in cell:
+        name, unit = cell[:-1].rsplit(" [", 1)
+        return name, unit
+    return cell, ""
+
+
+def read_table(path):
+    """A CSV file as (columns: name -> list of values, units: name -> unit, names in order).
+    Numbers become floats; other cells stay strings."""
+    with open(path, newline="") as f:
+        rows = list(csv.reader(f))
+    if not rows:
+        return {}, {}, []
+    header = [split_header(c) for c in rows[0]]
+    names = [n for n, _ in header]
+    columns = {n: [] for n in names}
+    for row in rows[1:]:
+        for (name, _), cell in zip(header, row):
+            try:
+                columns[name].append(float(cell))
+            except ValueError:
+                columns[name].append(cell)
+    return columns, {n: u for n, u in header}, names
+
+
+def read_optional_table(path):
+    return read_table(path) if os.path.isfile(path) else None
+
+
+def read_json(path):
+    if not os.path.isfile(path):
+        return {}
+    with open(path) as f:
+        return json.load(f)
+
+
+def column_sum(history, names):
+    """Sum of the columns present (absent ones count as zero: older runs, no bodies)."""
+    rows = len(history["time"])
+    total = [0.0] * rows
+    for name in names:
+        for i, v in enumerate(history.get(name, [])):
+            total[i] += v
+    return total
+
+
+def interpolate(xs, ys, x):
+    """ys at x, linear between samples (xs increasing)."""
+    if not xs:
+        return float("nan")
+    if x <= xs[0]:
+        return ys[0]
+    for i in range(1, len(xs)):
+        if x <= xs[i]:
+            t = (x - xs[i - 1]) / (xs[i] - xs[i - 1]) if xs[i] > xs[i - 1] else 0.0
+            return ys[i - 1] + t * (ys[i] - ys[i - 1])
+    return ys[-1]
+
+
+# --- Figures -------------------------------------------------------------------------------------
+
+
+def new_figure():
+    fig, ax = plt.subplots(figsize=FIGSIZE)
+    ax.grid(True, alpha=0.3)
+    return fig, ax
+
+
+def save(fig, out_dir, name, written):
+    path = os.path.join(out_dir, name)
+    tmp = f"{path}.tmp.{os.getpid()}.png"
+    fig.tight_layout()
+    fig.savefig(tmp, dpi=DPI)
+    plt.close(fig)
+    os.replace(tmp, path)
+    written.append(path)
+
+
+def run_title(summary, what):
+    name = summary.get("inputs", {}).get("name", "")
+    return f"{what}\n{name}" if name else what
+
+
+def first_failure(summary):
+    failures = summary.get("failures", [])
+    return failures[0] if failures else None
+
+
+def load_limits(history, summary):
+    """[kN] y-range of the load: up to the first failure (the dynamic ring-down after it would
+    dwarf the curve), with a margin."""
+    failure = first_failure(summary)
+    t_end = failure["time"] if failure else math.inf
+    loads = [v / 1e3 for t, v in zip(history["time"], history["load"]) if t <= t_end]
+    lo, hi = min(0.0, min(loads)), max(0.0, max(loads))
+    pad = 0.08 * (hi - lo if hi > lo else 1.0)
+    return lo - pad, hi + pad
+
+
+def plot_load_deflection(history, summary, out_dir, written):
+    load = [v / 1e3 for v in history["load"]]               # [kN]
+    deflection = [v * 1e3 for v in history["deflection"]]   # [mm]
+    time = history["time"]
+    fig, ax = new_figure()
+    ax.plot(deflection, load, color="tab:blue", lw=1.6, label="probe load")
+    peak = summary.get("peak_load", 0.0)
+    if peak > 0:
+        ax.plot(summary.get("deflection_at_peak", 0.0) * 1e3, peak / 1e3, "o", color="tab:red",
+                ms=13, mfc="none", mew=2, label=f"peak {peak / 1e3:.3g} kN", zorder=4)
+    yield_info = summary.get("first_yield", {})
+    if yield_info.get("time", -1.0) >= 0:
+        t = yield_info["time"]
+        ax.plot(interpolate(time, deflection, t), yield_info.get("load", 0.0) / 1e3, "s",
+                color="tab:orange", ms=7,
+                label=f"first yield {yield_info.get('load', 0.0) / 1e3:.3g} kN")
+    failure = first_failure(summary)
+    if failure:
+        t = failure["time"]
+        ax.plot(interpolate(time, deflection, t), interpolate(time, load, t), "X", color="black",
+                ms=9, label=f"failure at t = {t:.4g} s")
+    stiffness = summary.get("elastic_stiffness", 0.0)
+    if stiffness > 0 and peak > 0:
+        d = peak / stiffness * 1e3  # [mm] where the elastic line reaches the peak load
+        ax.plot([0, d], [0, peak / 1e3], "--", color="gray", lw=1,
+                label=f"elastic stiffness {stiffness / 1e6:.4g} kN/mm")
+    ax.set_xlabel("deflection [mm]")
+    ax.set_ylabel("load [kN]")
+    ax.set_title(run_title(summary, "Load against deflection"))
+    # The loaded part: a drop weight's free flight before and after the contact is left out.
+    largest = max(abs(v) for v in load)
+    loaded = [d for d, l in zip(deflection, load) if abs(l) > 0.01 * largest] or deflection
+    lo, hi = min(0.0, min(loaded)), max(0.0, max(loaded))
+    pad = 0.04 * (hi - lo if hi > lo else 1.0)
+    ax.set_xlim(lo - pad, hi + pad)
+    ax.set_ylim(*load_limits(history, summary))
+    ax.legend(loc="upper left")
+    save(fig, out_dir, "load_deflection.png", written)
+
+
+def plot_load_deflection_time(history, summary, out_dir, written):
+    time = history["time"]
+    fig, ax = new_figure()
+    ax.plot(time, [v / 1e3 for v in history["load"]], color="tab:blue", lw=1.6, label="load")
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("load [kN]", color="tab:blue")
+    ax.tick_params(axis="y", labelcolor="tab:blue")
+    right = ax.twinx()
+    right.plot(time, [v * 1e3 for v in history["deflection"]], color="tab:green", lw=1.6,
+               label="deflection")
+    right.set_ylabel("deflection [mm]", color="tab:green")
+    # Both axes with their zero at the same height (the larger of the two fractions below zero).
+    lo, hi = load_limits(history, summary)
+    d = [v * 1e3 for v in history["deflection"]]
+    d_lo, d_hi = 1.08 * min(0.0, min(d)), 1.08 * max(0.0, max(d))
+    if hi > 0 and d_hi > 0:
+        f = max(-lo / (hi - lo), -d_lo / (d_hi - d_lo))
+        lo, d_lo = -f / (1 - f) * hi, -f / (1 - f) * d_hi
+    ax.set_ylim(lo, hi)
+    if d_hi > d_lo:
+        right.set_ylim(d_lo, d_hi)
+    right.tick_params(axis="y", labelcolor="tab:green")
+    handles = ax.get_lines() + right.get_lines()
+    failure = first_failure(summary)
+    if failure:
+        handles.append(ax.axvline(failure["time"], color="black", ls=":", lw=1.2,
+                                  label=f"failure at t = {failure['time']:.4g} s"))
+    ax.legend(handles, [h.get_label() for h in handles], loc="best")
+    ax.set_title(run_title(summary, "Load and deflection against time"))
+    save(fig, out_dir, "load_deflection_time.png", written)
+
+
+def plot_energy(history, summary, out_dir, written):
+    time = history["time"]
+    stored = column_sum(history, ["energy_kinetic_translation", "energy_kinetic_rotation",
+                                  "energy_kinetic_bodies", "energy_elastic_normal",
+                                  "energy_elastic_shear", "energy_elastic_twist",
+                                  "energy_elastic_bending", "energy_contact_elastic"])
+    layers = [
+        ("stored (kinetic + elastic)", stored, "tab:blue"),
+        ("plastic work", column_sum(history, ["energy_plastic_work"]), "tab:orange"),
+        ("damping", column_sum(history, ["energy_bond_damping", "energy_local_damping",
+                                         "energy_contact_damping"]), "tab:green"),
+        ("released at failure", column_sum(history, ["energy_fracture_released"]), "tab:red"),
+        ("contact plasticity and friction",
+         column_sum(history, ["energy_contact_plastic", "energy_friction"]), "tab:purple"),
+    ]
+    # Leave out terms that stay zero (no contacts, no failure...), keep the first four's order.
+    layers = [l for i, l in enumerate(layers) if i < 4 or any(abs(v) > 0 for v in l[1])]
+    initial = summary.get("energy", {}).get("initial", 0.0)
+    work_in = column_sum(history, ["energy_work_external_loads", "energy_work_gravity",
+                                   "energy_work_prescribed"])
+    work_line = [w + initial for w in work_in]
+    fig, ax = new_figure()
+    ax.stackplot(time, *[l[1] for l in layers], labels=[l[0] for l in layers],
+                 colors=[l[2] for l in layers], alpha=0.75)
+    ax.plot(time, work_line, color="black", lw=1.6,
+            label="work input" + (" + initial energy" if abs(initial) > 1e-3 * max(
+                [1.0] + [abs(w) for w in work_in]) else ""))
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("energy [J]")
+    ax.set_xlim(time[0], time[-1])
+    top = max(max(work_line), max(sum(l[1][i] for l in layers) for i in range(len(time))))
+    ax.set_ylim(min(0.0, min(work_line)), 1.3 * top if top > 0 else 1.0)  # room for the legend
+    ax.set_title(run_title(summary, "Energy budget"))
+    ax.legend(loc="upper center", ncol=3, fontsize="small", framealpha=0.9)
+    save(fig, out_dir, "energy_budget.png", written)
+
+
+def most_loaded_bond(bond_history, bonds):
+    """The bond of bond_history to show: a broken one if any, else the one of largest |M|/M_Rupt."""
+    ids = [int(n[2:]) for n in bond_history if n.startswith("M_")]
+    best, best_key = None, None
+    for k in ids:
+        m_rupt = bonds["m_rupt"][k] if bonds and k < len(bonds["m_rupt"]) else 1.0
+        broken = bonds["broken"][k] if bonds and k < len(bonds["broken"]) else 0.0
+        key = (broken, max(bond_history[f"M_{k}"]) / m_rupt)
+        if best_key is None or key > best_key:
+            best, best_key = k, key
+    return best
+
+
+def plot_moment_rotation(bond_history, bonds, summary, out_dir, written):
+    k = most_loaded_bond(bond_history, bonds)
+    if k is None:
+        return "no bonds in bond_history.csv"
+    theta = [v * 1e3 for v in bond_history[f"theta_{k}"]]  # [mrad]
+    moment = [v / 1e3 for v in bond_history[f"M_{k}"]]     # [kN m]
+    fig, ax = new_figure()
+    ax.plot(theta, moment, color="tab:blue", lw=1.6, label="bending moment |M|")
+    label = f"bond {k}"
+    if bonds and k < len(bonds["m_rupt"]):
+        label = f"stem '{bonds['stem'][k]}', bond {int(bonds['bond'][k])}"
+        ax.axhline(bonds["m_elast"][k] / 1e3, color="tab:orange", ls="--", lw=1,
+                   label=f"M_Elast = {bonds['m_elast'][k] / 1e3:.3g} kN·m")
+        ax.axhline(bonds["m_rupt"][k] / 1e3, color="tab:red", ls="--", lw=1,
+                   label=f"M_Rupt = {bonds['m_rupt'][k] / 1e3:.3g} kN·m")
+        if bonds["broken"][k]:
+            t = bonds["broken_time"][k]
+            times = bond_history["time"]
+            before = max((i for i, tt in enumerate(times) if tt < t), default=0)
+            ax.plot(theta[before], moment[before], "X", color="black", ms=9,
+                    label=f"failure at t = {t:.4g} s")
+    ax.set_xlabel("bending rotation |θ| [mrad]")
+    ax.set_ylabel("bending moment |M| [kN·m]")
+    ax.set_xlim(left=0)
+    ax.set_ylim(bottom=0)
+    ax.set_title(run_title(summary, f"Moment–rotation path of the most loaded bond ({label})"))
+    ax.legend(loc="lower right")
+    save(fig, out_dir, "moment_rotation.png", written)
+    return None
+
+
+def plot_shape(shape, summary, out_dir, written):
+    comps = ["x", "y", "z"]
+    x0 = {c: shape[f"{c}0"] for c in comps}
+    x = {c: shape[c] for c in comps}
+    n = len(shape["node"])
+    # Along the stems: the axis of largest extent; across: the largest displacement component.
+    extent = {c: max(x0[c]) - min(x0[c]) for c in comps}
+    along = max(comps, key=lambda c: extent[c])
+    disp = {c: [x[c][i] - x0[c][i] for i in range(n)] for c in comps}
+    across = max((c for c in comps if c != along), key=lambda c: max(abs(v) for v in disp[c]))
+    fig, ax = new_figure()
+    stems = []
+    for s in shape["stem"]:
+        if s not in stems:
+            stems.append(s)
+    for i, s in enumerate(stems):
+        idx = [j for j in range(n) if shape["stem"][j] == s]
+        tag = f" '{s}'" if len(stems) > 1 else ""
+        ax.plot([x0[along][j] for j in idx], [x0[across][j] * 1e3 for j in idx], "--",
+                color="gray", lw=1.2, label="undeformed" + tag)
+        ax.plot([x[along][j] for j in idx], [x[across][j] * 1e3 for j in idx], "o-",
+                color=f"C{i}", lw=1.8, ms=4, label="at peak load" + tag)
+    # Supports and drives, from the resolved inputs.
+    node_rows = {(shape["stem"][j], int(shape["node"][j])): j for j in range(n)}
+    marked = set()
+    for c in summary.get("inputs", {}).get("constraints", []):
+        stem, _, local = c.get("node", "").rpartition(":")
+        j = node_rows.get((stem, int(local))) if local.lstrip("-").isdigit() else None
+        if j is None:
+            continue
+        kind = "driven node" if c.get("prescribed") else "support"
+        ax.plot(x[along][j], x[across][j] * 1e3, "v" if kind == "driven node" else "^",
+                color="tab:red" if kind == "driven node" else "black", ms=10,
+                label=kind if kind not in marked else None, zorder=5)
+        marked.add(kind)
+    ax.set_xlabel(f"{along} [m]")
+    ax.set_ylabel(f"{across} [mm]")
+    peak = summary.get("peak_load", 0.0)
+    what = "Deformed shape at peak load"
+    if peak > 0:
+        what += f" ({peak / 1e3:.3g} kN, deflection {summary.get('deflection_at_peak', 0) * 1e3:.3g} mm)"
+    ax.set_title(run_title(summary, what))
+    ax.legend(loc="best")
+    save(fig, out_dir, "shape_at_peak.png", written)
+
+
+# --- Main ----------------------------------------------------------------------------------------
+
+
+def main(argv):
+    if len(argv) != 2 or argv[1] in ("-h", "--help"):
+        print(__doc__)
+        return 0 if len(argv) == 2 else 2
+    run_dir = argv[1]
+    history_path = os.path.join(run_dir, "history.csv")
+    if not os.path.isfile(history_path):
+        fail(f"'{run_dir}' has no history.csv: give the folder of a run (stemdem run --out DIR)")
+    history, _, _ = read_table(history_path)
+    if not history.get("time"):
+        fail(f"{history_path} has no rows")
+    summary = read_json(os.path.join(run_dir, "summary.json"))
+    bonds_table = read_optional_table(os.path.join(run_dir, "bonds.csv"))
+    bonds = bonds_table[0] if bonds_table else None
+    bond_history_table = read_optional_table(os.path.join(run_dir, "bond_history.csv"))
+    shape_table = read_optional_table(os.path.join(run_dir, "shape_at_peak.csv"))
+
+    out_dir = os.path.join(run_dir, "figures")
+    os.makedirs(out_dir, exist_ok=True)
+    written, skipped = [], []
+    has_probe = "probe" in summary.get("inputs", {}) or any(
+        v != 0 for v in history.get("load", []) + history.get("deflection", []))
+    if has_probe:
+        plot_load_deflection(history, summary, out_dir, written)
+        plot_load_deflection_time(history, summary, out_dir, written)
+    else:
+        skipped.append("load_deflection.png, load_deflection_time.png: the run has no probe")
+    plot_energy(history, summary, out_dir, written)
+    if bond_history_table and bond_history_table[0].get("time"):
+        why = plot_moment_rotation(bond_history_table[0], bonds, summary, out_dir, written)
+        if why:
+            skipped.append(f"moment_rotation.png: {why}")
+    else:
+        skipped.append("moment_rotation.png: no bond_history.csv")
+    if shape_table and shape_table[0].get("node"):
+        plot_shape(shape_table[0], summary, out_dir, written)
+    else:
+        skipped.append("shape_at_peak.png: no shape_at_peak.csv (the run has no probe or no peak)")
+
+    print(f"wrote {len(written)} figure(s) into {out_dir}/: "
+          + ", ".join(os.path.basename(p) for p in written))
+    for s in skipped:
+        print(f"  skipped {s}")
+    return 0
+
+
+if __name__ == "__main__":
+    try:
+        sys.exit(main(sys.argv))
+    except (OSError, ValueError, KeyError, json.JSONDecodeError) as e:
+        fail(f"{type(e).__name__}: {e}", code=1)

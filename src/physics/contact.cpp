@@ -1,0 +1,363 @@
+#include "physics/contact.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "physics/contact_geometry.hpp"
+
+namespace stemdem {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// A collider as the pipeline sees it: a capsule (axis p-q, radius) with its dynamics.
+struct Capsule {
+  Vec3 p, q;
+  double radius;
+  std::int32_t material;
+};
+
+ColliderId node_id(const Model& m, NodeIndex n) { return static_cast<ColliderId>(m.bond_count() + n); }
+ColliderId body_id(const Model& m, int body) {
+  return static_cast<ColliderId>(m.bond_count() + m.node_count() + body);
+}
+
+std::uint64_t key_of(ColliderId a, ColliderId b) {
+  const ColliderId lo = std::min(a, b), hi = std::max(a, b);
+  return (static_cast<std::uint64_t>(lo) << 32) | hi;
+}
+
+Capsule capsule_of(const Model& m, const State& s, ColliderId id) {
+  const ColliderRef ref = collider_ref(m, id);
+  switch (ref.kind) {
+    case ColliderKind::Segment: {
+      const BondParams& b = m.bonds[static_cast<std::size_t>(ref.index)];
+      return {s.position[b.node_i], s.position[b.node_j], b.radius,
+              m.stem_contact_material[static_cast<std::size_t>(m.node_stem[b.node_i])]};
+    }
+    case ColliderKind::Node: {
+      const Vec3& x = s.position[ref.index];
+      return {x, x, m.node_radius[ref.index],
+              m.stem_contact_material[static_cast<std::size_t>(m.node_stem[ref.index])]};
+    }
+    case ColliderKind::Body: {
+      const BodyParams& b = m.bodies[static_cast<std::size_t>(ref.index)];
+      const Vec3& x = s.body_position[static_cast<std::size_t>(ref.index)];
+      if (b.shape == BodyShape::Cylinder) {
+        const Vec3 half = 0.5 * b.length * b.axis;
+        return {x - half, x + half, b.radius, b.material};
+      }
+      return {x, x, b.radius, b.material};
+    }
+  }
+  return {};
+}
+
+// Velocity [m/s] at `point` of collider `id`, at axis parameter t; inverse mass seen there.
+struct PointDynamics {
+  Vec3 velocity;
+  double inverse_mass;
+};
+
+PointDynamics dynamics_at(const Model& m, const State& s, ColliderId id, double t, const Vec3& point) {
+  const ColliderRef ref = collider_ref(m, id);
+  switch (ref.kind) {
+    case ColliderKind::Segment: {
+      const BondParams& b = m.bonds[static_cast<std::size_t>(ref.index)];
+      const NodeIndex i = b.node_i, j = b.node_j;
+      const Vec3 axis_point = (1.0 - t) * s.position[i] + t * s.position[j];
+      const Vec3 w = (1.0 - t) * s.angular_velocity[i] + t * s.angular_velocity[j];
+      const Vec3 v = (1.0 - t) * s.velocity[i] + t * s.velocity[j] + w.cross(point - axis_point);
+      return {v, (1.0 - t) * (1.0 - t) * m.node_inv_mass[i] + t * t * m.node_inv_mass[j]};
+    }
+    case ColliderKind::Node:
+      return {s.velocity[ref.index] + s.angular_velocity[ref.index].cross(point - s.position[ref.index]),
+              m.node_inv_mass[ref.index]};
+    case ColliderKind::Body: {
+      const auto k = static_cast<std::size_t>(ref.index);
+      const BodyParams& b = m.bodies[k];
+      const Vec3 v = s.body_velocity[k] + s.body_angular_velocity[k].cross(point - s.body_position[k]);
+      return {v, b.free ? 1.0 / b.mass : 0.0};
+    }
+  }
+  return {Vec3::Zero(), 0.0};
+}
+
+// Adds force F applied at `point` (axis parameter t) to collider `id`.
+void apply_force(const Model& m, State& s, ColliderId id, double t, const Vec3& point, const Vec3& f) {
+  const ColliderRef ref = collider_ref(m, id);
+  switch (ref.kind) {
+    case ColliderKind::Segment: {
+      const BondParams& b = m.bonds[static_cast<std::size_t>(ref.index)];
+      const NodeIndex i = b.node_i, j = b.node_j;
+      const Vec3 axis_point = (1.0 - t) * s.position[i] + t * s.position[j];
+      const Vec3 moment = (point - axis_point).cross(f);
+      s.force[i] += (1.0 - t) * f;
+      s.force[j] += t * f;
+      s.torque[i] += (1.0 - t) * moment;
+      s.torque[j] += t * moment;
+      return;
+    }
+    case ColliderKind::Node:
+      s.force[ref.index] += f;
+      s.torque[ref.index] += (point - s.position[ref.index]).cross(f);
+      return;
+    case ColliderKind::Body: {
+      const auto k = static_cast<std::size_t>(ref.index);
+      s.body_force[k] += f;
+      s.body_contact_force[k] += f;
+      s.body_torque[k] += (point - s.body_position[k]).cross(f);
+      return;
+    }
+  }
+}
+
+bool is_kinematic_body(const Model& m, ColliderId id) {
+  const ColliderRef ref = collider_ref(m, id);
+  return ref.kind == ColliderKind::Body && !m.bodies[static_cast<std::size_t>(ref.index)].free;
+}
+
+// Two segments of one stem with only live bonds between them are one piece: no contact.
+bool same_piece(const Model& m, const State& s, ColliderId a, ColliderId b) {
+  const ColliderRef ra = collider_ref(m, a), rb = collider_ref(m, b);
+  if (ra.kind != ColliderKind::Segment || rb.kind != ColliderKind::Segment) return false;
+  const NodeIndex na = m.bonds[static_cast<std::size_t>(ra.index)].node_i;
+  const NodeIndex nb = m.bonds[static_cast<std::size_t>(rb.index)].node_i;
+  if (m.node_stem[na] != m.node_stem[nb]) return false;
+  const int lo = std::min(ra.index, rb.index), hi = std::max(ra.index, rb.index);
+  for (int k = lo + 1; k < hi; ++k)
+    if (s.bonds[static_cast<std::size_t>(k)].bending.broken) return false;
+  return true;
+}
+
+// True when the contact point is the far end (t = 1) of a segment whose stem goes on with a live
+// bond there.
+bool ends_at_live_joint(const Model& m, const State& s, ColliderId id, double t) {
+  if (t < 1.0) return false;
+  const ColliderRef ref = collider_ref(m, id);
+  if (ref.kind != ColliderKind::Segment) return false;
+  const auto next = static_cast<std::size_t>(ref.index + 1);
+  if (next >= m.bonds.size()) return false;
+  return m.bonds[next].node_i == m.bonds[static_cast<std::size_t>(ref.index)].node_j &&
+         !s.bonds[next].bending.broken;
+}
+
+struct Touch {
+  double overlap;
+  Vec3 normal;      // from b to a
+  Vec3 point;
+  double t_a, t_b;  // axis parameters
+  double r_eff;
+};
+
+bool touch_capsules(const Capsule& a, const Capsule& b, Touch& out) {
+  const SegmentPair st = closest_between_segments(a.p, a.q, b.p, b.q);
+  const Vec3 ca = a.p + st.s * (a.q - a.p), cb = b.p + st.t * (b.q - b.p);
+  const Vec3 d = ca - cb;
+  const double dist = d.norm();
+  out.overlap = a.radius + b.radius - dist;
+  if (out.overlap <= 0.0 || dist <= 0.0) return false;
+  out.normal = d / dist;
+  out.point = cb + out.normal * (b.radius - 0.5 * out.overlap);
+  out.t_a = st.s;
+  out.t_b = st.t;
+  out.r_eff = a.radius * b.radius / (a.radius + b.radius);
+  return true;
+}
+
+}  // namespace
+
+ColliderRef collider_ref(const Model& m, ColliderId id) {
+  const auto b = static_cast<ColliderId>(m.bond_count());
+  const auto n = static_cast<ColliderId>(m.node_count());
+  if (id < b) return {ColliderKind::Segment, static_cast<std::int32_t>(id)};
+  if (id < b + n) return {ColliderKind::Node, static_cast<std::int32_t>(id - b)};
+  return {ColliderKind::Body, static_cast<std::int32_t>(id - b - n)};
+}
+
+double contact_omega_squared(const Model& m) {
+  if (m.contact_laws.empty()) return 0.0;
+  double lightest_node = kInf, lightest_body = kInf, smallest_radius = kInf;
+  for (double mass : m.node_mass) lightest_node = std::min(lightest_node, mass);
+  for (double r : m.node_radius) smallest_radius = std::min(smallest_radius, r);
+  for (const BodyParams& b : m.bodies) {
+    if (b.free) lightest_body = std::min(lightest_body, b.mass);
+    if (b.shape != BodyShape::Plane) smallest_radius = std::min(smallest_radius, b.radius);
+  }
+  const double lightest = std::min(lightest_node, lightest_body);
+  if (!std::isfinite(lightest)) return 0.0;
+  double worst = 0.0;
+  for (const ContactLaw& law : m.contact_laws) {
+    // Hertz stiffens with the overlap: take it at a tenth of the smallest radius, an overlap
+    // that an impact at tens of m/s does not reach.
+    const double r = std::isfinite(smallest_radius) ? smallest_radius : 0.1;
+    const double k = normal_stiffness(law, 0.1 * r, 0.5 * r) * (1.0 + law.tangential_ratio);
+    // Two contacts on the lightest mass, against an immovable partner: 2 k / m.
+    worst = std::max(worst, 2.0 * k / lightest);
+  }
+  return worst;
+}
+
+void compute_contacts(const Model& m, State& s, double dt_work) {
+  ContactSet& cs = s.contacts;
+  EnergyLedger& e = s.energy;
+  for (Vec3& f : s.body_contact_force) f.setZero();
+  cs.next.clear();
+  if (m.contact_laws.empty()) {
+    e.contact_elastic = 0.0;
+    return;
+  }
+  const int nodes = m.node_count();
+  const int bonds = m.bond_count();
+  // Free nodes: no live bond left.
+  cs.node_is_free.assign(static_cast<std::size_t>(nodes), 1);
+  for (int b = 0; b < bonds; ++b)
+    if (!s.bonds[static_cast<std::size_t>(b)].bending.broken) {
+      cs.node_is_free[static_cast<std::size_t>(m.bonds[b].node_i)] = 0;
+      cs.node_is_free[static_cast<std::size_t>(m.bonds[b].node_j)] = 0;
+    }
+
+  // Boxes: every potential capsule collider keeps its slot; inactive ones get an empty box far
+  // away, so the order (nearly sorted from the last step) survives.
+  const std::size_t total = static_cast<std::size_t>(bonds + nodes + m.body_count());
+  if (cs.boxes.size() != total) {
+    cs.boxes.clear();
+    for (std::size_t id = 0; id < total; ++id)
+      cs.boxes.push_back({static_cast<ColliderId>(id), Vec3::Zero(), Vec3::Zero()});
+  }
+  for (ColliderBox& box : cs.boxes) {
+    const ColliderRef ref = collider_ref(m, box.id);
+    bool active = true;
+    if (ref.kind == ColliderKind::Segment) active = !s.bonds[static_cast<std::size_t>(ref.index)].bending.broken;
+    if (ref.kind == ColliderKind::Node) active = cs.node_is_free[static_cast<std::size_t>(ref.index)] != 0;
+    if (ref.kind == ColliderKind::Body) active = m.bodies[static_cast<std::size_t>(ref.index)].shape != BodyShape::Plane;
+    if (!active) {
+      box.lower = Vec3::Constant(kInf);
+      box.upper = Vec3::Constant(kInf);
+      continue;
+    }
+    const Capsule c = capsule_of(m, s, box.id);
+    const Vec3 r = Vec3::Constant(c.radius + m.contact_margin);
+    box.lower = c.p.cwiseMin(c.q) - r;
+    box.upper = c.p.cwiseMax(c.q) + r;
+  }
+  // Insertion sort by lower x: linear when nearly sorted.
+  for (std::size_t i = 1; i < cs.boxes.size(); ++i) {
+    ColliderBox key = cs.boxes[i];
+    std::size_t j = i;
+    while (j > 0 && cs.boxes[j - 1].lower.x() > key.lower.x()) {
+      cs.boxes[j] = cs.boxes[j - 1];
+      --j;
+    }
+    cs.boxes[j] = key;
+  }
+  cs.candidates.clear();
+  for (std::size_t i = 0; i < cs.boxes.size(); ++i) {
+    const ColliderBox& a = cs.boxes[i];
+    if (!std::isfinite(a.lower.x())) break;  // inactive ones are sorted last
+    for (std::size_t j = i + 1; j < cs.boxes.size(); ++j) {
+      const ColliderBox& b = cs.boxes[j];
+      if (b.lower.x() > a.upper.x()) break;
+      if (b.lower.y() > a.upper.y() || a.lower.y() > b.upper.y() || b.lower.z() > a.upper.z() ||
+          a.lower.z() > b.upper.z())
+        continue;
+      cs.candidates.push_back(key_of(a.id, b.id));
+    }
+  }
+
+  // Narrow phase.
+  double stored = 0.0;
+  auto lookup = [&](std::uint64_t key) -> ContactMemory {
+    const auto it = std::lower_bound(cs.active.begin(), cs.active.end(), key,
+                                     [](const Contact& c, std::uint64_t k) { return c.key < k; });
+    return (it != cs.active.end() && it->key == key) ? it->memory : ContactMemory{};
+  };
+  auto resolve = [&](ColliderId a, ColliderId b, const Touch& touch, std::int32_t law_index) {
+    const PointDynamics da = dynamics_at(m, s, a, touch.t_a, touch.point);
+    const PointDynamics db = dynamics_at(m, s, b, touch.t_b, touch.point);
+    const double inverse_mass = da.inverse_mass + db.inverse_mass;
+    if (inverse_mass <= 0.0) return;
+    Contact c;
+    c.key = key_of(a, b);
+    c.a = a;
+    c.b = b;
+    c.memory = lookup(c.key);
+    c.point = touch.point;
+    c.normal = touch.normal;
+    c.overlap = touch.overlap;
+    const ContactResult r =
+        evaluate_contact(m.contact_laws[static_cast<std::size_t>(law_index)], c.memory, touch.overlap,
+                         touch.normal, da.velocity - db.velocity, 1.0 / inverse_mass, touch.r_eff,
+                         m.time_step);
+    c.force = r.force;
+    c.stored = r.stored;
+    stored += r.stored;
+    if (dt_work > 0.0) {
+      e.contact_damping += r.damping;
+      e.contact_plastic += r.plastic;
+      e.friction += r.friction;
+    }
+    apply_force(m, s, a, touch.t_a, touch.point, r.force);
+    apply_force(m, s, b, touch.t_b, touch.point, -r.force);
+    cs.next.push_back(c);
+  };
+
+  for (const std::uint64_t key : cs.candidates) {
+    const auto a = static_cast<ColliderId>(key >> 32), b = static_cast<ColliderId>(key & 0xffffffffu);
+    if (is_kinematic_body(m, a) && is_kinematic_body(m, b)) continue;
+    const Capsule ca = capsule_of(m, s, a), cb = capsule_of(m, s, b);
+    const std::int32_t law = m.law_between(ca.material, cb.material);
+    if (law < 0 || same_piece(m, s, a, b)) continue;
+    Touch touch;
+    if (!touch_capsules(ca, cb, touch)) continue;
+    // Where two live segments of a chain meet, the joint belongs to the segment that starts there:
+    // the one ending there leaves it (else both capsules would push at the same point).
+    if (ends_at_live_joint(m, s, a, touch.t_a) || ends_at_live_joint(m, s, b, touch.t_b)) continue;
+    resolve(a, b, touch, law);
+  }
+
+  // Planes: every stem node (as a sphere of its radius) and every sphere body.
+  for (int p = 0; p < m.body_count(); ++p) {
+    const BodyParams& plane = m.bodies[static_cast<std::size_t>(p)];
+    if (plane.shape != BodyShape::Plane) continue;
+    const Vec3& origin = s.body_position[static_cast<std::size_t>(p)];
+    const ColliderId plane_collider = body_id(m, p);
+    auto against_plane = [&](ColliderId id, const Vec3& centre, double radius, std::int32_t material) {
+      const std::int32_t law = m.law_between(material, plane.material);
+      if (law < 0) return;
+      const double overlap = radius - plane_distance(centre, origin, plane.axis);
+      if (overlap <= 0.0) return;
+      Touch touch;
+      touch.overlap = overlap;
+      touch.normal = plane.axis;
+      touch.point = centre - plane.axis * (radius - 0.5 * overlap);
+      touch.t_a = touch.t_b = 0.0;
+      touch.r_eff = radius;
+      resolve(id, plane_collider, touch, law);
+    };
+    for (NodeIndex n = 0; n < nodes; ++n)
+      against_plane(node_id(m, n), s.position[n], m.node_radius[n],
+                    m.stem_contact_material[static_cast<std::size_t>(m.node_stem[n])]);
+    for (int k = 0; k < m.body_count(); ++k) {
+      const BodyParams& b = m.bodies[static_cast<std::size_t>(k)];
+      if (b.shape == BodyShape::Sphere && b.free)
+        against_plane(body_id(m, k), s.body_position[static_cast<std::size_t>(k)], b.radius, b.material);
+    }
+  }
+
+  // Contacts that ended: what their springs still held (the tangential part) is released.
+  std::sort(cs.next.begin(), cs.next.end(), [](const Contact& x, const Contact& y) { return x.key < y.key; });
+  if (dt_work > 0.0) {
+    std::size_t j = 0;
+    for (const Contact& old : cs.active) {
+      while (j < cs.next.size() && cs.next[j].key < old.key) ++j;
+      if (j >= cs.next.size() || cs.next[j].key != old.key) e.friction += old.stored;
+    }
+  }
+  std::swap(cs.active, cs.next);
+  e.contact_elastic = stored;
+}
+
+}  // namespace stemdem

@@ -1,0 +1,36 @@
+#pragma once
+// Contact detection and contact forces between stem segments, stem nodes and rigid bodies.
+//
+// Colliders: every live stem segment is a capsule (its axis between its two nodes, the segment
+// radius); a stem node whose bonds are all broken is a sphere; sphere and cylinder bodies are
+// capsules too (a sphere's axis is a point); planes are half-spaces. A stem node touches planes as
+// a sphere of the node radius (the deepest point of a capsule on a plane is an end).
+// Broad phase: sort and sweep of the colliders' boxes along x (insertion sort, nearly sorted from
+// step to step: linear in the number of colliders) and a pass of nodes and spheres over planes.
+// Narrow phase: closest points of the two axes; overlap r_a + r_b - distance. The force on a
+// segment is shared by its two nodes by the barycentric position of the contact, with the moment
+// of the force about the axis (the tangential part) shared the same way.
+// Never in contact: two segments of one stem with only live bonds between them (the stem is in
+// one piece there), two kinematic bodies, materials without a contact law.
+#include "physics/model.hpp"
+#include "physics/state.hpp"
+
+namespace stemdem {
+
+// Detects contacts, evaluates their laws, adds forces and torques to nodes and bodies, and
+// updates the contact energies. dt_work: the step the dissipations are taken over (0 at start).
+void compute_contacts(const Model& model, State& state, double dt_work);
+
+// What a collider id is (for outputs).
+enum class ColliderKind : std::uint8_t { Segment, Node, Body };
+struct ColliderRef {
+  ColliderKind kind;
+  std::int32_t index;  // bond, node or body index
+};
+ColliderRef collider_ref(const Model& model, ColliderId id);
+
+// Largest contact stiffness term omega^2 [rad^2/s^2] the contact laws can add to the stability
+// bound (stiffness over the lightest mass it can act on).
+double contact_omega_squared(const Model& model);
+
+}  // namespace stemdem

@@ -1,0 +1,934 @@
+// Tests of runs that survive (io/checkpoint.hpp, io/manifest.hpp, `stemdem run --resume`,
+// SIGINT/SIGTERM):
+//   - the serializer: every field of a State and of the runner's progress round-trips bit for bit;
+//   - every way a checkpoint file is refused (corrupted, truncated, other version, other scenario);
+//   - in-process stop and resume at several points of a run, bit-identical to the whole run;
+//   - the real binary killed with SIGKILL at a random moment, or interrupted by SIGTERM / SIGINT,
+//     then resumed: its files are byte for byte those of an uninterrupted run;
+//   - the run manifest and the scenario copy of a run folder;
+//   - determinism: the same scenario gives the same bytes run after run.
+// The random moments come from a seed printed in the test output; set STEMDEM_TEST_SEED to
+// replay one.
+#include "io/checkpoint.hpp"
+
+#include <fcntl.h>
+#include <fmt/format.h>
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <random>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "core/error.hpp"
+#include "core/version.hpp"
+#include "io/outputs.hpp"
+#include "run/runner.hpp"
+#include "scenario/compile.hpp"
+#include "scenario/default_scenario.hpp"
+#include "scenario/parse.hpp"
+
+namespace stemdem {
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+using ::testing::StartsWith;
+
+std::string read_text(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+void write_text(const fs::path& path, const std::string& text) {
+  std::ofstream out(path, std::ios::binary);
+  out << text;
+}
+
+std::uint64_t test_seed() {
+  if (const char* env = std::getenv("STEMDEM_TEST_SEED")) return std::strtoull(env, nullptr, 10);
+  return std::random_device{}();
+}
+
+// A temporary folder, removed at the end of the test.
+class TempDir {
+ public:
+  TempDir() {
+    std::string pattern = (fs::temp_directory_path() / "stemdem_checkpoint_XXXXXX").string();
+    if (::mkdtemp(pattern.data()) == nullptr) throw std::runtime_error("mkdtemp failed");
+    path_ = pattern;
+  }
+  ~TempDir() {
+    std::error_code ec;
+    fs::remove_all(path_, ec);
+  }
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+  const fs::path& path() const { return path_; }
+
+ private:
+  fs::path path_;
+};
+
+// --- Scenarios -----------------------------------------------------------------------------------
+
+// A small cantilever: a fraction of a second to run.
+constexpr const char* kSmallScenario = R"([simulation]
+duration = 0.01
+gravity = [0, 0, 0]
+
+[materials.spruce]
+youngs_modulus = 13e9
+density = 900
+modulus_of_rupture = 51e6
+elastic_limit_ratio = 0.6
+
+[[stems]]
+name = "stem"
+material = "spruce"
+start = [0, 0, 0]
+end = [1, 0, 0]
+diameter = 0.08
+segments = 10
+
+[[supports]]
+stem = "stem"
+node = 0
+fixed = ["all"]
+
+[[loads]]
+stem = "stem"
+node = -1
+force = [0, 0, -100]
+
+[output]
+probe = { stem = "stem", node = -1 }
+)";
+
+std::string replaced(std::string text, const std::string& from, const std::string& to) {
+  const std::size_t at = text.find(from);
+  if (at == std::string::npos) throw std::runtime_error("no '" + from + "' in the scenario");
+  return text.replace(at, from.size(), to);
+}
+
+// The default three-point bending test, coarser (10 segments: a quarter of the work), with
+// Cundall damping and a ramped side load so that every array of the State is in use. It yields,
+// is unloaded and reloaded, and breaks: every field of the runner's progress changes.
+std::string rich_scenario() {
+  std::string text = std::string(default_scenario_toml());
+  text = replaced(text, "segments = 20", "segments = 10");
+  text = replaced(text, "local_damping = 0.0 ", "local_damping = 0.02 ");
+  text = replaced(text, "[output]", R"([[loads]]
+stem = "stem"
+at = 0.25
+force = [0, 20, 0]
+ramp = { times = [0, 0.2], values = [0, 1] }
+
+[output])");
+  return text;
+}
+
+CompiledScenario compile_text(const std::string& text) { return compile(parse_scenario(text, "x.toml")); }
+
+// --- Random values and bitwise comparison -------------------------------------------------------
+
+class Filler {
+ public:
+  explicit Filler(std::uint64_t seed) : rng_(seed) {}
+  double d() {  // any bit pattern: NaNs with payloads, infinities, -0, subnormals
+    const std::uint64_t bits = rng_();
+    double v = 0.0;
+    std::memcpy(&v, &bits, sizeof v);
+    return v;
+  }
+  bool b() { return (rng_() & 1u) != 0; }
+  std::int32_t i32() { return static_cast<std::int32_t>(rng_()); }
+  std::uint32_t u32() { return static_cast<std::uint32_t>(rng_()); }
+  std::uint64_t u64() { return rng_(); }
+  std::size_t n() { return 1 + rng_() % 3; }
+  Vec2 v2() { return Vec2(d(), d()); }
+  Vec3 v3() { return Vec3(d(), d(), d()); }
+  Quat q() { return Quat(d(), d(), d(), d()); }
+  std::vector<Vec3> vec3s() {
+    std::vector<Vec3> v(n());
+    for (Vec3& x : v) x = v3();
+    return v;
+  }
+
+ private:
+  std::mt19937_64 rng_;
+};
+
+// Every field of a State set to random bits. When State gains a field, set it here too.
+State random_state(Filler& f) {
+  State s;
+  s.time = f.d();
+  s.step = static_cast<std::int64_t>(f.u64());
+  s.position = f.vec3s();
+  s.orientation.resize(f.n());
+  for (Quat& q : s.orientation) q = f.q();
+  s.velocity = f.vec3s();
+  s.angular_momentum = f.vec3s();
+  s.angular_velocity = f.vec3s();
+  s.force = f.vec3s();
+  s.torque = f.vec3s();
+  s.local_damping_force = f.vec3s();
+  s.local_damping_torque = f.vec3s();
+  s.load_force = f.vec3s();
+  s.load_moment = f.vec3s();
+  s.reaction_force = f.vec3s();
+  s.reaction_torque = f.vec3s();
+  s.bonds.resize(f.n());
+  for (BondState& b : s.bonds) {
+    b.bending.moment = f.v2();
+    b.bending.envelope = f.d();
+    b.bending.plastic_work = f.d();
+    b.bending.yielded = f.b();
+    b.bending.broken = f.b();
+    b.theta_bending = f.v2();
+    b.normal_force = f.d();
+    b.shear_force = f.v2();
+    b.twist_moment = f.d();
+    b.axial_strain = f.d();
+    b.broken_time = f.d();
+  }
+  s.failures.resize(f.n());
+  for (FailureEvent& e : s.failures) {
+    e.bond = f.i32();
+    e.stem = f.i32();
+    e.bond_in_stem = f.i32();
+    e.time = f.d();
+    e.position = f.v3();
+    e.moment = f.d();
+  }
+  s.body_position = f.vec3s();
+  s.body_orientation.resize(f.n());
+  for (Quat& q : s.body_orientation) q = f.q();
+  s.body_velocity = f.vec3s();
+  s.body_angular_velocity = f.vec3s();
+  s.body_force = f.vec3s();
+  s.body_torque = f.vec3s();
+  s.body_contact_force = f.vec3s();
+  s.body_previous_contact_force = f.vec3s();
+  auto random_contact = [&f] {
+    Contact c;
+    c.key = f.u64();
+    c.a = f.u32();
+    c.b = f.u32();
+    c.memory.tangential_force = f.v3();
+    c.memory.max_overlap = f.d();
+    c.memory.elastic_normal_force = f.d();
+    c.memory.overlap = f.d();
+    c.point = f.v3();
+    c.normal = f.v3();
+    c.force = f.v3();
+    c.overlap = f.d();
+    c.stored = f.d();
+    return c;
+  };
+  for (std::size_t k = f.n(); k > 0; --k) s.contacts.active.push_back(random_contact());
+  for (std::size_t k = f.n(); k > 0; --k) s.contacts.next.push_back(random_contact());
+  for (std::size_t k = f.n(); k > 0; --k)
+    s.contacts.boxes.push_back(ColliderBox{f.u32(), f.v3(), f.v3()});
+  for (std::size_t k = f.n(); k > 0; --k) s.contacts.candidates.push_back(f.u64());
+  for (std::size_t k = f.n(); k > 0; --k)
+    s.contacts.node_is_free.push_back(static_cast<std::uint8_t>(f.u32()));
+  EnergyLedger& e = s.energy;
+  for (double* x : {&e.kinetic_translation, &e.kinetic_rotation, &e.elastic_normal,
+                    &e.elastic_shear, &e.elastic_twist, &e.elastic_bending, &e.plastic_work,
+                    &e.bond_damping, &e.local_damping, &e.fracture_released,
+                    &e.work_external_loads, &e.work_gravity, &e.work_prescribed,
+                    &e.kinetic_bodies, &e.contact_elastic, &e.contact_damping, &e.contact_plastic,
+                    &e.friction})
+    *x = f.d();
+  s.initial_energy = f.d();
+  return s;
+}
+
+bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+bool same_bits(const Vec2& a, const Vec2& b) { return same_bits(a.x(), b.x()) && same_bits(a.y(), b.y()); }
+bool same_bits(const Vec3& a, const Vec3& b) {
+  return same_bits(a.x(), b.x()) && same_bits(a.y(), b.y()) && same_bits(a.z(), b.z());
+}
+bool same_bits(const Quat& a, const Quat& b) {
+  return same_bits(a.x(), b.x()) && same_bits(a.y(), b.y()) && same_bits(a.z(), b.z()) &&
+         same_bits(a.w(), b.w());
+}
+bool same_bits(const BondState& a, const BondState& b) {
+  return same_bits(a.bending.moment, b.bending.moment) &&
+         same_bits(a.bending.envelope, b.bending.envelope) &&
+         same_bits(a.bending.plastic_work, b.bending.plastic_work) &&
+         a.bending.yielded == b.bending.yielded && a.bending.broken == b.bending.broken &&
+         same_bits(a.theta_bending, b.theta_bending) && same_bits(a.normal_force, b.normal_force) &&
+         same_bits(a.shear_force, b.shear_force) && same_bits(a.twist_moment, b.twist_moment) &&
+         same_bits(a.axial_strain, b.axial_strain) && same_bits(a.broken_time, b.broken_time);
+}
+bool same_bits(const FailureEvent& a, const FailureEvent& b) {
+  return a.bond == b.bond && a.stem == b.stem && a.bond_in_stem == b.bond_in_stem &&
+         same_bits(a.time, b.time) && same_bits(a.position, b.position) &&
+         same_bits(a.moment, b.moment);
+}
+bool same_bits(const Contact& a, const Contact& b) {
+  return a.key == b.key && a.a == b.a && a.b == b.b &&
+         same_bits(a.memory.tangential_force, b.memory.tangential_force) &&
+         same_bits(a.memory.max_overlap, b.memory.max_overlap) &&
+         same_bits(a.memory.elastic_normal_force, b.memory.elastic_normal_force) &&
+         same_bits(a.memory.overlap, b.memory.overlap) && same_bits(a.point, b.point) &&
+         same_bits(a.normal, b.normal) && same_bits(a.force, b.force) &&
+         same_bits(a.overlap, b.overlap) && same_bits(a.stored, b.stored);
+}
+bool same_bits(const ColliderBox& a, const ColliderBox& b) {
+  return a.id == b.id && same_bits(a.lower, b.lower) && same_bits(a.upper, b.upper);
+}
+bool same_bits(std::uint64_t a, std::uint64_t b) { return a == b; }
+bool same_bits(std::uint8_t a, std::uint8_t b) { return a == b; }
+template <typename T>
+bool same_bits(const std::vector<T>& a, const std::vector<T>& b) {
+  if (a.size() != b.size()) return false;
+  for (std::size_t k = 0; k < a.size(); ++k)
+    if (!same_bits(a[k], b[k])) return false;
+  return true;
+}
+
+// Field by field, so that a field the serializer forgets shows up by name.
+void expect_same_state(const State& a, const State& b) {
+#define STEMDEM_EXPECT_SAME(field) EXPECT_TRUE(same_bits(a.field, b.field)) << #field
+  STEMDEM_EXPECT_SAME(time);
+  EXPECT_EQ(a.step, b.step);
+  STEMDEM_EXPECT_SAME(position);
+  STEMDEM_EXPECT_SAME(orientation);
+  STEMDEM_EXPECT_SAME(velocity);
+  STEMDEM_EXPECT_SAME(angular_momentum);
+  STEMDEM_EXPECT_SAME(angular_velocity);
+  STEMDEM_EXPECT_SAME(force);
+  STEMDEM_EXPECT_SAME(torque);
+  STEMDEM_EXPECT_SAME(local_damping_force);
+  STEMDEM_EXPECT_SAME(local_damping_torque);
+  STEMDEM_EXPECT_SAME(load_force);
+  STEMDEM_EXPECT_SAME(load_moment);
+  STEMDEM_EXPECT_SAME(reaction_force);
+  STEMDEM_EXPECT_SAME(reaction_torque);
+  STEMDEM_EXPECT_SAME(bonds);
+  STEMDEM_EXPECT_SAME(failures);
+  STEMDEM_EXPECT_SAME(body_position);
+  STEMDEM_EXPECT_SAME(body_orientation);
+  STEMDEM_EXPECT_SAME(body_velocity);
+  STEMDEM_EXPECT_SAME(body_angular_velocity);
+  STEMDEM_EXPECT_SAME(body_force);
+  STEMDEM_EXPECT_SAME(body_torque);
+  STEMDEM_EXPECT_SAME(body_contact_force);
+  STEMDEM_EXPECT_SAME(body_previous_contact_force);
+  STEMDEM_EXPECT_SAME(contacts.active);
+  STEMDEM_EXPECT_SAME(contacts.next);
+  STEMDEM_EXPECT_SAME(contacts.boxes);
+  STEMDEM_EXPECT_SAME(contacts.candidates);
+  STEMDEM_EXPECT_SAME(contacts.node_is_free);
+  STEMDEM_EXPECT_SAME(energy.kinetic_translation);
+  STEMDEM_EXPECT_SAME(energy.kinetic_rotation);
+  STEMDEM_EXPECT_SAME(energy.elastic_normal);
+  STEMDEM_EXPECT_SAME(energy.elastic_shear);
+  STEMDEM_EXPECT_SAME(energy.elastic_twist);
+  STEMDEM_EXPECT_SAME(energy.elastic_bending);
+  STEMDEM_EXPECT_SAME(energy.plastic_work);
+  STEMDEM_EXPECT_SAME(energy.bond_damping);
+  STEMDEM_EXPECT_SAME(energy.local_damping);
+  STEMDEM_EXPECT_SAME(energy.fracture_released);
+  STEMDEM_EXPECT_SAME(energy.work_external_loads);
+  STEMDEM_EXPECT_SAME(energy.work_gravity);
+  STEMDEM_EXPECT_SAME(energy.work_prescribed);
+  STEMDEM_EXPECT_SAME(energy.kinetic_bodies);
+  STEMDEM_EXPECT_SAME(energy.contact_elastic);
+  STEMDEM_EXPECT_SAME(energy.contact_damping);
+  STEMDEM_EXPECT_SAME(energy.contact_plastic);
+  STEMDEM_EXPECT_SAME(energy.friction);
+  STEMDEM_EXPECT_SAME(initial_energy);
+#undef STEMDEM_EXPECT_SAME
+}
+
+void expect_same_progress(const RunProgress& a, const RunProgress& b) {
+  EXPECT_EQ(a.history.names, b.history.names);
+  EXPECT_EQ(a.history.units, b.history.units);
+  EXPECT_TRUE(same_bits(a.history.values, b.history.values)) << "history.values";
+  EXPECT_TRUE(same_bits(a.next_sample, b.next_sample)) << "next_sample";
+  EXPECT_EQ(a.end_step, b.end_step);
+  EXPECT_EQ(a.stopped_after_failure, b.stopped_after_failure);
+  EXPECT_EQ(a.failures_seen, b.failures_seen);
+  EXPECT_EQ(a.yielded, b.yielded);
+  EXPECT_TRUE(same_bits(a.first_yield_time, b.first_yield_time)) << "first_yield_time";
+  EXPECT_TRUE(same_bits(a.first_yield_load, b.first_yield_load)) << "first_yield_load";
+  EXPECT_TRUE(same_bits(a.peak_load, b.peak_load)) << "peak_load";
+  EXPECT_TRUE(same_bits(a.deflection_at_peak, b.deflection_at_peak)) << "deflection_at_peak";
+  EXPECT_TRUE(same_bits(a.wall_seconds, b.wall_seconds)) << "wall_seconds";
+  EXPECT_TRUE(same_bits(a.bond_samples.values, b.bond_samples.values)) << "bond_samples.values";
+  EXPECT_EQ(a.bond_samples.stride, b.bond_samples.stride);
+  EXPECT_EQ(a.bond_samples.offered, b.bond_samples.offered);
+  EXPECT_TRUE(same_bits(a.positions_at_peak, b.positions_at_peak)) << "positions_at_peak";
+}
+
+// --- The serializer -------------------------------------------------------------------------------
+
+TEST(Checkpoint, EveryFieldOfAStateRoundTripsBitForBit) {
+  for (std::uint64_t seed = 1; seed <= 20; ++seed) {
+    Filler f(seed);
+    const State s = random_state(f);
+    const std::string bytes = state_bytes(s);
+    const State back = state_from_bytes(bytes);
+    expect_same_state(s, back);
+    EXPECT_EQ(state_bytes(back), bytes);
+  }
+}
+
+TEST(Checkpoint, BinaryValuesAreLittleEndianAndDoublesBitExact) {
+  ByteWriter w;
+  w.u32(0x04030201u);
+  w.f64(-0.0);
+  w.f64(1.0);
+  const std::string& b = w.bytes();
+  ASSERT_EQ(b.size(), 20u);
+  EXPECT_EQ(b.substr(0, 4), std::string("\x01\x02\x03\x04", 4));
+  EXPECT_EQ(b.substr(4, 8), std::string("\0\0\0\0\0\0\0\x80", 8));  // sign bit only
+  EXPECT_EQ(b.substr(12, 8), std::string("\0\0\0\0\0\0\xf0\x3f", 8));
+  ByteReader r(b);
+  EXPECT_EQ(r.u32(), 0x04030201u);
+  EXPECT_TRUE(std::signbit(r.f64()));
+  EXPECT_EQ(r.f64(), 1.0);
+  EXPECT_THROW(r.u8(), CheckpointDecodeError);
+}
+
+TEST(Checkpoint, SnapshotOfARealRunRoundTripsThroughTheFileFormat) {
+  const std::string text = rich_scenario();
+  const CompiledScenario sc = compile_text(text);
+  // Stop after the failure, so that failures, yield and peak are all set.
+  volatile std::sig_atomic_t stop = 0;
+  RunSnapshot saved;
+  RunOptions options;
+  options.checkpoint_interval = 0.05;
+  options.on_checkpoint = [&](const RunSnapshot& s) {
+    saved = s;
+    if (!s.state.failures.empty()) stop = 1;
+  };
+  options.stop_requested = &stop;
+  const RunResult r = run(sc, options);
+  ASSERT_FALSE(saved.state.failures.empty());
+  ASSERT_TRUE(saved.progress.yielded);
+  ASSERT_FALSE(saved.state.local_damping_force.empty());
+  ASSERT_FALSE(saved.state.load_force.empty());
+  const Checkpoint back =
+      decode_checkpoint(encode_checkpoint(saved, text, "x.toml", 0.05), "c.bin", text, "x.toml");
+  expect_same_state(saved.state, back.snapshot.state);
+  expect_same_progress(saved.progress, back.snapshot.progress);
+  EXPECT_EQ(back.info.stemdem_version, kVersion);
+  EXPECT_EQ(back.info.git_revision, kGitRevision);
+  EXPECT_EQ(back.info.scenario_file, "x.toml");
+  EXPECT_EQ(back.info.scenario_hash, fnv1a64(text));
+  EXPECT_EQ(back.info.checkpoint_interval, 0.05);
+  EXPECT_EQ(back.info.format_version, kCheckpointFormatVersion);
+}
+
+TEST(Checkpoint, RandomProgressRoundTrips) {
+  Filler f(7);
+  RunSnapshot s;
+  s.state = random_state(f);
+  RunProgress& p = s.progress;
+  p.history.names = {"time", "load"};
+  p.history.units = {"s", "N"};
+  for (int k = 0; k < 6; ++k) p.history.values.push_back(f.d());
+  p.next_sample = f.d();
+  p.end_step = static_cast<std::int64_t>(f.u64());
+  p.stopped_after_failure = true;
+  p.failures_seen = 3;
+  p.yielded = true;
+  p.first_yield_time = f.d();
+  p.first_yield_load = f.d();
+  p.peak_load = f.d();
+  p.deflection_at_peak = f.d();
+  p.wall_seconds = f.d();
+  p.bond_samples.values = {f.d(), f.d(), f.d()};
+  p.bond_samples.stride = 4;
+  p.bond_samples.offered = 17;
+  p.positions_at_peak = f.vec3s();
+  const Checkpoint back = decode_checkpoint(encode_checkpoint(s, "text", "f"), "c", "text", "f");
+  expect_same_state(s.state, back.snapshot.state);
+  expect_same_progress(p, back.snapshot.progress);
+}
+
+// --- Refused checkpoint files -------------------------------------------------------------------
+
+class RefusedCheckpoint : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    text_ = kSmallScenario;
+    const CompiledScenario sc = compile_text(text_);
+    bytes_ = encode_checkpoint(initial_snapshot(sc), text_, "small.toml");
+    path_ = (dir_.path() / "checkpoint.bin").string();
+  }
+  // The message of reading `bytes` from a file, "" if it is accepted.
+  std::string refusal(const std::string& bytes, const std::string& text) const {
+    write_text(path_, bytes);
+    try {
+      read_checkpoint(path_, text, "scenario.toml");
+    } catch (const InputError& e) {
+      EXPECT_THAT(e.what(), StartsWith(path_ + ": ")) << "the message names the file";
+      return e.what();
+    }
+    return "";
+  }
+  std::string refusal(const std::string& bytes) const { return refusal(bytes, text_); }
+
+  TempDir dir_;
+  std::string text_, bytes_, path_;
+};
+
+TEST_F(RefusedCheckpoint, AnIntactFileIsAccepted) { EXPECT_EQ(refusal(bytes_), ""); }
+
+TEST_F(RefusedCheckpoint, ACorruptedByteAnywhereInThePayloadOrChecksum) {
+  const std::uint64_t seed = test_seed();
+  std::cout << "[ seed     ] " << seed << " (STEMDEM_TEST_SEED to replay)\n";
+  std::mt19937_64 rng(seed);
+  // The payload starts after the header (the scenario file name is its last string).
+  const std::size_t payload = bytes_.find("small.toml") + 10 + 8 + 8;
+  for (int trial = 0; trial < 20; ++trial) {
+    std::string bad = bytes_;
+    const std::size_t at = payload + rng() % (bad.size() - payload);
+    bad[at] = static_cast<char>(bad[at] ^ static_cast<char>(1 + rng() % 255));
+    EXPECT_THAT(refusal(bad), HasSubstr("corrupted checkpoint: checksum mismatch")) << "byte " << at;
+  }
+}
+
+TEST_F(RefusedCheckpoint, ATruncatedFile) {
+  for (const std::size_t size : {std::size_t{0}, std::size_t{5}, std::size_t{20},
+                                 bytes_.size() / 2, bytes_.size() - 8, bytes_.size() - 1}) {
+    const std::string message = refusal(bytes_.substr(0, size));
+    EXPECT_THAT(message, HasSubstr("truncated checkpoint")) << size << " bytes";
+  }
+  EXPECT_THAT(refusal(bytes_.substr(0, bytes_.size() - 1)),
+              HasSubstr(std::to_string(bytes_.size() - 1) + " bytes"));
+  EXPECT_THAT(refusal(bytes_ + "x"), HasSubstr("corrupted checkpoint: 1 unexpected bytes"));
+}
+
+TEST_F(RefusedCheckpoint, AnotherStemdemVersion) {
+  std::string bad = bytes_;
+  const std::size_t at = bad.find(kVersion);
+  ASSERT_EQ(at, 16u) << "magic, format version, length of the version string";
+  bad[at] = bad[at] == '9' ? '8' : '9';
+  const std::string message = refusal(bad);
+  EXPECT_THAT(message, HasSubstr("checkpoint written by stemdem " + bad.substr(at, std::strlen(kVersion))));
+  EXPECT_THAT(message, HasSubstr(std::string("this is stemdem ") + kVersion));
+}
+
+TEST_F(RefusedCheckpoint, AnotherFormatVersion) {
+  std::string bad = bytes_;
+  bad[8] = static_cast<char>(kCheckpointFormatVersion + 1);
+  EXPECT_THAT(refusal(bad), HasSubstr(fmt::format("checkpoint format version {}",
+                                                  kCheckpointFormatVersion + 1)));
+}
+
+TEST_F(RefusedCheckpoint, AnotherScenario) {
+  const std::string message = refusal(bytes_, text_ + "# one more comment\n");
+  EXPECT_THAT(message, HasSubstr("checkpoint of a different scenario"));
+  EXPECT_THAT(message, HasSubstr("scenario.toml"));
+}
+
+TEST_F(RefusedCheckpoint, NotACheckpointOrNoFile) {
+  EXPECT_THAT(refusal(text_), HasSubstr("not a stemdem checkpoint"));
+  try {
+    read_checkpoint((dir_.path() / "missing.bin").string(), text_, "s");
+    ADD_FAILURE() << "a missing file was read";
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("missing.bin: cannot read checkpoint: no such file"));
+  }
+}
+
+TEST_F(RefusedCheckpoint, ASnapshotOfAnotherModelDoesNotFit) {
+  const CompiledScenario other = compile_text(replaced(text_, "segments = 10", "segments = 12"));
+  const CompiledScenario sc = compile_text(text_);
+  EXPECT_NO_THROW(check_snapshot_fits(sc, initial_snapshot(sc), "c.bin"));
+  try {
+    check_snapshot_fits(sc, initial_snapshot(other), "c.bin");
+    ADD_FAILURE() << "a snapshot of 13 nodes fits a model of 11";
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("c.bin: checkpoint does not fit the scenario: it has 13 nodes"));
+  }
+}
+
+// --- Stop and resume in-process -----------------------------------------------------------------
+
+std::string history_and_bonds(const CompiledScenario& sc, const RunResult& r) {
+  return history_csv(r.history) + bonds_csv(sc, r.final_state);
+}
+
+void expect_same_result(const CompiledScenario& sc, const RunResult& a, const RunResult& b) {
+  EXPECT_EQ(history_csv(a.history), history_csv(b.history));
+  EXPECT_EQ(bonds_csv(sc, a.final_state), bonds_csv(sc, b.final_state));
+  EXPECT_EQ(state_bytes(a.final_state), state_bytes(b.final_state));
+  EXPECT_EQ(a.steps, b.steps);
+  EXPECT_TRUE(same_bits(a.peak_load, b.peak_load));
+  EXPECT_TRUE(same_bits(a.deflection_at_peak, b.deflection_at_peak));
+  EXPECT_TRUE(same_bits(a.elastic_stiffness, b.elastic_stiffness));
+  EXPECT_TRUE(same_bits(a.first_yield_load, b.first_yield_load));
+  EXPECT_TRUE(same_bits(a.first_yield_time, b.first_yield_time));
+  EXPECT_EQ(a.stopped_after_failure, b.stopped_after_failure);
+  nlohmann::json sa = summary_json(sc, a), sb = summary_json(sc, b);
+  for (nlohmann::json* j : {&sa, &sb})
+    for (const char* key : {"wall_time", "node_steps_per_second"}) j->erase(key);
+  EXPECT_EQ(sa, sb);
+}
+
+TEST(Resume, StoppedAndResumedAtAnyPointIsBitIdenticalToTheWholeRun) {
+  const std::string text = rich_scenario();
+  const CompiledScenario sc = compile_text(text);
+  const RunResult whole = run(sc);
+  ASSERT_FALSE(whole.final_state.failures.empty());
+  ASSERT_TRUE(whole.stopped_after_failure);
+  // Before the first yield, during the unloading, after the failure (-1), which is 2 ms before
+  // the end.
+  for (const double fraction : {0.1, 0.5, -1.0}) {
+    SCOPED_TRACE(fraction);
+    volatile std::sig_atomic_t stop = 0;
+    std::vector<std::string> files;  // the first checkpoint and those from the stop on
+    RunOptions options;
+    options.checkpoint_interval = whole.end_time / 1000.0;
+    options.on_checkpoint = [&](const RunSnapshot& s) {
+      if (files.empty() || stop != 0) files.push_back(encode_checkpoint(s, text, "x.toml"));
+      if (fraction < 0 ? !s.state.failures.empty() : s.state.time >= fraction * whole.end_time)
+        stop = SIGTERM;
+    };
+    options.stop_requested = &stop;
+    const RunResult first = run(sc, options);
+    ASSERT_TRUE(first.interrupted);
+    ASSERT_GE(files.size(), 2u);
+    if (fraction < 0) {
+      EXPECT_FALSE(first.final_state.failures.empty());
+    }
+    // From where it stopped, and from the first periodic checkpoint.
+    for (const std::string* file : {&files.back(), &files.front()}) {
+      Checkpoint c = decode_checkpoint(*file, "c.bin", text, "x.toml");
+      EXPECT_LT(c.snapshot.state.step, whole.steps);
+      const RunResult rest = run(sc, std::move(c.snapshot));
+      EXPECT_FALSE(rest.interrupted);
+      EXPECT_GT(rest.start_step, 0);
+      expect_same_result(sc, whole, rest);
+    }
+  }
+}
+
+TEST(Resume, AnInterruptedRunReportsWhereItStopped) {
+  const CompiledScenario sc = compile_text(rich_scenario());
+  volatile std::sig_atomic_t stop = SIGINT;  // at the first check
+  RunSnapshot last;
+  RunOptions options;
+  options.on_checkpoint = [&](const RunSnapshot& s) { last = s; };
+  options.stop_requested = &stop;
+  const RunResult r = run(sc, options);
+  EXPECT_TRUE(r.interrupted);
+  EXPECT_EQ(r.steps, 1024) << "the flag is read every 1024 steps";
+  EXPECT_EQ(last.state.step, 1024) << "a checkpoint is written when a run is stopped";
+  EXPECT_EQ(r.history.at(r.history.row_count() - 1, 0), r.end_time) << "the curve up to there";
+  EXPECT_TRUE(summary_json(sc, r)["interrupted"].get<bool>());
+  EXPECT_FALSE(summary_json(sc, run(compile_text(kSmallScenario)))["interrupted"].get<bool>());
+}
+
+// --- Determinism ----------------------------------------------------------------------------------
+
+// The same scenario gives the same bytes run after run: history.csv, bonds.csv and the final
+// State. (No threads are used yet; when they are, 1 against 2 threads belongs here too.)
+TEST(Determinism, TheSameScenarioGivesBitIdenticalOutputsRunAfterRun) {
+  const CompiledScenario sc = compile_text(rich_scenario());
+  std::vector<std::uint64_t> outputs, states;
+  for (int k = 0; k < 2; ++k) {
+    const RunResult r = run(sc);
+    outputs.push_back(fnv1a64(history_and_bonds(sc, r)));
+    states.push_back(fnv1a64(state_bytes(r.final_state)));
+  }
+  EXPECT_EQ(outputs[0], outputs[1]);
+  EXPECT_EQ(states[0], states[1]);
+  // A fresh compile of the same text too.
+  const CompiledScenario again = compile_text(rich_scenario());
+  const RunResult r = run(again);
+  EXPECT_EQ(fnv1a64(history_and_bonds(again, r)), outputs[0]);
+  EXPECT_EQ(fnv1a64(state_bytes(r.final_state)), states[0]);
+}
+
+// --- The real binary --------------------------------------------------------------------------------
+
+struct Outcome {
+  int status = 0;  // as from waitpid
+  std::string out, err;
+  bool exited() const { return WIFEXITED(status); }
+  int exit_code() const { return WIFEXITED(status) ? WEXITSTATUS(status) : -1; }
+};
+
+class Binary : public ::testing::Test {
+ protected:
+  struct Child {
+    pid_t pid = -1;
+    fs::path out, err;
+  };
+
+  // Starts `stemdem ARGS` in the temporary folder, stdout and stderr to files there.
+  Child spawn(const std::vector<std::string>& args) {
+    Child c;
+    const int n = calls_++;
+    c.out = dir_.path() / fmt::format("stdout{}.txt", n);
+    c.err = dir_.path() / fmt::format("stderr{}.txt", n);
+    std::vector<std::string> all = {STEMDEM_BINARY};
+    all.insert(all.end(), args.begin(), args.end());
+    std::vector<char*> argv;
+    for (std::string& a : all) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    c.pid = ::fork();
+    if (c.pid == 0) {
+      if (::chdir(dir_.path().c_str()) != 0) ::_exit(126);
+      const int out = ::open(c.out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      const int err = ::open(c.err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      if (out < 0 || err < 0 || ::dup2(out, 1) < 0 || ::dup2(err, 2) < 0) ::_exit(126);
+      ::execv(argv[0], argv.data());
+      ::_exit(127);
+    }
+    return c;
+  }
+
+  static Outcome finish(const Child& c) {
+    Outcome o;
+    ::waitpid(c.pid, &o.status, 0);
+    o.out = read_text(c.out);
+    o.err = read_text(c.err);
+    return o;
+  }
+
+  Outcome stemdem(const std::vector<std::string>& args) { return finish(spawn(args)); }
+
+  fs::path path(const std::string& name) const { return dir_.path() / name; }
+
+  // Waits until `file` exists (a checkpoint appears by rename: whole), or the child has ended.
+  static bool wait_for(const fs::path& file, const Child& c) {
+    const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+    while (std::chrono::steady_clock::now() < give_up) {
+      if (fs::exists(file)) return true;
+      int status = 0;
+      if (::waitpid(c.pid, &status, WNOHANG) == c.pid) {
+        ADD_FAILURE() << "stemdem ended before writing " << file << ":\n" << read_text(c.err);
+        return false;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+    ADD_FAILURE() << "no " << file << " after 60 s";
+    return false;
+  }
+
+  // Runs the default scenario with checkpoints uninterrupted into `name`; returns its wall time.
+  double reference_run(const std::string& name) {
+    const auto start = std::chrono::steady_clock::now();
+    const Outcome o = stemdem({"run", "--quiet", "--out", name, "--checkpoint-interval", kInterval});
+    EXPECT_EQ(o.exit_code(), 0) << o.err;
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  }
+
+  // The files of two run folders are those of the same run: every CSV byte for byte, the same
+  // scenario copy, summary.json but for its wall times, the same final State.
+  void expect_same_run(const std::string& a, const std::string& b) const {
+    int csv = 0;
+    for (const auto& entry : fs::directory_iterator(path(a))) {
+      if (entry.path().extension() != ".csv") continue;
+      ++csv;
+      const fs::path other = path(b) / entry.path().filename();
+      EXPECT_TRUE(read_text(entry.path()) == read_text(other)) << entry.path().filename() << " differs";
+    }
+    EXPECT_GE(csv, 2) << "history.csv and bonds.csv at least";
+    EXPECT_EQ(read_text(path(a) / "scenario.toml"), read_text(path(b) / "scenario.toml"));
+    nlohmann::json sa = nlohmann::json::parse(read_text(path(a) / "summary.json"));
+    nlohmann::json sb = nlohmann::json::parse(read_text(path(b) / "summary.json"));
+    for (nlohmann::json* j : {&sa, &sb})
+      for (const char* key : {"wall_time", "node_steps_per_second"}) j->erase(key);
+    EXPECT_EQ(sa, sb);
+    const std::string text = read_text(path(a) / "scenario.toml");
+    const Checkpoint ca = read_checkpoint((path(a) / kCheckpointFileName).string(), text, "a");
+    const Checkpoint cb = read_checkpoint((path(b) / kCheckpointFileName).string(), text, "b");
+    EXPECT_TRUE(state_bytes(ca.snapshot.state) == state_bytes(cb.snapshot.state))
+        << "the final states differ";
+  }
+
+  // Interrupts a default run with `sig` at a random moment after its first checkpoint, checks
+  // what it leaves, resumes it and compares it with an uninterrupted run.
+  void interrupt_and_resume(int sig) {
+    const double wall = reference_run("whole");
+    const std::uint64_t seed = test_seed();
+    std::cout << "[ seed     ] " << seed << " (STEMDEM_TEST_SEED to replay)\n";
+    std::mt19937_64 rng(seed);
+    const auto start = std::chrono::steady_clock::now();
+    const Child c = spawn({"run", "--out", "cut", "--checkpoint-interval", kInterval});
+    ASSERT_TRUE(wait_for(path("cut") / kCheckpointFileName, c));
+    const double first = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const double delay = std::uniform_real_distribution<double>(0.0, std::max(0.0, 0.6 * (wall - first)))(rng);
+    std::cout << fmt::format("[ moment   ] first checkpoint after {:.3f} s, signal {} {:.3f} s later "
+                             "(the whole run takes {:.3f} s)\n", first, sig, delay, wall);
+    std::this_thread::sleep_for(std::chrono::duration<double>(delay));
+    ::kill(c.pid, sig);
+    const Outcome o = finish(c);
+    if (sig == SIGKILL) {
+      EXPECT_TRUE(WIFSIGNALED(o.status) || o.exit_code() == 0);
+      if (!WIFSIGNALED(o.status)) std::cout << "[ note     ] the run ended before SIGKILL\n";
+    } else {
+      ASSERT_TRUE(o.exited()) << "status " << o.status;
+      if (o.exit_code() == 0) {
+        std::cout << "[ note     ] the run ended before the signal\n";
+      } else {
+        EXPECT_EQ(o.exit_code(), 128 + sig) << o.err;
+        EXPECT_THAT(o.err, HasSubstr(sig == SIGINT ? "interrupted by SIGINT" : "interrupted by SIGTERM"));
+        EXPECT_THAT(o.err, HasSubstr("resume with: stemdem run --resume cut"));
+        const nlohmann::json summary = nlohmann::json::parse(read_text(path("cut") / "summary.json"));
+        EXPECT_TRUE(summary["interrupted"].get<bool>());
+        const nlohmann::json whole = nlohmann::json::parse(read_text(path("whole") / "summary.json"));
+        EXPECT_LT(summary["end_time"].get<double>(), whole["end_time"].get<double>());
+        const nlohmann::json manifest = nlohmann::json::parse(read_text(path("cut") / "manifest.json"));
+        EXPECT_EQ(manifest["status"], "interrupted");
+        EXPECT_TRUE(manifest["end_time"].is_string());
+        EXPECT_TRUE(fs::exists(path("cut") / "history.csv"));
+        EXPECT_TRUE(fs::exists(path("cut") / "bonds.csv"));
+      }
+    }
+    const std::string text = read_text(path("cut") / "scenario.toml");
+    const std::int64_t from =
+        read_checkpoint((path("cut") / kCheckpointFileName).string(), text, "s").snapshot.state.step;
+    const Outcome resumed = stemdem({"run", "--resume", "cut"});
+    ASSERT_EQ(resumed.exit_code(), 0) << resumed.err;
+    EXPECT_THAT(resumed.out, HasSubstr(fmt::format("resuming from cut/checkpoint.bin at step {}", from)));
+    const nlohmann::json manifest = nlohmann::json::parse(read_text(path("cut") / "manifest.json"));
+    EXPECT_TRUE(manifest["resumed"].get<bool>());
+    EXPECT_EQ(manifest["resumed_from_step"].get<std::int64_t>(), from);
+    EXPECT_EQ(manifest["status"], "stopped after failure");
+    EXPECT_EQ(manifest["checkpoint_interval"].get<double>(), 0.05) << "kept from the first part";
+    expect_same_run("whole", "cut");
+  }
+
+  static constexpr const char* kInterval = "0.05";  // of the default's 0.74 s: 14 checkpoints
+  TempDir dir_;
+  int calls_ = 0;
+};
+
+TEST_F(Binary, KilledAtARandomMomentAndResumedGivesTheSameFiles) { interrupt_and_resume(SIGKILL); }
+
+TEST_F(Binary, SigtermWritesACheckpointAndOutputsExits143AndResumes) {
+  interrupt_and_resume(SIGTERM);
+}
+
+TEST_F(Binary, SigintWritesACheckpointAndOutputsExits130AndResumes) { interrupt_and_resume(SIGINT); }
+
+TEST_F(Binary, DefaultRunWritesItsScenarioAndManifest) {
+  const Outcome o = stemdem({"run", "--quiet", "--out", "d"});
+  ASSERT_EQ(o.exit_code(), 0) << o.err;
+  EXPECT_EQ(read_text(path("d") / "scenario.toml"),
+            read_text(fs::path(STEMDEM_SOURCE_DIR) / "examples" / "three_point_bending.toml"));
+  EXPECT_FALSE(fs::exists(path("d") / kCheckpointFileName)) << "no checkpoints asked for";
+  const nlohmann::json m = nlohmann::json::parse(read_text(path("d") / "manifest.json"));
+  EXPECT_EQ(m["stemdem_version"], kVersion);
+  EXPECT_EQ(m["git_revision"], kGitRevision);
+  EXPECT_EQ(m["scenario_file"], kDefaultScenarioName);
+  EXPECT_EQ(m["scenario_copy"], "scenario.toml");
+  EXPECT_EQ(m["scenario"]["stems"][0]["segments"], 20);
+  EXPECT_GT(m["dt"].get<double>(), 0.0);
+  EXPECT_EQ(m["threads"], 1);
+  EXPECT_FALSE(m["host"].get<std::string>().empty());
+  const std::string iso = "[0-9]{4}-[0-9]{2}-[0-9]{2}T[0-9]{2}:[0-9]{2}:[0-9]{2}Z";
+  EXPECT_THAT(m["start_time"].get<std::string>(), ::testing::MatchesRegex(iso));
+  EXPECT_THAT(m["end_time"].get<std::string>(), ::testing::MatchesRegex(iso));
+  EXPECT_LE(m["start_time"].get<std::string>(), m["end_time"].get<std::string>());
+  EXPECT_EQ(m["status"], "stopped after failure");
+  EXPECT_FALSE(m["resumed"].get<bool>());
+  EXPECT_TRUE(m["checkpoint_interval"].is_null());
+}
+
+TEST_F(Binary, ManifestOfACompletedRunAndTheIntervalOfTheScenarioFile) {
+  write_text(path("small.toml"), std::string(kSmallScenario) + "checkpoint_interval = 0.004\n");
+  Outcome o = stemdem({"run", "small.toml", "--out", "s"});
+  ASSERT_EQ(o.exit_code(), 0) << o.err;
+  EXPECT_THAT(o.out, HasSubstr("manifest.json, checkpoint.bin"));
+  nlohmann::json m = nlohmann::json::parse(read_text(path("s") / "manifest.json"));
+  EXPECT_EQ(m["status"], "completed");
+  EXPECT_EQ(m["scenario_file"], "small.toml");
+  EXPECT_EQ(m["checkpoint_interval"].get<double>(), 0.004);
+  EXPECT_EQ(read_text(path("s") / "scenario.toml"), read_text(path("small.toml")));
+  EXPECT_TRUE(fs::exists(path("s") / kCheckpointFileName));
+  // The command line overrides the file.
+  o = stemdem({"run", "small.toml", "--out", "s", "--checkpoint-interval", "0.003", "-q"});
+  ASSERT_EQ(o.exit_code(), 0) << o.err;
+  m = nlohmann::json::parse(read_text(path("s") / "manifest.json"));
+  EXPECT_EQ(m["checkpoint_interval"].get<double>(), 0.003);
+  // Resuming a completed run writes the same files again.
+  const std::string history = read_text(path("s") / "history.csv");
+  o = stemdem({"run", "--resume", "s", "-q"});
+  ASSERT_EQ(o.exit_code(), 0) << o.err;
+  EXPECT_TRUE(read_text(path("s") / "history.csv") == history);
+}
+
+TEST_F(Binary, ANewRunInAFolderRemovesTheCheckpointOfTheOldOne) {
+  write_text(path("small.toml"), kSmallScenario);
+  ASSERT_EQ(stemdem({"run", "small.toml", "-q", "--out", "s", "--checkpoint-interval", "0.004"}).exit_code(), 0);
+  ASSERT_TRUE(fs::exists(path("s") / kCheckpointFileName));
+  ASSERT_EQ(stemdem({"run", "small.toml", "-q", "--out", "s"}).exit_code(), 0);
+  EXPECT_FALSE(fs::exists(path("s") / kCheckpointFileName));
+  const Outcome o = stemdem({"run", "--resume", "s"});
+  EXPECT_EQ(o.exit_code(), 2);
+  EXPECT_THAT(o.err, HasSubstr("s/checkpoint.bin: cannot read checkpoint: no such file"));
+}
+
+TEST_F(Binary, ResumeRefusesAnEditedScenarioOrADamagedCheckpoint) {
+  write_text(path("small.toml"), kSmallScenario);
+  ASSERT_EQ(stemdem({"run", "small.toml", "-q", "--out", "s", "--checkpoint-interval", "0.004"}).exit_code(), 0);
+  const std::string original = read_text(path("s") / "scenario.toml");
+  write_text(path("s") / "scenario.toml", original + "# edited\n");
+  Outcome o = stemdem({"run", "--resume", "s"});
+  EXPECT_EQ(o.exit_code(), 2);
+  EXPECT_THAT(o.err, HasSubstr("error: s/checkpoint.bin: checkpoint of a different scenario"));
+  EXPECT_THAT(o.err, HasSubstr("s/scenario.toml"));
+  write_text(path("s") / "scenario.toml", original);
+  std::string bytes = read_text(path("s") / kCheckpointFileName);
+  bytes[bytes.size() / 2] = static_cast<char>(bytes[bytes.size() / 2] ^ 0x10);
+  write_text(path("s") / kCheckpointFileName, bytes);
+  o = stemdem({"run", "--resume", "s"});
+  EXPECT_EQ(o.exit_code(), 2);
+  EXPECT_THAT(o.err, HasSubstr("error: s/checkpoint.bin: corrupted checkpoint"));
+}
+
+TEST_F(Binary, BadResumeAndIntervalOptionsExitWith2) {
+  write_text(path("small.toml"), kSmallScenario);
+  Outcome o = stemdem({"run", "--resume", "no_such_folder"});
+  EXPECT_EQ(o.exit_code(), 2);
+  EXPECT_THAT(o.err, HasSubstr("no_such_folder: cannot resume: no such run folder"));
+  EXPECT_EQ(stemdem({"run", "small.toml", "--resume", "s"}).exit_code(), 2);
+  EXPECT_EQ(stemdem({"run", "--out", "x", "--resume", "s"}).exit_code(), 2);
+  for (const char* bad : {"0", "-1", "abc"})
+    EXPECT_EQ(stemdem({"run", "small.toml", "--checkpoint-interval", bad}).exit_code(), 2) << bad;
+  EXPECT_FALSE(fs::exists(path("out"))) << "nothing written for bad input";
+  o = stemdem({"run", "--help"});
+  EXPECT_THAT(o.out, HasSubstr("--resume"));
+  EXPECT_THAT(o.out, HasSubstr("--checkpoint-interval"));
+}
+
+TEST_F(Binary, AFailedRunRecordsItInTheManifest) {
+  write_text(path("small.toml"), kSmallScenario);
+  fs::create_directories(path("s") / "history.csv");  // the output cannot be written
+  const Outcome o = stemdem({"run", "small.toml", "-q", "--out", "s"});
+  EXPECT_EQ(o.exit_code(), 1);
+  const nlohmann::json m = nlohmann::json::parse(read_text(path("s") / "manifest.json"));
+  EXPECT_THAT(m["status"].get<std::string>(), StartsWith("failed: "));
+  EXPECT_THAT(m["status"].get<std::string>(), HasSubstr("history.csv"));
+  EXPECT_TRUE(m["end_time"].is_string());
+}
+
+}  // namespace
+}  // namespace stemdem

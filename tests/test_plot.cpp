@@ -1,0 +1,210 @@
+// Tests of `stemdem plot` and of the files it draws from: the built-in default is run into a fresh
+// folder, bond_history.csv and shape_at_peak.csv are checked against the run's own summary and
+// geometry, then the five figures are drawn and checked to be real PNG images of 8 x 5 in at
+// 150 dpi. Skipped only when /usr/bin/python3 cannot import matplotlib.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+
+std::string read_text(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::vector<std::vector<std::string>> read_csv(const fs::path& path) {
+  std::vector<std::vector<std::string>> rows;
+  std::istringstream in(read_text(path));
+  for (std::string line; std::getline(in, line);) {
+    std::vector<std::string> cells;
+    std::istringstream cs(line);
+    for (std::string cell; std::getline(cs, cell, ',');) cells.push_back(cell);
+    rows.push_back(cells);
+  }
+  return rows;
+}
+
+struct Outcome {
+  int exit_code = -1;
+  std::string out, err;
+};
+
+// Runs a shell command line with stdout and stderr captured in files of `dir`.
+Outcome run_command(const std::string& command, const fs::path& dir) {
+  const fs::path out = dir / "stdout.txt", err = dir / "stderr.txt";
+  const int status =
+      std::system((command + " >'" + out.string() + "' 2>'" + err.string() + "'").c_str());
+  Outcome o;
+  o.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  o.out = read_text(out);
+  o.err = read_text(err);
+  return o;
+}
+
+class TempDir {
+ public:
+  TempDir() {
+    std::string tmpl = (fs::temp_directory_path() / "stemdem_plot_XXXXXX").string();
+    path_ = ::mkdtemp(tmpl.data());
+  }
+  ~TempDir() {
+    std::error_code ec;
+    fs::remove_all(path_, ec);
+  }
+  const fs::path& path() const { return path_; }
+
+ private:
+  fs::path path_;
+};
+
+bool matplotlib_available() {
+  return std::system("/usr/bin/python3 -c 'import matplotlib' >/dev/null 2>&1") == 0;
+}
+
+std::uint32_t big_endian_u32(const std::string& s, std::size_t at) {
+  std::uint32_t v = 0;
+  for (std::size_t k = 0; k < 4; ++k) v = (v << 8) | static_cast<unsigned char>(s[at + k]);
+  return v;
+}
+
+const std::string kBinary = STEMDEM_BINARY;
+
+// The files of a default run that the figures are drawn from.
+void expect_bond_history(const fs::path& run_dir) {
+  const nlohmann::json summary = nlohmann::json::parse(read_text(run_dir / "summary.json"));
+  const int bonds = summary["inputs"]["stems"][0]["segments"].get<int>();
+  const auto table = read_csv(run_dir / "bond_history.csv");
+  const auto history = read_csv(run_dir / "history.csv");
+  ASSERT_FALSE(table.empty());
+  std::vector<std::string> header = {"time [s]"};
+  for (int b = 0; b < bonds; ++b) {
+    header.push_back("M_" + std::to_string(b) + " [N*m]");
+    header.push_back("theta_" + std::to_string(b) + " [rad]");
+  }
+  EXPECT_EQ(table[0], header);
+  ASSERT_EQ(table.size(), history.size());
+  for (std::size_t r = 1; r < table.size(); ++r) {
+    ASSERT_EQ(table[r].size(), header.size()) << "row " << r;
+    EXPECT_EQ(table[r][0], history[r][0]) << "the times of history.csv, row " << r;
+  }
+  // The broken bond's moment reached M_Rupt before it broke.
+  const nlohmann::json& failure = summary["failures"][0];
+  const auto k = static_cast<std::size_t>(failure["bond"].get<int>());
+  double largest = 0.0;
+  for (std::size_t r = 1; r < table.size(); ++r)
+    largest = std::max(largest, std::stod(table[r][1 + 2 * k]));
+  const double m_rupt = summary["inputs"]["stems"][0]["first_bond"]["m_rupt"].get<double>();
+  EXPECT_GT(largest, 0.95 * m_rupt);
+  EXPECT_LT(largest, m_rupt);
+}
+
+void expect_shape_at_peak(const fs::path& run_dir) {
+  const nlohmann::json summary = nlohmann::json::parse(read_text(run_dir / "summary.json"));
+  const nlohmann::json& stem = summary["inputs"]["stems"][0];
+  const int segments = stem["segments"].get<int>();
+  const auto start = stem["start"].get<std::vector<double>>();
+  const auto end = stem["end"].get<std::vector<double>>();
+  const auto rows = read_csv(run_dir / "shape_at_peak.csv");
+  ASSERT_EQ(rows.size(), static_cast<std::size_t>(segments + 2)) << "header + every node";
+  EXPECT_EQ(rows[0], (std::vector<std::string>{"stem", "node", "x0 [m]", "y0 [m]", "z0 [m]",
+                                               "x [m]", "y [m]", "z [m]"}));
+  const std::string probe = summary["inputs"]["probe"]["node"].get<std::string>();  // "stem:10"
+  bool probe_seen = false;
+  for (int n = 0; n <= segments; ++n) {
+    const auto& row = rows[static_cast<std::size_t>(n + 1)];
+    ASSERT_EQ(row.size(), 8u);
+    EXPECT_EQ(row[0], stem["name"].get<std::string>());
+    EXPECT_EQ(row[1], std::to_string(n));
+    for (std::size_t k = 0; k < 3; ++k)
+      EXPECT_NEAR(std::stod(row[2 + k]), start[k] + (end[k] - start[k]) * n / segments, 1e-12);
+    if (row[0] + ":" + row[1] == probe) {
+      probe_seen = true;  // probe direction (0, 0, -1): deflection = -(z - z0)
+      EXPECT_DOUBLE_EQ(-(std::stod(row[7]) - std::stod(row[4])),
+                       summary["deflection_at_peak"].get<double>());
+    }
+  }
+  EXPECT_TRUE(probe_seen);
+}
+
+TEST(PlotCommand, DefaultRunThenPlotDrawsFivePngFiguresOf8By5InchesAt150Dpi) {
+  const TempDir dir;
+  const fs::path run_dir = dir.path() / "run";
+  const Outcome run =
+      run_command("'" + kBinary + "' run --quiet --out '" + run_dir.string() + "'", dir.path());
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  {
+    SCOPED_TRACE("bond_history.csv");
+    expect_bond_history(run_dir);
+  }
+  {
+    SCOPED_TRACE("shape_at_peak.csv");
+    expect_shape_at_peak(run_dir);
+  }
+
+  if (!matplotlib_available()) GTEST_SKIP() << "/usr/bin/python3 cannot import matplotlib";
+  const Outcome plot = run_command("'" + kBinary + "' plot '" + run_dir.string() + "'", dir.path());
+  ASSERT_EQ(plot.exit_code, 0) << plot.out << plot.err;
+  EXPECT_THAT(plot.out, HasSubstr("wrote 5 figure(s)"));
+  for (const char* name : {"load_deflection.png", "load_deflection_time.png", "energy_budget.png",
+                           "moment_rotation.png", "shape_at_peak.png"}) {
+    const fs::path path = run_dir / "figures" / name;
+    ASSERT_TRUE(fs::is_regular_file(path)) << path;
+    const std::string png = read_text(path);
+    ASSERT_GT(png.size(), 20000u) << name << ": a figure with curves, labels and a legend";
+    EXPECT_EQ(png.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8)) << name;
+    EXPECT_EQ(png.substr(12, 4), "IHDR") << name;
+    EXPECT_EQ(big_endian_u32(png, 16), 8u * 150u) << name << " width [px]";
+    EXPECT_EQ(big_endian_u32(png, 20), 5u * 150u) << name << " height [px]";
+  }
+}
+
+TEST(PlotCommand, AFolderWithoutHistoryIsBadInput) {
+  const TempDir dir;
+  const Outcome o = run_command("'" + kBinary + "' plot '" + dir.path().string() + "'", dir.path());
+  EXPECT_EQ(o.exit_code, 2);
+  EXPECT_THAT(o.err, HasSubstr("history.csv"));
+  EXPECT_FALSE(fs::exists(dir.path() / "figures"));
+}
+
+TEST(PlotCommand, MissingMatplotlibIsBadInputWithTheDebianPackageNamed) {
+  const TempDir dir;
+  // A matplotlib that fails to import, first on the module path of /usr/bin/python3.
+  fs::create_directories(dir.path() / "fake" / "matplotlib");
+  std::ofstream(dir.path() / "fake" / "matplotlib" / "__init__.py")
+      << "raise ImportError('no matplotlib (test)')\n";
+  fs::create_directories(dir.path() / "run");
+  std::ofstream(dir.path() / "run" / "history.csv") << "time [s]\n0\n";
+  const Outcome o = run_command("PYTHONPATH='" + (dir.path() / "fake").string() + "' '" + kBinary +
+                                    "' plot '" + (dir.path() / "run").string() + "'",
+                                dir.path());
+  EXPECT_EQ(o.exit_code, 2);
+  EXPECT_THAT(o.err, HasSubstr("python3-matplotlib"));
+  EXPECT_FALSE(fs::exists(dir.path() / "run" / "figures"));
+}
+
+TEST(PlotCommand, HelpNamesTheFolderAndTheFigures) {
+  const TempDir dir;
+  const Outcome o = run_command("'" + kBinary + "' plot --help", dir.path());
+  EXPECT_EQ(o.exit_code, 0);
+  EXPECT_THAT(o.out, HasSubstr("DIR/figures"));
+  EXPECT_THAT(o.out, HasSubstr("matplotlib"));
+  const Outcome missing = run_command("'" + kBinary + "' plot", dir.path());
+  EXPECT_EQ(missing.exit_code, 2) << "the folder is required";
+}
+
+}  // namespace

@@ -1,0 +1,592 @@
+// Tests of the ParaView output (io/vtk.hpp): the files are read back with an XML parser
+// (tinyxml2) and an independent base64 decoder, and their counts, array names, types and values
+// are compared with the Model and State they were written from, in binary and in ASCII; a run with
+// [output] vtk_interval writes a .pvd that lists every frame with increasing times.
+#include "io/vtk.hpp"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <tinyxml2.h>
+#include <unistd.h>
+
+#include <bit>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "physics/step.hpp"
+#include "run/runner.hpp"
+#include "scenario/compile.hpp"
+#include "validation/cases.hpp"
+
+namespace stemdem {
+namespace {
+
+namespace fs = std::filesystem;
+
+// --- Reading the files back -------------------------------------------------------------------
+
+// RFC 4648 base64 decoding, written for the test (whitespace skipped, '=' ends the data).
+std::vector<std::uint8_t> base64_decode(const std::string& text) {
+  std::vector<std::uint8_t> out;
+  std::uint32_t buffer = 0;
+  int bits = 0;
+  for (const char c : text) {
+    int v = -1;
+    if (c >= 'A' && c <= 'Z') v = c - 'A';
+    else if (c >= 'a' && c <= 'z') v = c - 'a' + 26;
+    else if (c >= '0' && c <= '9') v = c - '0' + 52;
+    else if (c == '+') v = 62;
+    else if (c == '/') v = 63;
+    else if (c == '=') break;
+    else if (std::isspace(static_cast<unsigned char>(c))) continue;
+    else ADD_FAILURE() << "not a base64 character: " << c;
+    if (v < 0) continue;
+    buffer = (buffer << 6) | static_cast<std::uint32_t>(v);
+    bits += 6;
+    if (bits >= 8) {
+      bits -= 8;
+      out.push_back(static_cast<std::uint8_t>((buffer >> bits) & 0xFFu));
+    }
+  }
+  return out;
+}
+
+// The unsigned little-endian integer of n bytes at p.
+std::uint64_t read_le(const std::uint8_t* p, std::size_t n) {
+  std::uint64_t u = 0;
+  for (std::size_t k = 0; k < n; ++k) u |= std::uint64_t{p[k]} << (8 * k);
+  return u;
+}
+
+// The values of a DataArray as doubles, whatever its type and format. Checks the binary header.
+std::vector<double> values_of(const tinyxml2::XMLElement* array) {
+  const std::string type = array->Attribute("type");
+  const std::string format = array->Attribute("format");
+  const char* text = array->GetText();
+  const std::string body = text ? text : "";
+  std::vector<double> out;
+  if (format == "ascii") {
+    std::istringstream in(body);
+    for (std::string word; in >> word;) out.push_back(std::strtod(word.c_str(), nullptr));
+    return out;
+  }
+  EXPECT_EQ(format, "binary");
+  const std::vector<std::uint8_t> bytes = base64_decode(body);
+  EXPECT_GE(bytes.size(), 4u);
+  if (bytes.size() < 4) return out;
+  const std::uint64_t size = read_le(bytes.data(), 4);
+  EXPECT_EQ(size, bytes.size() - 4) << "UInt32 header = byte count of the data";
+  const std::size_t width = type == "Float64" || type == "Int64" ? 8 : type == "Int32" ? 4 : 1;
+  EXPECT_EQ(size % width, 0u);
+  for (std::size_t i = 4; i + width <= bytes.size(); i += width) {
+    const std::uint8_t* p = bytes.data() + i;
+    const std::uint64_t u = read_le(p, width);
+    if (type == "Float64") out.push_back(std::bit_cast<double>(u));
+    else if (type == "Int64") out.push_back(static_cast<double>(static_cast<std::int64_t>(u)));
+    else if (type == "Int32") out.push_back(static_cast<std::int32_t>(static_cast<std::uint32_t>(u)));
+    else if (type == "UInt8") out.push_back(p[0]);
+    else ADD_FAILURE() << "unexpected type " << type;
+  }
+  return out;
+}
+
+struct Array {
+  std::string type;
+  int components = 1;
+  std::vector<double> values;
+};
+
+std::map<std::string, Array> arrays_in(const tinyxml2::XMLElement* parent) {
+  std::map<std::string, Array> out;
+  if (parent == nullptr) return out;
+  for (auto* a = parent->FirstChildElement("DataArray"); a; a = a->NextSiblingElement("DataArray")) {
+    Array x;
+    x.type = a->Attribute("type");
+    x.components = a->IntAttribute("NumberOfComponents", 1);
+    x.values = values_of(a);
+    out[a->Attribute("Name")] = x;
+  }
+  return out;
+}
+
+// One .vtp file as read back.
+struct Vtp {
+  std::string file_type, version, byte_order, header_type;
+  double time = -1.0;
+  int pieces = 0;
+  long points = -1, lines = -1, verts = -1, polys = -1;
+  std::map<std::string, Array> point_data, cell_data, geometry, line_cells;
+};
+
+Vtp read_vtp(const std::string& text) {
+  tinyxml2::XMLDocument doc;
+  EXPECT_EQ(doc.Parse(text.c_str(), text.size()), tinyxml2::XML_SUCCESS) << doc.ErrorStr();
+  Vtp v;
+  const auto* root = doc.FirstChildElement("VTKFile");
+  if (root == nullptr) {
+    ADD_FAILURE() << "no VTKFile element";
+    return v;
+  }
+  v.file_type = root->Attribute("type");
+  v.version = root->Attribute("version");
+  v.byte_order = root->Attribute("byte_order");
+  v.header_type = root->Attribute("header_type") ? root->Attribute("header_type") : "";
+  const auto* poly = root->FirstChildElement("PolyData");
+  const auto field = arrays_in(poly->FirstChildElement("FieldData"));
+  if (field.count("TimeValue")) v.time = field.at("TimeValue").values.at(0);
+  for (auto* p = poly->FirstChildElement("Piece"); p; p = p->NextSiblingElement("Piece")) ++v.pieces;
+  const auto* piece = poly->FirstChildElement("Piece");
+  v.points = piece->Int64Attribute("NumberOfPoints", -1);
+  v.lines = piece->Int64Attribute("NumberOfLines", -1);
+  v.verts = piece->Int64Attribute("NumberOfVerts", -1);
+  v.polys = piece->Int64Attribute("NumberOfPolys", -1);
+  v.point_data = arrays_in(piece->FirstChildElement("PointData"));
+  v.cell_data = arrays_in(piece->FirstChildElement("CellData"));
+  v.geometry = arrays_in(piece->FirstChildElement("Points"));
+  v.line_cells = arrays_in(piece->FirstChildElement("Lines"));
+  return v;
+}
+
+std::string read_text(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+struct PvdItem {
+  double time;
+  std::string file;
+};
+
+std::vector<PvdItem> read_pvd(const fs::path& path) {
+  const std::string text = read_text(path);
+  tinyxml2::XMLDocument doc;
+  EXPECT_EQ(doc.Parse(text.c_str(), text.size()), tinyxml2::XML_SUCCESS) << path;
+  std::vector<PvdItem> out;
+  const auto* root = doc.FirstChildElement("VTKFile");
+  if (root == nullptr) return out;
+  EXPECT_STREQ(root->Attribute("type"), "Collection");
+  const auto* collection = root->FirstChildElement("Collection");
+  for (auto* d = collection->FirstChildElement("DataSet"); d; d = d->NextSiblingElement("DataSet"))
+    out.push_back({d->DoubleAttribute("timestep", -1.0), d->Attribute("file")});
+  return out;
+}
+
+class TempDir {
+ public:
+  TempDir() {
+    std::string tmpl = (fs::temp_directory_path() / "stemdem_vtk_XXXXXX").string();
+    path_ = ::mkdtemp(tmpl.data());
+  }
+  ~TempDir() {
+    std::error_code ec;
+    fs::remove_all(path_, ec);
+  }
+  const fs::path& path() const { return path_; }
+
+ private:
+  fs::path path_;
+};
+
+// --- Scenarios ----------------------------------------------------------------------------------
+
+NodeSelectorSpec node_of(const std::string& stem, int node) {
+  NodeSelectorSpec s;
+  s.stem = stem;
+  s.node = node;
+  return s;
+}
+
+// A clamped 1 m cantilever of 10 segments with a tip force that bends it past yield.
+ScenarioSpec cantilever(double duration) {
+  ScenarioSpec spec = beam_scenario(validation_wood(), straight_stem("beam", 1.0, 0.08, 10), duration);
+  SupportSpec clamp;
+  clamp.node = node_of("beam", 0);
+  clamp.fixed = {Dof::X, Dof::Y, Dof::Z, Dof::RX, Dof::RY, Dof::RZ};
+  spec.supports.push_back(clamp);
+  LoadSpec load;
+  load.node = node_of("beam", -1);
+  load.force = Vec3(0.0, 2000.0, -8000.0);
+  spec.loads.push_back(load);
+  return spec;
+}
+
+// One bond turned about y at 1 rad/s until it breaks (at about 13.5 ms), as in test_runner.
+ScenarioSpec breaking_bond(double duration) {
+  ScenarioSpec spec =
+      beam_scenario(validation_wood(), straight_stem("bond", 0.05, 0.08, 1), duration);
+  SupportSpec clamp;
+  clamp.node = node_of("bond", 0);
+  clamp.fixed = {Dof::X, Dof::Y, Dof::Z, Dof::RX, Dof::RY, Dof::RZ};
+  spec.supports.push_back(clamp);
+  SupportSpec guide;
+  guide.node = node_of("bond", 1);
+  guide.fixed = {Dof::X, Dof::Y, Dof::Z, Dof::RX, Dof::RZ};
+  spec.supports.push_back(guide);
+  MotionSpec turn;
+  turn.node = node_of("bond", 1);
+  turn.dof = Dof::RY;
+  HistorySpec h;
+  h.times = {0.0};
+  h.values = {1.0};  // [rad/s]
+  turn.velocity = h;
+  spec.motions.push_back(turn);
+  spec.simulation.time_step = 1e-5;
+  return spec;
+}
+
+// Checks every array of a stem file against the model and the state it was written from.
+void expect_matches_state(const Vtp& v, const Model& m, const State& s) {
+  const auto nodes = static_cast<std::size_t>(m.node_count());
+  const auto bonds = static_cast<std::size_t>(m.bond_count());
+  EXPECT_EQ(v.file_type, "PolyData");
+  EXPECT_EQ(v.version, "1.0");
+  EXPECT_EQ(v.byte_order, "LittleEndian");
+  EXPECT_EQ(v.header_type, "UInt32");
+  EXPECT_EQ(v.pieces, 1);
+  EXPECT_EQ(v.points, m.node_count());
+  EXPECT_EQ(v.lines, m.bond_count());
+  EXPECT_EQ(v.verts, 0);
+  EXPECT_EQ(v.polys, 0);
+  EXPECT_EQ(v.time, s.time);
+
+  const std::vector<std::string> point_names = {"radius", "displacement", "velocity",
+                                                "angular_velocity", "stem"};
+  const std::vector<std::string> cell_names = {"normal_force", "shear_force", "bending_moment",
+                                               "utilisation", "yielded", "broken",
+                                               "plastic_work", "stem", "bond"};
+  for (const auto& n : point_names) ASSERT_TRUE(v.point_data.count(n)) << n;
+  for (const auto& n : cell_names) ASSERT_TRUE(v.cell_data.count(n)) << n;
+  EXPECT_EQ(v.point_data.size(), point_names.size());
+  EXPECT_EQ(v.cell_data.size(), cell_names.size());
+  for (const auto& n : {"radius", "displacement", "velocity", "angular_velocity"})
+    EXPECT_EQ(v.point_data.at(n).type, "Float64") << n;
+  for (const auto& n : {"normal_force", "shear_force", "bending_moment", "utilisation",
+                        "plastic_work"})
+    EXPECT_EQ(v.cell_data.at(n).type, "Float64") << n;
+  EXPECT_EQ(v.cell_data.at("yielded").type, "UInt8");
+  EXPECT_EQ(v.cell_data.at("broken").type, "UInt8");
+  EXPECT_EQ(v.cell_data.at("bond").type, "Int32");
+
+  // Points and point data.
+  const Array& xyz = v.geometry.at("Points");
+  EXPECT_EQ(xyz.type, "Float64");
+  EXPECT_EQ(xyz.components, 3);
+  ASSERT_EQ(xyz.values.size(), 3 * nodes);
+  for (const auto& n : {"displacement", "velocity", "angular_velocity"}) {
+    EXPECT_EQ(v.point_data.at(n).components, 3) << n;
+    ASSERT_EQ(v.point_data.at(n).values.size(), 3 * nodes) << n;
+  }
+  ASSERT_EQ(v.point_data.at("radius").values.size(), nodes);
+  for (std::size_t n = 0; n < nodes; ++n) {
+    EXPECT_EQ(v.point_data.at("radius").values[n], m.node_radius[n]);
+    EXPECT_EQ(v.point_data.at("stem").values[n], m.node_stem[n]);
+    for (int k = 0; k < 3; ++k) {
+      const std::size_t i = 3 * n + static_cast<std::size_t>(k);
+      EXPECT_EQ(xyz.values[i], s.position[n](k)) << "node " << n;
+      EXPECT_EQ(v.point_data.at("displacement").values[i],
+                s.position[n](k) - m.node_initial_position[n](k)) << "node " << n;
+      EXPECT_EQ(v.point_data.at("velocity").values[i], s.velocity[n](k)) << "node " << n;
+      EXPECT_EQ(v.point_data.at("angular_velocity").values[i], s.angular_velocity[n](k));
+    }
+  }
+
+  // Lines: connectivity node_i, node_j per bond; offsets 2, 4, ...
+  const Array& conn = v.line_cells.at("connectivity");
+  const Array& offsets = v.line_cells.at("offsets");
+  EXPECT_EQ(conn.type, "Int64");
+  EXPECT_EQ(offsets.type, "Int64");
+  ASSERT_EQ(conn.values.size(), 2 * bonds);
+  ASSERT_EQ(offsets.values.size(), bonds);
+  for (std::size_t b = 0; b < bonds; ++b) {
+    EXPECT_EQ(conn.values[2 * b], m.bonds[b].node_i);
+    EXPECT_EQ(conn.values[2 * b + 1], m.bonds[b].node_j);
+    EXPECT_EQ(offsets.values[b], static_cast<double>(2 * (b + 1)));
+  }
+
+  // Cell data, one tuple per bond.
+  for (const auto& n : cell_names) ASSERT_EQ(v.cell_data.at(n).values.size(), bonds) << n;
+  for (std::size_t b = 0; b < bonds; ++b) {
+    const BondState& st = s.bonds[b];
+    const double moment = st.bending.moment.norm();
+    EXPECT_EQ(v.cell_data.at("normal_force").values[b], st.normal_force);
+    EXPECT_EQ(v.cell_data.at("shear_force").values[b], st.shear_force.norm());
+    EXPECT_EQ(v.cell_data.at("bending_moment").values[b], moment);
+    EXPECT_EQ(v.cell_data.at("utilisation").values[b], moment / m.bonds[b].bending.m_rupt);
+    EXPECT_EQ(v.cell_data.at("yielded").values[b], st.bending.yielded ? 1.0 : 0.0);
+    EXPECT_EQ(v.cell_data.at("broken").values[b], st.bending.broken ? 1.0 : 0.0);
+    EXPECT_EQ(v.cell_data.at("plastic_work").values[b], st.bending.plastic_work);
+    EXPECT_EQ(v.cell_data.at("bond").values[b], static_cast<double>(b));
+    EXPECT_EQ(v.cell_data.at("stem").values[b], m.node_stem[static_cast<std::size_t>(m.bonds[b].node_i)]);
+  }
+}
+
+// --- base64 -------------------------------------------------------------------------------------
+
+TEST(Base64, EncodesTheTestVectorsOfRfc4648) {
+  auto enc = [](const std::string& s) {
+    return base64_encode(reinterpret_cast<const std::uint8_t*>(s.data()), s.size());
+  };
+  EXPECT_EQ(enc(""), "");
+  EXPECT_EQ(enc("f"), "Zg==");
+  EXPECT_EQ(enc("fo"), "Zm8=");
+  EXPECT_EQ(enc("foo"), "Zm9v");
+  EXPECT_EQ(enc("foob"), "Zm9vYg==");
+  EXPECT_EQ(enc("fooba"), "Zm9vYmE=");
+  EXPECT_EQ(enc("foobar"), "Zm9vYmFy");
+}
+
+TEST(Base64, RoundTripsEveryByteValue) {
+  std::vector<std::uint8_t> bytes(256 * 3 + 1);
+  for (std::size_t i = 0; i < bytes.size(); ++i) bytes[i] = static_cast<std::uint8_t>(i * 7 + 3);
+  EXPECT_EQ(base64_decode(base64_encode(bytes.data(), bytes.size())), bytes);
+}
+
+// --- One file -----------------------------------------------------------------------------------
+
+class VtpFormat : public ::testing::TestWithParam<VtkFormat> {};
+
+TEST_P(VtpFormat, StemFileHoldsEveryNodeAndBondOfTheState) {
+  const CompiledScenario sc = compile(cantilever(1.0));
+  State s = sc.initial_state;
+  for (int k = 0; k < 3000; ++k) step(sc.model, s);  // bent, moving, past yield near the clamp
+  bool any_yielded = false;
+  for (const BondState& b : s.bonds) any_yielded = any_yielded || b.bending.yielded;
+  ASSERT_TRUE(any_yielded) << "the test wants both values of the yielded flag";
+  ASSERT_GT(s.velocity.back().norm(), 0.0);
+  const std::string text = vtp_document({stem_piece(sc.model, s)}, s.time, GetParam());
+  expect_matches_state(read_vtp(text), sc.model, s);
+}
+
+TEST_P(VtpFormat, BrokenBondsStayAsLinesFlaggedBroken) {
+  const CompiledScenario sc = compile(breaking_bond(0.02));
+  State s = sc.initial_state;
+  while (s.failures.empty() && s.step < sc.step_count) step(sc.model, s);
+  ASSERT_TRUE(s.bonds[0].bending.broken);
+  const Vtp v = read_vtp(vtp_document({stem_piece(sc.model, s)}, s.time, GetParam()));
+  EXPECT_EQ(v.lines, 1);
+  EXPECT_EQ(v.cell_data.at("broken").values, std::vector<double>{1.0});
+  expect_matches_state(v, sc.model, s);
+}
+
+INSTANTIATE_TEST_SUITE_P(Vtk, VtpFormat, ::testing::Values(VtkFormat::Binary, VtkFormat::Ascii),
+                         [](const ::testing::TestParamInfo<VtkFormat>& p) {
+                           return p.param == VtkFormat::Binary ? "Binary" : "Ascii";
+                         });
+
+TEST(Vtp, FormatAttributeOfEveryArrayIsTheOneAsked) {
+  const CompiledScenario sc = compile(cantilever(1.0));
+  for (const VtkFormat f : {VtkFormat::Binary, VtkFormat::Ascii}) {
+    const std::string text = vtp_document({stem_piece(sc.model, sc.initial_state)}, 0.0, f);
+    tinyxml2::XMLDocument doc;
+    ASSERT_EQ(doc.Parse(text.c_str(), text.size()), tinyxml2::XML_SUCCESS);
+    const auto* piece = doc.FirstChildElement("VTKFile")->FirstChildElement("PolyData")
+                            ->FirstChildElement("Piece");
+    int count = 0;
+    for (const char* group : {"PointData", "CellData", "Points", "Lines"})
+      for (auto* a = piece->FirstChildElement(group)->FirstChildElement("DataArray"); a;
+           a = a->NextSiblingElement("DataArray")) {
+        EXPECT_STREQ(a->Attribute("format"), f == VtkFormat::Binary ? "binary" : "ascii");
+        ++count;
+      }
+    EXPECT_EQ(count, 5 + 9 + 1 + 2);
+  }
+}
+
+TEST(Vtp, ArraysOfTheWrongLengthAreRefused) {
+  VtpPiece p;
+  p.points = {Vec3::Zero(), Vec3::UnitX()};
+  p.point_data.push_back({"radius", 1, std::vector<double>{1.0}});
+  EXPECT_THROW(vtp_document({p}, 0.0, VtkFormat::Binary), std::logic_error);
+  p.point_data.clear();
+  p.lines.add({0, 2});  // no point 2
+  EXPECT_THROW(vtp_document({p}, 0.0, VtkFormat::Ascii), std::logic_error);
+}
+
+// --- The series of a run ------------------------------------------------------------------------
+
+struct SeriesRun {
+  CompiledScenario sc;
+  RunResult result;
+};
+
+SeriesRun run_with_vtk(const TempDir& dir, double interval, VtkFormat format) {
+  ScenarioSpec spec = breaking_bond(0.02);
+  spec.output.vtk_interval = interval;
+  spec.output.vtk_format = format;
+  SeriesRun r{compile(spec), {}};
+  RunOptions options;
+  options.output_dir = dir.path().string();
+  r.result = run(r.sc, options);
+  return r;
+}
+
+TEST(VtkSeries, PvdListsOneFramePerIntervalWithIncreasingTimesUpToTheLastStep) {
+  const TempDir dir;
+  const double interval = 2.5e-3;
+  const SeriesRun r = run_with_vtk(dir, interval, VtkFormat::Binary);
+  const double dt = r.sc.model.time_step;
+  ASSERT_EQ(r.result.final_state.failures.size(), 1u);
+  const fs::path folder = dir.path() / "paraview";
+  const std::vector<PvdItem> items = read_pvd(folder / "stems.pvd");
+
+  // Every .vtp of the folder is listed, once.
+  std::size_t files = 0;
+  for (const auto& e : fs::directory_iterator(folder)) files += e.path().extension() == ".vtp";
+  EXPECT_EQ(items.size(), files);
+  ASSERT_GE(items.size(), 3u);
+
+  // t = 0, then the first step at or after each multiple of the interval, then the last step.
+  EXPECT_EQ(items.front().time, 0.0);
+  EXPECT_DOUBLE_EQ(items.back().time, r.result.end_time);
+  for (std::size_t k = 1; k < items.size(); ++k) {
+    EXPECT_GT(items[k].time, items[k - 1].time) << "frame " << k;
+    if (k + 1 < items.size()) {
+      EXPECT_GE(items[k].time, static_cast<double>(k) * interval * (1 - 1e-9)) << "frame " << k;
+      EXPECT_LT(items[k].time, static_cast<double>(k) * interval + dt * (1 + 1e-9)) << "frame " << k;
+    }
+  }
+  const auto multiples = static_cast<std::size_t>(std::floor(r.result.end_time / interval + 1e-9));
+  EXPECT_GE(items.size(), multiples + 1);
+  EXPECT_LE(items.size(), multiples + 2);
+
+  // Each frame: its file, its time, the bond intact before the failure and broken after it.
+  const double failure = r.result.final_state.failures.front().time;
+  for (const PvdItem& item : items) {
+    ASSERT_TRUE(fs::is_regular_file(folder / item.file)) << item.file;
+    const Vtp v = read_vtp(read_text(folder / item.file));
+    EXPECT_EQ(v.time, item.time) << item.file;
+    EXPECT_EQ(v.points, 2);
+    EXPECT_EQ(v.lines, 1) << "a broken bond stays as a line";
+    EXPECT_EQ(v.cell_data.at("broken").values.at(0), item.time >= failure ? 1.0 : 0.0) << item.file;
+  }
+  // The last frame is the final state.
+  expect_matches_state(read_vtp(read_text(folder / items.back().file)), r.sc.model,
+                       r.result.final_state);
+}
+
+TEST(VtkSeries, AsciiFramesHoldTheSameState) {
+  const TempDir dir;
+  const SeriesRun r = run_with_vtk(dir, 5e-3, VtkFormat::Ascii);
+  const fs::path folder = dir.path() / "paraview";
+  const std::vector<PvdItem> items = read_pvd(folder / "stems.pvd");
+  ASSERT_GE(items.size(), 2u);
+  const std::string text = read_text(folder / items.back().file);
+  EXPECT_EQ(text.find("format=\"binary\""), std::string::npos);
+  expect_matches_state(read_vtp(text), r.sc.model, r.result.final_state);
+}
+
+TEST(VtkSeries, NothingIsWrittenWithoutAnIntervalOrWithoutAFolder) {
+  const TempDir dir;
+  RunOptions options;
+  options.output_dir = dir.path().string();
+  run(compile(breaking_bond(0.005)), options);  // no vtk_interval
+  EXPECT_FALSE(fs::exists(dir.path() / "paraview"));
+
+  ScenarioSpec spec = breaking_bond(0.005);
+  spec.output.vtk_interval = 1e-3;
+  const fs::path cwd = fs::current_path();
+  fs::current_path(dir.path());
+  run(compile(spec));  // no output_dir
+  fs::current_path(cwd);
+  EXPECT_FALSE(fs::exists(dir.path() / "paraview"));
+}
+
+TEST(VtkSeries, CollectionIsWrittenEvenWhenFinishIsNotCalled) {
+  const TempDir dir;
+  const CompiledScenario sc = compile(breaking_bond(0.005));
+  State s = sc.initial_state;
+  {
+    VtkSeries series(dir.path().string(), 1e-4, VtkFormat::Binary, sc.model, s);
+    for (int k = 0; k < 25; ++k) {
+      step(sc.model, s);
+      series.sample(sc.model, s, false);
+    }
+    // leaves the scope as a run that threw would
+  }
+  const std::vector<PvdItem> items = read_pvd(dir.path() / "paraview" / "stems.pvd");
+  EXPECT_EQ(items.size(), 3u) << "t = 0, 1e-4, 2e-4 with dt = 1e-5";
+}
+
+TEST(Pvd, ParsesWhatItWrites) {
+  const std::vector<PvdEntry> entries = {{0.0, "stems_000000.vtp"},
+                                         {0.1 + 1e-17, "stems_000001.vtp"},
+                                         {1.0 / 3.0, "stems_000002.vtp"}};
+  const std::vector<PvdEntry> back = parse_pvd(pvd_document(entries));
+  ASSERT_EQ(back.size(), entries.size());
+  for (std::size_t k = 0; k < entries.size(); ++k) {
+    EXPECT_EQ(back[k].time, entries[k].time) << "times round-trip exactly";
+    EXPECT_EQ(back[k].file, entries[k].file);
+  }
+  EXPECT_TRUE(parse_pvd("not a collection").empty());
+}
+
+TEST(VtkSeries, CollectionIsUpToDateDuringTheRun) {
+  const TempDir dir;
+  const CompiledScenario sc = compile(breaking_bond(0.005));
+  State s = sc.initial_state;
+  VtkSeries series(dir.path().string(), 1e-4, VtkFormat::Binary, sc.model, s);
+  for (int k = 0; k < 100; ++k) {
+    step(sc.model, s);
+    series.sample(sc.model, s, false);
+    const auto listed = read_pvd(dir.path() / "paraview" / "stems.pvd").size();
+    const auto written = series.stem_entries().size();
+    ASSERT_LE(listed, written);
+    EXPECT_GE(listed, written - written / 8 - 1) << "at most an eighth behind";
+  }
+  series.finish();
+  EXPECT_EQ(read_pvd(dir.path() / "paraview" / "stems.pvd").size(), 11u);
+}
+
+// Resumed from a checkpoint between two frames (6 ms) and at the time of a frame (5 ms).
+class VtkResume : public ::testing::TestWithParam<double> {};
+
+TEST_P(VtkResume, AResumedRunKeepsTheEarlierFramesAndNumbersOn) {
+  const TempDir dir;
+  ScenarioSpec spec = breaking_bond(0.02);
+  spec.output.vtk_interval = 2.5e-3;
+  const CompiledScenario sc = compile(spec);
+  // The whole run, keeping the snapshot of the first checkpoint to resume from.
+  std::optional<RunSnapshot> snapshot;
+  RunOptions options;
+  options.output_dir = dir.path().string();
+  options.checkpoint_interval = GetParam();
+  options.on_checkpoint = [&](const RunSnapshot& at) {
+    if (!snapshot) snapshot = at;
+  };
+  const RunResult whole = run(sc, options);
+  const fs::path pvd = dir.path() / "paraview" / "stems.pvd";
+  const std::vector<PvdItem> before = read_pvd(pvd);
+  ASSERT_TRUE(snapshot);
+  ASSERT_GT(snapshot->state.step, 0);
+
+  // Resume from the checkpoint into the same folder: the collection comes out the same.
+  options.on_checkpoint = {};
+  const RunResult resumed = run(sc, *snapshot, options);
+  const std::vector<PvdItem> after = read_pvd(pvd);
+  ASSERT_EQ(after.size(), before.size());
+  for (std::size_t k = 0; k < after.size(); ++k) {
+    EXPECT_EQ(after[k].time, before[k].time) << k;
+    EXPECT_EQ(after[k].file, before[k].file) << k;
+  }
+  expect_matches_state(read_vtp(read_text(dir.path() / "paraview" / after.back().file)), sc.model,
+                       resumed.final_state);
+  EXPECT_EQ(resumed.end_time, whole.end_time);
+}
+
+INSTANTIATE_TEST_SUITE_P(Vtk, VtkResume, ::testing::Values(6e-3, 5e-3),
+                         [](const ::testing::TestParamInfo<double>& p) {
+                           return p.param == 6e-3 ? "BetweenFrames" : "AtAFrame";
+                         });
+
+}  // namespace
+}  // namespace stemdem
