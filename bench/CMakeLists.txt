@@ -1,3 +1,6 @@
 add_executable(bench_elastic_chain bench_elastic_chain.cpp)
 target_link_libraries(bench_elastic_chain PRIVATE stemdem_physics benchmark::benchmark stemdem_flags)
 set_target_properties(bench_elastic_chain PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+add_executable(bench_contacts bench_contacts.cpp)
+target_link_libraries(bench_contacts PRIVATE stemdem_validation benchmark::benchmark stemdem_flags)
+set_target_properties(bench_contacts PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

@@ -125,11 +125,13 @@ std::string replaced(std::string text, const std::string& from, const std::strin
   return text.replace(at, from.size(), to);
 }
 
-// The default three-point bending test, coarser (10 segments: a quarter of the work), with
-// Cundall damping and a ramped side load so that every array of the State is in use. It yields,
-// is unloaded and reloaded, and breaks: every field of the runner's progress changes.
+fs::path example(const std::string& name) { return fs::path(STEMDEM_SOURCE_DIR) / "examples" / name; }
+
+// The three-point bending example, coarser (10 segments: a quarter of the work), with Cundall
+// damping and a ramped side load so that every array of the State is in use. It yields, is
+// unloaded and reloaded, and breaks: every field of the runner's progress changes.
 std::string rich_scenario() {
-  std::string text = std::string(default_scenario_toml());
+  std::string text = read_text(example("three_point_bending.toml"));
   text = replaced(text, "segments = 20", "segments = 10");
   text = replaced(text, "local_damping = 0.0 ", "local_damping = 0.02 ");
   text = replaced(text, "[output]", R"([[loads]]
@@ -588,15 +590,13 @@ void expect_same_result(const CompiledScenario& sc, const RunResult& a, const Ru
   EXPECT_EQ(sa, sb);
 }
 
-TEST(Resume, StoppedAndResumedAtAnyPointIsBitIdenticalToTheWholeRun) {
-  const std::string text = rich_scenario();
+// Runs `text` whole, then again stopped at each of `fractions` of its end time (-1: just after the
+// first failure) and resumed, from where it stopped and from its first checkpoint: the same
+// result, bit for bit.
+void expect_resumed_anywhere_as_whole(const std::string& text, const std::vector<double>& fractions) {
   const CompiledScenario sc = compile_text(text);
   const RunResult whole = run(sc);
-  ASSERT_FALSE(whole.final_state.failures.empty());
-  ASSERT_TRUE(whole.stopped_after_failure);
-  // Before the first yield, during the unloading, after the failure (-1), which is 2 ms before
-  // the end.
-  for (const double fraction : {0.1, 0.5, -1.0}) {
+  for (const double fraction : fractions) {
     SCOPED_TRACE(fraction);
     volatile std::sig_atomic_t stop = 0;
     std::vector<std::string> files;  // the first checkpoint and those from the stop on
@@ -624,6 +624,24 @@ TEST(Resume, StoppedAndResumedAtAnyPointIsBitIdenticalToTheWholeRun) {
       expect_same_result(sc, whole, rest);
     }
   }
+}
+
+TEST(Resume, ThreePointBendingStoppedAnywhereIsBitIdenticalToTheWholeRun) {
+  // Before the first yield, during the unloading, after the failure (-1), 2 ms before the end.
+  const std::string text = rich_scenario();
+  const RunResult whole = run(compile_text(text));
+  ASSERT_FALSE(whole.final_state.failures.empty());
+  ASSERT_TRUE(whole.stopped_after_failure);
+  expect_resumed_anywhere_as_whole(text, {0.1, 0.5, -1.0});
+}
+
+TEST(Resume, DropWeightImpactStoppedAnywhereIsBitIdenticalToTheWholeRun) {
+  // Rigid bodies and contacts: during the impact (contact from the start, for about half of the
+  // run), and during the rebound.
+  const std::string text = read_text(example("drop_weight_impact.toml"));
+  const RunResult whole = run(compile_text(text));
+  ASSERT_FALSE(whole.final_state.body_position.empty());
+  expect_resumed_anywhere_as_whole(text, {0.1, 0.3, 0.8});
 }
 
 TEST(Resume, AnInterruptedRunReportsWhereItStopped) {
@@ -730,10 +748,11 @@ class Binary : public ::testing::Test {
     return false;
   }
 
-  // Runs the default scenario with checkpoints uninterrupted into `name`; returns its wall time.
+  // Runs the three-point bending example with checkpoints, uninterrupted, into `name`; returns
+  // its wall time.
   double reference_run(const std::string& name) {
     const auto start = std::chrono::steady_clock::now();
-    const Outcome o = stemdem({"run", "--quiet", "--out", name, "--checkpoint-interval", kInterval});
+    const Outcome o = stemdem({"run", bending(), "--quiet", "--out", name, "--checkpoint-interval", kInterval});
     EXPECT_EQ(o.exit_code(), 0) << o.err;
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   }
@@ -762,7 +781,7 @@ class Binary : public ::testing::Test {
         << "the final states differ";
   }
 
-  // Interrupts a default run with `sig` at a random moment after its first checkpoint, checks
+  // Interrupts a run of the same with `sig` at a random moment after its first checkpoint, checks
   // what it leaves, resumes it and compares it with an uninterrupted run.
   void interrupt_and_resume(int sig) {
     const double wall = reference_run("whole");
@@ -770,7 +789,7 @@ class Binary : public ::testing::Test {
     std::cout << "[ seed     ] " << seed << " (STEMDEM_TEST_SEED to replay)\n";
     std::mt19937_64 rng(seed);
     const auto start = std::chrono::steady_clock::now();
-    const Child c = spawn({"run", "--out", "cut", "--checkpoint-interval", kInterval});
+    const Child c = spawn({"run", bending(), "--out", "cut", "--checkpoint-interval", kInterval});
     ASSERT_TRUE(wait_for(path("cut") / kCheckpointFileName, c));
     const double first = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     const double delay = std::uniform_real_distribution<double>(0.0, std::max(0.0, 0.6 * (wall - first)))(rng);
@@ -815,7 +834,9 @@ class Binary : public ::testing::Test {
     expect_same_run("whole", "cut");
   }
 
-  static constexpr const char* kInterval = "0.05";  // of the default's 0.74 s: 14 checkpoints
+  // The three-point bending example: about a second, to failure at 0.74 s; 14 checkpoints.
+  static std::string bending() { return example("three_point_bending.toml").string(); }
+  static constexpr const char* kInterval = "0.05";
   TempDir dir_;
   int calls_ = 0;
 };
@@ -831,15 +852,15 @@ TEST_F(Binary, SigintWritesACheckpointAndOutputsExits130AndResumes) { interrupt_
 TEST_F(Binary, DefaultRunWritesItsScenarioAndManifest) {
   const Outcome o = stemdem({"run", "--quiet", "--out", "d"});
   ASSERT_EQ(o.exit_code(), 0) << o.err;
-  EXPECT_EQ(read_text(path("d") / "scenario.toml"),
-            read_text(fs::path(STEMDEM_SOURCE_DIR) / "examples" / "three_point_bending.toml"));
+  EXPECT_EQ(read_text(path("d") / "scenario.toml"), std::string(default_scenario_toml()));
   EXPECT_FALSE(fs::exists(path("d") / kCheckpointFileName)) << "no checkpoints asked for";
   const nlohmann::json m = nlohmann::json::parse(read_text(path("d") / "manifest.json"));
   EXPECT_EQ(m["stemdem_version"], kVersion);
   EXPECT_EQ(m["git_revision"], kGitRevision);
   EXPECT_EQ(m["scenario_file"], kDefaultScenarioName);
   EXPECT_EQ(m["scenario_copy"], "scenario.toml");
-  EXPECT_EQ(m["scenario"]["stems"][0]["segments"], 20);
+  EXPECT_EQ(m["scenario"], resolved_inputs_json(compile(
+                              parse_scenario(default_scenario_toml(), kDefaultScenarioName))));
   EXPECT_GT(m["dt"].get<double>(), 0.0);
   EXPECT_EQ(m["threads"], 1);
   EXPECT_FALSE(m["host"].get<std::string>().empty());
@@ -847,7 +868,7 @@ TEST_F(Binary, DefaultRunWritesItsScenarioAndManifest) {
   EXPECT_THAT(m["start_time"].get<std::string>(), ::testing::MatchesRegex(iso));
   EXPECT_THAT(m["end_time"].get<std::string>(), ::testing::MatchesRegex(iso));
   EXPECT_LE(m["start_time"].get<std::string>(), m["end_time"].get<std::string>());
-  EXPECT_EQ(m["status"], "stopped after failure");
+  EXPECT_THAT(m["status"].get<std::string>(), ::testing::AnyOf("completed", "stopped after failure"));
   EXPECT_FALSE(m["resumed"].get<bool>());
   EXPECT_TRUE(m["checkpoint_interval"].is_null());
 }

@@ -337,7 +337,7 @@ TEST_F(WriteFile, FailedRenameOverAFolderThrowsAndRemovesTheTemporaryFile) {
   EXPECT_TRUE(fs::is_directory(target));
 }
 
-TEST_F(WriteFile, RunOutputsCreateNestedFolderWithTheThreeFiles) {
+TEST_F(WriteFile, RunOutputsCreateNestedFolderWithTheirFiles) {
   const CompiledScenario sc = compile(short_cantilever());
   const RunResult r = run(sc);
   const fs::path out = dir_ / "a" / "b";
@@ -346,8 +346,11 @@ TEST_F(WriteFile, RunOutputsCreateNestedFolderWithTheThreeFiles) {
   for (const fs::directory_entry& e : fs::directory_iterator(out))
     files.push_back(e.path().filename().string());
   std::sort(files.begin(), files.end());
-  EXPECT_EQ(files, (std::vector<std::string>{"bonds.csv", "history.csv", "summary.json"}));
+  EXPECT_EQ(files, (std::vector<std::string>{"bond_history.csv", "bonds.csv", "history.csv",
+                                              "shape_at_peak.csv", "summary.json"}));
   EXPECT_EQ(read_text(out / "history.csv"), history_csv(r.history));
+  EXPECT_EQ(read_text(out / "bond_history.csv"), history_csv(r.bond_history));
+  EXPECT_EQ(read_text(out / "shape_at_peak.csv"), shape_csv(sc.model, r.positions_at_peak));
   EXPECT_EQ(read_text(out / "bonds.csv"), bonds_csv(sc, r.final_state));
   EXPECT_EQ(nlohmann::json::parse(read_text(out / "summary.json")), summary_json(sc, r));
 }

@@ -470,6 +470,23 @@ TEST(Parse, CheckpointIntervalIsReadInSeconds) {
                    2.0);
 }
 
+TEST(Parse, VtkIntervalAndFormat) {
+  const ScenarioSpec none = parse_scenario(appended("[output]\nhistory_interval = 1e-3\n"), "x.toml");
+  EXPECT_FALSE(none.output.vtk_interval) << "absent: no ParaView output";
+  EXPECT_EQ(none.output.vtk_format, VtkFormat::Binary) << "the default";
+  const ScenarioSpec binary = parse_scenario(appended("[output]\nvtk_interval = 0.01\n"), "x.toml");
+  ASSERT_TRUE(binary.output.vtk_interval);
+  EXPECT_DOUBLE_EQ(*binary.output.vtk_interval, 0.01);
+  EXPECT_EQ(binary.output.vtk_format, VtkFormat::Binary);
+  const ScenarioSpec ascii = parse_scenario(
+      appended("[output]\nvtk_interval = 1\nvtk_format = \"ascii\"\n"), "x.toml");
+  EXPECT_DOUBLE_EQ(*ascii.output.vtk_interval, 1.0) << "an integer is a number";
+  EXPECT_EQ(ascii.output.vtk_format, VtkFormat::Ascii);
+  EXPECT_EQ(parse_scenario(appended("[output]\nvtk_format = \"binary\"\n"), "x.toml")
+                .output.vtk_format,
+            VtkFormat::Binary);
+}
+
 TEST(Parse, AutoTimeStepAndIntegerNumbers) {
   const ScenarioSpec s = parse_scenario(
       edit("duration = 0.5", "duration = 2\ntime_step = \"auto\"\ngravity = [0, 0, -10]"),
@@ -1174,6 +1191,22 @@ std::vector<BadCase> bad_cases() {
       bad("UnknownOutputKey", appended("[output]\nhistory_intervall = 1\n"),
           {"key 'output.history_intervall'", "did you mean 'history_interval'?"},
           "history_intervall"),
+      bad("VtkIntervalZero", appended("[output]\nvtk_interval = 0\n"),
+          {"key 'output.vtk_interval'", "got 0, expected a number > 0 [s]"}, "vtk_interval"),
+      bad("VtkIntervalNegative", appended("[output]\n\nvtk_interval = -0.1\n"),
+          {"key 'output.vtk_interval'", "got -0.1, expected a number > 0 [s]"}, "vtk_interval"),
+      bad("VtkIntervalNotNumber", appended("[output]\nvtk_interval = \"often\"\n"),
+          {"key 'output.vtk_interval'", "got a string \"often\", expected a number > 0 [s]"},
+          "vtk_interval"),
+      bad("VtkFormatMisspelt", appended("[output]\nvtk_interval = 0.1\nvtk_format = \"binray\"\n"),
+          {"key 'output.vtk_format'", "got \"binray\", expected one of \"binary\", \"ascii\"",
+           "did you mean \"binary\"?"},
+          "vtk_format"),
+      bad("VtkFormatNotString", appended("[output]\nvtk_format = 1\n"),
+          {"key 'output.vtk_format'", "got 1, expected one of \"binary\", \"ascii\""},
+          "vtk_format"),
+      bad("UnknownVtkKeySuggested", appended("[output]\nvtk_intervals = 0.1\n"),
+          {"key 'output.vtk_intervals'", "did you mean 'vtk_interval'?"}, "vtk_intervals"),
 
       // [[bodies]]
       bad("BodiesAsTable", appended("[bodies]\nname = \"rock\"\n"),

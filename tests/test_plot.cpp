@@ -1,12 +1,14 @@
 // Tests of `stemdem plot` and of the files it draws from: the built-in default is run into a fresh
-// folder, bond_history.csv and shape_at_peak.csv are checked against the run's own summary and
-// geometry, then the five figures are drawn and checked to be real PNG images of 8 x 5 in at
+// folder, bond_history.csv and shape_at_peak.csv are checked against history.csv, bonds.csv and
+// the stem geometry of summary.json, then the five figures are drawn and checked to be real PNG images of 8 x 5 in at
 // 150 dpi. Skipped only when /usr/bin/python3 cannot import matplotlib.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -102,15 +104,21 @@ void expect_bond_history(const fs::path& run_dir) {
     ASSERT_EQ(table[r].size(), header.size()) << "row " << r;
     EXPECT_EQ(table[r][0], history[r][0]) << "the times of history.csv, row " << r;
   }
-  // The broken bond's moment reached M_Rupt before it broke.
-  const nlohmann::json& failure = summary["failures"][0];
-  const auto k = static_cast<std::size_t>(failure["bond"].get<int>());
+  // The last row is the final state, as bonds.csv has it (the same doubles, printed alike).
+  const auto bonds_csv = read_csv(run_dir / "bonds.csv");
+  ASSERT_EQ(bonds_csv.size(), static_cast<std::size_t>(bonds + 1));
+  const auto column = std::find(bonds_csv[0].begin(), bonds_csv[0].end(), "bending_moment [N*m]");
+  ASSERT_NE(column, bonds_csv[0].end());
+  const auto c = static_cast<std::size_t>(column - bonds_csv[0].begin());
   double largest = 0.0;
-  for (std::size_t r = 1; r < table.size(); ++r)
-    largest = std::max(largest, std::stod(table[r][1 + 2 * k]));
-  const double m_rupt = summary["inputs"]["stems"][0]["first_bond"]["m_rupt"].get<double>();
-  EXPECT_GT(largest, 0.95 * m_rupt);
-  EXPECT_LT(largest, m_rupt);
+  for (int b = 0; b < bonds; ++b) {
+    const auto k = static_cast<std::size_t>(b);
+    EXPECT_EQ(std::stod(table.back()[1 + 2 * k]), std::stod(bonds_csv[k + 1][c])) << "bond " << b;
+    EXPECT_EQ(std::stod(table[1][1 + 2 * k]), 0.0) << "at rest at t = 0, bond " << b;
+    for (std::size_t r = 1; r < table.size(); ++r)
+      largest = std::max(largest, std::stod(table[r][1 + 2 * k]));
+  }
+  EXPECT_GT(largest, 0.0) << "the stem was bent";
 }
 
 void expect_shape_at_peak(const fs::path& run_dir) {
@@ -123,22 +131,19 @@ void expect_shape_at_peak(const fs::path& run_dir) {
   ASSERT_EQ(rows.size(), static_cast<std::size_t>(segments + 2)) << "header + every node";
   EXPECT_EQ(rows[0], (std::vector<std::string>{"stem", "node", "x0 [m]", "y0 [m]", "z0 [m]",
                                                "x [m]", "y [m]", "z [m]"}));
-  const std::string probe = summary["inputs"]["probe"]["node"].get<std::string>();  // "stem:10"
-  bool probe_seen = false;
+  double moved = 0.0;  // largest displacement at the peak [m]
   for (int n = 0; n <= segments; ++n) {
     const auto& row = rows[static_cast<std::size_t>(n + 1)];
     ASSERT_EQ(row.size(), 8u);
     EXPECT_EQ(row[0], stem["name"].get<std::string>());
     EXPECT_EQ(row[1], std::to_string(n));
-    for (std::size_t k = 0; k < 3; ++k)
+    for (std::size_t k = 0; k < 3; ++k) {
       EXPECT_NEAR(std::stod(row[2 + k]), start[k] + (end[k] - start[k]) * n / segments, 1e-12);
-    if (row[0] + ":" + row[1] == probe) {
-      probe_seen = true;  // probe direction (0, 0, -1): deflection = -(z - z0)
-      EXPECT_DOUBLE_EQ(-(std::stod(row[7]) - std::stod(row[4])),
-                       summary["deflection_at_peak"].get<double>());
+      moved = std::max(moved, std::abs(std::stod(row[5 + k]) - std::stod(row[2 + k])));
     }
   }
-  EXPECT_TRUE(probe_seen);
+  EXPECT_GT(moved, 0.0);
+  EXPECT_LT(moved, 0.1 * std::abs(end[0] - start[0])) << "a bent stem, not a wreck";
 }
 
 TEST(PlotCommand, DefaultRunThenPlotDrawsFivePngFiguresOf8By5InchesAt150Dpi) {

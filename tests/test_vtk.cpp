@@ -474,6 +474,21 @@ TEST(VtkSeries, PvdListsOneFramePerIntervalWithIncreasingTimesUpToTheLastStep) {
                        r.result.final_state);
 }
 
+TEST(VtkSeries, AFreshRunRemovesTheFramesOfAnEarlierRunInTheFolder) {
+  const TempDir dir;
+  fs::create_directories(dir.path() / "paraview");
+  for (const char* name : {"stems_000099.vtp", "stems_1.vtp", "mine.vtp", "stems_00009x.vtp"})
+    std::ofstream(dir.path() / "paraview" / name) << "x";
+  const SeriesRun r = run_with_vtk(dir, 5e-3, VtkFormat::Binary);
+  EXPECT_FALSE(fs::exists(dir.path() / "paraview" / "stems_000099.vtp"));
+  for (const char* name : {"stems_1.vtp", "mine.vtp", "stems_00009x.vtp"})
+    EXPECT_TRUE(fs::exists(dir.path() / "paraview" / name)) << name << " is not a frame";
+  std::size_t frames = 0;
+  for (const auto& e : fs::directory_iterator(dir.path() / "paraview"))
+    frames += e.path().filename().string().size() == 16 && e.path().extension() == ".vtp";
+  EXPECT_EQ(frames, read_pvd(dir.path() / "paraview" / "stems.pvd").size());
+}
+
 TEST(VtkSeries, AsciiFramesHoldTheSameState) {
   const TempDir dir;
   const SeriesRun r = run_with_vtk(dir, 5e-3, VtkFormat::Ascii);

@@ -1,4 +1,4 @@
-// stemdem command line: run a scenario, run the validation suite.
+// stemdem command line: run a scenario, run the validation suite, draw the figures of a run.
 // Exit codes: 0 success, 1 simulation failure (or a failed validation case), 2 bad input,
 // 130 / 143 a run interrupted by SIGINT / SIGTERM (it wrote a checkpoint to resume from).
 #include <CLI/CLI.hpp>

@@ -313,11 +313,28 @@ VtkSeries::VtkSeries(const std::string& output_dir, double interval, VtkFormat f
     throw std::runtime_error(
         fmt::format("cannot create output folder '{}': {}", folder_, ec.message()));
   next_time_ = (std::floor(initial.time / interval_ + 1e-12) + 1.0) * interval_;
-  if (initial.step > 0) continue_series(stems_, initial.time);
+  if (initial.step > 0)
+    continue_series(stems_, initial.time);
+  else
+    remove_frames(stems_);
   if (stems_.entries.empty()) {
     write(model, initial);
   } else {
     last_time_ = stems_.entries.back().time;
+  }
+}
+
+void VtkSeries::remove_frames(const Series& series) {
+  // The frames of an earlier run in the same folder (a longer one would leave some behind).
+  std::error_code ec;
+  for (const auto& e : std::filesystem::directory_iterator(folder_, ec)) {
+    const std::string name = e.path().filename().string();
+    const std::size_t prefix = series.kind.size() + 1;
+    if (name.size() != prefix + 6 + 4 || name.compare(0, prefix, series.kind + "_") != 0 ||
+        name.compare(prefix + 6, 4, ".vtp") != 0 ||
+        name.find_first_not_of("0123456789", prefix) != prefix + 6 || !e.is_regular_file(ec))
+      continue;
+    std::filesystem::remove(e.path(), ec);
   }
 }
 

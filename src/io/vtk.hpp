@@ -85,7 +85,8 @@ std::string base64_encode(const std::uint8_t* data, std::size_t size);
 // Files are written atomically. Writing allocates (it is not part of a step).
 class VtkSeries {
  public:
-  // Creates OUTPUT_DIR/paraview and writes the frame of `initial`. A resumed run (initial.step > 0)
+  // Creates OUTPUT_DIR/paraview, removes the frames an earlier run left there and writes the
+  // frame of `initial`. A resumed run (initial.step > 0)
   // instead keeps the frames of an existing .pvd up to initial.time and numbers on from them (the
   // output is then the same as that of the run without the interruption).
   VtkSeries(const std::string& output_dir, double interval, VtkFormat format, const Model& model,
@@ -115,6 +116,7 @@ class VtkSeries {
   void write_frame(Series& series, const std::vector<VtpPiece>& pieces, double time);
   void write_pvd(Series& series);
   void continue_series(Series& series, double before_time);
+  void remove_frames(const Series& series);
 
   std::string folder_;
   double interval_;
