@@ -17,6 +17,7 @@
 #include <fstream>
 #include <map>
 #include <optional>
+#include <regex>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -485,7 +486,7 @@ TEST(VtkSeries, AFreshRunRemovesTheFramesOfAnEarlierRunInTheFolder) {
     EXPECT_TRUE(fs::exists(dir.path() / "paraview" / name)) << name << " is not a frame";
   std::size_t frames = 0;
   for (const auto& e : fs::directory_iterator(dir.path() / "paraview"))
-    frames += e.path().filename().string().size() == 16 && e.path().extension() == ".vtp";
+    frames += std::regex_match(e.path().filename().string(), std::regex(R"(stems_[0-9]{6}\.vtp)"));
   EXPECT_EQ(frames, read_pvd(dir.path() / "paraview" / "stems.pvd").size());
 }
 
