@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include "physics_fixtures.hpp"
+
 #include <cmath>
 
 #include "physics/step.hpp"
@@ -10,17 +12,7 @@
 namespace stemdem {
 namespace {
 
-StemMaterial wood() {
-  StemMaterial m;
-  m.youngs_modulus = 12e9;
-  m.shear_modulus = 0.75e9;
-  m.density = 900.0;
-  m.modulus_of_rupture = 50e6;
-  m.elastic_limit = 30e6;
-  m.alpha_nl = 0.2;
-  m.alpha_unld = 1.2;
-  return m;
-}
+using test::wood;
 
 // A one-segment stem of 10 cm x 8 cm along x.
 struct OneBond {

@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include "physics_fixtures.hpp"
+
 #include <cmath>
 #include <numbers>
 
@@ -11,18 +13,7 @@ namespace {
 
 constexpr double kPi = std::numbers::pi;
 
-StemMaterial wood() {
-  StemMaterial m;
-  m.youngs_modulus = 12e9;
-  m.shear_modulus = 0.75e9;
-  m.density = 900.0;
-  m.modulus_of_rupture = 50e6;
-  m.elastic_limit = 30e6;
-  m.alpha_nl = 0.2;
-  m.alpha_unld = 1.2;
-  m.shear_factor = 0.89;
-  return m;
-}
+using test::wood;
 
 TEST(Model, StraightStemMassesInertiasAndStiffnesses) {
   Model m;

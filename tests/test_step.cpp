@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include "physics_fixtures.hpp"
+
 #include <atomic>
 #include <cmath>
 #include <cstdlib>
@@ -24,17 +26,7 @@ void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 namespace stemdem {
 namespace {
 
-StemMaterial wood() {
-  StemMaterial m;
-  m.youngs_modulus = 12e9;
-  m.shear_modulus = 0.75e9;
-  m.density = 900.0;
-  m.modulus_of_rupture = 50e6;
-  m.elastic_limit = 30e6;
-  m.alpha_nl = 0.2;
-  m.alpha_unld = 1.2;
-  return m;
-}
+using test::wood;
 
 Model stem(int segments, double length = 1.0) {
   Model m;

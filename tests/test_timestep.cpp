@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include "physics_fixtures.hpp"
+
 #include <Eigen/Eigenvalues>
 #include <cmath>
 
@@ -15,18 +17,7 @@
 namespace stemdem {
 namespace {
 
-StemMaterial wood(double damping = 0.0) {
-  StemMaterial m;
-  m.youngs_modulus = 12e9;
-  m.shear_modulus = 0.75e9;
-  m.density = 900.0;
-  m.modulus_of_rupture = 50e6;
-  m.elastic_limit = 30e6;
-  m.alpha_nl = 0.2;
-  m.alpha_unld = 1.2;
-  m.damping_normal = m.damping_shear = m.damping_twist = m.damping_bending = damping;
-  return m;
-}
+using test::wood;
 
 Model stem_model(int segments, double length, double radius, double damping = 0.0) {
   Model m;
