@@ -1,14 +1,13 @@
 // Tests of the per-bond record of a run (run/bond_history.hpp) and of the positions kept at the
 // peak load: the table has a row per history row with every bond's |M| and |theta| of the State,
 // large models keep the most loaded bonds, thinning keeps the memory bounded.
-#include "run/bond_history.hpp"
-
 #include <gtest/gtest.h>
 
 #include <string>
 #include <vector>
 
 #include "physics/step.hpp"
+#include "run/bond_history.hpp"
 #include "run/runner.hpp"
 #include "scenario/compile.hpp"
 #include "validation/cases.hpp"

@@ -1,7 +1,7 @@
 // Tests of `stemdem plot` and of the files it draws from: the built-in default is run into a fresh
 // folder, bond_history.csv and shape_at_peak.csv are checked against history.csv, bonds.csv and
-// the stem geometry of summary.json, then the five figures are drawn and checked to be real PNG images of 8 x 5 in at
-// 150 dpi. Skipped only when /usr/bin/python3 cannot import matplotlib.
+// the stem geometry of summary.json, then the five figures are drawn and checked to be real PNG
+// images of 8 x 5 in at 150 dpi. Skipped only when /usr/bin/python3 cannot import matplotlib.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <sys/wait.h>

@@ -13,7 +13,9 @@
 
 #include "physics/timestep.hpp"
 
-// Counts heap allocations of this test binary, to check that a step allocates nothing.
+// Counts heap allocations of this test binary, to check that a step allocates nothing. (GCC
+// cannot see that this operator new and these deletes pair malloc with free.)
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
 static std::atomic<long> g_allocations{0};
 void* operator new(std::size_t size) {
   g_allocations.fetch_add(1, std::memory_order_relaxed);

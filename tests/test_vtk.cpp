@@ -2,8 +2,6 @@
 // (tinyxml2) and an independent base64 decoder, and their counts, array names, types and values
 // are compared with the Model and State they were written from, in binary and in ASCII; a run with
 // [output] vtk_interval writes a .pvd that lists every frame with increasing times.
-#include "io/vtk.hpp"
-
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <tinyxml2.h>
@@ -17,11 +15,11 @@
 #include <fstream>
 #include <map>
 #include <optional>
-#include <regex>
 #include <sstream>
 #include <string>
 #include <vector>
 
+#include "io/vtk.hpp"
 #include "physics/step.hpp"
 #include "run/runner.hpp"
 #include "scenario/compile.hpp"
@@ -41,14 +39,22 @@ std::vector<std::uint8_t> base64_decode(const std::string& text) {
   int bits = 0;
   for (const char c : text) {
     int v = -1;
-    if (c >= 'A' && c <= 'Z') v = c - 'A';
-    else if (c >= 'a' && c <= 'z') v = c - 'a' + 26;
-    else if (c >= '0' && c <= '9') v = c - '0' + 52;
-    else if (c == '+') v = 62;
-    else if (c == '/') v = 63;
-    else if (c == '=') break;
-    else if (std::isspace(static_cast<unsigned char>(c))) continue;
-    else ADD_FAILURE() << "not a base64 character: " << c;
+    if (c >= 'A' && c <= 'Z')
+      v = c - 'A';
+    else if (c >= 'a' && c <= 'z')
+      v = c - 'a' + 26;
+    else if (c >= '0' && c <= '9')
+      v = c - '0' + 52;
+    else if (c == '+')
+      v = 62;
+    else if (c == '/')
+      v = 63;
+    else if (c == '=')
+      break;
+    else if (std::isspace(static_cast<unsigned char>(c)))
+      continue;
+    else
+      ADD_FAILURE() << "not a base64 character: " << c;
     if (v < 0) continue;
     buffer = (buffer << 6) | static_cast<std::uint32_t>(v);
     bits += 6;
@@ -90,11 +96,16 @@ std::vector<double> values_of(const tinyxml2::XMLElement* array) {
   for (std::size_t i = 4; i + width <= bytes.size(); i += width) {
     const std::uint8_t* p = bytes.data() + i;
     const std::uint64_t u = read_le(p, width);
-    if (type == "Float64") out.push_back(std::bit_cast<double>(u));
-    else if (type == "Int64") out.push_back(static_cast<double>(static_cast<std::int64_t>(u)));
-    else if (type == "Int32") out.push_back(static_cast<std::int32_t>(static_cast<std::uint32_t>(u)));
-    else if (type == "UInt8") out.push_back(p[0]);
-    else ADD_FAILURE() << "unexpected type " << type;
+    if (type == "Float64")
+      out.push_back(std::bit_cast<double>(u));
+    else if (type == "Int64")
+      out.push_back(static_cast<double>(static_cast<std::int64_t>(u)));
+    else if (type == "Int32")
+      out.push_back(static_cast<std::int32_t>(static_cast<std::uint32_t>(u)));
+    else if (type == "UInt8")
+      out.push_back(p[0]);
+    else
+      ADD_FAILURE() << "unexpected type " << type;
   }
   return out;
 }
@@ -108,7 +119,8 @@ struct Array {
 std::map<std::string, Array> arrays_in(const tinyxml2::XMLElement* parent) {
   std::map<std::string, Array> out;
   if (parent == nullptr) return out;
-  for (auto* a = parent->FirstChildElement("DataArray"); a; a = a->NextSiblingElement("DataArray")) {
+  for (auto* a = parent->FirstChildElement("DataArray"); a;
+       a = a->NextSiblingElement("DataArray")) {
     Array x;
     x.type = a->Attribute("type");
     x.components = a->IntAttribute("NumberOfComponents", 1);
@@ -143,7 +155,8 @@ Vtp read_vtp(const std::string& text) {
   const auto* poly = root->FirstChildElement("PolyData");
   const auto field = arrays_in(poly->FirstChildElement("FieldData"));
   if (field.count("TimeValue")) v.time = field.at("TimeValue").values.at(0);
-  for (auto* p = poly->FirstChildElement("Piece"); p; p = p->NextSiblingElement("Piece")) ++v.pieces;
+  for (auto* p = poly->FirstChildElement("Piece"); p; p = p->NextSiblingElement("Piece"))
+    ++v.pieces;
   const auto* piece = poly->FirstChildElement("Piece");
   v.points = piece->Int64Attribute("NumberOfPoints", -1);
   v.lines = piece->Int64Attribute("NumberOfLines", -1);
@@ -209,7 +222,8 @@ NodeSelectorSpec node_of(const std::string& stem, int node) {
 
 // A clamped 1 m cantilever of 10 segments with a tip force that bends it past yield.
 ScenarioSpec cantilever(double duration) {
-  ScenarioSpec spec = beam_scenario(validation_wood(), straight_stem("beam", 1.0, 0.08, 10), duration);
+  ScenarioSpec spec =
+      beam_scenario(validation_wood(), straight_stem("beam", 1.0, 0.08, 10), duration);
   SupportSpec clamp;
   clamp.node = node_of("beam", 0);
   clamp.fixed = {Dof::X, Dof::Y, Dof::Z, Dof::RX, Dof::RY, Dof::RZ};
@@ -263,16 +277,16 @@ void expect_matches_state(const Vtp& v, const Model& m, const State& s) {
   const std::vector<std::string> point_names = {"radius", "displacement", "velocity",
                                                 "angular_velocity", "stem"};
   const std::vector<std::string> cell_names = {"normal_force", "shear_force", "bending_moment",
-                                               "utilisation", "yielded", "broken",
-                                               "plastic_work", "stem", "bond"};
+                                               "utilisation",  "yielded",     "broken",
+                                               "plastic_work", "stem",        "bond"};
   for (const auto& n : point_names) ASSERT_TRUE(v.point_data.count(n)) << n;
   for (const auto& n : cell_names) ASSERT_TRUE(v.cell_data.count(n)) << n;
   EXPECT_EQ(v.point_data.size(), point_names.size());
   EXPECT_EQ(v.cell_data.size(), cell_names.size());
   for (const auto& n : {"radius", "displacement", "velocity", "angular_velocity"})
     EXPECT_EQ(v.point_data.at(n).type, "Float64") << n;
-  for (const auto& n : {"normal_force", "shear_force", "bending_moment", "utilisation",
-                        "plastic_work"})
+  for (const auto& n :
+       {"normal_force", "shear_force", "bending_moment", "utilisation", "plastic_work"})
     EXPECT_EQ(v.cell_data.at(n).type, "Float64") << n;
   EXPECT_EQ(v.cell_data.at("yielded").type, "UInt8");
   EXPECT_EQ(v.cell_data.at("broken").type, "UInt8");
@@ -295,7 +309,8 @@ void expect_matches_state(const Vtp& v, const Model& m, const State& s) {
       const std::size_t i = 3 * n + static_cast<std::size_t>(k);
       EXPECT_EQ(xyz.values[i], s.position[n](k)) << "node " << n;
       EXPECT_EQ(v.point_data.at("displacement").values[i],
-                s.position[n](k) - m.node_initial_position[n](k)) << "node " << n;
+                s.position[n](k) - m.node_initial_position[n](k))
+          << "node " << n;
       EXPECT_EQ(v.point_data.at("velocity").values[i], s.velocity[n](k)) << "node " << n;
       EXPECT_EQ(v.point_data.at("angular_velocity").values[i], s.angular_velocity[n](k));
     }
@@ -327,7 +342,8 @@ void expect_matches_state(const Vtp& v, const Model& m, const State& s) {
     EXPECT_EQ(v.cell_data.at("broken").values[b], st.bending.broken ? 1.0 : 0.0);
     EXPECT_EQ(v.cell_data.at("plastic_work").values[b], st.bending.plastic_work);
     EXPECT_EQ(v.cell_data.at("bond").values[b], static_cast<double>(b));
-    EXPECT_EQ(v.cell_data.at("stem").values[b], m.node_stem[static_cast<std::size_t>(m.bonds[b].node_i)]);
+    EXPECT_EQ(v.cell_data.at("stem").values[b],
+              m.node_stem[static_cast<std::size_t>(m.bonds[b].node_i)]);
   }
 }
 
@@ -390,8 +406,8 @@ TEST(Vtp, FormatAttributeOfEveryArrayIsTheOneAsked) {
     const std::string text = vtp_document({stem_piece(sc.model, sc.initial_state)}, 0.0, f);
     tinyxml2::XMLDocument doc;
     ASSERT_EQ(doc.Parse(text.c_str(), text.size()), tinyxml2::XML_SUCCESS);
-    const auto* piece = doc.FirstChildElement("VTKFile")->FirstChildElement("PolyData")
-                            ->FirstChildElement("Piece");
+    const auto* piece =
+        doc.FirstChildElement("VTKFile")->FirstChildElement("PolyData")->FirstChildElement("Piece");
     int count = 0;
     for (const char* group : {"PointData", "CellData", "Points", "Lines"})
       for (auto* a = piece->FirstChildElement(group)->FirstChildElement("DataArray"); a;
@@ -453,7 +469,8 @@ TEST(VtkSeries, PvdListsOneFramePerIntervalWithIncreasingTimesUpToTheLastStep) {
     EXPECT_GT(items[k].time, items[k - 1].time) << "frame " << k;
     if (k + 1 < items.size()) {
       EXPECT_GE(items[k].time, static_cast<double>(k) * interval * (1 - 1e-9)) << "frame " << k;
-      EXPECT_LT(items[k].time, static_cast<double>(k) * interval + dt * (1 + 1e-9)) << "frame " << k;
+      EXPECT_LT(items[k].time, static_cast<double>(k) * interval + dt * (1 + 1e-9))
+          << "frame " << k;
     }
   }
   const auto multiples = static_cast<std::size_t>(std::floor(r.result.end_time / interval + 1e-9));
@@ -475,6 +492,12 @@ TEST(VtkSeries, PvdListsOneFramePerIntervalWithIncreasingTimesUpToTheLastStep) {
                        r.result.final_state);
 }
 
+// stems_NNNNNN.vtp, six digits.
+bool is_frame_name(const std::string& name) {
+  if (name.size() != 16 || name.rfind("stems_", 0) != 0 || name.substr(12) != ".vtp") return false;
+  return name.substr(6, 6).find_first_not_of("0123456789") == std::string::npos;
+}
+
 TEST(VtkSeries, AFreshRunRemovesTheFramesOfAnEarlierRunInTheFolder) {
   const TempDir dir;
   fs::create_directories(dir.path() / "paraview");
@@ -486,7 +509,7 @@ TEST(VtkSeries, AFreshRunRemovesTheFramesOfAnEarlierRunInTheFolder) {
     EXPECT_TRUE(fs::exists(dir.path() / "paraview" / name)) << name << " is not a frame";
   std::size_t frames = 0;
   for (const auto& e : fs::directory_iterator(dir.path() / "paraview"))
-    frames += std::regex_match(e.path().filename().string(), std::regex(R"(stems_[0-9]{6}\.vtp)"));
+    frames += is_frame_name(e.path().filename().string());
   EXPECT_EQ(frames, read_pvd(dir.path() / "paraview" / "stems.pvd").size());
 }
 

@@ -151,7 +151,10 @@ nlohmann::json resolved_inputs_json(const CompiledScenario& sc) {
               {"stems", stems},
               {"constraints", constraints},
               {"loads", loads}};
-  if (sc.probe)
+  if (sc.probe && sc.probe->body >= 0)
+    out["probe"] = {{"body", m.bodies[static_cast<std::size_t>(sc.probe->body)].name},
+                    {"direction", vec_json(sc.probe->direction)}};
+  else if (sc.probe)
     out["probe"] = {{"node", stem_node_name(m, sc.probe->node)},
                     {"direction", vec_json(sc.probe->direction)}};
   return out;

@@ -128,8 +128,7 @@ constexpr const char* vtk_type_name() {
 // Appends the little-endian bytes of v (independent of the host's byte order).
 template <typename T>
 void append_le(std::vector<std::uint8_t>& bytes, T v) {
-  using U = std::make_unsigned_t<
-      std::conditional_t<std::is_floating_point_v<T>, std::int64_t, T>>;
+  using U = std::make_unsigned_t<std::conditional_t<std::is_floating_point_v<T>, std::int64_t, T>>;
   static_assert(sizeof(U) == sizeof(T));
   const U u = std::bit_cast<U>(v);
   for (std::size_t k = 0; k < sizeof(U); ++k)
@@ -145,7 +144,8 @@ std::string encode(const std::vector<T>& values, int components, VtkFormat forma
     if (size > std::numeric_limits<std::uint32_t>::max())
       throw std::runtime_error(fmt::format(
           "a VTK data array of {} bytes does not fit the UInt32 header of the binary format; use "
-          "vtk_format = \"ascii\"", size));
+          "vtk_format = \"ascii\"",
+          size));
     std::vector<std::uint8_t> bytes;
     bytes.reserve(4 + size);
     append_le(bytes, static_cast<std::uint32_t>(size));
@@ -169,11 +169,20 @@ std::string xml_escape(std::string_view text) {
   std::string out;
   for (const char c : text) {
     switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      default:
+        out += c;
     }
   }
   return out;
@@ -213,7 +222,8 @@ void cells(std::string& out, const char* element, const VtkCells& c, std::size_t
   if (c.count() == 0) return;
   for (const std::int64_t i : c.connectivity)
     if (i < 0 || static_cast<std::size_t>(i) >= points)
-      throw std::logic_error(fmt::format("VTK {}: point index {} of {} points", element, i, points));
+      throw std::logic_error(
+          fmt::format("VTK {}: point index {} of {} points", element, i, points));
   fmt::format_to(std::back_inserter(out), "      <{}>\n", element);
   data_array(out, "        ", "connectivity", 1, c.connectivity, format);
   data_array(out, "        ", "offsets", 1, c.offsets, format);
@@ -271,7 +281,8 @@ std::string pvd_document(const std::vector<PvdEntry>& entries) {
 
 std::vector<PvdEntry> parse_pvd(const std::string& text) {
   // Enough XML for what pvd_document writes: one <DataSet .../> per entry.
-  auto attribute = [](std::string_view element, std::string_view name) -> std::optional<std::string> {
+  auto attribute = [](std::string_view element,
+                      std::string_view name) -> std::optional<std::string> {
     const std::string key = fmt::format(" {}=\"", name);
     const std::size_t at = element.find(key);
     if (at == std::string_view::npos) return std::nullopt;
@@ -347,8 +358,8 @@ void VtkSeries::continue_series(Series& series, double before_time) {
   for (PvdEntry& e : parse_pvd(text.str())) {
     // Only the numbered frames of this series, in order, up to the resumed time (a frame at that
     // time was written from the same state).
-    if (e.time > before_time || e.file != fmt::format("{}_{:06d}.vtp", series.kind,
-                                                       series.entries.size()))
+    if (e.time > before_time ||
+        e.file != fmt::format("{}_{:06d}.vtp", series.kind, series.entries.size()))
       break;
     series.entries.push_back(std::move(e));
   }
@@ -387,7 +398,8 @@ void VtkSeries::write_frame(Series& series, const std::vector<VtpPiece>& pieces,
   write_file_atomically((std::filesystem::path(folder_) / file).string(),
                         vtp_document(pieces, time, format_));
   series.entries.push_back({time, file});
-  if (series.entries.size() - series.entries_in_pvd >= std::max<std::size_t>(1, series.entries_in_pvd / 8))
+  if (series.entries.size() - series.entries_in_pvd >=
+      std::max<std::size_t>(1, series.entries_in_pvd / 8))
     write_pvd(series);
 }
 

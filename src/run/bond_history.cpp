@@ -44,7 +44,8 @@ HistoryTable bond_history_table(const Model& m, const State& final_state,
     std::vector<double> peak(bonds, 0.0);  // largest |M| / M_Rupt in the samples
     for (std::size_t r = 0; r < rows; ++r)
       for (std::size_t b = 0; b < bonds; ++b)
-        peak[b] = std::max(peak[b], samples.values[r * width + 1 + 2 * b] / m.bonds[b].bending.m_rupt);
+        peak[b] =
+            std::max(peak[b], samples.values[r * width + 1 + 2 * b] / m.bonds[b].bending.m_rupt);
     auto key = [&](std::size_t b) {
       const BondState& st = final_state.bonds[b];
       return std::tuple(st.bending.broken, peak[b], st.bending.plastic_work);
