@@ -62,24 +62,31 @@ double probe_deflection(const CompiledScenario& sc, const State& s) {
 
 namespace {
 
-// Displacement along gravity (or -z without gravity) of the stem node nearest to where body b
-// started: the stem's deflection at the impact point.
-double deflection_under_body(const Model& m, const State& s, std::size_t b) {
-  if (m.node_count() == 0) return 0.0;
+// The stem node nearest to where body b started: the impact point, found once per run.
+NodeIndex node_under_body(const Model& m, std::size_t b) {
   const Vec3& start = m.body_initial_position[b];
   NodeIndex nearest = 0;
   for (NodeIndex n = 1; n < m.node_count(); ++n)
     if ((m.node_initial_position[n] - start).squaredNorm() <
         (m.node_initial_position[nearest] - start).squaredNorm())
       nearest = n;
+  return nearest;
+}
+
+// Displacement of a node along gravity (or -z without gravity): the stem's deflection there.
+double deflection_along_gravity(const Model& m, const State& s, NodeIndex n) {
   const Vec3 down = m.gravity.norm() > 0.0 ? Vec3(m.gravity.normalized()) : Vec3(-Vec3::UnitZ());
-  return (s.position[nearest] - m.node_initial_position[nearest]).dot(down);
+  return (s.position[n] - m.node_initial_position[n]).dot(down);
 }
 
 // The columns of history.csv and one row of them per sample.
 class HistoryRecorder {
  public:
-  explicit HistoryRecorder(const CompiledScenario& sc) : sc_(sc) {}
+  explicit HistoryRecorder(const CompiledScenario& sc) : sc_(sc) {
+    if (sc.model.node_count() > 0)
+      for (std::size_t b = 0; b < sc.model.bodies.size(); ++b)
+        if (sc.model.bodies[b].free) nodes_under_free_bodies_.push_back(node_under_body(sc.model, b));
+  }
 
   // The table with its columns and no rows.
   HistoryTable empty_table() {
@@ -136,8 +143,7 @@ class HistoryRecorder {
       for (const Vec3* v : {&s.body_contact_force[b], &displacement, &s.body_velocity[b]})
         for (int d = 0; d < 3; ++d) push((*v)(d));
     }
-    for (std::size_t b = 0; b < s.body_position.size(); ++b)
-      if (sc_.model.bodies[b].free) push(deflection_under_body(sc_.model, s, b));
+    for (NodeIndex n : nodes_under_free_bodies_) push(deflection_along_gravity(sc_.model, s, n));
     push(energy_balance_error(s));
     push(static_cast<double>(s.failures.size()));
   }
@@ -149,6 +155,7 @@ class HistoryRecorder {
   }
 
   const CompiledScenario& sc_;
+  std::vector<NodeIndex> nodes_under_free_bodies_;  // one per free body, in body order
   HistoryTable table_;
 };
 
