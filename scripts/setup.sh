@@ -5,8 +5,8 @@ set -euo pipefail
 packages=(
   g++ cmake ninja-build pkg-config
   libeigen3-dev libtomlplusplus-dev libcli11-dev libfmt-dev nlohmann-json3-dev
-  libgtest-dev libgmock-dev libbenchmark-dev
-  libtinyxml2-dev python3-matplotlib
+  libgtest-dev libgmock-dev libbenchmark-dev libnlopt-cxx-dev
+  libtinyxml2-dev python3-matplotlib python3-vtk9
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -34,3 +34,10 @@ target_link_libraries(test_vtk PRIVATE tinyxml2::tinyxml2)
 stemdem_test(test_bond_history)
 stemdem_test(test_plot)
 stemdem_test(test_contact)
+# The ParaView files read by VTK's own readers (python3-vtk9: the readers ParaView uses)
+foreach(example drop_weight_impact press_three_point)
+  add_test(NAME ParaView.VtkReadsTheSeriesOf_${example}
+    COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_paraview.py $<TARGET_FILE:stemdem>
+            ${CMAKE_SOURCE_DIR}/examples/${example}.toml)
+  set_tests_properties(ParaView.VtkReadsTheSeriesOf_${example} PROPERTIES TIMEOUT 300)
+endforeach()

@@ -748,18 +748,28 @@ class Binary : public ::testing::Test {
     return false;
   }
 
-  // Runs the three-point bending example with checkpoints, uninterrupted, into `name`; returns
-  // its wall time.
-  double reference_run(const std::string& name) {
+  // Runs `scenario` with checkpoints, uninterrupted, into `name`; returns its wall time.
+  double reference_run(const std::string& scenario, const std::string& name) {
     const auto start = std::chrono::steady_clock::now();
-    const Outcome o = stemdem({"run", bending(), "--quiet", "--out", name, "--checkpoint-interval", kInterval});
+    const Outcome o = stemdem({"run", scenario, "--quiet", "--out", name, "--checkpoint-interval", kInterval});
     EXPECT_EQ(o.exit_code(), 0) << o.err;
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   }
 
-  // The files of two run folders are those of the same run: every CSV byte for byte, the same
-  // scenario copy, summary.json but for its wall times, the same final State.
+  // The files of two run folders are those of the same run: every CSV and every ParaView file
+  // byte for byte, the same scenario copy, summary.json but for its wall times, the same final
+  // State.
   void expect_same_run(const std::string& a, const std::string& b) const {
+    int paraview = 0;
+    for (const auto& entry : fs::directory_iterator(path(a) / "paraview")) {
+      ++paraview;
+      const fs::path other = path(b) / "paraview" / entry.path().filename();
+      EXPECT_TRUE(read_text(entry.path()) == read_text(other))
+          << "paraview/" << entry.path().filename().string() << " differs";
+    }
+    EXPECT_EQ(paraview, std::distance(fs::directory_iterator(path(b) / "paraview"), fs::directory_iterator{}))
+        << "the same ParaView files";
+    EXPECT_GE(paraview, 10) << "the examples write ParaView frames";
     int csv = 0;
     for (const auto& entry : fs::directory_iterator(path(a))) {
       if (entry.path().extension() != ".csv") continue;
@@ -781,15 +791,15 @@ class Binary : public ::testing::Test {
         << "the final states differ";
   }
 
-  // Interrupts a run of the same with `sig` at a random moment after its first checkpoint, checks
-  // what it leaves, resumes it and compares it with an uninterrupted run.
-  void interrupt_and_resume(int sig) {
-    const double wall = reference_run("whole");
+  // Interrupts a run of `scenario` with `sig` at a random moment after its first checkpoint,
+  // checks what it leaves, resumes it and compares it with an uninterrupted run.
+  void interrupt_and_resume(int sig, const std::string& scenario = bending()) {
+    const double wall = reference_run(scenario, "whole");
     const std::uint64_t seed = test_seed();
     std::cout << "[ seed     ] " << seed << " (STEMDEM_TEST_SEED to replay)\n";
     std::mt19937_64 rng(seed);
     const auto start = std::chrono::steady_clock::now();
-    const Child c = spawn({"run", bending(), "--out", "cut", "--checkpoint-interval", kInterval});
+    const Child c = spawn({"run", scenario, "--out", "cut", "--checkpoint-interval", kInterval});
     ASSERT_TRUE(wait_for(path("cut") / kCheckpointFileName, c));
     const double first = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     const double delay = std::uniform_real_distribution<double>(0.0, std::max(0.0, 0.6 * (wall - first)))(rng);
@@ -836,12 +846,18 @@ class Binary : public ::testing::Test {
 
   // The three-point bending example: about a second, to failure at 0.74 s; 14 checkpoints.
   static std::string bending() { return example("three_point_bending.toml").string(); }
+  // The press test of the same, with cylinder supports and nose: bodies and contacts too.
+  static std::string press() { return example("press_three_point.toml").string(); }
   static constexpr const char* kInterval = "0.05";
   TempDir dir_;
   int calls_ = 0;
 };
 
 TEST_F(Binary, KilledAtARandomMomentAndResumedGivesTheSameFiles) { interrupt_and_resume(SIGKILL); }
+
+TEST_F(Binary, APressTestWithBodiesKilledAndResumedGivesTheSameFiles) {
+  interrupt_and_resume(SIGKILL, press());
+}
 
 TEST_F(Binary, SigtermWritesACheckpointAndOutputsExits143AndResumes) {
   interrupt_and_resume(SIGTERM);
@@ -877,7 +893,7 @@ TEST_F(Binary, ManifestOfACompletedRunAndTheIntervalOfTheScenarioFile) {
   write_text(path("small.toml"), std::string(kSmallScenario) + "checkpoint_interval = 0.004\n");
   Outcome o = stemdem({"run", "small.toml", "--out", "s"});
   ASSERT_EQ(o.exit_code(), 0) << o.err;
-  EXPECT_THAT(o.out, HasSubstr("manifest.json, checkpoint.bin"));
+  EXPECT_THAT(o.out, HasSubstr("manifest.json, scenario.toml, checkpoint.bin"));
   nlohmann::json m = nlohmann::json::parse(read_text(path("s") / "manifest.json"));
   EXPECT_EQ(m["status"], "completed");
   EXPECT_EQ(m["scenario_file"], "small.toml");

@@ -302,6 +302,18 @@ TEST_F(WriteFile, WritesTheTextAndLeavesNoTemporaryFile) {
   EXPECT_EQ(entries(), std::vector<std::string>{"out.csv"});
 }
 
+TEST_F(WriteFile, TheTemporaryFilesOfAKilledWriterAreRemovedAndNothingElse) {
+  for (const char* name : {"history.csv.tmp.1234", "stems_000003.vtp.tmp.77", "keep.csv",
+                           "notes.tmp.txt", "x.tmp.", ".tmp.12", "data.tmp.12a"}) {
+    std::ofstream(dir_ / name) << "partial";
+  }
+  fs::create_directory(dir_ / "folder.tmp.5");  // not a file: kept
+  EXPECT_EQ(remove_interrupted_writes(dir_.string()), 2);
+  EXPECT_EQ(entries(), (std::vector<std::string>{".tmp.12", "data.tmp.12a", "folder.tmp.5",
+                                                 "keep.csv", "notes.tmp.txt", "x.tmp."}));
+  EXPECT_EQ(remove_interrupted_writes((dir_ / "missing").string()), 0);
+}
+
 TEST_F(WriteFile, ReplacesAnExistingFileWhole) {
   const fs::path path = dir_ / "out.csv";
   write_file_atomically(path.string(), std::string(10000, 'x'));

@@ -14,6 +14,8 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <numbers>
+#include <fmt/format.h>
 #include <optional>
 #include <sstream>
 #include <string>
@@ -23,6 +25,7 @@
 #include "physics/step.hpp"
 #include "run/runner.hpp"
 #include "scenario/compile.hpp"
+#include "scenario/parse.hpp"
 #include "validation/cases.hpp"
 
 namespace stemdem {
@@ -136,7 +139,7 @@ struct Vtp {
   double time = -1.0;
   int pieces = 0;
   long points = -1, lines = -1, verts = -1, polys = -1;
-  std::map<std::string, Array> point_data, cell_data, geometry, line_cells;
+  std::map<std::string, Array> point_data, cell_data, geometry, line_cells, vert_cells, poly_cells;
 };
 
 Vtp read_vtp(const std::string& text) {
@@ -166,6 +169,8 @@ Vtp read_vtp(const std::string& text) {
   v.cell_data = arrays_in(piece->FirstChildElement("CellData"));
   v.geometry = arrays_in(piece->FirstChildElement("Points"));
   v.line_cells = arrays_in(piece->FirstChildElement("Lines"));
+  v.vert_cells = arrays_in(piece->FirstChildElement("Verts"));
+  v.poly_cells = arrays_in(piece->FirstChildElement("Polys"));
   return v;
 }
 
@@ -380,7 +385,7 @@ TEST_P(VtpFormat, StemFileHoldsEveryNodeAndBondOfTheState) {
   for (const BondState& b : s.bonds) any_yielded = any_yielded || b.bending.yielded;
   ASSERT_TRUE(any_yielded) << "the test wants both values of the yielded flag";
   ASSERT_GT(s.velocity.back().norm(), 0.0);
-  const std::string text = vtp_document({stem_piece(sc.model, s)}, s.time, GetParam());
+  const std::string text = vtp_document(stem_piece(sc.model, s), s.time, GetParam());
   expect_matches_state(read_vtp(text), sc.model, s);
 }
 
@@ -389,7 +394,7 @@ TEST_P(VtpFormat, BrokenBondsStayAsLinesFlaggedBroken) {
   State s = sc.initial_state;
   while (s.failures.empty() && s.step < sc.step_count) step(sc.model, s);
   ASSERT_TRUE(s.bonds[0].bending.broken);
-  const Vtp v = read_vtp(vtp_document({stem_piece(sc.model, s)}, s.time, GetParam()));
+  const Vtp v = read_vtp(vtp_document(stem_piece(sc.model, s), s.time, GetParam()));
   EXPECT_EQ(v.lines, 1);
   EXPECT_EQ(v.cell_data.at("broken").values, std::vector<double>{1.0});
   expect_matches_state(v, sc.model, s);
@@ -403,7 +408,7 @@ INSTANTIATE_TEST_SUITE_P(Vtk, VtpFormat, ::testing::Values(VtkFormat::Binary, Vt
 TEST(Vtp, FormatAttributeOfEveryArrayIsTheOneAsked) {
   const CompiledScenario sc = compile(cantilever(1.0));
   for (const VtkFormat f : {VtkFormat::Binary, VtkFormat::Ascii}) {
-    const std::string text = vtp_document({stem_piece(sc.model, sc.initial_state)}, 0.0, f);
+    const std::string text = vtp_document(stem_piece(sc.model, sc.initial_state), 0.0, f);
     tinyxml2::XMLDocument doc;
     ASSERT_EQ(doc.Parse(text.c_str(), text.size()), tinyxml2::XML_SUCCESS);
     const auto* piece =
@@ -587,6 +592,236 @@ TEST(VtkSeries, CollectionIsUpToDateDuringTheRun) {
 }
 
 // Resumed from a checkpoint between two frames (6 ms) and at the time of a frame (5 ms).
+// --- Bodies and contacts -----------------------------------------------------------------------
+
+// A sphere dropped on a stem that lies on two cylinder supports, above a ground plane.
+constexpr const char* kBodiesScenario = R"([simulation]
+duration = 0.004
+gravity = [0, 0, -9.81]
+
+[materials.wood]
+youngs_modulus = 13e9
+density = 900
+modulus_of_rupture = 51e6
+elastic_limit_ratio = 0.6
+
+[[stems]]
+name = "stem"
+material = "wood"
+start = [0, 0, 0]
+end = [1.2, 0, 0]
+diameter = 0.08
+segments = 12
+
+[[bodies]]
+name = "left"
+shape = "cylinder"
+material = "steel"
+position = [0.1, 0, -0.06]
+radius = 0.02
+axis = [0, 1, 0]
+length = 0.2
+
+[[bodies]]
+name = "right"
+shape = "cylinder"
+material = "steel"
+position = [1.1, 0, -0.06]
+radius = 0.02
+axis = [0, 1, 0]
+length = 0.2
+
+[[bodies]]
+name = "ground"
+shape = "plane"
+material = "steel"
+position = [0, 0, -0.5]
+normal = [0, 0, 1]
+
+[[bodies]]
+name = "ball"
+shape = "sphere"
+material = "steel"
+position = [0.6, 0, 0.1]
+radius = 0.05
+motion = "free"
+density = 7800
+velocity = [0, 0, -3]
+
+[[contact_laws]]
+materials = ["steel", "wood"]
+law = "linear"
+stiffness = 2e7
+restitution = 0.5
+friction = 0.3
+
+[output]
+vtk_interval = 1e-3
+)";
+
+CompiledScenario bodies_scenario() { return compile(parse_scenario(kBodiesScenario, "bodies.toml")); }
+
+// The state of the bodies scenario once the ball has hit the stem.
+State bodies_state_in_contact(const CompiledScenario& sc) {
+  State s = sc.initial_state;
+  while (s.time < 0.02 && s.contacts.active.size() < 3) step(sc.model, s);
+  return s;
+}
+
+TEST_P(VtpFormat, BodyFileHasASphereVertexAPlaneQuadAndCylinderPrisms) {
+  const CompiledScenario sc = bodies_scenario();
+  const Model& m = sc.model;
+  const State s = bodies_state_in_contact(sc);
+  ASSERT_EQ(m.body_count(), 4);
+  const Vtp v = read_vtp(vtp_document(body_piece(m, s, 3.0), s.time, GetParam()));
+  const long prism_points = 2 * kCylinderSides, prism_faces = kCylinderSides + 2;
+  EXPECT_EQ(v.points, 2 * prism_points + 4 + 1);
+  EXPECT_EQ(v.verts, 1);
+  EXPECT_EQ(v.polys, 2 * prism_faces + 1);
+  EXPECT_EQ(v.lines, 0);
+  const Array& xyz = v.geometry.at("Points");
+  const Array& radius = v.point_data.at("radius");
+  const Array& point_body = v.point_data.at("body");
+  ASSERT_EQ(xyz.values.size(), 3 * static_cast<std::size_t>(v.points));
+  ASSERT_EQ(radius.values.size(), static_cast<std::size_t>(v.points));
+  ASSERT_EQ(v.point_data.at("velocity").values.size(), 3 * static_cast<std::size_t>(v.points));
+  auto point = [&](std::size_t i) { return Vec3(xyz.values[3 * i], xyz.values[3 * i + 1], xyz.values[3 * i + 2]); };
+  for (std::size_t i = 0; i < radius.values.size(); ++i) {
+    const auto b = static_cast<std::size_t>(point_body.values[i]);
+    ASSERT_LT(b, m.bodies.size());
+    const BodyParams& bp = m.bodies[b];
+    const Vec3 x = point(i), c = s.body_position[b];
+    for (int k = 0; k < 3; ++k) EXPECT_EQ(v.point_data.at("velocity").values[3 * i + k], s.body_velocity[b](k));
+    switch (bp.shape) {
+      case BodyShape::Sphere:  // the centre
+        EXPECT_EQ(radius.values[i], bp.radius);
+        EXPECT_EQ(x, c);
+        break;
+      case BodyShape::Plane:  // on the plane, a corner of a 3 m square
+        EXPECT_EQ(radius.values[i], 0.0);
+        EXPECT_NEAR((x - c).dot(bp.axis), 0.0, 1e-12);
+        EXPECT_NEAR(((x - c) - (x - c).dot(bp.axis) * bp.axis - Vec3(0.6, 0, 0)).norm(), 1.5 * std::sqrt(2.0), 1e-12);
+        break;
+      case BodyShape::Cylinder: {  // on the mantle, at an end
+        EXPECT_EQ(radius.values[i], bp.radius);
+        const double along = (x - c).dot(bp.axis);
+        EXPECT_NEAR(std::abs(along), 0.5 * bp.length, 1e-12);
+        EXPECT_NEAR((x - c - along * bp.axis).norm(), bp.radius, 1e-12);
+        break;
+      }
+    }
+  }
+  // The sphere's vertex cell comes first; every cell carries its body's contact force.
+  EXPECT_EQ(v.vert_cells.at("connectivity").values.size(), 1u);
+  const Array& polys = v.poly_cells.at("connectivity");
+  const Array& offsets = v.poly_cells.at("offsets");
+  ASSERT_EQ(offsets.values.size(), static_cast<std::size_t>(v.polys));
+  EXPECT_EQ(offsets.values.back(), static_cast<double>(polys.values.size()));
+  EXPECT_EQ(polys.values.size(), 4u + 2 * (2 * kCylinderSides + 4 * kCylinderSides));
+  const Array& cell_body = v.cell_data.at("body");
+  ASSERT_EQ(cell_body.values.size(), static_cast<std::size_t>(v.verts + v.polys));
+  EXPECT_EQ(m.bodies[static_cast<std::size_t>(cell_body.values[0])].shape, BodyShape::Sphere);
+  bool any_force = false;
+  for (std::size_t c = 0; c < cell_body.values.size(); ++c) {
+    const auto b = static_cast<std::size_t>(cell_body.values[c]);
+    EXPECT_EQ(v.cell_data.at("shape").values[c], static_cast<double>(m.bodies[b].shape));
+    EXPECT_EQ(v.cell_data.at("free").values[c], m.bodies[b].free ? 1.0 : 0.0);
+    for (int k = 0; k < 3; ++k)
+      EXPECT_EQ(v.cell_data.at("contact_force").values[3 * c + k], s.body_contact_force[b](k));
+    any_force = any_force || s.body_contact_force[b].norm() > 0.0;
+  }
+  EXPECT_TRUE(any_force) << "the ball and the supports carry the stem";
+  // The first prism: its two caps (the plane quad comes after both prisms, in body order), then
+  // its sides, each a quad of two neighbouring mantle points at each end.
+  EXPECT_EQ(offsets.values[0], kCylinderSides);
+  EXPECT_EQ(offsets.values[1] - offsets.values[0], kCylinderSides);
+  const auto side = static_cast<std::size_t>(offsets.values[1]);
+  EXPECT_EQ(offsets.values[2] - offsets.values[1], 4.0);
+  const Vec3 a0 = point(static_cast<std::size_t>(polys.values[side])), a1 = point(static_cast<std::size_t>(polys.values[side + 1]));
+  const Vec3 b1 = point(static_cast<std::size_t>(polys.values[side + 2]));
+  EXPECT_NEAR((a1 - a0).norm(), 2 * 0.02 * std::sin(std::numbers::pi / kCylinderSides), 1e-12);
+  EXPECT_NEAR((b1 - a1).norm(), 0.2, 1e-12);
+}
+
+TEST_P(VtpFormat, ContactFileHasAVertexWithItsForcesPerActiveContact) {
+  const CompiledScenario sc = bodies_scenario();
+  const State s = bodies_state_in_contact(sc);
+  const std::vector<Contact>& active = s.contacts.active;
+  ASSERT_GE(active.size(), 3u) << "ball on the stem, stem on both supports";
+  const Vtp v = read_vtp(vtp_document(contact_piece(sc.model, s), s.time, GetParam()));
+  const std::size_t n = active.size();
+  EXPECT_EQ(v.points, static_cast<long>(n));
+  EXPECT_EQ(v.verts, static_cast<long>(n));
+  for (const char* name : {"force", "normal"}) {
+    EXPECT_EQ(v.point_data.at(name).components, 3);
+    ASSERT_EQ(v.point_data.at(name).values.size(), 3 * n);
+  }
+  for (const char* name : {"normal_force", "tangential_force", "overlap", "collider_a", "collider_b"})
+    ASSERT_EQ(v.point_data.at(name).values.size(), n) << name;
+  double normal_sum = 0.0;
+  for (std::size_t k = 0; k < n; ++k) {
+    const Contact& c = active[k];
+    for (int d = 0; d < 3; ++d) {
+      EXPECT_EQ(v.geometry.at("Points").values[3 * k + d], c.point(d));
+      EXPECT_EQ(v.point_data.at("force").values[3 * k + d], c.force(d));
+      EXPECT_EQ(v.point_data.at("normal").values[3 * k + d], c.normal(d));
+    }
+    // The split into normal and tangential parts puts the force back together.
+    const double fn = v.point_data.at("normal_force").values[k];
+    const double ft = v.point_data.at("tangential_force").values[k];
+    EXPECT_NEAR(std::hypot(fn, ft), c.force.norm(), 1e-9 * c.force.norm());
+    EXPECT_GT(fn, 0.0) << "contacts push";
+    EXPECT_EQ(v.point_data.at("overlap").values[k], c.overlap);
+    EXPECT_EQ(v.point_data.at("collider_a").values[k], c.a);
+    EXPECT_EQ(v.point_data.at("collider_b").values[k], c.b);
+    normal_sum += fn;
+  }
+  EXPECT_GT(normal_sum, 0.0);
+}
+
+TEST(VtkSeriesFiles, AScenarioWithBodiesAndContactsWritesThreeCollectionsOfTheSameFrames) {
+  const TempDir dir;
+  const CompiledScenario sc = bodies_scenario();
+  RunOptions options;
+  options.output_dir = dir.path().string();
+  const RunResult r = run(sc, options);
+  EXPECT_EQ(r.paraview_collections,
+            (std::vector<std::string>{"paraview/stems.pvd", "paraview/bodies.pvd", "paraview/contacts.pvd"}));
+  EXPECT_EQ(r.paraview_frames, 5u) << "t = 0, 1, 2, 3, 4 ms";
+  std::vector<double> times;
+  for (const std::string kind : {"stems", "bodies", "contacts"}) {
+    const std::vector<PvdItem> items = read_pvd(dir.path() / "paraview" / (kind + ".pvd"));
+    ASSERT_EQ(items.size(), r.paraview_frames) << kind;
+    for (std::size_t k = 0; k < items.size(); ++k) {
+      EXPECT_EQ(items[k].file, fmt::format("{}_{:06d}.vtp", kind, k));
+      const Vtp v = read_vtp(read_text(dir.path() / "paraview" / items[k].file));
+      EXPECT_EQ(v.time, items[k].time);
+      if (kind == "stems") {
+        times.push_back(items[k].time);
+      } else {
+        EXPECT_EQ(items[k].time, times.at(k)) << kind << " frame " << k;
+      }
+      if (kind == "contacts" && k == 1) {
+        EXPECT_GE(v.points, 2) << "the stem rests on both supports at t = 1 ms";
+      }
+    }
+  }
+  const Vtp last = read_vtp(read_text(dir.path() / "paraview" / "contacts_000004.vtp"));
+  EXPECT_EQ(last.points, static_cast<long>(r.final_state.contacts.active.size()));
+}
+
+TEST(VtkSeriesFiles, AStemOnlyScenarioWritesNoBodyOrContactCollections) {
+  const TempDir dir;
+  ScenarioSpec spec = cantilever(0.002);
+  spec.output.vtk_interval = 1e-3;
+  RunOptions options;
+  options.output_dir = dir.path().string();
+  const RunResult r = run(compile(spec), options);
+  EXPECT_EQ(r.paraview_collections, (std::vector<std::string>{"paraview/stems.pvd"}));
+  EXPECT_FALSE(fs::exists(dir.path() / "paraview" / "bodies.pvd"));
+  EXPECT_FALSE(fs::exists(dir.path() / "paraview" / "contacts.pvd"));
+}
+
 class VtkResume : public ::testing::TestWithParam<double> {};
 
 TEST_P(VtkResume, AResumedRunKeepsTheEarlierFramesAndNumbersOn) {

@@ -3,6 +3,7 @@
 // 130 / 143 a run interrupted by SIGINT / SIGTERM (it wrote a checkpoint to resume from).
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
@@ -160,6 +161,7 @@ int command_run(const RunCommand& cmd) {
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec) throw std::runtime_error(fmt::format("cannot create output folder '{}': {}", dir, ec.message()));
+  remove_interrupted_writes(dir);  // a killed run's half-written files
   if (!resume) {
     write_file_atomically(scenario_copy, text);
     fs::remove(checkpoint_path, ec);
@@ -187,10 +189,11 @@ int command_run(const RunCommand& cmd) {
   options.output_dir = dir;
   install_stop_handlers();
   RunResult r;
+  std::vector<std::string> written;
   try {
     r = checkpoint ? run(sc, std::move(checkpoint->snapshot), options) : run(sc, options);
     if (*bar_drawn) fmt::print(stderr, "\n");
-    write_run_outputs(dir, sc, r);
+    written = write_run_outputs(dir, sc, r);
   } catch (const std::exception& e) {
     if (*bar_drawn) fmt::print(stderr, "\n");
     manifest.status = fmt::format("failed: {}", e.what());
@@ -237,8 +240,13 @@ int command_run(const RunCommand& cmd) {
                e.work_in(), e.kinetic(), e.elastic(), e.plastic_work,
                e.bond_damping + e.local_damping, e.fracture_released,
                energy_balance_error(r.final_state));
-    fmt::print("  wrote {}/summary.json, history.csv, bonds.csv, manifest.json{}\n", dir,
-               interval || r.interrupted ? ", checkpoint.bin" : "");
+    written.emplace_back("manifest.json");
+    written.emplace_back("scenario.toml");
+    if (interval || r.interrupted) written.emplace_back("checkpoint.bin");
+    fmt::print("  wrote in {}/: {}\n", dir, fmt::join(written, ", "));
+    if (!r.paraview_collections.empty())
+      fmt::print("  ParaView: {} frames in {} (open the .pvd files in ParaView)\n",
+                 r.paraview_frames, fmt::join(r.paraview_collections, ", "));
   }
   std::fflush(stdout);
   if (r.interrupted) {

@@ -50,7 +50,7 @@ static_assert(sizeof(HistoryTable) == 3 * 24,
 static_assert(sizeof(BondSamples) == 24 + 16,
               "BondSamples changed: update write_binary/read_binary(BondSamples) in "
               "src/io/checkpoint.cpp, bump kCheckpointFormatVersion, then this size");
-static_assert(sizeof(RunProgress) == sizeof(HistoryTable) + 80 + sizeof(BondSamples) + 24,
+static_assert(sizeof(RunProgress) == sizeof(HistoryTable) + 80 + sizeof(BondSamples) + 2 * 24,
               "RunProgress changed: update write_binary/read_binary(RunProgress) in "
               "src/io/checkpoint.cpp, bump kCheckpointFormatVersion, then this size");
 
@@ -423,6 +423,7 @@ void write_binary(ByteWriter& w, const RunProgress& v) {
   w.f64(v.wall_seconds);
   write_binary(w, v.bond_samples);
   write_binary(w, v.positions_at_peak);
+  write_binary(w, v.vtk_frame_times);
 }
 void read_binary(ByteReader& r, RunProgress& v) {
   read_binary(r, v.history);
@@ -438,6 +439,7 @@ void read_binary(ByteReader& r, RunProgress& v) {
   v.wall_seconds = r.f64();
   read_binary(r, v.bond_samples);
   read_binary(r, v.positions_at_peak);
+  read_binary(r, v.vtk_frame_times);
 }
 
 void write_binary(ByteWriter& w, const RunSnapshot& v) {

@@ -30,7 +30,7 @@
 namespace stemdem {
 
 inline constexpr char kCheckpointMagic[8] = {'S', 'D', 'M', 'C', 'H', 'K', 'P', 'T'};
-inline constexpr std::uint32_t kCheckpointFormatVersion = 1;
+inline constexpr std::uint32_t kCheckpointFormatVersion = 2;
 inline constexpr const char* kCheckpointFileName = "checkpoint.bin";
 
 // FNV-1a 64-bit hash.

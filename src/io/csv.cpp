@@ -5,7 +5,9 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <stdexcept>
+#include <vector>
 #include <unistd.h>
 
 namespace stemdem {
@@ -22,6 +24,21 @@ void write_file_atomically(const std::string& path, const std::string& text) {
     std::remove(tmp.c_str());
     throw std::runtime_error(fmt::format("cannot write '{}': {}", path, reason));
   }
+}
+
+int remove_interrupted_writes(const std::string& folder) {
+  std::error_code ec;
+  std::vector<std::filesystem::path> doomed;
+  for (const auto& e : std::filesystem::directory_iterator(folder, ec)) {
+    const std::string name = e.path().filename().string();
+    const std::size_t tmp = name.rfind(".tmp.");
+    if (tmp != std::string::npos && tmp > 0 && tmp + 5 < name.size() &&
+        name.find_first_not_of("0123456789", tmp + 5) == std::string::npos && e.is_regular_file(ec))
+      doomed.push_back(e.path());
+  }
+  int removed = 0;
+  for (const auto& path : doomed) removed += std::filesystem::remove(path, ec) ? 1 : 0;
+  return removed;
 }
 
 std::string format_number(double v) { return fmt::format("{}", v); }

@@ -8,6 +8,10 @@ namespace stemdem {
 // Writes text to path atomically; throws std::runtime_error naming the path on failure.
 void write_file_atomically(const std::string& path, const std::string& text);
 
+// Removes the temporary files that writers killed before their rename left in `folder`
+// (NAME.tmp.PID); returns how many. Errors are ignored (nothing depends on them).
+int remove_interrupted_writes(const std::string& folder);
+
 // A number as CSV/JSON text: shortest representation that reads back to the same double.
 std::string format_number(double v);
 

@@ -273,18 +273,23 @@ nlohmann::json summary_json(const CompiledScenario& sc, const RunResult& r) {
   return out;
 }
 
-void write_run_outputs(const std::string& dir, const CompiledScenario& sc, const RunResult& r) {
+std::vector<std::string> write_run_outputs(const std::string& dir, const CompiledScenario& sc,
+                                           const RunResult& r) {
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec) throw std::runtime_error(fmt::format("cannot create output folder '{}': {}", dir, ec.message()));
   const std::filesystem::path base(dir);
-  write_file_atomically((base / "history.csv").string(), history_csv(r.history));
-  write_file_atomically((base / "bonds.csv").string(), bonds_csv(sc, r.final_state));
-  write_file_atomically((base / "bond_history.csv").string(), history_csv(r.bond_history));
-  if (!r.positions_at_peak.empty())
-    write_file_atomically((base / "shape_at_peak.csv").string(),
-                          shape_csv(sc.model, r.positions_at_peak));
-  write_file_atomically((base / "summary.json").string(), summary_json(sc, r).dump(2) + "\n");
+  std::vector<std::string> written;
+  auto write = [&](const char* name, const std::string& text) {
+    write_file_atomically((base / name).string(), text);
+    written.emplace_back(name);
+  };
+  write("history.csv", history_csv(r.history));
+  write("bonds.csv", bonds_csv(sc, r.final_state));
+  write("bond_history.csv", history_csv(r.bond_history));
+  if (!r.positions_at_peak.empty()) write("shape_at_peak.csv", shape_csv(sc.model, r.positions_at_peak));
+  write("summary.json", summary_json(sc, r).dump(2) + "\n");  // last: the run's outputs are complete
+  return written;
 }
 
 }  // namespace stemdem

@@ -24,9 +24,10 @@ nlohmann::json bodies_summary_json(const CompiledScenario& scenario, const RunRe
 // The resolved model inputs (materials with defaults, stem geometry, supports, loads).
 nlohmann::json resolved_inputs_json(const CompiledScenario& scenario);
 
-// Creates dir if needed and writes the files atomically: summary.json, history.csv, bonds.csv,
-// bond_history.csv (RunResult::bond_history) and, when there is a peak, shape_at_peak.csv.
-void write_run_outputs(const std::string& dir, const CompiledScenario& scenario,
+// Creates dir if needed and writes the files atomically: history.csv, bonds.csv, bond_history.csv
+// (RunResult::bond_history), when there is a peak shape_at_peak.csv, and last summary.json.
+// Returns the names of the files written, in that order.
+std::vector<std::string> write_run_outputs(const std::string& dir, const CompiledScenario& scenario,
                        const RunResult& result);
 
 }  // namespace stemdem

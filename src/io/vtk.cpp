@@ -6,11 +6,10 @@
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
-#include <fstream>
 #include <iterator>
 #include <limits>
+#include <numbers>
 #include <optional>
-#include <sstream>
 #include <stdexcept>
 
 #include "io/csv.hpp"
@@ -83,6 +82,160 @@ VtpPiece stem_piece(const Model& m, const State& s) {
   p.cell_data.push_back({"plastic_work", 1, std::move(plastic)});
   p.cell_data.push_back({"stem", 1, std::move(bond_stem)});
   p.cell_data.push_back({"bond", 1, std::move(bond_index)});
+  return p;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Rigid bodies and contacts
+
+namespace {
+
+// Two unit vectors that make (u, v, n) a right-handed frame.
+std::pair<Vec3, Vec3> tangent_frame(const Vec3& n) {
+  const Vec3 helper = std::abs(n.x()) < 0.9 ? Vec3::UnitX() : Vec3::UnitY();
+  const Vec3 u = n.cross(helper).normalized();
+  return {u, n.cross(u)};
+}
+
+void push3(std::vector<double>& out, const Vec3& v) { out.insert(out.end(), {v.x(), v.y(), v.z()}); }
+
+}  // namespace
+
+double plane_display_size(const Model& m) {
+  if (m.node_initial_position.empty()) return 1.0;
+  Vec3 lower = m.node_initial_position.front(), upper = lower;
+  for (const Vec3& x : m.node_initial_position) {
+    lower = lower.cwiseMin(x);
+    upper = upper.cwiseMax(x);
+  }
+  return std::max(1.0, 2.0 * (upper - lower).maxCoeff());
+}
+
+VtpPiece body_piece(const Model& m, const State& s, double plane_size) {
+  VtpPiece p;
+  std::vector<double> radius, velocity;
+  std::vector<std::int32_t> point_body;
+  auto add_point = [&](const Vec3& x, double r, std::size_t body) {
+    p.points.push_back(x);
+    radius.push_back(r);
+    push3(velocity, s.body_velocity[body]);
+    point_body.push_back(static_cast<std::int32_t>(body));
+    return static_cast<std::int64_t>(p.points.size() - 1);
+  };
+  // Cell data in VTK's cell order: the vertices (spheres) first, then the polygons.
+  struct CellRows {
+    std::vector<std::int32_t> body;
+    std::vector<std::uint8_t> shape, free;
+    std::vector<double> contact_force;
+    void add(std::size_t b, const BodyParams& bp, const Vec3& f) {
+      body.push_back(static_cast<std::int32_t>(b));
+      shape.push_back(static_cast<std::uint8_t>(bp.shape));
+      free.push_back(bp.free ? 1 : 0);
+      push3(contact_force, f);
+    }
+  } vert_rows, poly_rows;
+
+  Vec3 stems_centre = Vec3::Zero();
+  for (const Vec3& x : m.node_initial_position) stems_centre += x;
+  if (!m.node_initial_position.empty())
+    stems_centre /= static_cast<double>(m.node_initial_position.size());
+
+  for (std::size_t b = 0; b < m.bodies.size(); ++b) {
+    const BodyParams& bp = m.bodies[b];
+    const Vec3& x = s.body_position[b];
+    const Vec3& f = s.body_contact_force[b];
+    switch (bp.shape) {
+      case BodyShape::Sphere: {
+        p.verts.add({add_point(x, bp.radius, b)});
+        vert_rows.add(b, bp, f);
+        break;
+      }
+      case BodyShape::Plane: {
+        const Vec3& n = bp.axis;
+        const Vec3 centre = m.node_initial_position.empty()
+                                ? x
+                                : Vec3(stems_centre - (stems_centre - x).dot(n) * n);
+        const auto [u, v] = tangent_frame(n);
+        const double h = 0.5 * plane_size;
+        const std::int64_t first = add_point(centre - h * u - h * v, 0.0, b);
+        add_point(centre + h * u - h * v, 0.0, b);
+        add_point(centre + h * u + h * v, 0.0, b);
+        add_point(centre - h * u + h * v, 0.0, b);
+        p.polys.add({first, first + 1, first + 2, first + 3});  // counter-clockwise about n
+        poly_rows.add(b, bp, f);
+        break;
+      }
+      case BodyShape::Cylinder: {
+        const Vec3& a = bp.axis;
+        const auto [u, v] = tangent_frame(a);
+        const Vec3 half = 0.5 * bp.length * a;
+        const auto first = static_cast<std::int64_t>(p.points.size());
+        for (const double side : {-1.0, 1.0})
+          for (int k = 0; k < kCylinderSides; ++k) {
+            const double phi = 2.0 * std::numbers::pi * k / kCylinderSides;
+            add_point(x + side * half + bp.radius * (std::cos(phi) * u + std::sin(phi) * v),
+                      bp.radius, b);
+          }
+        const std::int64_t n = kCylinderSides;
+        // The end caps (outward normals: -a at the bottom, +a at the top), then the sides.
+        p.polys.connectivity.reserve(p.polys.connectivity.size() + 2 * n + 4 * n);
+        for (std::int64_t k = n - 1; k >= 0; --k) p.polys.connectivity.push_back(first + k);
+        p.polys.offsets.push_back(static_cast<std::int64_t>(p.polys.connectivity.size()));
+        for (std::int64_t k = 0; k < n; ++k) p.polys.connectivity.push_back(first + n + k);
+        p.polys.offsets.push_back(static_cast<std::int64_t>(p.polys.connectivity.size()));
+        for (std::int64_t k = 0; k < n; ++k) {
+          const std::int64_t next = (k + 1) % n;
+          p.polys.add({first + k, first + next, first + n + next, first + n + k});
+        }
+        for (std::int64_t k = 0; k < n + 2; ++k) poly_rows.add(b, bp, f);
+        break;
+      }
+    }
+  }
+  p.point_data.push_back({"radius", 1, std::move(radius)});
+  p.point_data.push_back({"velocity", 3, std::move(velocity)});
+  p.point_data.push_back({"body", 1, std::move(point_body)});
+
+  auto joined = [](auto first, const auto& second) {
+    first.insert(first.end(), second.begin(), second.end());
+    return first;
+  };
+  p.cell_data.push_back({"body", 1, joined(std::move(vert_rows.body), poly_rows.body)});
+  p.cell_data.push_back({"shape", 1, joined(std::move(vert_rows.shape), poly_rows.shape)});
+  p.cell_data.push_back({"free", 1, joined(std::move(vert_rows.free), poly_rows.free)});
+  p.cell_data.push_back(
+      {"contact_force", 3, joined(std::move(vert_rows.contact_force), poly_rows.contact_force)});
+  return p;
+}
+
+VtpPiece contact_piece(const Model& /*model*/, const State& s) {
+  const std::vector<Contact>& contacts = s.contacts.active;
+  const std::size_t n = contacts.size();
+  VtpPiece p;
+  p.points.reserve(n);
+  std::vector<double> force, normal, normal_force(n), tangential_force(n), overlap(n);
+  force.reserve(3 * n);
+  normal.reserve(3 * n);
+  std::vector<std::int32_t> collider_a(n), collider_b(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    const Contact& c = contacts[k];
+    p.points.push_back(c.point);
+    p.verts.add({static_cast<std::int64_t>(k)});
+    push3(force, c.force);
+    push3(normal, c.normal);
+    normal_force[k] = c.force.dot(c.normal);
+    tangential_force[k] = (c.force - normal_force[k] * c.normal).norm();
+    overlap[k] = c.overlap;
+    collider_a[k] = static_cast<std::int32_t>(c.a);
+    collider_b[k] = static_cast<std::int32_t>(c.b);
+  }
+  p.point_data.push_back({"force", 3, std::move(force)});
+  p.point_data.push_back({"normal", 3, std::move(normal)});
+  p.point_data.push_back({"normal_force", 1, std::move(normal_force)});
+  p.point_data.push_back({"tangential_force", 1, std::move(tangential_force)});
+  p.point_data.push_back({"overlap", 1, std::move(overlap)});
+  p.point_data.push_back({"collider_a", 1, std::move(collider_a)});
+  p.point_data.push_back({"collider_b", 1, std::move(collider_b)});
   return p;
 }
 
@@ -232,7 +385,7 @@ void cells(std::string& out, const char* element, const VtkCells& c, std::size_t
 
 }  // namespace
 
-std::string vtp_document(const std::vector<VtpPiece>& pieces, double time, VtkFormat format) {
+std::string vtp_document(std::span<const VtpPiece> pieces, double time, VtkFormat format) {
   std::string out =
       "<?xml version=\"1.0\"?>\n"
       "<VTKFile type=\"PolyData\" version=\"1.0\" byte_order=\"LittleEndian\" "
@@ -312,10 +465,12 @@ std::vector<PvdEntry> parse_pvd(const std::string& text) {
 // The series of a run
 
 VtkSeries::VtkSeries(const std::string& output_dir, double interval, VtkFormat format,
-                     const Model& model, const State& initial)
+                     const Model& model, const State& initial,
+                     const std::vector<double>& earlier_frame_times)
     : folder_((std::filesystem::path(output_dir) / "paraview").string()),
       interval_(interval),
       format_(format),
+      plane_size_(plane_display_size(model)),
       next_time_(interval) {
   if (!(interval > 0.0)) throw std::invalid_argument("VtkSeries: interval must be > 0");
   std::error_code ec;
@@ -323,21 +478,35 @@ VtkSeries::VtkSeries(const std::string& output_dir, double interval, VtkFormat f
   if (ec)
     throw std::runtime_error(
         fmt::format("cannot create output folder '{}': {}", folder_, ec.message()));
+  series_.push_back({Objects::Stems, "stems", {}, 0});
+  if (model.body_count() > 0) series_.push_back({Objects::Bodies, "bodies", {}, 0});
+  if (!model.contact_laws.empty()) series_.push_back({Objects::Contacts, "contacts", {}, 0});
   next_time_ = (std::floor(initial.time / interval_ + 1e-12) + 1.0) * interval_;
-  if (initial.step > 0)
-    continue_series(stems_, initial.time);
-  else
-    remove_frames(stems_);
-  if (stems_.entries.empty()) {
+  remove_interrupted_writes(folder_);
+  frame_times_ = earlier_frame_times;
+  for (Series& series : series_) {
+    for (const double t : frame_times_)
+      series.entries.push_back({t, fmt::format("{}_{:06d}.vtp", series.kind, series.entries.size())});
+    remove_frames(series, series.entries.size());
+  }
+  if (frame_times_.empty()) {
     write(model, initial);
   } else {
-    last_time_ = stems_.entries.back().time;
+    last_time_ = frame_times_.back();
+    for (Series& series : series_) write_pvd(series);
   }
 }
 
-void VtkSeries::remove_frames(const Series& series) {
+std::vector<std::string> VtkSeries::collections() const {
+  std::vector<std::string> out;
+  for (const Series& series : series_) out.push_back("paraview/" + series.kind + ".pvd");
+  return out;
+}
+
+void VtkSeries::remove_frames(const Series& series, std::size_t first) {
   // The frames of an earlier run in the same folder (a longer one would leave some behind).
   std::error_code ec;
+  std::vector<std::filesystem::path> doomed;
   for (const auto& e : std::filesystem::directory_iterator(folder_, ec)) {
     const std::string name = e.path().filename().string();
     const std::size_t prefix = series.kind.size() + 1;
@@ -345,25 +514,9 @@ void VtkSeries::remove_frames(const Series& series) {
         name.compare(prefix + 6, 4, ".vtp") != 0 ||
         name.find_first_not_of("0123456789", prefix) != prefix + 6 || !e.is_regular_file(ec))
       continue;
-    std::filesystem::remove(e.path(), ec);
+    if (std::stoul(name.substr(prefix, 6)) >= first) doomed.push_back(e.path());
   }
-}
-
-void VtkSeries::continue_series(Series& series, double before_time) {
-  const std::filesystem::path pvd = std::filesystem::path(folder_) / (series.kind + ".pvd");
-  std::ifstream in(pvd, std::ios::binary);
-  if (!in) return;
-  std::ostringstream text;
-  text << in.rdbuf();
-  for (PvdEntry& e : parse_pvd(text.str())) {
-    // Only the numbered frames of this series, in order, up to the resumed time (a frame at that
-    // time was written from the same state).
-    if (e.time > before_time ||
-        e.file != fmt::format("{}_{:06d}.vtp", series.kind, series.entries.size()))
-      break;
-    series.entries.push_back(std::move(e));
-  }
-  series.entries_in_pvd = series.entries.size();
+  for (const auto& path : doomed) std::filesystem::remove(path, ec);
 }
 
 VtkSeries::~VtkSeries() {
@@ -386,17 +539,28 @@ void VtkSeries::sample(const Model& model, const State& state, bool last) {
 }
 
 void VtkSeries::write(const Model& model, const State& state) {
-  write_frame(stems_, {stem_piece(model, state)}, state.time);
-  // Rigid bodies and contacts: further series here, e.g.
-  //   write_frame(bodies_, {sphere_piece(model, state)}, state.time);
+  for (Series& series : series_) {
+    switch (series.objects) {
+      case Objects::Stems:
+        write_frame(series, stem_piece(model, state), state.time);
+        break;
+      case Objects::Bodies:
+        write_frame(series, body_piece(model, state, plane_size_), state.time);
+        break;
+      case Objects::Contacts:
+        write_frame(series, contact_piece(model, state), state.time);
+        break;
+    }
+  }
+  frame_times_.push_back(state.time);
   last_time_ = state.time;
   finished_ = false;
 }
 
-void VtkSeries::write_frame(Series& series, const std::vector<VtpPiece>& pieces, double time) {
+void VtkSeries::write_frame(Series& series, const VtpPiece& piece, double time) {
   const std::string file = fmt::format("{}_{:06d}.vtp", series.kind, series.entries.size());
   write_file_atomically((std::filesystem::path(folder_) / file).string(),
-                        vtp_document(pieces, time, format_));
+                        vtp_document(piece, time, format_));
   series.entries.push_back({time, file});
   if (series.entries.size() - series.entries_in_pvd >=
       std::max<std::size_t>(1, series.entries_in_pvd / 8))
@@ -410,7 +574,7 @@ void VtkSeries::write_pvd(Series& series) {
 }
 
 void VtkSeries::finish() {
-  for (Series* series : {&stems_}) write_pvd(*series);
+  for (Series& series : series_) write_pvd(series);
   finished_ = true;
 }
 

@@ -5,17 +5,18 @@
 // Layout of a run folder DIR:
 //   DIR/paraview/stems.pvd            the collection: open this one in ParaView
 //   DIR/paraview/stems_000000.vtp     one file per output step (t = 0, every interval, last step)
+//   DIR/paraview/bodies.pvd, bodies_*.vtp      the rigid bodies (scenarios with bodies)
+//   DIR/paraview/contacts.pvd, contacts_*.vtp  the active contacts (scenarios with contact laws)
 //
 // Format (VTK XML, version 1.0): inline DataArrays, either base64 ("binary": every array is one
 // base64 stream of a UInt32 byte count followed by the raw little-endian values) or ASCII.
 // Float64 for reals, Int32 / UInt8 for ids and flags, Int64 for connectivity and offsets.
 //
-// The writer is built from pieces so that more kinds of objects can be added: a function per kind
-// returns a VtpPiece (stem_piece below; rigid bodies and contacts can follow as, e.g.,
-// sphere_piece, surface_piece, contact_piece), and VtkSeries::write writes one file series per
-// kind (stems_*.vtp + stems.pvd, bodies_*.vtp + bodies.pvd, ...). All pieces of one file must carry
-// the same arrays (ParaView takes the list of arrays from the first piece).
+// The writer is built from pieces: a function per kind of object returns a VtpPiece (stem_piece,
+// body_piece, contact_piece), and VtkSeries::write writes one file series per kind. All pieces of
+// one file must carry the same arrays (ParaView takes the list of arrays from the first piece).
 #include <cstdint>
+#include <span>
 #include <string>
 #include <variant>
 #include <vector>
@@ -63,8 +64,30 @@ struct VtpPiece {
 // Model::bonds = row of bonds.csv).
 VtpPiece stem_piece(const Model& model, const State& state);
 
+// The rigid bodies, in one piece: a sphere is a vertex at its centre (in ParaView: Glyph filter,
+// glyph type Sphere, scale array `radius`, scale factor 2, since the unit glyph has radius 0.5);
+// a plane is a square quad of side
+// `plane_size` [m] centred on the point of the plane nearest to the stems' centre; a cylinder is a
+// closed prism of kCylinderSides faces. Point data: radius [m] (0 on planes), velocity [m/s],
+// body (index in Model::bodies). Cell data: body (index), shape (0 sphere, 1 plane, 2 cylinder),
+// free (0/1), contact_force [N] (the sum of the contact forces on the body).
+inline constexpr int kCylinderSides = 24;
+VtpPiece body_piece(const Model& model, const State& state, double plane_size);
+// The side of the squares that show planes: twice the largest extent of the stems' initial
+// positions, at least 1 m.
+double plane_display_size(const Model& model);
+
+// The active contacts: a vertex at each contact point (midway in the overlap). Point data:
+// force [N] (vector, on the first collider, `a`), normal [-] (unit, from b to a), normal_force [N]
+// (force·normal), tangential_force [N] (magnitude), overlap [m], collider_a, collider_b (ids as in
+// physics/contact_state.hpp: segments [0, B), nodes B + node, bodies B + N + body).
+VtpPiece contact_piece(const Model& model, const State& state);
+
 // A PolyData document of the pieces; `time` [s] is stored as the TimeValue field.
-std::string vtp_document(const std::vector<VtpPiece>& pieces, double time, VtkFormat format);
+std::string vtp_document(std::span<const VtpPiece> pieces, double time, VtkFormat format);
+inline std::string vtp_document(const VtpPiece& piece, double time, VtkFormat format) {
+  return vtp_document(std::span<const VtpPiece>(&piece, 1), time, format);
+}
 
 struct PvdEntry {
   double time = 0.0;  // [s]
@@ -83,14 +106,18 @@ std::string base64_encode(const std::uint8_t* data, std::size_t size);
 // collections. The .pvd is also rewritten during the run (after every frame while there are few,
 // then each time the list grew by an eighth), so that a running or killed run can be opened.
 // Files are written atomically. Writing allocates (it is not part of a step).
+//
+// Resuming: the times of the frames written so far are part of a run's checkpoint
+// (RunProgress::vtk_frame_times, from frame_times()). A series built with them numbers on from
+// them, rewrites the collections with exactly those frames and removes the later frames a killed
+// run left behind, so that the folder ends up byte for byte that of the uninterrupted run.
 class VtkSeries {
  public:
-  // Creates OUTPUT_DIR/paraview, removes the frames an earlier run left there and writes the
-  // frame of `initial`. A resumed run (initial.step > 0)
-  // instead keeps the frames of an existing .pvd up to initial.time and numbers on from them (the
-  // output is then the same as that of the run without the interruption).
+  // Creates OUTPUT_DIR/paraview. With no `earlier_frame_times` (a new run): removes the frames an
+  // earlier run left there and writes the frame of `initial`. Otherwise (a resumed run) continues
+  // the series whose frames were at `earlier_frame_times`.
   VtkSeries(const std::string& output_dir, double interval, VtkFormat format, const Model& model,
-            const State& initial);
+            const State& initial, const std::vector<double>& earlier_frame_times = {});
   VtkSeries(const VtkSeries&) = delete;
   VtkSeries& operator=(const VtkSeries&) = delete;
   // Writes the collections if finish() was not called (a run that threw: what was written so far
@@ -105,25 +132,33 @@ class VtkSeries {
   void finish();
 
   const std::string& folder() const { return folder_; }  // OUTPUT_DIR/paraview
-  const std::vector<PvdEntry>& stem_entries() const { return stems_.entries; }
+  const std::vector<PvdEntry>& stem_entries() const { return series_.front().entries; }
+  // The simulated times of the frames written so far [s] (the same for every series).
+  const std::vector<double>& frame_times() const { return frame_times_; }
+  // The .pvd files written, relative to output_dir ("paraview/stems.pvd", ...).
+  std::vector<std::string> collections() const;
 
  private:
+  enum class Objects { Stems, Bodies, Contacts };
   struct Series {
+    Objects objects = Objects::Stems;
     std::string kind;  // file stem: "stems" -> stems_000000.vtp, stems.pvd
     std::vector<PvdEntry> entries;
     std::size_t entries_in_pvd = 0;  // entries when the .pvd was last written
   };
-  void write_frame(Series& series, const std::vector<VtpPiece>& pieces, double time);
+  void write_frame(Series& series, const VtpPiece& piece, double time);
   void write_pvd(Series& series);
-  void continue_series(Series& series, double before_time);
-  void remove_frames(const Series& series);
+  // Removes the frames of `series` numbered `first` and above (left by an earlier run).
+  void remove_frames(const Series& series, std::size_t first);
 
   std::string folder_;
   double interval_;
   VtkFormat format_;
+  double plane_size_;  // [m]
   double next_time_;
   double last_time_ = -1.0;  // time of the last frame written
-  Series stems_{"stems", {}, 0};
+  std::vector<Series> series_;  // stems, then bodies and contacts when the model has them
+  std::vector<double> frame_times_;
   bool finished_ = false;
 };
 

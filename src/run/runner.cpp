@@ -239,8 +239,10 @@ RunResult run(const CompiledScenario& sc, RunSnapshot from, const RunOptions& op
   };
   double next_checkpoint = checkpoint_interval > 0.0 ? next_multiple(s.time)
                                                      : std::numeric_limits<double>::infinity();
+  std::optional<VtkSeries> vtk;  // (constructed below, read when saving)
   auto save_checkpoint = [&] {
     p.wall_seconds = wall_now();
+    if (vtk) p.vtk_frame_times = vtk->frame_times();
     options.on_checkpoint(from);
     p.wall_seconds = wall_before;
   };
@@ -249,9 +251,9 @@ RunResult run(const CompiledScenario& sc, RunSnapshot from, const RunOptions& op
   auto rate_wall = wall_start;
   double rate = 0.0;  // [steps/s]
   // ParaView frames: at the start, every vtk_interval and at the last step (io/vtk.hpp).
-  std::optional<VtkSeries> vtk;
   if (sc.spec.output.vtk_interval && !options.output_dir.empty())
-    vtk.emplace(options.output_dir, *sc.spec.output.vtk_interval, sc.spec.output.vtk_format, m, s);
+    vtk.emplace(options.output_dir, *sc.spec.output.vtk_interval, sc.spec.output.vtk_format, m, s,
+                p.vtk_frame_times);
 
   // The state at t = 0 is left out of the peak: a drive that starts at speed needs an impulsive
   // reaction m v / dt there, which is no load the specimen carries.
@@ -323,11 +325,15 @@ RunResult run(const CompiledScenario& sc, RunSnapshot from, const RunOptions& op
     }
   }
   check_stability(s);
+  // The checkpoint first: a frame written below where an interrupted run stopped is one the
+  // uninterrupted run does not have, so it is not in the checkpoint's list of frames.
+  if (options.on_checkpoint && (result.interrupted || checkpoint_interval > 0.0)) save_checkpoint();
   if (vtk) {
     vtk->sample(m, s, /*last=*/true);  // also where an interrupted run stopped
     vtk->finish();
+    result.paraview_collections = vtk->collections();
+    result.paraview_frames = vtk->frame_times().size();
   }
-  if (options.on_checkpoint && (result.interrupted || checkpoint_interval > 0.0)) save_checkpoint();
   result.steps = s.step;
   result.end_time = s.time;
   result.stopped_after_failure = p.stopped_after_failure;

@@ -43,6 +43,7 @@ struct RunProgress {
   double wall_seconds = 0.0;        // [s] wall time of the earlier parts of a resumed run
   BondSamples bond_samples;         // |M| and |theta| of every bond at the history rows
   std::vector<Vec3> positions_at_peak;  // [m] node positions at peak_load (empty: no peak yet)
+  std::vector<double> vtk_frame_times;  // [s] of the ParaView frames written so far (io/vtk.hpp)
 };
 
 // A point of a run that it can continue from: the state and the runner's progress.
@@ -97,6 +98,8 @@ struct RunResult {
   std::int64_t start_step = 0;        // the step it started from (> 0: a resumed run)
   HistoryTable bond_history;          // bond_history.csv: time, M_k, theta_k (bond_history.hpp)
   std::vector<Vec3> positions_at_peak;  // [m] node positions at the peak load (empty: no probe)
+  std::vector<std::string> paraview_collections;  // the .pvd files written, relative to output_dir
+  std::size_t paraview_frames = 0;                // frames in each of them
 };
 
 // Throws SimulationError if the run becomes unstable (NaN, or energy appearing from nowhere).
