@@ -12,25 +12,18 @@
 #include "scenario/compile.hpp"
 #include "validation/cases.hpp"
 
+#include "physics_fixtures.hpp"
+
 namespace stemdem {
 namespace {
 
-NodeSelectorSpec node_of(const std::string& stem, int node) {
-  NodeSelectorSpec s;
-  s.stem = stem;
-  s.node = node;
-  return s;
-}
+using test::clamped_beam;
+using test::node_of;
 
 // A clamped cantilever of `segments` segments; its tip is pushed down 4 mm and on the way back up
 // at the end, so the peak of the probe load comes before the end.
 ScenarioSpec cantilever_pushed(int segments, double duration) {
-  ScenarioSpec spec =
-      beam_scenario(validation_wood(), straight_stem("beam", 1.0, 0.08, segments), duration);
-  SupportSpec clamp;
-  clamp.node = node_of("beam", 0);
-  clamp.fixed = {Dof::X, Dof::Y, Dof::Z, Dof::RX, Dof::RY, Dof::RZ};
-  spec.supports.push_back(clamp);
+  ScenarioSpec spec = clamped_beam(segments, duration);
   MotionSpec push;
   push.node = node_of("beam", -1);
   push.dof = Dof::Z;

@@ -11,23 +11,19 @@
 // replay one.
 #include "io/checkpoint.hpp"
 
-#include <fcntl.h>
 #include <fmt/format.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>
-#include <unistd.h>
 
 #include <chrono>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <random>
-#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -40,6 +36,9 @@
 #include "scenario/default_scenario.hpp"
 #include "scenario/parse.hpp"
 
+#include "physics_fixtures.hpp"
+#include "test_support.hpp"
+
 namespace stemdem {
 namespace {
 
@@ -47,77 +46,21 @@ namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 using ::testing::StartsWith;
 
-std::string read_text(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-void write_text(const fs::path& path, const std::string& text) {
-  std::ofstream out(path, std::ios::binary);
-  out << text;
-}
+using test::Child;
+using test::example_path;
+using test::finish;
+using test::kSmallScenario;
+using test::Outcome;
+using test::read_text;
+using test::TempDir;
+using test::write_text;
 
 std::uint64_t test_seed() {
   if (const char* env = std::getenv("STEMDEM_TEST_SEED")) return std::strtoull(env, nullptr, 10);
   return std::random_device{}();
 }
 
-// A temporary folder, removed at the end of the test.
-class TempDir {
- public:
-  TempDir() {
-    std::string pattern = (fs::temp_directory_path() / "stemdem_checkpoint_XXXXXX").string();
-    if (::mkdtemp(pattern.data()) == nullptr) throw std::runtime_error("mkdtemp failed");
-    path_ = pattern;
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  const fs::path& path() const { return path_; }
-
- private:
-  fs::path path_;
-};
-
 // --- Scenarios -----------------------------------------------------------------------------------
-
-// A small cantilever: a fraction of a second to run.
-constexpr const char* kSmallScenario = R"([simulation]
-duration = 0.01
-gravity = [0, 0, 0]
-
-[materials.spruce]
-youngs_modulus = 13e9
-density = 900
-modulus_of_rupture = 51e6
-elastic_limit_ratio = 0.6
-
-[[stems]]
-name = "stem"
-material = "spruce"
-start = [0, 0, 0]
-end = [1, 0, 0]
-diameter = 0.08
-segments = 10
-
-[[supports]]
-stem = "stem"
-node = 0
-fixed = ["all"]
-
-[[loads]]
-stem = "stem"
-node = -1
-force = [0, 0, -100]
-
-[output]
-probe = { stem = "stem", node = -1 }
-)";
 
 std::string replaced(std::string text, const std::string& from, const std::string& to) {
   const std::size_t at = text.find(from);
@@ -125,13 +68,11 @@ std::string replaced(std::string text, const std::string& from, const std::strin
   return text.replace(at, from.size(), to);
 }
 
-fs::path example(const std::string& name) { return fs::path(STEMDEM_SOURCE_DIR) / "examples" / name; }
-
 // The three-point bending example, coarser (10 segments: a quarter of the work), with Cundall
 // damping and a ramped side load so that every array of the State is in use. It yields, is
 // unloaded and reloaded, and breaks: every field of the runner's progress changes.
 std::string rich_scenario() {
-  std::string text = read_text(example("three_point_bending.toml"));
+  std::string text = read_text(example_path("three_point_bending.toml"));
   text = replaced(text, "segments = 20", "segments = 10");
   text = replaced(text, "local_damping = 0.0 ", "local_damping = 0.02 ");
   text = replaced(text, "[output]", R"([[loads]]
@@ -638,7 +579,7 @@ TEST(Resume, ThreePointBendingStoppedAnywhereIsBitIdenticalToTheWholeRun) {
 TEST(Resume, DropWeightImpactStoppedAnywhereIsBitIdenticalToTheWholeRun) {
   // Rigid bodies and contacts: during the impact (contact from the start, for about half of the
   // run), and during the rebound.
-  const std::string text = read_text(example("drop_weight_impact.toml"));
+  const std::string text = read_text(example_path("drop_weight_impact.toml"));
   const RunResult whole = run(compile_text(text));
   ASSERT_FALSE(whole.final_state.body_position.empty());
   expect_resumed_anywhere_as_whole(text, {0.1, 0.3, 0.8});
@@ -683,52 +624,12 @@ TEST(Determinism, TheSameScenarioGivesBitIdenticalOutputsRunAfterRun) {
 
 // --- The real binary --------------------------------------------------------------------------------
 
-struct Outcome {
-  int status = 0;  // as from waitpid
-  std::string out, err;
-  bool exited() const { return WIFEXITED(status); }
-  int exit_code() const { return WIFEXITED(status) ? WEXITSTATUS(status) : -1; }
-};
-
 class Binary : public ::testing::Test {
  protected:
-  struct Child {
-    pid_t pid = -1;
-    fs::path out, err;
-  };
-
   // Starts `stemdem ARGS` in the temporary folder, stdout and stderr to files there.
-  Child spawn(const std::vector<std::string>& args) {
-    Child c;
-    const int n = calls_++;
-    c.out = dir_.path() / fmt::format("stdout{}.txt", n);
-    c.err = dir_.path() / fmt::format("stderr{}.txt", n);
-    std::vector<std::string> all = {STEMDEM_BINARY};
-    all.insert(all.end(), args.begin(), args.end());
-    std::vector<char*> argv;
-    for (std::string& a : all) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    c.pid = ::fork();
-    if (c.pid == 0) {
-      if (::chdir(dir_.path().c_str()) != 0) ::_exit(126);
-      const int out = ::open(c.out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-      const int err = ::open(c.err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-      if (out < 0 || err < 0 || ::dup2(out, 1) < 0 || ::dup2(err, 2) < 0) ::_exit(126);
-      ::execv(argv[0], argv.data());
-      ::_exit(127);
-    }
-    return c;
-  }
+  Child spawn(const std::vector<std::string>& args) const { return test::spawn_stemdem(dir_.path(), args); }
 
-  static Outcome finish(const Child& c) {
-    Outcome o;
-    ::waitpid(c.pid, &o.status, 0);
-    o.out = read_text(c.out);
-    o.err = read_text(c.err);
-    return o;
-  }
-
-  Outcome stemdem(const std::vector<std::string>& args) { return finish(spawn(args)); }
+  Outcome stemdem(const std::vector<std::string>& args) const { return test::run_stemdem(dir_.path(), args); }
 
   fs::path path(const std::string& name) const { return dir_.path() / name; }
 
@@ -845,12 +746,11 @@ class Binary : public ::testing::Test {
   }
 
   // The three-point bending example: about a second, to failure at 0.74 s; 14 checkpoints.
-  static std::string bending() { return example("three_point_bending.toml").string(); }
+  static std::string bending() { return example_path("three_point_bending.toml").string(); }
   // The press test of the same, with cylinder supports and nose: bodies and contacts too.
-  static std::string press() { return example("press_three_point.toml").string(); }
+  static std::string press() { return example_path("press_three_point.toml").string(); }
   static constexpr const char* kInterval = "0.05";
   TempDir dir_;
-  int calls_ = 0;
 };
 
 TEST_F(Binary, KilledAtARandomMomentAndResumedGivesTheSameFiles) { interrupt_and_resume(SIGKILL); }

@@ -2,118 +2,41 @@
 // folder, its exit code, stdout, stderr and the files it writes.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
 #include <algorithm>
-#include <cstdlib>
 #include <filesystem>
-#include <fstream>
 #include <nlohmann/json.hpp>
 #include <set>
-#include <sstream>
 #include <string>
 #include <vector>
 
-namespace {
+#include "physics_fixtures.hpp"
+#include "test_support.hpp"
 
-// The quasi-static three-point test (to failure): the default run is the drop-weight impact.
-std::string three_point_example() {
-  return std::string(STEMDEM_SOURCE_DIR) + "/examples/three_point_bending.toml";
-}
+namespace {
 
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
+using stemdem::test::cells_of;
+using stemdem::test::example_path;
+using stemdem::test::kSmallScenario;
+using stemdem::test::lines_of;
+using stemdem::test::Outcome;
+using stemdem::test::read_text;
+using stemdem::test::run_stemdem;
+using stemdem::test::TempDir;
+using stemdem::test::write_text;
 
-struct Outcome {
-  int exit_code = -1;
-  std::string out;  // stdout
-  std::string err;  // stderr
-};
-
-std::string read_text(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
+// The quasi-static three-point test (to failure): the default run is the drop-weight impact.
+std::string three_point_example() {
+  return example_path("three_point_bending.toml").string();
 }
-
-void write_text(const fs::path& path, const std::string& text) {
-  std::ofstream out(path, std::ios::binary);
-  out << text;
-}
-
-std::vector<std::string> lines_of(const std::string& text) {
-  std::vector<std::string> out;
-  std::istringstream in(text);
-  for (std::string line; std::getline(in, line);) out.push_back(line);
-  return out;
-}
-
-std::vector<std::string> cells_of(const std::string& line) {
-  std::vector<std::string> out;
-  std::string cell;
-  std::istringstream in(line);
-  while (std::getline(in, cell, ',')) out.push_back(cell);
-  if (!line.empty() && line.back() == ',') out.emplace_back();
-  return out;
-}
-
-// A small cantilever with a probe: a fraction of a second to run.
-constexpr const char* kSmallScenario = R"([simulation]
-duration = 0.01
-gravity = [0, 0, 0]
-
-[materials.spruce]
-youngs_modulus = 13e9
-density = 900
-modulus_of_rupture = 51e6
-elastic_limit_ratio = 0.6
-
-[[stems]]
-name = "stem"
-material = "spruce"
-start = [0, 0, 0]
-end = [1, 0, 0]
-diameter = 0.08
-segments = 10
-
-[[supports]]
-stem = "stem"
-node = 0
-fixed = ["all"]
-
-[[loads]]
-stem = "stem"
-node = -1
-force = [0, 0, -100]
-
-[output]
-probe = { stem = "stem", node = -1 }
-)";
 
 class Cli : public ::testing::Test {
  protected:
-  void SetUp() override {
-    std::string pattern = (fs::temp_directory_path() / "stemdem_cli_XXXXXX").string();
-    ASSERT_NE(::mkdtemp(pattern.data()), nullptr);
-    dir_ = pattern;
-  }
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
-  }
-
   // Runs `stemdem ARGS` in the temporary folder, stdout and stderr captured to files there.
-  Outcome stemdem(const std::string& args) const {
-    const fs::path out = dir_ / "stdout.txt", err = dir_ / "stderr.txt";
-    const std::string command = "cd '" + dir_.string() + "' && '" + std::string(STEMDEM_BINARY) +
-                                "' " + args + " >'" + out.string() + "' 2>'" + err.string() + "'";
-    const int status = std::system(command.c_str());
-    Outcome o;
-    o.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    o.out = read_text(out);
-    o.err = read_text(err);
-    return o;
+  Outcome stemdem(const std::vector<std::string>& args) const {
+    return run_stemdem(dir_, args);
   }
 
   fs::path write_scenario(const std::string& name, const std::string& text) const {
@@ -122,14 +45,15 @@ class Cli : public ::testing::Test {
     return path;
   }
 
-  fs::path dir_;
+  const TempDir temp_;
+  const fs::path dir_ = temp_.path();
 };
 
 // --- stemdem run: the built-in default ------------------------------------------------------
 
 TEST_F(Cli, QuietRunOfDefaultWritesTheThreeFilesAndPrintsNothing) {
-  const Outcome o = stemdem("run --quiet --out result");
-  ASSERT_EQ(o.exit_code, 0) << o.err;
+  const Outcome o = stemdem({"run", "--quiet", "--out", "result"});
+  ASSERT_EQ(o.exit_code(), 0) << o.err;
   EXPECT_EQ(o.out, "");
   EXPECT_EQ(o.err, "");
   for (const char* file : {"summary.json", "history.csv", "bonds.csv"})
@@ -137,7 +61,7 @@ TEST_F(Cli, QuietRunOfDefaultWritesTheThreeFilesAndPrintsNothing) {
 }
 
 TEST_F(Cli, SummaryJsonOfDefaultHasEveryKeyAndRecordsTheFailure) {
-  ASSERT_EQ(stemdem("run '" + three_point_example() + "' --quiet --out result").exit_code, 0);
+  ASSERT_EQ(stemdem({"run", three_point_example(), "--quiet", "--out", "result"}).exit_code(), 0);
   const nlohmann::json j = nlohmann::json::parse(read_text(dir_ / "result" / "summary.json"));
   for (const char* key : {"inputs", "time_step", "steps", "wall_time", "peak_load",
                           "elastic_stiffness", "failures", "energy", "stemdem_version"})
@@ -164,7 +88,7 @@ TEST_F(Cli, SummaryJsonOfDefaultHasEveryKeyAndRecordsTheFailure) {
 }
 
 TEST_F(Cli, HistoryCsvOfDefaultHasUnitsInEveryHeaderCellAndFullRows) {
-  ASSERT_EQ(stemdem("run '" + three_point_example() + "' --quiet --out result").exit_code, 0);
+  ASSERT_EQ(stemdem({"run", three_point_example(), "--quiet", "--out", "result"}).exit_code(), 0);
   const std::vector<std::string> lines = lines_of(read_text(dir_ / "result" / "history.csv"));
   ASSERT_GE(lines.size(), 3u);
   const std::vector<std::string> header = cells_of(lines[0]);
@@ -177,7 +101,7 @@ TEST_F(Cli, HistoryCsvOfDefaultHasUnitsInEveryHeaderCellAndFullRows) {
 }
 
 TEST_F(Cli, BondsCsvOfDefaultHasOneRowPerBond) {
-  ASSERT_EQ(stemdem("run '" + three_point_example() + "' --quiet --out result").exit_code, 0);
+  ASSERT_EQ(stemdem({"run", three_point_example(), "--quiet", "--out", "result"}).exit_code(), 0);
   const std::vector<std::string> lines = lines_of(read_text(dir_ / "result" / "bonds.csv"));
   ASSERT_FALSE(lines.empty());
   const std::size_t columns = cells_of(lines[0]).size();
@@ -191,8 +115,8 @@ TEST_F(Cli, BondsCsvOfDefaultHasOneRowPerBond) {
 
 TEST_F(Cli, RunWithoutQuietPrintsASummaryWithThePeakLoad) {
   const fs::path scenario = write_scenario("small.toml", kSmallScenario);
-  const Outcome o = stemdem("run '" + scenario.string() + "' --out result");
-  ASSERT_EQ(o.exit_code, 0) << o.err;
+  const Outcome o = stemdem({"run", scenario.string(), "--out", "result"});
+  ASSERT_EQ(o.exit_code(), 0) << o.err;
   EXPECT_THAT(o.out, HasSubstr("peak load"));
   EXPECT_THAT(o.out, HasSubstr("summary.json"));
   EXPECT_TRUE(fs::is_regular_file(dir_ / "result" / "summary.json"));
@@ -209,8 +133,8 @@ TEST_F(Cli, MisspeltKeyExitsWith2NamingFileLineAndTheRightKey) {
   const auto newlines = std::count(text.begin(), text.begin() + static_cast<long>(at), '\n');
   const int line = 1 + static_cast<int>(newlines);
   const fs::path scenario = write_scenario("typo.toml", text);
-  const Outcome o = stemdem("run '" + scenario.string() + "' --out result");
-  EXPECT_EQ(o.exit_code, 2);
+  const Outcome o = stemdem({"run", scenario.string(), "--out", "result"});
+  EXPECT_EQ(o.exit_code(), 2);
   EXPECT_THAT(o.err, HasSubstr(scenario.string() + ":" + std::to_string(line) + ":"));
   EXPECT_THAT(o.err, HasSubstr("diameterr"));
   EXPECT_THAT(o.err, HasSubstr("did you mean 'diameter'"));
@@ -219,24 +143,24 @@ TEST_F(Cli, MisspeltKeyExitsWith2NamingFileLineAndTheRightKey) {
 
 TEST_F(Cli, MissingScenarioFileExitsWith2NamingIt) {
   const std::string missing = (dir_ / "no_such_file.toml").string();
-  const Outcome o = stemdem("run '" + missing + "'");
-  EXPECT_EQ(o.exit_code, 2);
+  const Outcome o = stemdem({"run", missing});
+  EXPECT_EQ(o.exit_code(), 2);
   EXPECT_THAT(o.err, HasSubstr(missing));
 }
 
 TEST_F(Cli, UnknownOptionExitsWith2) {
-  EXPECT_EQ(stemdem("run --no-such-option").exit_code, 2);
-  EXPECT_EQ(stemdem("validate --no-such-option").exit_code, 2);
+  EXPECT_EQ(stemdem({"run", "--no-such-option"}).exit_code(), 2);
+  EXPECT_EQ(stemdem({"validate", "--no-such-option"}).exit_code(), 2);
 }
 
 TEST_F(Cli, MissingOrUnknownCommandExitsWith2) {
-  EXPECT_EQ(stemdem("").exit_code, 2);
-  EXPECT_EQ(stemdem("simulate").exit_code, 2);
+  EXPECT_EQ(stemdem({}).exit_code(), 2);
+  EXPECT_EQ(stemdem({"simulate"}).exit_code(), 2);
 }
 
 TEST_F(Cli, UnknownValidationGroupExitsWith2) {
-  const Outcome o = stemdem("validate --group no_such_group");
-  EXPECT_EQ(o.exit_code, 2);
+  const Outcome o = stemdem({"validate", "--group", "no_such_group"});
+  EXPECT_EQ(o.exit_code(), 2);
   EXPECT_THAT(o.err, HasSubstr("no_such_group"));
 }
 
@@ -244,8 +168,8 @@ TEST_F(Cli, TimeStepAboveStabilityLimitExitsWith2) {
   std::string text = kSmallScenario;
   text.replace(text.find("duration = 0.01"), 15, "duration = 0.01\ntime_step = 0.001");
   const fs::path scenario = write_scenario("big_step.toml", text);
-  const Outcome o = stemdem("run '" + scenario.string() + "' --out result");
-  EXPECT_EQ(o.exit_code, 2);
+  const Outcome o = stemdem({"run", scenario.string(), "--out", "result"});
+  EXPECT_EQ(o.exit_code(), 2);
   EXPECT_THAT(o.err, HasSubstr("stability limit"));
   EXPECT_THAT(o.err, HasSubstr("simulation.time_step"));
 }
@@ -253,16 +177,16 @@ TEST_F(Cli, TimeStepAboveStabilityLimitExitsWith2) {
 // --- Help ------------------------------------------------------------------------------------
 
 TEST_F(Cli, HelpOfRunExits0AndListsItsOptions) {
-  const Outcome o = stemdem("run --help");
-  EXPECT_EQ(o.exit_code, 0);
+  const Outcome o = stemdem({"run", "--help"});
+  EXPECT_EQ(o.exit_code(), 0);
   EXPECT_THAT(o.out, HasSubstr("--out"));
   EXPECT_THAT(o.out, HasSubstr("--quiet"));
   EXPECT_THAT(o.out, HasSubstr("scenario"));
 }
 
 TEST_F(Cli, HelpOfValidateExits0AndListsItsOptions) {
-  const Outcome o = stemdem("validate --help");
-  EXPECT_EQ(o.exit_code, 0);
+  const Outcome o = stemdem({"validate", "--help"});
+  EXPECT_EQ(o.exit_code(), 0);
   EXPECT_THAT(o.out, HasSubstr("--json"));
   EXPECT_THAT(o.out, HasSubstr("--group"));
   EXPECT_THAT(o.out, HasSubstr("cyclic_bond"));
@@ -271,8 +195,8 @@ TEST_F(Cli, HelpOfValidateExits0AndListsItsOptions) {
 // --- stemdem validate ------------------------------------------------------------------------
 
 TEST_F(Cli, ValidateJsonOfOneGroupPrintsCasesWithExactlyTheDocumentedKeys) {
-  const Outcome o = stemdem("validate --json --group cyclic_bond");
-  ASSERT_EQ(o.exit_code, 0) << o.err;
+  const Outcome o = stemdem({"validate", "--json", "--group", "cyclic_bond"});
+  ASSERT_EQ(o.exit_code(), 0) << o.err;
   const nlohmann::json j = nlohmann::json::parse(o.out);
   ASSERT_TRUE(j.is_array());
   ASSERT_FALSE(j.empty());

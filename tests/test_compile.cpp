@@ -15,18 +15,15 @@
 
 #include "validation/cases.hpp"
 
+#include "physics_fixtures.hpp"
+
 namespace stemdem {
 namespace {
 
 using ::testing::HasSubstr;
 constexpr double kPi = std::numbers::pi;
 
-NodeSelectorSpec node_of(const std::string& stem, int node) {
-  NodeSelectorSpec s;
-  s.stem = stem;
-  s.node = node;
-  return s;
-}
+using test::node_of;
 
 NodeSelectorSpec at_of(const std::string& stem, double at) {
   NodeSelectorSpec s;

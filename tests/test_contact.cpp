@@ -6,10 +6,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <fstream>
 #include <random>
 #include <set>
-#include <sstream>
 
 #include "physics/contact_geometry.hpp"
 #include "physics/step.hpp"
@@ -17,6 +15,8 @@
 #include "scenario/compile.hpp"
 #include "scenario/parse.hpp"
 #include "validation/cases.hpp"
+
+#include "test_support.hpp"
 
 namespace stemdem {
 namespace {
@@ -176,13 +176,6 @@ TEST(ContactDetection, IntactStemNeverTouchesItselfButBrokenPiecesDo) {
   EXPECT_TRUE(pieces);
 }
 
-std::string read_file(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
 // The drop-weight example at two heights: the stem yields and the weight rebounds, or the stem
 // breaks under it and the weight goes through. The budget closes within 1% of the input energy.
 struct Regime {
@@ -192,8 +185,8 @@ struct Regime {
 class DropWeight : public ::testing::TestWithParam<Regime> {};
 
 TEST_P(DropWeight, RegimeAndEnergyBudget) {
-  const std::string path = std::string(STEMDEM_SOURCE_DIR) + "/examples/drop_weight_impact.toml";
-  ScenarioSpec spec = parse_scenario(read_file(path), path);
+  const std::string path = test::example_path("drop_weight_impact.toml").string();
+  ScenarioSpec spec = parse_scenario(test::read_text(path), path);
   for (BodySpec& b : spec.bodies)
     if (b.name == "impactor") b.drop_height = GetParam().drop_height;
   const CompiledScenario sc = compile(spec);

@@ -6,10 +6,8 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <limits>
 #include <numbers>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -19,13 +17,16 @@
 #include "scenario/default_scenario.hpp"
 #include "scenario/parse.hpp"
 
+#include "test_support.hpp"
+
 namespace stemdem {
 namespace {
 
 namespace fs = std::filesystem;
 constexpr double kPi = std::numbers::pi;
 
-fs::path examples_dir() { return fs::path(STEMDEM_SOURCE_DIR) / "examples"; }
+using test::examples_dir;
+using test::read_text;
 
 std::vector<fs::path> example_files() {
   std::vector<fs::path> out;
@@ -33,13 +34,6 @@ std::vector<fs::path> example_files() {
     if (e.is_regular_file() && e.path().extension() == ".toml") out.push_back(e.path());
   std::sort(out.begin(), out.end());
   return out;
-}
-
-std::string read_text(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
 }
 
 ScenarioSpec read_example(const std::string& name) {

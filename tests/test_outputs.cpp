@@ -8,11 +8,9 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <numbers>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -21,6 +19,9 @@
 #include "scenario/compile.hpp"
 #include "validation/cases.hpp"
 
+#include "physics_fixtures.hpp"
+#include "test_support.hpp"
+
 namespace stemdem {
 namespace {
 
@@ -28,28 +29,13 @@ namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 constexpr double kPi = std::numbers::pi;
 
-std::vector<std::string> lines_of(const std::string& text) {
-  std::vector<std::string> out;
-  std::istringstream in(text);
-  for (std::string line; std::getline(in, line);) out.push_back(line);
-  return out;
-}
-
-std::vector<std::string> cells_of(const std::string& line) {
-  std::vector<std::string> out;
-  std::string cell;
-  std::istringstream in(line);
-  while (std::getline(in, cell, ',')) out.push_back(cell);
-  if (!line.empty() && line.back() == ',') out.emplace_back();
-  return out;
-}
-
-std::string read_text(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using test::cells_of;
+using test::clamped_beam;
+using test::guided_bond;
+using test::lines_of;
+using test::node_of;
+using test::read_text;
+using test::TempDir;
 
 double to_double(const std::string& cell) {
   std::size_t used = 0;
@@ -58,20 +44,9 @@ double to_double(const std::string& cell) {
   return v;
 }
 
-NodeSelectorSpec node_of(const std::string& stem, int node) {
-  NodeSelectorSpec s;
-  s.stem = stem;
-  s.node = node;
-  return s;
-}
-
 // A 1 m x 8 cm cantilever of 10 segments under a 1 kN tip force, 2 ms, probe at the tip.
 ScenarioSpec short_cantilever() {
-  ScenarioSpec spec = beam_scenario(validation_wood(), straight_stem("beam", 1.0, 0.08, 10), 2e-3);
-  SupportSpec clamp;
-  clamp.node = node_of("beam", 0);
-  clamp.fixed = {Dof::X, Dof::Y, Dof::Z, Dof::RX, Dof::RY, Dof::RZ};
-  spec.supports.push_back(clamp);
+  ScenarioSpec spec = clamped_beam(10, 2e-3);
   LoadSpec load;
   load.node = node_of("beam", -1);
   load.force = Vec3(0.0, 0.0, -1000.0);
@@ -85,15 +60,7 @@ ScenarioSpec short_cantilever() {
 
 // One 5 cm bond turned to failure at its free end (user time step: no DOF is free).
 ScenarioSpec breaking_bond() {
-  ScenarioSpec spec = beam_scenario(validation_wood(), straight_stem("bond", 0.05, 0.08, 1), 0.02);
-  SupportSpec clamp;
-  clamp.node = node_of("bond", 0);
-  clamp.fixed = {Dof::X, Dof::Y, Dof::Z, Dof::RX, Dof::RY, Dof::RZ};
-  spec.supports.push_back(clamp);
-  SupportSpec guide;
-  guide.node = node_of("bond", 1);
-  guide.fixed = {Dof::X, Dof::Y, Dof::Z, Dof::RX, Dof::RZ};
-  spec.supports.push_back(guide);
+  ScenarioSpec spec = guided_bond(0.02);
   MotionSpec turn;
   turn.node = node_of("bond", 1);
   turn.dof = Dof::RY;
@@ -102,31 +69,9 @@ ScenarioSpec breaking_bond() {
   h.values = {0.0, 0.05};  // [rad], far past the rupture rotation (0.0135 rad)
   turn.displacement = h;
   spec.motions.push_back(turn);
-  spec.simulation.time_step = 1e-5;
   spec.output.history_interval = 1e-3;
   return spec;
 }
-
-class TempDir : public ::testing::Test {
- protected:
-  void SetUp() override {
-    std::string pattern = (fs::temp_directory_path() / "stemdem_outputs_XXXXXX").string();
-    ASSERT_NE(::mkdtemp(pattern.data()), nullptr);
-    dir_ = pattern;
-  }
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
-  }
-  std::vector<std::string> entries() const {
-    std::vector<std::string> out;
-    for (const fs::directory_entry& e : fs::directory_iterator(dir_))
-      out.push_back(e.path().filename().string());
-    std::sort(out.begin(), out.end());
-    return out;
-  }
-  fs::path dir_;
-};
 
 // --- history.csv ----------------------------------------------------------------------------
 
@@ -293,7 +238,19 @@ TEST(SummaryJson, ListsEachFailureWithStemBondTimeAndMoment) {
 
 // --- Writing files --------------------------------------------------------------------------
 
-using WriteFile = TempDir;
+// Each test in a fresh temporary folder, dir_.
+class WriteFile : public ::testing::Test {
+ protected:
+  std::vector<std::string> entries() const {
+    std::vector<std::string> out;
+    for (const fs::directory_entry& e : fs::directory_iterator(dir_))
+      out.push_back(e.path().filename().string());
+    std::sort(out.begin(), out.end());
+    return out;
+  }
+  const TempDir temp_;
+  const fs::path dir_ = temp_.path();
+};
 
 TEST_F(WriteFile, WritesTheTextAndLeavesNoTemporaryFile) {
   const fs::path path = dir_ / "out.csv";

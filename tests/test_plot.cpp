@@ -4,8 +4,6 @@
 // images of 8 x 5 in at 150 dpi. Skipped only when /usr/bin/python3 cannot import matplotlib.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
@@ -17,17 +15,14 @@
 #include <string>
 #include <vector>
 
+#include "test_support.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 
-std::string read_text(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using namespace stemdem::test;  // test_support.hpp: TempDir, read_text, run_stemdem, Outcome
 
 std::vector<std::vector<std::string>> read_csv(const fs::path& path) {
   std::vector<std::vector<std::string>> rows;
@@ -41,39 +36,6 @@ std::vector<std::vector<std::string>> read_csv(const fs::path& path) {
   return rows;
 }
 
-struct Outcome {
-  int exit_code = -1;
-  std::string out, err;
-};
-
-// Runs a shell command line with stdout and stderr captured in files of `dir`.
-Outcome run_command(const std::string& command, const fs::path& dir) {
-  const fs::path out = dir / "stdout.txt", err = dir / "stderr.txt";
-  const int status =
-      std::system((command + " >'" + out.string() + "' 2>'" + err.string() + "'").c_str());
-  Outcome o;
-  o.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  o.out = read_text(out);
-  o.err = read_text(err);
-  return o;
-}
-
-class TempDir {
- public:
-  TempDir() {
-    std::string tmpl = (fs::temp_directory_path() / "stemdem_plot_XXXXXX").string();
-    path_ = ::mkdtemp(tmpl.data());
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  const fs::path& path() const { return path_; }
-
- private:
-  fs::path path_;
-};
-
 bool matplotlib_available() {
   return std::system("/usr/bin/python3 -c 'import matplotlib' >/dev/null 2>&1") == 0;
 }
@@ -83,8 +45,6 @@ std::uint32_t big_endian_u32(const std::string& s, std::size_t at) {
   for (std::size_t k = 0; k < 4; ++k) v = (v << 8) | static_cast<unsigned char>(s[at + k]);
   return v;
 }
-
-const std::string kBinary = STEMDEM_BINARY;
 
 // The files of a default run that the figures are drawn from.
 void expect_bond_history(const fs::path& run_dir) {
@@ -149,9 +109,8 @@ void expect_shape_at_peak(const fs::path& run_dir) {
 TEST(PlotCommand, DefaultRunThenPlotDrawsFivePngFiguresOf8By5InchesAt150Dpi) {
   const TempDir dir;
   const fs::path run_dir = dir.path() / "run";
-  const Outcome run =
-      run_command("'" + kBinary + "' run --quiet --out '" + run_dir.string() + "'", dir.path());
-  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const Outcome run = run_stemdem(dir.path(), {"run", "--quiet", "--out", run_dir.string()});
+  ASSERT_EQ(run.exit_code(), 0) << run.err;
   {
     SCOPED_TRACE("bond_history.csv");
     expect_bond_history(run_dir);
@@ -162,8 +121,8 @@ TEST(PlotCommand, DefaultRunThenPlotDrawsFivePngFiguresOf8By5InchesAt150Dpi) {
   }
 
   if (!matplotlib_available()) GTEST_SKIP() << "/usr/bin/python3 cannot import matplotlib";
-  const Outcome plot = run_command("'" + kBinary + "' plot '" + run_dir.string() + "'", dir.path());
-  ASSERT_EQ(plot.exit_code, 0) << plot.out << plot.err;
+  const Outcome plot = run_stemdem(dir.path(), {"plot", run_dir.string()});
+  ASSERT_EQ(plot.exit_code(), 0) << plot.out << plot.err;
   EXPECT_THAT(plot.out, HasSubstr("wrote 5 figure(s)"));
   for (const char* name : {"load_deflection.png", "load_deflection_time.png", "energy_budget.png",
                            "moment_rotation.png", "shape_at_peak.png"}) {
@@ -180,8 +139,8 @@ TEST(PlotCommand, DefaultRunThenPlotDrawsFivePngFiguresOf8By5InchesAt150Dpi) {
 
 TEST(PlotCommand, AFolderWithoutHistoryIsBadInput) {
   const TempDir dir;
-  const Outcome o = run_command("'" + kBinary + "' plot '" + dir.path().string() + "'", dir.path());
-  EXPECT_EQ(o.exit_code, 2);
+  const Outcome o = run_stemdem(dir.path(), {"plot", dir.path().string()});
+  EXPECT_EQ(o.exit_code(), 2);
   EXPECT_THAT(o.err, HasSubstr("history.csv"));
   EXPECT_FALSE(fs::exists(dir.path() / "figures"));
 }
@@ -194,22 +153,21 @@ TEST(PlotCommand, MissingMatplotlibIsBadInputWithTheDebianPackageNamed) {
       << "raise ImportError('no matplotlib (test)')\n";
   fs::create_directories(dir.path() / "run");
   std::ofstream(dir.path() / "run" / "history.csv") << "time [s]\n0\n";
-  const Outcome o = run_command("PYTHONPATH='" + (dir.path() / "fake").string() + "' '" + kBinary +
-                                    "' plot '" + (dir.path() / "run").string() + "'",
-                                dir.path());
-  EXPECT_EQ(o.exit_code, 2);
+  const Outcome o = run_stemdem(dir.path(), {"plot", (dir.path() / "run").string()},
+                                {"PYTHONPATH=" + (dir.path() / "fake").string()});
+  EXPECT_EQ(o.exit_code(), 2);
   EXPECT_THAT(o.err, HasSubstr("python3-matplotlib"));
   EXPECT_FALSE(fs::exists(dir.path() / "run" / "figures"));
 }
 
 TEST(PlotCommand, HelpNamesTheFolderAndTheFigures) {
   const TempDir dir;
-  const Outcome o = run_command("'" + kBinary + "' plot --help", dir.path());
-  EXPECT_EQ(o.exit_code, 0);
+  const Outcome o = run_stemdem(dir.path(), {"plot", "--help"});
+  EXPECT_EQ(o.exit_code(), 0);
   EXPECT_THAT(o.out, HasSubstr("DIR/figures"));
   EXPECT_THAT(o.out, HasSubstr("matplotlib"));
-  const Outcome missing = run_command("'" + kBinary + "' plot", dir.path());
-  EXPECT_EQ(missing.exit_code, 2) << "the folder is required";
+  const Outcome missing = run_stemdem(dir.path(), {"plot"});
+  EXPECT_EQ(missing.exit_code(), 2) << "the folder is required";
 }
 
 }  // namespace

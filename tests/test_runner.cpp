@@ -11,28 +11,21 @@
 #include <vector>
 
 #include "scenario/compile.hpp"
-#include "validation/cases.hpp"
+
+#include "physics_fixtures.hpp"
 
 namespace stemdem {
 namespace {
 
 using ::testing::HasSubstr;
 
-NodeSelectorSpec node_of(const std::string& stem, int node) {
-  NodeSelectorSpec s;
-  s.stem = stem;
-  s.node = node;
-  return s;
-}
+using test::breaking_bond;
+using test::clamped_beam;
+using test::node_of;
 
 // A 1 m x 8 cm cantilever of 20 segments under a constant tip force F, probe at the tip.
 ScenarioSpec cantilever(double duration, double force = 1000.0) {
-  ScenarioSpec spec =
-      beam_scenario(validation_wood(), straight_stem("beam", 1.0, 0.08, 20), duration);
-  SupportSpec clamp;
-  clamp.node = node_of("beam", 0);
-  clamp.fixed = {Dof::X, Dof::Y, Dof::Z, Dof::RX, Dof::RY, Dof::RZ};
-  spec.supports.push_back(clamp);
+  ScenarioSpec spec = clamped_beam(20, duration);
   LoadSpec load;
   load.node = node_of("beam", -1);
   load.force = Vec3(0.0, 0.0, -force);
@@ -41,31 +34,6 @@ ScenarioSpec cantilever(double duration, double force = 1000.0) {
   probe.node = node_of("beam", -1);
   probe.direction = Vec3(0.0, 0.0, -1.0);
   spec.output.probe = probe;
-  return spec;
-}
-
-// One 5 cm bond whose free end is turned about y at a constant rate until it breaks, well
-// before `duration`. Every DOF is fixed or driven, so the time step is given.
-ScenarioSpec breaking_bond(double duration) {
-  ScenarioSpec spec =
-      beam_scenario(validation_wood(), straight_stem("bond", 0.05, 0.08, 1), duration);
-  SupportSpec clamp;
-  clamp.node = node_of("bond", 0);
-  clamp.fixed = {Dof::X, Dof::Y, Dof::Z, Dof::RX, Dof::RY, Dof::RZ};
-  spec.supports.push_back(clamp);
-  SupportSpec guide;
-  guide.node = node_of("bond", 1);
-  guide.fixed = {Dof::X, Dof::Y, Dof::Z, Dof::RX, Dof::RZ};
-  spec.supports.push_back(guide);
-  MotionSpec turn;
-  turn.node = node_of("bond", 1);
-  turn.dof = Dof::RY;
-  HistorySpec h;
-  h.times = {0.0};
-  h.values = {1.0};  // [rad/s]: the rupture rotation, 4.33 theta_el = 0.0135 rad, comes at 13.5 ms
-  turn.velocity = h;
-  spec.motions.push_back(turn);
-  spec.simulation.time_step = 1e-5;
   return spec;
 }
 

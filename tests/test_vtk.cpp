@@ -5,7 +5,6 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <tinyxml2.h>
-#include <unistd.h>
 
 #include <bit>
 #include <cmath>
@@ -26,12 +25,19 @@
 #include "run/runner.hpp"
 #include "scenario/compile.hpp"
 #include "scenario/parse.hpp"
-#include "validation/cases.hpp"
+
+#include "physics_fixtures.hpp"
+#include "test_support.hpp"
 
 namespace stemdem {
 namespace {
 
 namespace fs = std::filesystem;
+using test::breaking_bond;
+using test::clamped_beam;
+using test::node_of;
+using test::read_text;
+using test::TempDir;
 
 // --- Reading the files back -------------------------------------------------------------------
 
@@ -174,13 +180,6 @@ Vtp read_vtp(const std::string& text) {
   return v;
 }
 
-std::string read_text(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
 struct PvdItem {
   double time;
   std::string file;
@@ -200,67 +199,15 @@ std::vector<PvdItem> read_pvd(const fs::path& path) {
   return out;
 }
 
-class TempDir {
- public:
-  TempDir() {
-    std::string tmpl = (fs::temp_directory_path() / "stemdem_vtk_XXXXXX").string();
-    path_ = ::mkdtemp(tmpl.data());
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  const fs::path& path() const { return path_; }
-
- private:
-  fs::path path_;
-};
-
 // --- Scenarios ----------------------------------------------------------------------------------
-
-NodeSelectorSpec node_of(const std::string& stem, int node) {
-  NodeSelectorSpec s;
-  s.stem = stem;
-  s.node = node;
-  return s;
-}
 
 // A clamped 1 m cantilever of 10 segments with a tip force that bends it past yield.
 ScenarioSpec cantilever(double duration) {
-  ScenarioSpec spec =
-      beam_scenario(validation_wood(), straight_stem("beam", 1.0, 0.08, 10), duration);
-  SupportSpec clamp;
-  clamp.node = node_of("beam", 0);
-  clamp.fixed = {Dof::X, Dof::Y, Dof::Z, Dof::RX, Dof::RY, Dof::RZ};
-  spec.supports.push_back(clamp);
+  ScenarioSpec spec = clamped_beam(10, duration);
   LoadSpec load;
   load.node = node_of("beam", -1);
   load.force = Vec3(0.0, 2000.0, -8000.0);
   spec.loads.push_back(load);
-  return spec;
-}
-
-// One bond turned about y at 1 rad/s until it breaks (at about 13.5 ms), as in test_runner.
-ScenarioSpec breaking_bond(double duration) {
-  ScenarioSpec spec =
-      beam_scenario(validation_wood(), straight_stem("bond", 0.05, 0.08, 1), duration);
-  SupportSpec clamp;
-  clamp.node = node_of("bond", 0);
-  clamp.fixed = {Dof::X, Dof::Y, Dof::Z, Dof::RX, Dof::RY, Dof::RZ};
-  spec.supports.push_back(clamp);
-  SupportSpec guide;
-  guide.node = node_of("bond", 1);
-  guide.fixed = {Dof::X, Dof::Y, Dof::Z, Dof::RX, Dof::RZ};
-  spec.supports.push_back(guide);
-  MotionSpec turn;
-  turn.node = node_of("bond", 1);
-  turn.dof = Dof::RY;
-  HistorySpec h;
-  h.times = {0.0};
-  h.values = {1.0};  // [rad/s]
-  turn.velocity = h;
-  spec.motions.push_back(turn);
-  spec.simulation.time_step = 1e-5;
   return spec;
 }
 
