@@ -26,6 +26,11 @@ stemdem_module(run SOURCES run/runner.cpp run/bond_history.cpp
 stemdem_module(validation SOURCES validation/cases.cpp validation/static_solve.cpp
   validation/contact_cases.cpp
   DEPS stemdem_run)
+find_package(NLopt REQUIRED)
+find_package(OpenMP REQUIRED)
+stemdem_module(calibration SOURCES calibration/parameters.cpp calibration/simulate.cpp
+  calibration/misfit.cpp calibration/calibrate.cpp
+  DEPS stemdem_run NLopt::nlopt OpenMP::OpenMP_CXX)
 
 add_executable(stemdem cli/main.cpp)
 target_link_libraries(stemdem PRIVATE stemdem_validation CLI11::CLI11 stemdem_flags)

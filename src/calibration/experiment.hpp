@@ -67,6 +67,9 @@ struct ExperimentSpec {
   double impactor_length = 0.0; // [m] > 0, cylinder; default: 3 diameters of the stem
   std::optional<double> drop_height;      // [m] >= 0; or:
   std::optional<double> impact_velocity;  // [m/s] > 0 at first contact
+  // [s] >= 0, impact: when the stem broke, counted from first contact (from a video, or the
+  // force record); absent: it did not break. (Quasi-static failures are found in the curve.)
+  std::optional<double> failure_time;
   // [data]
   MeasuredCurve curve;
   SourceLocation where;  // the experiment file

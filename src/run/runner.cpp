@@ -120,6 +120,7 @@ class HistoryRecorder {
       if (b.free) add(fmt::format("deflection_under_{}", b.name), "m");
     add("energy_balance_error", "-");
     add("broken_bonds", "-");
+    add("max_utilisation", "-");  // largest |M| / M_Rupt of the intact bonds
     return std::move(table_);
   }
 
@@ -146,6 +147,11 @@ class HistoryRecorder {
     for (NodeIndex n : nodes_under_free_bodies_) push(deflection_along_gravity(sc_.model, s, n));
     push(energy_balance_error(s));
     push(static_cast<double>(s.failures.size()));
+    double utilisation = 0.0;
+    for (std::size_t b = 0; b < s.bonds.size(); ++b)
+      if (!s.bonds[b].bending.broken)
+        utilisation = std::max(utilisation, s.bonds[b].bending.moment.norm() / sc_.model.bonds[b].bending.m_rupt);
+    push(utilisation);
   }
 
  private:

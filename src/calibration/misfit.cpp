@@ -1,0 +1,93 @@
+#include "calibration/misfit.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace stemdem {
+
+namespace {
+
+double largest_magnitude(const std::vector<double>& v) {
+  double m = 0.0;
+  for (const double x : v) m = std::max(m, std::abs(x));
+  return m;
+}
+
+double interpolate(const std::vector<double>& t, const std::vector<double>& y, double at) {
+  if (at <= t.front()) return y.front();
+  if (at >= t.back()) return y.back();
+  const auto hi = static_cast<std::size_t>(std::upper_bound(t.begin(), t.end(), at) - t.begin());
+  const std::size_t lo = hi - 1;
+  const double w = (at - t[lo]) / (t[hi] - t[lo]);
+  return (1.0 - w) * y[lo] + w * y[hi];
+}
+
+// The comparison points: kComparisonPoints midpoints of equal intervals of the measured span
+// (up to `until` when > 0).
+double comparison_time(const PreparedExperiment& e, int i, double until) {
+  const double t0 = e.sample_time.front();
+  const double t1 = until > 0.0 ? std::min(until, e.sample_time.back()) : e.sample_time.back();
+  return t0 + (i + 0.5) / kComparisonPoints * (t1 - t0);
+}
+
+bool uses_displacement(const ExperimentSpec& e) {
+  return e.kind == ExperimentKind::Impact && !e.curve.displacement.empty();
+}
+
+// Appends (sim - measured) / max |measured| / sqrt(N) * factor at every comparison point, for
+// the force (or the displacement).
+void scaled_differences(const PreparedExperiment& e, const SimulatedCurve& s, bool displacement,
+                        double factor, double until, std::vector<double>& out) {
+  const std::vector<double>& measured = displacement ? e.experiment.curve.displacement
+                                                     : e.experiment.curve.force;
+  const double scale = largest_magnitude(measured);
+  const double k = scale > 0.0 ? factor / (scale * std::sqrt(double{kComparisonPoints})) : 0.0;
+  for (int i = 0; i < kComparisonPoints; ++i) {
+    const double t = comparison_time(e, i, until);
+    const double sim = displacement ? s.displacement_at(t) : s.force_at(t);
+    out.push_back(k * (sim - interpolate(e.sample_time, measured, t)));
+  }
+}
+
+double norm(const std::vector<double>& r) {
+  double s = 0.0;
+  for (const double x : r) s += x * x;
+  return std::sqrt(s);
+}
+
+}  // namespace
+
+Misfit misfit(const PreparedExperiment& e, const SimulatedCurve& s, double until) {
+  Misfit m;
+  std::vector<double> r;
+  scaled_differences(e, s, /*displacement=*/false, 1.0, until, r);
+  m.force_nrmse = norm(r);
+  m.value = m.force_nrmse;
+  if (uses_displacement(e.experiment)) {
+    r.clear();
+    scaled_differences(e, s, /*displacement=*/true, 1.0, until, r);
+    m.displacement_nrmse = norm(r);
+    m.value = std::sqrt(0.5 * (m.force_nrmse * m.force_nrmse +
+                               m.displacement_nrmse * m.displacement_nrmse));
+  }
+  const std::vector<double>& force = e.experiment.curve.force;
+  m.peak_force_measured = *std::max_element(force.begin(), force.end());
+  m.peak_force_simulated = s.peak_force;
+  m.peak_force_error = m.peak_force_measured > 0.0
+                           ? (m.peak_force_simulated - m.peak_force_measured) / m.peak_force_measured
+                           : 0.0;
+  return m;
+}
+
+void append_residuals(const PreparedExperiment& e, const SimulatedCurve& s, double total_weight,
+                      std::vector<double>& residuals, double until) {
+  const double w = std::sqrt(e.experiment.weight / total_weight);
+  if (uses_displacement(e.experiment)) {
+    scaled_differences(e, s, false, w * std::sqrt(0.5), until, residuals);
+    scaled_differences(e, s, true, w * std::sqrt(0.5), until, residuals);
+  } else {
+    scaled_differences(e, s, false, w, until, residuals);
+  }
+}
+
+}  // namespace stemdem
