@@ -1,24 +1,20 @@
 #include "scenario/parse.hpp"
 
+#include "scenario/toml_reader.hpp"
+
 #include <fmt/format.h>
 
 #include <toml++/toml.h>  // toml++ 3.3 ships toml.h (toml.hpp only exists from 3.4 on)
 
 #include <algorithm>
-#include <cerrno>
 #include <climits>
 #include <cmath>
 #include <cstdint>
-#include <filesystem>
-#include <fstream>
-#include <initializer_list>
 #include <limits>
 #include <map>
 #include <optional>
-#include <sstream>
 #include <string>
 #include <string_view>
-#include <system_error>
 #include <unordered_map>
 #include <unordered_set>
 #include <utility>
@@ -27,405 +23,10 @@
 namespace stemdem {
 namespace {
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
-
-// ---------------------------------------------------------------------------------------------
-// Showing what the user wrote. Messages quote the offending value, so it must come out short
-// and unambiguous whatever the file holds (long strings, control characters, huge arrays).
-
-std::string format_number(double v) { return fmt::format("{}", v); }  // shortest round trip
-
-std::string quote(std::string_view s) {
-  constexpr std::size_t kMaxShown = 60;
-  std::string out = "\"";
-  for (std::size_t i = 0; i < s.size(); ++i) {
-    const auto byte = static_cast<unsigned char>(s[i]);
-    // Cut only before the first byte of a character so that the message stays valid UTF-8.
-    if (i >= kMaxShown && (byte & 0xC0U) != 0x80U) {
-      out += "...";
-      break;
-    }
-    switch (s[i]) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\n': out += "\\n"; break;
-      case '\r': out += "\\r"; break;
-      case '\t': out += "\\t"; break;
-      default:
-        if (byte < 0x20U || byte == 0x7FU)
-          out += fmt::format("\\u{:04X}", unsigned{byte});
-        else
-          out += s[i];
-    }
-  }
-  return out + "\"";
-}
-
-bool is_bare_key(std::string_view s) {
-  return !s.empty() && std::all_of(s.begin(), s.end(), [](char c) {
-    return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' ||
-           c == '-';
-  });
-}
-
-// A key as it would be written in TOML: bare when possible, quoted otherwise.
-std::string key_text(std::string_view key) {
-  return is_bare_key(key) ? std::string(key) : quote(key);
-}
-
-template <typename T>
-std::string stream_text(const T& value) {
-  std::ostringstream out;
-  out << value;
-  return out.str();
-}
-
-// The value in TOML-like notation; arrays are shortened.
-std::string show(const toml::node& node, int depth = 0) {
-  switch (node.type()) {
-    case toml::node_type::string: return quote(node.as_string()->get());
-    case toml::node_type::integer: return fmt::format("{}", node.as_integer()->get());
-    case toml::node_type::floating_point: return format_number(node.as_floating_point()->get());
-    case toml::node_type::boolean: return node.as_boolean()->get() ? "true" : "false";
-    case toml::node_type::date: return stream_text(node.as_date()->get());
-    case toml::node_type::time: return stream_text(node.as_time()->get());
-    case toml::node_type::date_time: return stream_text(node.as_date_time()->get());
-    case toml::node_type::array: {
-      const auto& array = *node.as_array();
-      if (depth >= 2 && !array.empty()) return "[...]";
-      constexpr std::size_t kMaxItems = 6;
-      std::string out = "[";
-      for (std::size_t i = 0; i < array.size(); ++i) {
-        if (i > 0) out += ", ";
-        if (i == kMaxItems) {
-          out += "...";
-          break;
-        }
-        out += show(array[i], depth + 1);
-      }
-      return out + "]";
-    }
-    case toml::node_type::table: return "{...}";
-    case toml::node_type::none: break;
-  }
-  return "nothing";
-}
-
-// "got <this>": the kind of value as well when the kind is what is wrong.
-std::string describe(const toml::node& node) {
-  switch (node.type()) {
-    case toml::node_type::string: return "a string " + show(node);
-    case toml::node_type::boolean: return "a boolean " + show(node);
-    case toml::node_type::date: return "a date " + show(node);
-    case toml::node_type::time: return "a time " + show(node);
-    case toml::node_type::date_time: return "a date-time " + show(node);
-    case toml::node_type::array:
-      return node.as_array()->empty() ? "an empty array" : "an array " + show(node);
-    case toml::node_type::table: return "a table";
-    default: return show(node);  // a number speaks for itself
-  }
-}
-
-std::string unit_suffix(std::string_view unit) {
-  return unit.empty() ? std::string() : fmt::format(" [{}]", unit);
-}
-
-std::string show_vec3(const Vec3& v) {
-  return fmt::format("[{}, {}, {}]", format_number(v.x()), format_number(v.y()),
-                     format_number(v.z()));
-}
-
-// names as a list for a message: quoted (user-defined names, which may hold anything) or as
-// TOML keys (the valid keys of a table).
-std::string join_names(const std::vector<std::string>& names, bool quoted) {
-  constexpr std::size_t kMaxListed = 12;
-  std::string out;
-  for (std::size_t i = 0; i < names.size() && i < kMaxListed; ++i) {
-    if (i > 0) out += ", ";
-    out += quoted ? quote(names[i]) : key_text(names[i]);
-  }
-  if (names.size() > kMaxListed) out += fmt::format(", ... ({} in all)", names.size());
-  return out;
-}
-
-// ---------------------------------------------------------------------------------------------
-// Value ranges, written the way the spec comments write them: "> 0", "in [0, 1)".
-
-struct Range {
-  double lo = -kInf;
-  double hi = kInf;
-  bool lo_open = false;
-  bool hi_open = false;
-
-  bool contains(double v) const {
-    return (lo_open ? v > lo : v >= lo) && (hi_open ? v < hi : v <= hi);
-  }
-  bool two_sided() const { return !std::isinf(lo) && !std::isinf(hi); }
-  std::string text() const {
-    if (std::isinf(lo) && std::isinf(hi)) return "";
-    if (std::isinf(hi)) return fmt::format("{} {}", lo_open ? ">" : ">=", format_number(lo));
-    if (std::isinf(lo)) return fmt::format("{} {}", hi_open ? "<" : "<=", format_number(hi));
-    return fmt::format("in {}{}, {}{}", lo_open ? "(" : "[", format_number(lo), format_number(hi),
-                       hi_open ? ")" : "]");
-  }
-  // The one bound that v breaks, for example "must be < 1".
-  std::string broken_bound(double v) const {
-    if (lo_open ? v <= lo : v < lo)
-      return fmt::format("must be {} {}", lo_open ? ">" : ">=", format_number(lo));
-    return fmt::format("must be {} {}", hi_open ? "<" : "<=", format_number(hi));
-  }
-};
-
-constexpr Range kAnyNumber{};
-constexpr Range kPositive{.lo = 0.0, .lo_open = true};
-constexpr Range kNonNegative{.lo = 0.0};
-constexpr Range kClosedUnit{.lo = 0.0, .hi = 1.0};                                  // [0, 1]
-constexpr Range kHalfOpenUnit{.lo = 0.0, .hi = 1.0, .hi_open = true};               // [0, 1)
-constexpr Range kOpenUnit{.lo = 0.0, .hi = 1.0, .lo_open = true, .hi_open = true};  // (0, 1)
-constexpr Range kLeftOpenUnit{.lo = 0.0, .hi = 1.0, .lo_open = true};               // (0, 1]
-
-std::string expected_number(const Range& range, std::string_view unit) {
-  const std::string bounds = range.text();
-  return fmt::format("a number{}{}", bounds.empty() ? "" : " " + bounds, unit_suffix(unit));
-}
-
-// ---------------------------------------------------------------------------------------------
-// Where things are. Every value is read through a Field (the node plus its dotted key path) or
-// a Table, so that every error can name the file, line, column and key without extra effort.
-
-int clamp_to_int(std::uint32_t v) { return static_cast<int>(std::min<std::uint32_t>(v, INT_MAX)); }
-
-struct Context {
-  std::string file;
-  SourceLocation at(const toml::source_region& region) const {
-    return {file, clamp_to_int(region.begin.line), clamp_to_int(region.begin.column)};
-  }
-};
-
-struct Field {
-  const toml::node* node;
-  std::string path;  // "stems[0].diameter"
-  std::string leaf;  // "diameter"
-  const Context* ctx;
-
-  SourceLocation where() const { return ctx->at(node->source()); }
-  [[noreturn]] void fail(const std::string& message) const {
-    throw InputError(where(), path, message);
-  }
-  Field element(std::size_t i, const toml::node& child) const {
-    return {&child, fmt::format("{}[{}]", path, i), fmt::format("{}[{}]", leaf, i), ctx};
-  }
-};
-
-// The one number reader: type, finiteness and range checks with uniform messages.
-double read_number(const Field& f, const Range& range = kAnyNumber, std::string_view unit = {}) {
-  double v = 0.0;
-  if (const auto* i = f.node->as_integer())
-    v = static_cast<double>(i->get());
-  else if (const auto* d = f.node->as_floating_point())
-    v = d->get();
-  else
-    f.fail(fmt::format("got {}, expected {}", describe(*f.node), expected_number(range, unit)));
-  if (!std::isfinite(v)) {
-    f.fail(fmt::format("got {}, expected a finite number{} (nan and inf are not allowed)",
-                       format_number(v), unit_suffix(unit)));
-  }
-  if (!range.contains(v)) {
-    std::string message =
-        fmt::format("got {}, expected {}", format_number(v), expected_number(range, unit));
-    // For an interval the reader may not see at once which end is violated.
-    if (range.two_sided())
-      message += fmt::format(": {} = {} {}", f.leaf, format_number(v), range.broken_bound(v));
-    f.fail(message);
-  }
-  return v;
-}
-
-// note: appended to every failure (what the range means, or what to write instead).
-std::int64_t read_integer(const Field& f, std::int64_t lo, std::int64_t hi,
-                          std::string_view note = {}) {
-  std::string bounds;
-  if (lo == std::numeric_limits<std::int64_t>::min())
-    bounds = fmt::format(" <= {}", hi);
-  else if (hi == std::numeric_limits<std::int64_t>::max())
-    bounds = fmt::format(" >= {}", lo);
-  else
-    bounds = fmt::format(" in [{}, {}]", lo, hi);
-  const auto* i = f.node->as_integer();
-  if (i == nullptr)
-    f.fail(fmt::format("got {}, expected an integer{}{}", describe(*f.node), bounds, note));
-  const std::int64_t v = i->get();
-  if (v < lo || v > hi) f.fail(fmt::format("got {}, expected an integer{}{}", v, bounds, note));
-  return v;
-}
-
-std::string read_string(const Field& f, std::string_view expected = "a string") {
-  const auto* s = f.node->as_string();
-  if (s == nullptr) f.fail(fmt::format("got {}, expected {}", describe(*f.node), expected));
-  return s->get();
-}
-
-std::string read_name(const Field& f, std::string_view what) {
-  std::string name = read_string(f, fmt::format("a string (the {})", what));
-  if (name.empty()) f.fail(fmt::format("got an empty string, expected a non-empty {}", what));
-  return name;
-}
-
-const toml::array& read_array(const Field& f, std::string_view expected) {
-  const auto* a = f.node->as_array();
-  if (a == nullptr) f.fail(fmt::format("got {}, expected {}", describe(*f.node), expected));
-  return *a;
-}
-
-Vec3 read_vec3(const Field& f, std::string_view unit, bool nonzero = false) {
-  const std::string expected = fmt::format("an array of 3 numbers{}", unit_suffix(unit));
-  const auto& array = read_array(f, expected);
-  if (array.size() != 3) f.fail(fmt::format("got {}, expected {}", describe(*f.node), expected));
-  Vec3 v;
-  for (std::size_t i = 0; i < 3; ++i)
-    v(static_cast<Eigen::Index>(i)) = read_number(f.element(i, array[i]), kAnyNumber, unit);
-  // Component test rather than norm(): the norm of huge components overflows.
-  if (nonzero && v.cwiseAbs().maxCoeff() == 0.0) {
-    f.fail(fmt::format("got {}, expected a non-zero vector{}", show_vec3(v), unit_suffix(unit)));
-  }
-  return v;
-}
-
-// ---------------------------------------------------------------------------------------------
-// Tables
-
-class Table {
- public:
-  Table(const toml::table& table, std::string path, const Context& ctx)
-      : table_(&table), path_(std::move(path)), ctx_(&ctx) {}
-
-  const Context& ctx() const { return *ctx_; }
-  SourceLocation where() const { return ctx_->at(table_->source()); }
-  const toml::table& raw() const { return *table_; }
-
-  std::string child_path(std::string_view key) const {
-    return path_.empty() ? key_text(key) : fmt::format("{}.{}", path_, key_text(key));
-  }
-  std::optional<Field> get(std::string_view key) const {
-    const toml::node* node = table_->get(key);
-    if (node == nullptr) return std::nullopt;
-    return Field{node, child_path(key), std::string(key), ctx_};
-  }
-  // A missing key is reported at the table that should hold it.
-  [[noreturn]] void fail_missing(std::string_view key, const std::string& message) const {
-    throw InputError(where(), child_path(key), message);
-  }
-  Field require(std::string_view key, std::string_view unit, std::string_view expected) const {
-    auto f = get(key);
-    if (!f)
-      fail_missing(key, fmt::format("missing required key '{}'{}, expected {}", key,
-                                    unit_suffix(unit), expected));
-    return *f;
-  }
-
-  // Rejects any key not in `allowed`, suggesting the nearest; the first such key in the file is
-  // reported so that fixing errors top to bottom works.
-  void allow_only(std::initializer_list<std::string_view> allowed) const {
-    const toml::key* first = nullptr;
-    for (auto&& [key, value] : *table_) {
-      (void)value;
-      if (std::find(allowed.begin(), allowed.end(), key.str()) != allowed.end()) continue;
-      if (first == nullptr || before(key.source(), first->source())) first = &key;
-    }
-    if (first == nullptr) return;
-    std::vector<std::string> names(allowed.begin(), allowed.end());
-    const std::string suggestion = nearest_name(first->str(), names);
-    const std::string message = suggestion.empty()
-                                    ? fmt::format("unknown key '{}'; valid keys here: {}",
-                                                  key_text(first->str()), join_names(names, false))
-                                    : fmt::format("unknown key '{}'; did you mean '{}'?",
-                                                  key_text(first->str()), suggestion);
-    throw InputError(ctx_->at(first->source()), child_path(first->str()), message);
-  }
-
-  // Thin typed wrappers, so that each spec field is one line at the call site.
-  std::optional<double> opt_number(std::string_view key, const Range& range,
-                                   std::string_view unit = {}) const {
-    auto f = get(key);
-    return f ? std::optional<double>(read_number(*f, range, unit)) : std::nullopt;
-  }
-  double number(std::string_view key, const Range& range, std::string_view unit = {}) const {
-    return read_number(require(key, unit, expected_number(range, {})), range, unit);
-  }
-  double number_or(std::string_view key, double fallback, const Range& range,
-                   std::string_view unit = {}) const {
-    return opt_number(key, range, unit).value_or(fallback);
-  }
-  std::optional<Vec3> opt_vec3(std::string_view key, std::string_view unit,
-                               bool nonzero = false) const {
-    auto f = get(key);
-    return f ? std::optional<Vec3>(read_vec3(*f, unit, nonzero)) : std::nullopt;
-  }
-  std::string string_or(std::string_view key, std::string fallback) const {
-    auto f = get(key);
-    return f ? read_string(*f) : std::move(fallback);
-  }
-
-  static bool before(const toml::source_region& a, const toml::source_region& b) {
-    return std::pair(a.begin.line, a.begin.column) < std::pair(b.begin.line, b.begin.column);
-  }
-
- private:
-  const toml::table* table_;
-  std::string path_;
-  const Context* ctx_;
-};
-
-Table read_table(const Field& f, std::string_view expected = "a table") {
-  const auto* t = f.node->as_table();
-  if (t == nullptr) f.fail(fmt::format("got {}, expected {}", describe(*f.node), expected));
-  return Table(*t, f.path, *f.ctx);
-}
-
-// Of two keys that exclude each other, the one further down the file is the offending one.
-[[noreturn]] void fail_both(const Table& t, std::string_view a, std::string_view b,
-                            std::string_view hint) {
-  Field fa = *t.get(a);
-  Field fb = *t.get(b);
-  const Field& later = Table::before(fa.node->source(), fb.node->source()) ? fb : fa;
-  later.fail(fmt::format("got both {} = {} and {} = {}, expected only one of them: {}", a,
-                         show(*fa.node), b, show(*fb.node), hint));
-}
-
-// Exactly one of a and b; returns true when it is a.
-bool exactly_one(const Table& t, std::string_view a, std::string_view b, std::string_view hint) {
-  const bool has_a = t.get(a).has_value();
-  const bool has_b = t.get(b).has_value();
-  if (has_a && has_b) fail_both(t, a, b, hint);
-  if (!has_a && !has_b)
-    t.fail_missing(a, fmt::format("missing required key '{}' or '{}': {}", a, b, hint));
-  return has_a;
-}
-
-// [[name]] entries: an array whose elements are tables, each visited with its path "name[i]".
-template <typename Visit>
-void for_each_entry(const Table& root, std::string_view name, Visit&& visit) {
-  const auto f = root.get(name);
-  if (!f) return;
-  if (f->node->is_table()) {
-    f->fail(fmt::format(
-        "got a table, expected an array of tables: write [[{}]] (double brackets) for each entry",
-        name));
-  }
-  const auto& array = read_array(*f, fmt::format("an array of tables [[{}]]", name));
-  for (std::size_t i = 0; i < array.size(); ++i) visit(read_table(f->element(i, array[i])));
-}
+using namespace toml_reader;  // the checked reading layer shared with the experiment parser
 
 // ---------------------------------------------------------------------------------------------
 // Names of things defined earlier in the file (materials, stems), looked up with suggestions.
-
-[[noreturn]] void fail_unknown_name(const Field& f, std::string_view kind, const std::string& name,
-                                    const std::vector<std::string>& defined) {
-  const std::string suggestion = nearest_name(name, defined);
-  if (!suggestion.empty())
-    f.fail(fmt::format("unknown {} {}; did you mean {}?", kind, quote(name), quote(suggestion)));
-  f.fail(fmt::format("unknown {} {}; defined: {}", kind, quote(name), join_names(defined, true)));
-}
 
 class StemRegistry {
  public:
@@ -833,41 +434,6 @@ class NameSet {
   std::vector<std::string> names_;
 };
 
-// One of a few keywords; returns its index in `choices` (the order of the spec's enum).
-std::size_t read_choice(const Field& f, const std::vector<std::string>& choices) {
-  const std::string list = join_names(choices, true);
-  const std::string word = read_string(f, fmt::format("one of {}", list));
-  const auto it = std::find(choices.begin(), choices.end(), word);
-  if (it != choices.end()) return static_cast<std::size_t>(it - choices.begin());
-  const std::string suggestion = nearest_name(word, choices);
-  f.fail(
-      fmt::format("got {}, expected one of {}{}", quote(word), list,
-                  suggestion.empty() ? "" : fmt::format("; did you mean {}?", quote(suggestion))));
-}
-
-// A key that this kind of entry must not have, and why.
-struct ForbiddenKey {
-  std::string_view key;
-  std::string why;  // completes "got V, expected no 'key' ..."
-};
-
-// Rejects the first (in the file) of the keys present in t that are not allowed here.
-void reject_forbidden(const Table& t, const std::vector<ForbiddenKey>& keys) {
-  std::optional<Field> first;
-  const ForbiddenKey* first_key = nullptr;
-  for (const auto& k : keys) {
-    const auto f = t.get(k.key);
-    if (f && (!first || Table::before(f->node->source(), first->node->source()))) {
-      first = f;
-      first_key = &k;
-    }
-  }
-  if (first) {
-    first->fail(fmt::format("got {}, expected no '{}' {}", show(*first->node), first_key->key,
-                            first_key->why));
-  }
-}
-
 const std::vector<std::string>& body_shape_names() {
   static const std::vector<std::string> names = {"sphere", "plane", "cylinder"};  // BodyShapeSpec
   return names;
@@ -1180,101 +746,6 @@ OutputSpec read_output(const Table& t, const StemRegistry& stems,
   return o;
 }
 
-// toml++ 3.3 recurses once per level of table nesting, and dotted keys (a.b.c...) escape its
-// TOML_MAX_NESTED_VALUES limit: a key of some ten thousand components overflows the stack. No
-// scenario needs more than a handful of levels, so the depth is bounded before parsing with a
-// rough scan that knows just enough TOML (strings, comments, headers, inline tables, arrays).
-// Returns the line where the bound is exceeded, or 0.
-std::int64_t line_nested_too_deeply(std::string_view text, int max_depth) {
-  struct Frame {
-    bool table;    // inline table (else array)
-    bool in_key;   // before the '=' of the current entry
-    int key_dots;  // dots in that entry's key
-  };
-  std::vector<Frame> frames;
-  std::int64_t line = 1;
-  int header_dots = 0;  // of the [table] header that applies
-  bool in_header = false;
-  bool top_in_key = true;
-  int top_key_dots = 0;
-  auto depth = [&] {
-    int d = header_dots + top_key_dots;
-    for (const auto& f : frames) d += 1 + f.key_dots;
-    return d;
-  };
-  auto skip_string = [&](std::size_t& i) {
-    const char q = text[i];
-    const std::string_view triple = q == '"' ? R"(""")" : "'''";
-    const bool multi = text.substr(i, 3) == triple;
-    for (i += multi ? 3 : 1; i < text.size(); ++i) {
-      const char c = text[i];
-      if (c == '\n') {
-        if (!multi) {  // unterminated (toml++ will say so): leave the line end to the caller
-          --i;
-          return;
-        }
-        ++line;
-      } else if (c == '\\' && q == '"') {
-        if (++i < text.size() && text[i] == '\n') ++line;
-      } else if (c == q && (!multi || text.substr(i, 3) == triple)) {
-        if (multi) {
-          i += 2;
-          while (i + 1 < text.size() && text[i + 1] == q)
-            ++i;  // quotes just before the closing ones
-        }
-        return;
-      }
-    }
-  };
-  for (std::size_t i = 0; i < text.size(); ++i) {
-    const char c = text[i];
-    if (c == '\n') {
-      ++line;
-      if (frames.empty()) top_in_key = true, top_key_dots = 0, in_header = false;
-      continue;
-    }
-    if (c == '#') {
-      while (i + 1 < text.size() && text[i + 1] != '\n') ++i;
-      continue;
-    }
-    if (c == '"' || c == '\'') {
-      skip_string(i);
-      continue;
-    }
-    const bool in_key =
-        frames.empty() ? (in_header || top_in_key) : (frames.back().table && frames.back().in_key);
-    if (in_key) {
-      if (c == '.') {
-        if (frames.empty())
-          ++(in_header ? header_dots : top_key_dots);
-        else
-          ++frames.back().key_dots;
-      } else if (c == '=' && !in_header) {
-        if (frames.empty())
-          top_in_key = false;
-        else
-          frames.back().in_key = false;
-      } else if (c == '[' && frames.empty() && !in_header) {
-        in_header = true;
-        header_dots = 0;
-      } else if (c == ']' && in_header) {
-        in_header = false;
-      } else if (c == '}' && !frames.empty()) {
-        frames.pop_back();
-      }
-    } else if (c == '{' || c == '[') {
-      frames.push_back({c == '{', c == '{', 0});
-    } else if ((c == '}' || c == ']') && !frames.empty()) {
-      frames.pop_back();
-    } else if (c == ',' && !frames.empty() && frames.back().table) {
-      frames.back().in_key = true;
-      frames.back().key_dots = 0;
-    }
-    if (depth() > max_depth) return line;
-  }
-  return 0;
-}
-
 ScenarioSpec read_scenario(const toml::table& document, const Context& ctx) {
   const Table root(document, "", ctx);
   root.allow_only({"scenario", "simulation", "materials", "stems", "supports", "motions", "loads",
@@ -1335,66 +806,15 @@ ScenarioSpec read_scenario(const toml::table& document, const Context& ctx) {
   return spec;
 }
 
-std::size_t edit_distance(std::string_view a, std::string_view b) {
-  std::vector<std::size_t> row(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    std::size_t diagonal = row[0];
-    row[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j) {
-      const std::size_t above = row[j];
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
-      diagonal = above;
-    }
-  }
-  return row[b.size()];
-}
-
 }  // namespace
 
-std::string nearest_name(std::string_view word, const std::vector<std::string>& candidates) {
-  // The distance is quadratic in the lengths; nobody mistypes a name this long, and a hostile
-  // file must not be able to stall the parser.
-  constexpr std::size_t kMaxLength = 256;
-  if (word.size() > kMaxLength) return {};
-  const std::size_t limit = std::max<std::size_t>(2, word.size() / 3);
-  std::string best;
-  std::size_t best_distance = limit + 1;
-  for (const auto& candidate : candidates) {
-    if (candidate.size() > kMaxLength) continue;
-    const std::size_t length_gap = candidate.size() > word.size() ? candidate.size() - word.size()
-                                                                  : word.size() - candidate.size();
-    if (length_gap >= best_distance) continue;  // the distance is at least the length gap
-    const std::size_t distance = edit_distance(word, candidate);
-    if (distance < best_distance) {
-      best_distance = distance;
-      best = candidate;
-    }
-  }
-  return best;
-}
-
 ScenarioSpec parse_scenario(std::string_view toml_text, const std::string& file_name) {
-  const Context ctx{file_name};
-  constexpr int kMaxDepth = 64;
-  if (const auto line = line_nested_too_deeply(toml_text, kMaxDepth)) {
-    throw InputError(
-        SourceLocation{file_name, static_cast<int>(std::min<std::int64_t>(line, INT_MAX)), 0}, "",
-        fmt::format("keys or values nested more than {} levels deep (a scenario needs at most 4)",
-                    kMaxDepth));
-  }
-  try {
-    const toml::table document = toml::parse(toml_text, std::string_view(file_name));
-    return read_scenario(document, ctx);
-  } catch (const InputError&) {
-    throw;
-  } catch (const toml::parse_error& e) {
-    throw InputError(ctx.at(e.source()), "", fmt::format("TOML syntax error: {}", e.description()));
-  } catch (const std::exception& e) {
-    // Only resource exhaustion gets here; callers expect InputError from a bad file.
-    throw InputError(SourceLocation{file_name, 0, 0}, "",
-                     fmt::format("cannot read the scenario: {}", e.what()));
-  }
+  const toml_reader::Context ctx{file_name};
+  const toml_reader::DocumentRules rules{
+      .max_depth = 64, .depth_note = "a scenario needs at most 4", .what = "scenario"};
+  return toml_reader::read_document(toml_text, ctx, rules, [&](const toml_reader::Table& root) {
+    return read_scenario(root.raw(), ctx);
+  });
 }
 
 ScenarioSpec parse_scenario_file(const std::string& path) {
@@ -1402,34 +822,8 @@ ScenarioSpec parse_scenario_file(const std::string& path) {
 }
 
 std::string read_scenario_text(const std::string& path) {
-  namespace fs = std::filesystem;
-  const SourceLocation where{path, 0, 0};
-  if (path.empty()) throw InputError(where, "", "no scenario file name given");
-  std::error_code error;
-  const fs::file_status status = fs::status(path, error);
-  if (!fs::exists(status)) {
-    throw InputError(where, "",
-                     fmt::format("cannot read scenario file '{}': {}", path,
-                                 error ? error.message() : "no such file"));
-  }
-  // Anything but a file or a pipe (a directory, /dev/zero) would fail or never end.
-  if (!fs::is_regular_file(status) && !fs::is_fifo(status)) {
-    throw InputError(
-        where, "",
-        fmt::format("cannot read scenario file '{}': it is {}, expected a TOML file", path,
-                    fs::is_directory(status) ? "a directory" : "not a regular file"));
-  }
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    throw InputError(where, "",
-                     fmt::format("cannot open scenario file '{}': {}", path,
-                                 std::generic_category().message(errno)));
-  }
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (in.bad())
-    throw InputError(where, "", fmt::format("error while reading scenario file '{}'", path));
-  return text.str();
+  return toml_reader::read_text_file(path, "scenario file", "a TOML file",
+                                     SourceLocation{path, 0, 0});
 }
 
 }  // namespace stemdem
