@@ -1,5 +1,5 @@
 # One library per module; each depends only on the modules before it:
-# core -> physics -> scenario -> io -> run -> validation -> cli
+# core -> physics -> scenario -> io -> run -> validation -> calibration -> cli
 function(stemdem_module name)
   cmake_parse_arguments(M "" "" "SOURCES;DEPS" ${ARGN})
   add_library(stemdem_${name} STATIC ${M_SOURCES})
@@ -26,9 +26,11 @@ stemdem_module(run SOURCES run/runner.cpp run/bond_history.cpp
 stemdem_module(validation SOURCES validation/cases.cpp validation/static_solve.cpp
   validation/contact_cases.cpp
   DEPS stemdem_run)
+stemdem_module(calibration SOURCES calibration/experiment.cpp
+  DEPS stemdem_run)
 
 add_executable(stemdem cli/main.cpp)
-target_link_libraries(stemdem PRIVATE stemdem_validation CLI11::CLI11 stemdem_flags)
+target_link_libraries(stemdem PRIVATE stemdem_validation stemdem_calibration CLI11::CLI11 stemdem_flags)
 set_target_properties(stemdem PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 # `stemdem plot` runs scripts/plot_run.py: next to the executable's folder, else in the source tree.
 target_compile_definitions(stemdem PRIVATE STEMDEM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

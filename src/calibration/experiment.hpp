@@ -78,17 +78,32 @@ struct ExperimentSpec {
 
 // Reads and checks an experiment file and its CSV (InputError naming the file, line and key, or
 // for the CSV its line and column, and what was expected).
+// parse_experiment: file_name is used in messages, stored in ExperimentSpec::file, gives the
+// default name (its stem) and is where data.file is looked for: a relative data.file is relative
+// to file_name's folder, so the CSV is read from disk here too. A CSV that cannot be read is an
+// InputError at data.file ("key 'data.file': cannot read CSV file '<path tried>': <reason>");
+// errors inside the CSV name the CSV file. For a sphere impactor impactor_length stays 0.
 ExperimentSpec parse_experiment_file(const std::string& path);
 ExperimentSpec parse_experiment(const std::string& toml_text, const std::string& file_name);
 
 // Reads a measured curve: the CSV at `path` for an experiment of `kind` (the required columns
 // depend on it). InputError naming the CSV file, line and column on any problem.
+// The CSV: cells separated by commas, blanks (spaces, tabs) around cells ignored, lines that are
+// blank or start with '#' skipped (but counted in line numbers), CRLF line ends and a UTF-8 byte
+// order mark accepted. The first other line is the header, each cell `name [unit]`; every later
+// line is one sample with one number per column (a leading '+' and exponents allowed; nan and
+// inf rejected). Values are converted exactly: the decimal exponent is shifted in the text, so
+// 12.5 [mm] gives the double nearest 0.0125 m. Messages read
+//   file.csv:line:column: key '<header cell>': got <cell>, expected <what> [unit]
+// (without column or key where the problem is a whole line or the file). parse_curve_csv:
+// file_name is used in messages and stored in MeasuredCurve::file.
 MeasuredCurve read_curve_csv(const std::string& path, ExperimentKind kind);
 MeasuredCurve parse_curve_csv(const std::string& text, const std::string& file_name,
                               ExperimentKind kind);
 
 // Factor from `unit` to SI for a CSV column (time: s, ms, us, µs; displacement: m, cm, mm, um,
-// µm; force: N, kN, MN); nullopt for a unit not known for that column.
+// µm; force: N, kN, MN); nullopt for a unit not known for that column. Units are case-sensitive
+// (mN is not MN); micro may be written u, µ (U+00B5) or μ (U+03BC).
 std::optional<double> si_factor(const std::string& column, const std::string& unit);
 
 }  // namespace stemdem
