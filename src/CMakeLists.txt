@@ -1,5 +1,5 @@
 # One library per module; each depends only on the modules before it:
-# core -> physics -> scenario -> io -> run -> validation -> cli
+# core -> physics -> scenario -> io -> run -> validation -> calibration -> cli
 function(stemdem_module name)
   cmake_parse_arguments(M "" "" "SOURCES;DEPS" ${ARGN})
   add_library(stemdem_${name} STATIC ${M_SOURCES})
@@ -17,7 +17,7 @@ stemdem_module(physics SOURCES physics/trilinear.cpp physics/bond.cpp physics/mo
 file(READ ${CMAKE_SOURCE_DIR}/examples/drop_weight_impact.toml STEMDEM_DEFAULT_SCENARIO)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/examples/drop_weight_impact.toml)
 configure_file(scenario/default_scenario.cpp.in ${CMAKE_BINARY_DIR}/generated/default_scenario.cpp @ONLY)
-stemdem_module(scenario SOURCES scenario/parse.cpp scenario/compile.cpp ${CMAKE_BINARY_DIR}/generated/default_scenario.cpp
+stemdem_module(scenario SOURCES scenario/toml_reader.cpp scenario/parse.cpp scenario/compile.cpp ${CMAKE_BINARY_DIR}/generated/default_scenario.cpp
   DEPS stemdem_physics tomlplusplus::tomlplusplus)
 stemdem_module(io SOURCES io/csv.cpp io/outputs.cpp io/checkpoint.cpp io/manifest.cpp io/vtk.cpp
   DEPS stemdem_scenario nlohmann_json::nlohmann_json)
@@ -28,12 +28,12 @@ stemdem_module(validation SOURCES validation/cases.cpp validation/static_solve.c
   DEPS stemdem_run)
 find_package(NLopt REQUIRED)
 find_package(OpenMP REQUIRED)
-stemdem_module(calibration SOURCES calibration/parameters.cpp calibration/simulate.cpp
-  calibration/misfit.cpp calibration/calibrate.cpp
+stemdem_module(calibration SOURCES calibration/experiment.cpp calibration/parameters.cpp
+  calibration/simulate.cpp calibration/misfit.cpp calibration/calibrate.cpp
   DEPS stemdem_run NLopt::nlopt OpenMP::OpenMP_CXX)
 
 add_executable(stemdem cli/main.cpp)
-target_link_libraries(stemdem PRIVATE stemdem_validation CLI11::CLI11 stemdem_flags)
+target_link_libraries(stemdem PRIVATE stemdem_validation stemdem_calibration CLI11::CLI11 stemdem_flags)
 set_target_properties(stemdem PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 # `stemdem plot` runs scripts/plot_run.py: next to the executable's folder, else in the source tree.
 target_compile_definitions(stemdem PRIVATE STEMDEM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
