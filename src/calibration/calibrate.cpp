@@ -89,21 +89,35 @@ class Problem {
 
   // J of p; residuals of p when `residuals` is given. Thread-safe. before_failure: the stems
   // cannot break and the curves are compared up to their measured failures.
+  // failure_stress: with before_failure, the weighted mean over the experiments that broke of
+  // the largest bending stress of the unbreakable stem at the measured failure (impacts divided
+  // by the strain-rate factor): the MOR that makes the simulated stems break there. -1: none.
   double objective(const ParamValues& p, bool before_failure = false,
-                   std::vector<double>* residuals = nullptr) {
+                   std::vector<double>* residuals = nullptr, double* failure_stress = nullptr) {
     double j = 0.0;
+    double stress_sum = 0.0, stress_weight = 0.0;
     try {
       for (const PreparedExperiment& e : prepared_) {
         const SimulatedCurve curve = simulate(e, p, /*allow_failure=*/!before_failure);
-        const double until = before_failure ? e.measured_failure_time : -1.0;
+        const double until = before_failure ? e.intact_until : -1.0;
         const Misfit m = misfit(e, curve, until);
         j += e.experiment.weight / total_weight_ * m.value * m.value;
         if (residuals) append_residuals(e, curve, total_weight_, *residuals, until);
+        if (before_failure && e.measured_failure_time >= 0.0) {
+          double s = 0.0;
+          for (std::size_t k = 0; k < curve.time.size() && curve.time[k] <= e.measured_failure_time; ++k)
+            s = std::max(s, curve.max_stress[k]);
+          if (e.experiment.kind == ExperimentKind::Impact) s /= p[Param::StrainRateFactor];
+          stress_sum += e.experiment.weight * s;
+          stress_weight += e.experiment.weight;
+        }
       }
     } catch (const SimulationError&) {
       j = kFailedObjective;
       if (residuals) residuals->clear();
+      stress_weight = 0.0;
     }
+    if (failure_stress) *failure_stress = stress_weight > 0.0 ? stress_sum / stress_weight : -1.0;
     const int n = ++evaluations_;
     {
       const std::lock_guard lock(mutex_);
@@ -146,6 +160,7 @@ void parallel_for(int n, int threads, Body&& body) {
 struct LocalResult {
   std::vector<double> u;
   double objective = std::numeric_limits<double>::infinity();
+  int evaluations = 0;
 };
 
 LocalResult local_search(Problem& problem, const Encoding& encoding, std::vector<double> u0,
@@ -180,6 +195,7 @@ LocalResult local_search(Problem& problem, const Encoding& encoding, std::vector
     opt.optimize(x, f);
   } catch (const std::exception&) {  // NOLINT(bugprone-empty-catch): a roundoff-limited stop
   }                                   // still leaves the best point seen, kept in `best`
+  best.evaluations = opt.get_numevals();
   return best;
 }
 
@@ -271,10 +287,14 @@ CalibrationResult calibrate(const std::vector<ExperimentSpec>& experiments,
   for (const ExperimentSpec& e : experiments)
     prepared.push_back(prepare_experiment(e, result.start, options.simulation));
   Problem problem(std::move(prepared), options);
+  // Impacts alone are cheap to simulate but have more local minima: a wider search.
+  const bool impact = std::all_of(experiments.begin(), experiments.end(), [](const ExperimentSpec& e) {
+    return e.kind == ExperimentKind::Impact;
+  });
+  const int starts = options.starts > 0 ? options.starts : (impact ? 16 : 2);
+  const int max_evaluations = options.max_evaluations > 0 ? options.max_evaluations : (impact ? 300 : 120);
   const bool mor_fitted =
       std::find(result.fitted.begin(), result.fitted.end(), Param::ModulusOfRupture) != result.fitted.end();
-  const bool any_failure = std::any_of(problem.prepared().begin(), problem.prepared().end(),
-                                       [](const PreparedExperiment& e) { return e.measured_failure_time >= 0.0; });
 
   // 2. Before the failures: every fitted parameter but MOR, on unbreakable stems (the response
   // before a failure does not depend on MOR). Screening around the start, then local searches.
@@ -286,12 +306,14 @@ CalibrationResult calibrate(const std::vector<ExperimentSpec>& experiments,
     const Encoding encoding(before, current, result.lower, result.upper);
     const std::size_t n = encoding.size();
     const int screening = options.screening_points > 0 ? options.screening_points
-                                                       : 4 * static_cast<int>(n);
+                                                       : (impact ? 50 : 4) * static_cast<int>(n);
+    const double box = impact ? 1.0 : 0.5;  // width, in the unit cube
     std::vector<std::vector<double>> candidates = {encoding.encode(current)};
     for (int i = 1; i <= screening; ++i) {
       std::vector<double> u = candidates.front();
       for (std::size_t d = 0; d < n; ++d)
-        u[d] = std::clamp(u[d] + 0.5 * (halton(i, kPrimes[d]) - 0.5), 0.0, 1.0);
+        u[d] = impact ? halton(i, kPrimes[d])
+                      : std::clamp(u[d] + box * (halton(i, kPrimes[d]) - 0.5), 0.0, 1.0);
       candidates.push_back(u);
     }
     std::vector<double> screened(candidates.size());
@@ -305,7 +327,7 @@ CalibrationResult calibrate(const std::vector<ExperimentSpec>& experiments,
                      [&](std::size_t a, std::size_t b) { return screened[a] < screened[b]; });
     std::vector<std::size_t> chosen;
     for (const std::size_t i : order) {
-      if (static_cast<int>(chosen.size()) >= std::max(1, options.starts)) break;
+      if (static_cast<int>(chosen.size()) >= starts) break;
       const bool distinct = std::all_of(chosen.begin(), chosen.end(), [&](std::size_t c) {
         double d = 0.0;
         for (std::size_t k = 0; k < n; ++k) d = std::max(d, std::abs(candidates[i][k] - candidates[c][k]));
@@ -320,43 +342,27 @@ CalibrationResult calibrate(const std::vector<ExperimentSpec>& experiments,
     parallel_for(static_cast<int>(chosen.size()), result.threads, [&](int i) {
       const std::size_t c = chosen[static_cast<std::size_t>(i)];
       local[static_cast<std::size_t>(i)] = local_search(problem, encoding, candidates[c], screened[c],
-                                                        options.max_evaluations, true, 0.05);
+                                                        max_evaluations, true, 0.05);
     });
     std::size_t best = 0;
     for (std::size_t i = 1; i < local.size(); ++i)
       if (local[i].objective < local[best].objective) best = i;
     for (std::size_t i = 0; i < local.size(); ++i)
-      result.notes.push_back(fmt::format("before failure: local search {}: J = {:.6g}{}", i + 1,
-                                         local[i].objective, i == best ? " (best)" : ""));
+      result.notes.push_back(fmt::format("before failure: local search {}: J = {:.6g} after {} simulations{}",
+                                         i + 1, local[i].objective, local[i].evaluations,
+                                         i == best ? " (best)" : ""));
     current = encoding.decode(local[best].u);
   }
 
-  // 3. MOR: the largest bending stress of the unbreakable stem at the measured failure (its
-  // mean over the experiments that broke; impacts divided by the strain-rate factor).
+  // 3. MOR: the largest bending stress of the unbreakable stem at the measured failure.
   if (mor_fitted) {
-    std::vector<double> stress(problem.prepared().size(), -1.0);
-    parallel_for(static_cast<int>(stress.size()), result.threads, [&](int i) {
-      const PreparedExperiment& e = problem.prepared()[static_cast<std::size_t>(i)];
-      if (e.measured_failure_time < 0.0) return;
-      const SimulatedCurve c = simulate(e, current, /*allow_failure=*/false);
-      double s_max = 0.0;
-      for (std::size_t k = 0; k < c.time.size() && c.time[k] <= e.measured_failure_time; ++k)
-        s_max = std::max(s_max, c.max_stress[k]);
-      const double factor = e.experiment.kind == ExperimentKind::Impact ? current[Param::StrainRateFactor] : 1.0;
-      stress[static_cast<std::size_t>(i)] = s_max / factor;
-    });
-    double sum = 0.0, weights = 0.0;
-    for (std::size_t i = 0; i < stress.size(); ++i)
-      if (stress[i] > 0.0) {
-        const ExperimentSpec& e = problem.prepared()[i].experiment;
-        sum += e.weight * stress[i];
-        weights += e.weight;
-        result.notes.push_back(fmt::format("{}: largest bending stress at the measured failure {:.4g} MPa",
-                                           e.name, 1e-6 * stress[i]));
-      }
-    if (weights > 0.0) {
-      current[Param::ModulusOfRupture] = std::clamp(sum / weights, result.lower[Param::ModulusOfRupture],
+    double stress = -1.0;
+    problem.objective(current, true, nullptr, &stress);
+    if (stress > 0.0) {
+      current[Param::ModulusOfRupture] = std::clamp(stress, result.lower[Param::ModulusOfRupture],
                                                     result.upper[Param::ModulusOfRupture]);
+      result.notes.push_back(fmt::format(
+          "MOR: the largest bending stress at the measured failure(s), {:.4g} MPa", 1e-6 * stress));
     } else {
       result.warnings.push_back("no stem broke in these curves: MOR is not determined (kept at its start)");
     }
@@ -364,35 +370,41 @@ CalibrationResult calibrate(const std::vector<ExperimentSpec>& experiments,
       current[Param::ElasticLimit] = 0.95 * current[Param::ModulusOfRupture];
   }
 
-  // 4. All fitted parameters together on the whole curves, stems breaking, from there.
+  // 4. The whole curves, stems breaking, at that point. (A further joint search of all the
+  // parameters on the whole curves does not move it: before the failures the curves are those
+  // of step 2, and step 3 puts the failures where they were measured.)
   const Encoding encoding(result.fitted, current, result.lower, result.upper);
   const std::size_t n = encoding.size();
-  const std::vector<double> u_joint = encoding.encode(current);
-  const double j_joint = problem.objective(encoding.decode(u_joint));
-  const LocalResult joint = any_failure || !mor_fitted
-                                ? local_search(problem, encoding, u_joint, j_joint,
-                                               options.max_evaluations / 2, false, 0.01)
-                                : LocalResult{u_joint, j_joint};
-  result.notes.push_back(fmt::format("whole curves: J = {:.6g} from {:.6g}", joint.objective, j_joint));
-  result.best = encoding.decode(joint.u);
-  result.objective = joint.objective;
+  result.best = current;
+  result.objective = problem.objective(result.best);
+  result.notes.push_back(fmt::format("whole curves: J = {:.6g}", result.objective));
 
-  // 5. Uncertainty: central differences of the residuals in each fitted parameter.
+  // 5. Uncertainty (docs/calibration.md): the parameters of the response before failure from the
+  // Jacobian of its residuals (central differences, in parallel); MOR from those through the
+  // failure stress, plus the resolution of the measured failure.
+  for (int i = 0; i < kParamCount; ++i) result.standard_error.v[static_cast<std::size_t>(i)] = 0.0;
+  result.correlation.assign(n, std::vector<double>(n, 0.0));
   std::vector<double> r0;
-  problem.objective(result.best, false, &r0);
-  const std::size_t m = r0.size();
-  std::vector<std::vector<double>> shifted(2 * n);
-  std::vector<double> steps(n);
-  for (std::size_t i = 0; i < n; ++i) steps[i] = difference_step(result.fitted[i], result.best[result.fitted[i]]);
-  parallel_for(static_cast<int>(2 * n), result.threads, [&](int k) {
+  double stress0 = -1.0;
+  problem.objective(result.best, true, &r0, &stress0);
+  const std::size_t nb = before.size();
+  std::vector<std::vector<double>> shifted(2 * nb);
+  std::vector<double> shifted_stress(2 * nb, -1.0), steps(nb);
+  for (std::size_t i = 0; i < nb; ++i) steps[i] = difference_step(before[i], result.best[before[i]]);
+  parallel_for(static_cast<int>(2 * nb), result.threads, [&](int k) {
     const auto i = static_cast<std::size_t>(k) / 2;
     ParamValues p = result.best;
-    p[result.fitted[i]] += (k % 2 == 0 ? 1.0 : -1.0) * steps[i];
-    problem.objective(p, false, &shifted[static_cast<std::size_t>(k)]);
+    p[before[i]] += (k % 2 == 0 ? 1.0 : -1.0) * steps[i];
+    problem.objective(p, true, &shifted[static_cast<std::size_t>(k)], &shifted_stress[static_cast<std::size_t>(k)]);
   });
-  Eigen::MatrixXd jacobian = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(m), static_cast<Eigen::Index>(n));
-  bool jacobian_ok = m > n;
-  for (std::size_t i = 0; i < n && jacobian_ok; ++i) {
+  const std::size_t m = r0.size();
+  std::size_t samples = 0;  // measured samples compared: the independent data
+  for (const PreparedExperiment& e : problem.prepared())
+    for (const double t : e.sample_time) samples += t <= e.intact_until ? 1 : 0;
+  bool jacobian_ok = m > 0 && samples > nb;
+  Eigen::MatrixXd jacobian = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(m), static_cast<Eigen::Index>(nb));
+  Eigen::VectorXd stress_gradient = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(nb));
+  for (std::size_t i = 0; i < nb && jacobian_ok; ++i) {
     const auto& plus = shifted[2 * i];
     const auto& minus = shifted[2 * i + 1];
     if (plus.size() != m || minus.size() != m) {
@@ -401,52 +413,93 @@ CalibrationResult calibrate(const std::vector<ExperimentSpec>& experiments,
     }
     for (std::size_t j = 0; j < m; ++j)
       jacobian(static_cast<Eigen::Index>(j), static_cast<Eigen::Index>(i)) = (plus[j] - minus[j]) / (2.0 * steps[i]);
+    stress_gradient(static_cast<Eigen::Index>(i)) = (shifted_stress[2 * i] - shifted_stress[2 * i + 1]) / (2.0 * steps[i]);
   }
-  for (int i = 0; i < kParamCount; ++i) result.standard_error.v[static_cast<std::size_t>(i)] = 0.0;
-  result.correlation.assign(n, std::vector<double>(n, 0.0));
-  if (jacobian_ok) {
+  Eigen::MatrixXd covariance = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(nb), static_cast<Eigen::Index>(nb));
+  std::vector<bool> undetermined(nb, false);
+  if (jacobian_ok && nb > 0) {
     double rss = 0.0;
     for (const double r : r0) rss += r * r;
-    const double s2 = rss / static_cast<double>(m - n);
-    // In relative terms (d r / d ln p), so that parameters of very different sizes compare.
-    Eigen::VectorXd scale(static_cast<Eigen::Index>(n));
-    for (std::size_t i = 0; i < n; ++i) {
-      const double v = std::abs(result.best[result.fitted[i]]);
+    // The comparison points interpolate the samples: the noise variance of a sample is about
+    // 1.5 times the mean square of the interpolated residual, and there are `samples`
+    // independent data.
+    const double s2 = 1.5 * rss / static_cast<double>(samples - nb);
+    Eigen::VectorXd scale(static_cast<Eigen::Index>(nb));
+    for (std::size_t i = 0; i < nb; ++i) {
+      const double v = std::abs(result.best[before[i]]);
       scale(static_cast<Eigen::Index>(i)) = v > 0.0 ? v : 1.0;
     }
+    // In relative terms (d r / d ln p), so that parameters of very different sizes compare; the
+    // normal matrix of the comparison points times (points / samples) is that of the samples.
     const Eigen::MatrixXd scaled = jacobian * scale.asDiagonal();
-    const Eigen::MatrixXd normal = scaled.transpose() * scaled;
+    const Eigen::MatrixXd normal =
+        scaled.transpose() * scaled * (static_cast<double>(samples) / static_cast<double>(m));
     const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(normal);
     const Eigen::VectorXd lambda = eig.eigenvalues();
     const double largest = lambda.cwiseAbs().maxCoeff();
-    Eigen::MatrixXd inverse = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(n));
-    std::vector<bool> undetermined(n, false);
+    Eigen::MatrixXd inverse = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(nb), static_cast<Eigen::Index>(nb));
     for (Eigen::Index k = 0; k < lambda.size(); ++k) {
       const Eigen::VectorXd v = eig.eigenvectors().col(k);
-      if (lambda(k) > 1e-10 * largest && largest > 0.0) {
+      if (largest > 0.0 && lambda(k) > 1e-10 * largest) {
         inverse += v * v.transpose() / lambda(k);
       } else {
-        for (std::size_t i = 0; i < n; ++i)
+        for (std::size_t i = 0; i < nb; ++i)
           if (std::abs(v(static_cast<Eigen::Index>(i))) > 0.1) undetermined[i] = true;
       }
     }
-    const Eigen::MatrixXd covariance = s2 * scale.asDiagonal() * inverse * scale.asDiagonal();
-    for (std::size_t i = 0; i < n; ++i) {
-      const auto ii = static_cast<Eigen::Index>(i);
-      result.standard_error[result.fitted[i]] =
-          undetermined[i] ? std::numeric_limits<double>::infinity() : std::sqrt(covariance(ii, ii));
-      if (undetermined[i])
-        result.warnings.push_back(fmt::format(
-            "{} is not determined by these curves (the misfit does not change with it)",
-            param_info(result.fitted[i]).name));
-      for (std::size_t j = 0; j < n; ++j) {
-        const auto jj = static_cast<Eigen::Index>(j);
-        const double d = std::sqrt(covariance(ii, ii) * covariance(jj, jj));
-        result.correlation[i][j] = d > 0.0 ? covariance(ii, jj) / d : (i == j ? 1.0 : 0.0);
+    covariance = s2 * scale.asDiagonal() * inverse * scale.asDiagonal();
+  } else if (nb > 0) {
+    result.warnings.push_back("the uncertainty could not be computed (a shifted parameter set did not simulate)");
+  }
+  // The full covariance over `fitted` (MOR included through the failure stress).
+  Eigen::MatrixXd full = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(n));
+  std::vector<Eigen::Index> slot(n, -1);
+  for (std::size_t i = 0, b = 0; i < n; ++i)
+    if (result.fitted[i] != Param::ModulusOfRupture) slot[i] = static_cast<Eigen::Index>(b++);
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t j = 0; j < n; ++j) {
+      const auto ii = static_cast<Eigen::Index>(i), jj = static_cast<Eigen::Index>(j);
+      if (slot[i] >= 0 && slot[j] >= 0) {
+        full(ii, jj) = covariance(slot[i], slot[j]);
+      } else if (slot[i] < 0 && slot[j] < 0) {  // MOR with itself
+        double resolution = 0.0;
+        for (const PreparedExperiment& e : problem.prepared())
+          if (e.measured_failure_time >= 0.0 && e.intact_until < e.measured_failure_time)
+            resolution = std::max(resolution, 2.0 * (e.measured_failure_time - e.intact_until));
+        // The failure lies somewhere in the sample interval: a uniform spread of the stress
+        // there (the stress rate from the unbreakable stem's history at the failure).
+        double rate = 0.0;
+        if (resolution > 0.0) {
+          const PreparedExperiment& e = problem.prepared().front();
+          const SimulatedCurve c = simulate(e, result.best, false);
+          const double t = e.measured_failure_time;
+          for (std::size_t k = 1; k < c.time.size(); ++k)
+            if (c.time[k] >= t) {
+              rate = std::abs(c.max_stress[k] - c.max_stress[k - 1]) / (c.time[k] - c.time[k - 1]);
+              break;
+            }
+        }
+        const double spread = rate * resolution / std::sqrt(12.0);
+        full(ii, jj) = stress_gradient.dot(covariance * stress_gradient) + spread * spread;
+      } else {  // MOR with a parameter of the response before failure
+        const Eigen::Index other = slot[i] >= 0 ? slot[i] : slot[j];
+        full(ii, jj) = (covariance * stress_gradient)(other);
       }
     }
-  } else {
-    result.warnings.push_back("the uncertainty could not be computed (a shifted parameter set did not simulate)");
+  for (std::size_t i = 0; i < n; ++i) {
+    const Param q = result.fitted[i];
+    const auto ii = static_cast<Eigen::Index>(i);
+    const bool unknown = (slot[i] >= 0 && undetermined[static_cast<std::size_t>(slot[i])]) ||
+                         (slot[i] < 0 && stress0 < 0.0) || !jacobian_ok;
+    result.standard_error[q] = unknown ? std::numeric_limits<double>::infinity() : std::sqrt(full(ii, ii));
+    if (unknown && jacobian_ok)
+      result.warnings.push_back(fmt::format(
+          "{} is not determined by these curves (the misfit does not change with it)", param_info(q).name));
+    for (std::size_t j = 0; j < n; ++j) {
+      const auto jj = static_cast<Eigen::Index>(j);
+      const double d = std::sqrt(full(ii, ii) * full(jj, jj));
+      result.correlation[i][j] = d > 0.0 ? full(ii, jj) / d : (i == j ? 1.0 : 0.0);
+    }
   }
 
   // The curves at the calibrated parameters, and how they fit.
@@ -459,7 +512,7 @@ CalibrationResult calibrate(const std::vector<ExperimentSpec>& experiments,
   }
   for (int i = 0; i < static_cast<int>(n); ++i) {
     const Param q = result.fitted[static_cast<std::size_t>(i)];
-    const double u = joint.u[static_cast<std::size_t>(i)];
+    const double u = encoding.encode(result.best)[static_cast<std::size_t>(i)];
     if (u > 1e-3 && u < 1.0 - 1e-3) continue;
     if (q == Param::ElasticLimit)
       result.warnings.push_back(fmt::format("elastic_limit / modulus_of_rupture is at a bound of its "

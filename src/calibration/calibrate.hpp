@@ -5,8 +5,8 @@
 //   1. start: beam theory on the curves (start_parameters), bounds around it (search_bounds);
 //      every fitted parameter is mapped to [0, 1] (log scale for MOE, MOR, contact stiffness;
 //      sigma_el as the ratio sigma_el / MOR, so that sigma_el < MOR always holds);
-//   2. screening: the start and `screening_points` quasi-random points (a Halton sequence) in a
-//      box of +-0.25 around it, simulated in parallel;
+//   2. screening: the start and `screening_points` quasi-random points (a Halton sequence)
+//      around it, simulated in parallel;
 //   3. local searches: NLopt's BOBYQA (bounded, derivative-free) from the `starts` best distinct
 //      points of the screening, the searches in parallel, each up to `max_evaluations`;
 //   4. the best point; its uncertainty from the Jacobian of the residuals (central differences
@@ -30,9 +30,13 @@ struct CalibrationOptions {
   std::vector<std::pair<Param, double>> fixed;
   // Fit the strain-rate factor of impacts (needs quasi-static and impact experiments).
   bool fit_strain_rate_factor = false;
-  int starts = 2;                // local searches
-  int screening_points = 0;      // 0: 4 per fitted parameter
-  int max_evaluations = 120;     // per local search
+  // 0: automatic. Quasi-static only: 2 local searches after 4 screening points per fitted
+  // parameter in a box of +-0.25 (of the unit cube) around the start; with an impact (cheap
+  // to simulate, but with more local minima): 4 searches after 25 points per parameter over
+  // the whole box.
+  int starts = 0;                // local searches
+  int screening_points = 0;
+  int max_evaluations = 0;       // per local search; 0: 120 (quasi-static only), 300 (impact)
   int threads = 0;               // 0: all cores
   SimulationSettings simulation;
   // Called after every simulation (from any thread, serialised): evaluations so far, best J.

@@ -555,12 +555,20 @@ std::string data_path(const std::string& experiment_file, const std::string& csv
 }
 
 void read_data_section(const Table& t, ExperimentSpec& e) {
-  t.allow_only({"file"});
+  t.allow_only({"file", "failure_time"});
+  if (const auto f = t.get("failure_time"); f && e.kind != ExperimentKind::Impact)
+    f->fail("a quasi-static failure is found in the curve (the first fall below half the peak "
+            "force after the peak): 'failure_time' is only for impact experiments");
+  e.failure_time = t.opt_number("failure_time", kNonNegative, "s");
   const Field f = t.require(
       "file", {}, "the path of the CSV file of the measured curve (relative to this file)");
   const std::string path = data_path(e.file, read_name(f, "path of the CSV file"));
   const std::string text = read_text_file(path, "CSV file", "a CSV file", f.where(), f.path);
   e.curve = parse_curve_csv(text, path, e.kind);
+  if (e.failure_time && *e.failure_time > e.curve.time.back())
+    t.get("failure_time")->fail(fmt::format(
+        "got {} s, expected a time within the measured curve (it ends at {} s)", *e.failure_time,
+        e.curve.time.back()));
 }
 
 ExperimentSpec read_experiment(const Table& root, const std::string& file_name) {

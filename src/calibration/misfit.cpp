@@ -24,10 +24,10 @@ double interpolate(const std::vector<double>& t, const std::vector<double>& y, d
 
 // The comparison points: kComparisonPoints midpoints of equal intervals of the measured span
 // (up to `until` when > 0).
-double comparison_time(const PreparedExperiment& e, int i, double until) {
+double comparison_time(const PreparedExperiment& e, int i, int points, double until) {
   const double t0 = e.sample_time.front();
   const double t1 = until > 0.0 ? std::min(until, e.sample_time.back()) : e.sample_time.back();
-  return t0 + (i + 0.5) / kComparisonPoints * (t1 - t0);
+  return t0 + (i + 0.5) / points * (t1 - t0);
 }
 
 bool uses_displacement(const ExperimentSpec& e) {
@@ -41,11 +41,31 @@ void scaled_differences(const PreparedExperiment& e, const SimulatedCurve& s, bo
   const std::vector<double>& measured = displacement ? e.experiment.curve.displacement
                                                      : e.experiment.curve.force;
   const double scale = largest_magnitude(measured);
-  const double k = scale > 0.0 ? factor / (scale * std::sqrt(double{kComparisonPoints})) : 0.0;
-  for (int i = 0; i < kComparisonPoints; ++i) {
-    const double t = comparison_time(e, i, until);
+  const int points = comparison_points(e);
+  const double k = scale > 0.0 ? factor / (scale * std::sqrt(double(points))) : 0.0;
+  std::vector<double> difference(static_cast<std::size_t>(points));
+  for (int i = 0; i < points; ++i) {
+    const double t = comparison_time(e, i, points, until);
     const double sim = displacement ? s.displacement_at(t) : s.force_at(t);
-    out.push_back(k * (sim - interpolate(e.sample_time, measured, t)));
+    difference[static_cast<std::size_t>(i)] = sim - interpolate(e.sample_time, measured, t);
+  }
+  // Impacts: both curves through the same centred moving average of kImpactFilterWidth, which
+  // keeps the response of the stem and leaves out the contact chatter that depends on the
+  // discretisation (the filter is linear: filtering the difference is the same).
+  int half = 0;
+  if (e.experiment.kind == ExperimentKind::Impact) {
+    const double spacing = (comparison_time(e, 1, points, until) - comparison_time(e, 0, points, until));
+    half = spacing > 0.0 ? static_cast<int>(0.5 * kImpactFilterWidth / spacing) : 0;
+  }
+  for (int i = 0; i < points; ++i) {
+    if (half == 0) {
+      out.push_back(k * difference[static_cast<std::size_t>(i)]);
+      continue;
+    }
+    const int lo = std::max(0, i - half), hi = std::min(points - 1, i + half);
+    double sum = 0.0;
+    for (int j = lo; j <= hi; ++j) sum += difference[static_cast<std::size_t>(j)];
+    out.push_back(k * sum / (hi - lo + 1));
   }
 }
 
@@ -56,6 +76,10 @@ double norm(const std::vector<double>& r) {
 }
 
 }  // namespace
+
+int comparison_points(const PreparedExperiment& e) {
+  return std::max(2000, 2 * static_cast<int>(e.sample_time.size()));
+}
 
 Misfit misfit(const PreparedExperiment& e, const SimulatedCurve& s, double until) {
   Misfit m;

@@ -1,7 +1,8 @@
 #pragma once
 // How far a simulated curve is from the measured one.
 //
-// Per experiment, the two curves are compared along the measured path: at N = 2000 points t_i
+// Per experiment, the two curves are compared along the measured path: at N points t_i (N = the
+// larger of 2000 and twice the number of samples)
 // spread evenly over the measured part of the simulation (for a quasi-static test the simulated
 // time runs along the measured displacement path at constant nose speed, so the points are
 // spread evenly along the path, unloading included; for an impact it is the measured time). The
@@ -33,7 +34,11 @@ struct Misfit {
   double peak_force_error = 0.0;     // relative
 };
 
-inline constexpr int kComparisonPoints = 2000;
+// [s] width of the moving average through which impact curves are compared.
+inline constexpr double kImpactFilterWidth = 0.5e-3;
+
+// N: the larger of 2000 and twice the number of measured samples.
+int comparison_points(const PreparedExperiment& experiment);
 
 // `until` [s] > 0: compare only up to that simulated time (the part before a failure).
 Misfit misfit(const PreparedExperiment& experiment, const SimulatedCurve& simulated,

@@ -118,7 +118,6 @@ ParamValues start_parameters(const std::vector<ExperimentSpec>& experiments,
   // Averages over the experiments that give each estimate (several stems of one material).
   double moe_sum = 0.0, mor_sum = 0.0, ratio_sum = 0.0;
   int moe_n = 0, mor_n = 0, ratio_n = 0;
-  bool quasi_static_mor = false;
   for (const ExperimentSpec& e : experiments) {
     const bool qs = e.kind == ExperimentKind::QuasiStatic;
     const CurveFeatures f = features(e.curve, qs);
@@ -131,12 +130,7 @@ ParamValues start_parameters(const std::vector<ExperimentSpec>& experiments,
       note(fmt::format("{}: initial slope {:.4g} N/mm -> MOE {:.4g} GPa", e.name,
                        1e-3 * f.initial_slope, 1e-9 * E));
     }
-    if (f.peak_force > 0.0 && (qs || !quasi_static_mor)) {
-      if (qs && !quasi_static_mor) {  // quasi-static peaks are better than impact ones
-        mor_sum = 0.0;
-        mor_n = 0;
-        quasi_static_mor = true;
-      }
+    if (f.peak_force > 0.0 && qs) {
       const double mor = f.peak_force * a * b / e.span / section_modulus(d);
       mor_sum += mor;
       ++mor_n;
@@ -151,6 +145,8 @@ ParamValues start_parameters(const std::vector<ExperimentSpec>& experiments,
   if (moe_n > 0) p[Param::YoungsModulus] = moe_sum / moe_n;
   else note("no quasi-static initial slope: MOE starts at 13 GPa (literature mid-range)");
   if (mor_n > 0) p[Param::ModulusOfRupture] = mor_sum / mor_n;
+  else note("no quasi-static peak force: MOR starts at 51 MPa (literature mid-range; impact peaks "
+            "carry inertia)");
   const double ratio = ratio_n > 0 ? std::clamp(ratio_sum / ratio_n, 0.3, 0.9) : 0.6;
   p[Param::ElasticLimit] = ratio * p[Param::ModulusOfRupture];
   return p;

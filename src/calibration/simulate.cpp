@@ -97,6 +97,7 @@ PreparedExperiment prepare_experiment(const ExperimentSpec& e, const ParamValues
     prep.duration = c.time.back();
     prep.history_interval = prep.duration / 4000.0;
     prep.measured_failure_time = e.failure_time.value_or(-1.0);
+    prep.intact_until = e.failure_time.value_or(prep.duration);
     return prep;
   }
 
@@ -161,11 +162,13 @@ PreparedExperiment prepare_experiment(const ExperimentSpec& e, const ParamValues
     prep.sample_time[k] = 0.5 * (lo + hi);
   }
   // The failure: the first fall below half the peak force after the peak.
+  prep.intact_until = prep.sample_time.back();
   const auto peak = static_cast<std::size_t>(
       std::max_element(c.force.begin(), c.force.end()) - c.force.begin());
   for (std::size_t k = peak + 1; k < c.size(); ++k)
     if (c.force[k] < 0.5 * c.force[peak]) {
       prep.measured_failure_time = 0.5 * (prep.sample_time[k - 1] + prep.sample_time[k]);
+      prep.intact_until = prep.sample_time[k - 1];
       break;
     }
   return prep;

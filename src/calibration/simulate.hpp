@@ -36,7 +36,7 @@ namespace stemdem {
 
 struct SimulationSettings {
   int segments = 0;               // of the stem; 0: automatic, the nearest to span / 25 (>= 12)
-  double time_step_safety = 0.5;  // of the rigorous stability limit (physics/timestep.hpp)
+  double time_step_safety = 0.8;  // of the rigorous stability limit (physics/timestep.hpp)
   // Quasi-static: first-mode periods before the estimated elastic limit is reached (sets the
   // nose speed when the lab rate is slower).
   double quasi_static_periods = 10.0;
@@ -46,7 +46,7 @@ struct SimulationSettings {
 struct PreparedExperiment {
   ExperimentSpec experiment;
   int segments = 0;
-  double time_step_safety = 0.5;
+  double time_step_safety = 0.8;
   double duration = 0.0;          // [s] simulated
   double history_interval = 0.0;  // [s]
   std::vector<double> sample_time;  // [s] simulated time of each measured sample
@@ -54,6 +54,9 @@ struct PreparedExperiment {
   // middle of the first sample interval after the peak force in which the force falls below
   // half of it; impact: ExperimentSpec::failure_time.
   double measured_failure_time = -1.0;
+  // [s] the end of the measured curve before the failure (quasi-static: the last sample before
+  // the fall; impact: the failure time); the whole curve when it did not break.
+  double intact_until = 0.0;
   // quasi-static
   double nose_speed = 0.0;        // [m/s]
   HistorySpec nose_velocity_z;    // [m/s] (downward: negative)

@@ -10,6 +10,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <chrono>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
@@ -18,6 +19,9 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
+#include "calibration/calibrate.hpp"
+#include "calibration/experiment.hpp"
+#include "calibration/report.hpp"
 #include "core/error.hpp"
 #include "core/version.hpp"
 #include "io/checkpoint.hpp"
@@ -261,41 +265,35 @@ int command_run(const RunCommand& cmd) {
   return kExitOk;
 }
 
-// scripts/plot_run.py: next to the executable (build/<preset>/stemdem: ../../scripts; installed
-// bin/stemdem: ../share/stemdem), else in the source tree this was built from.
-std::filesystem::path find_plot_script() {
+// A script of scripts/: next to the executable (build/<preset>/stemdem: ../../scripts;
+// installed bin/stemdem: ../share/stemdem), else in the source tree this was built from.
+std::filesystem::path find_script(const char* name) {
   namespace fs = std::filesystem;
   std::error_code ec;
   std::vector<fs::path> candidates;
   const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
   if (!ec)
     for (const char* rel : {"../../scripts", "../scripts", "../share/stemdem"})
-      candidates.push_back(exe.parent_path() / rel / "plot_run.py");
-  candidates.push_back(fs::path(STEMDEM_SOURCE_DIR) / "scripts" / "plot_run.py");
+      candidates.push_back(exe.parent_path() / rel / name);
+  candidates.push_back(fs::path(STEMDEM_SOURCE_DIR) / "scripts" / name);
   for (const fs::path& c : candidates)
     if (fs::is_regular_file(c, ec)) return fs::weakly_canonical(c, ec);
   return {};
 }
 
-// stemdem plot DIR: the figures of a run folder, drawn by scripts/plot_run.py with Debian's
-// Python and matplotlib. The script's exit code is passed on (2: no matplotlib, or no run).
-int command_plot(const std::string& dir) {
-  namespace fs = std::filesystem;
-  constexpr const char* kPython = "/usr/bin/python3";
-  std::error_code ec;
-  if (!fs::is_regular_file(fs::path(dir) / "history.csv", ec)) {
-    fmt::print(stderr, "error: '{}' has no history.csv: give the folder of a run (stemdem run --out DIR)\n",
-               dir);
-    return kExitBadInput;
-  }
+constexpr const char* kPython = "/usr/bin/python3";  // Debian's, with python3-matplotlib
+
+// Runs `/usr/bin/python3 scripts/NAME DIR` and returns its exit code (kExitBadInput when python
+// or the script is missing, with the message printed).
+int run_script(const char* name, const std::string& dir) {
   if (::access(kPython, X_OK) != 0) {
-    fmt::print(stderr, "error: {} not found; stemdem plot needs Debian's python3 and python3-matplotlib "
+    fmt::print(stderr, "error: {} not found; the figures need Debian's python3 and python3-matplotlib "
                "(apt-get install python3-matplotlib, or scripts/setup.sh)\n", kPython);
     return kExitBadInput;
   }
-  const fs::path script = find_plot_script();
+  const std::filesystem::path script = find_script(name);
   if (script.empty()) {
-    fmt::print(stderr, "error: scripts/plot_run.py not found next to the stemdem executable nor in {}\n",
+    fmt::print(stderr, "error: scripts/{} not found next to the stemdem executable nor in {}\n", name,
                STEMDEM_SOURCE_DIR);
     return kExitFailure;
   }
@@ -313,6 +311,104 @@ int command_plot(const std::string& dir) {
   if (!WIFEXITED(status)) return kExitFailure;
   const int code = WEXITSTATUS(status);
   return code == 0 ? kExitOk : code == kExitBadInput ? kExitBadInput : kExitFailure;
+}
+
+// stemdem plot DIR: the figures of a run folder, drawn by scripts/plot_run.py with Debian's
+// Python and matplotlib. The script's exit code is passed on (2: no matplotlib, or no run).
+int command_plot(const std::string& dir) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (!fs::is_regular_file(fs::path(dir) / "history.csv", ec)) {
+    fmt::print(stderr, "error: '{}' has no history.csv: give the folder of a run (stemdem run --out DIR)\n",
+               dir);
+    return kExitBadInput;
+  }
+  return run_script("plot_run.py", dir);
+}
+
+struct CalibrateCommand {
+  std::vector<std::string> experiments;
+  std::string out_dir = "calibration";
+  std::vector<std::string> fix;  // NAME=VALUE
+  bool strain_rate_factor = false;
+  int segments = 0;
+  int starts = 0;
+  int threads = 0;
+  bool quiet = false;
+};
+
+// stemdem calibrate EXPERIMENT.toml... : the calibrated parameters (calibration/calibrate.hpp)
+// and their report (calibration/report.hpp), the figure by scripts/plot_calibration.py.
+int command_calibrate(const CalibrateCommand& c) {
+  std::vector<ExperimentSpec> experiments;
+  for (const std::string& file : c.experiments) experiments.push_back(parse_experiment_file(file));
+  CalibrationOptions options;
+  for (const std::string& item : c.fix) {
+    const std::size_t eq = item.find('=');
+    const std::string name = item.substr(0, eq);
+    const auto q = param_from_name(name);
+    char* end = nullptr;
+    const double value = eq == std::string::npos ? 0.0 : std::strtod(item.c_str() + eq + 1, &end);
+    if (!q) {
+      const std::string near = nearest_name(name, param_names());
+      throw InputError({}, "--fix", fmt::format("got '{}', expected NAME=VALUE with NAME one of {}{}", item,
+                                                fmt::join(param_names(), ", "),
+                                                near.empty() ? "" : fmt::format(" (did you mean '{}'?)", near)));
+    }
+    if (eq == std::string::npos || end == item.c_str() + eq + 1 || *end != '\0' || !std::isfinite(value) ||
+        !(value >= 0.0))
+      throw InputError({}, "--fix", fmt::format("got '{}', expected NAME=VALUE with VALUE a number >= 0 in {} "
+                                                "(SI units)", item, param_info(*q).unit));
+    options.fixed.emplace_back(*q, value);
+  }
+  options.fit_strain_rate_factor = c.strain_rate_factor;
+  options.simulation.segments = c.segments;
+  options.starts = c.starts;
+  options.threads = c.threads;
+  const bool tty = ::isatty(STDERR_FILENO) != 0;
+  auto last = std::chrono::steady_clock::now();
+  const auto start = last;
+  bool line_open = false;
+  if (!c.quiet) {
+    options.on_progress = [&](int evaluations, double best) {
+      const auto now = std::chrono::steady_clock::now();
+      if (now - last < std::chrono::seconds(tty ? 1 : 5)) return;
+      last = now;
+      const double wall = std::chrono::duration<double>(now - start).count();
+      if (tty) {
+        fmt::print(stderr, "\r  calibrating: {} simulations, best J = {:.4g}, {:.0f} s   ", evaluations, best, wall);
+        line_open = true;
+      } else {
+        fmt::print(stderr, "  calibrating: {} simulations, best J = {:.4g}, {:.0f} s\n", evaluations, best, wall);
+      }
+    };
+    fmt::print("stemdem {}: calibrating on {} experiment(s)\n", kVersion, experiments.size());
+  }
+  const CalibrationResult r = calibrate(experiments, options);
+  if (line_open) fmt::print(stderr, "\n");
+  std::vector<std::string> written = write_calibration_outputs(c.out_dir, r);
+  const int figure = run_script("plot_calibration.py", c.out_dir);
+  if (figure == kExitOk) written.emplace_back("calibration.png");
+  if (!c.quiet) {
+    fmt::print("  {} simulations on {} thread(s) in {:.1f} s; J = {:.4g}\n", r.evaluations, r.threads,
+               r.wall_seconds, r.objective);
+    for (const Param q : r.fitted) {
+      const ParamInfo& info = param_info(q);
+      const double se = r.standard_error[q];
+      fmt::print("  {:<20} {:>10.4g} {:<5} +- {}\n", info.name, r.best[q] * info.display_scale,
+                 info.display_unit,
+                 std::isfinite(se) ? fmt::format("{:.2g}", se * info.display_scale) : std::string("(not determined)"));
+    }
+    for (const ExperimentFit& f : r.fits)
+      fmt::print("  {}: force NRMSE {:.3g}{}, peak force {:.4g} kN measured, {:.4g} kN calibrated ({:+.1f} %)\n",
+                 f.prepared.experiment.name, f.misfit.force_nrmse,
+                 f.misfit.displacement_nrmse >= 0.0 ? fmt::format(", displacement NRMSE {:.3g}", f.misfit.displacement_nrmse) : "",
+                 1e-3 * f.misfit.peak_force_measured, 1e-3 * f.misfit.peak_force_simulated,
+                 100.0 * f.misfit.peak_force_error);
+    fmt::print("  wrote in {}/: {}\n", c.out_dir, fmt::join(written, ", "));
+  }
+  for (const std::string& w : r.warnings) fmt::print(stderr, "warning: {}\n", w);
+  return kExitOk;
 }
 
 int command_validate(bool json, const std::string& group) {
@@ -386,6 +482,30 @@ int main(int argc, char** argv) {
       "plot", "Draw the figures of a run folder into DIR/figures/ (PNG; needs python3-matplotlib)");
   plot_cmd->add_option("dir", plot_dir, "Run folder (the --out DIR of stemdem run)")->required();
 
+  CalibrateCommand calibrate_args;
+  CLI::App* calibrate_cmd = app.add_subcommand(
+      "calibrate", "Calibrate the stem model on laboratory curves (experiment files, docs/calibration.md)");
+  calibrate_cmd->add_option("experiments", calibrate_args.experiments,
+                            "Experiment files (TOML), fitted jointly")
+      ->required()
+      ->check(CLI::ExistingFile);
+  calibrate_cmd->add_option("--out,-o", calibrate_args.out_dir,
+                            "Output folder for calibration.json, the fits, the calibrated scenarios, the figure")
+      ->capture_default_str();
+  calibrate_cmd->add_option("--fix", calibrate_args.fix,
+                            "Hold a parameter at a value instead of fitting it: NAME=VALUE in SI units "
+                            "(e.g. alpha_unld=1.2); repeatable");
+  calibrate_cmd->add_flag("--strain-rate-factor", calibrate_args.strain_rate_factor,
+                          "Also fit a factor on MOE, sigma_el and MOR of impacts (needs quasi-static and impact experiments)");
+  calibrate_cmd->add_option("--segments", calibrate_args.segments,
+                            "Segments of the simulated stems (default: about span / 25)")
+      ->check(CLI::Range(2, 1000));
+  calibrate_cmd->add_option("--starts", calibrate_args.starts, "Local searches (default: 2; 16 for impacts alone)")
+      ->check(CLI::Range(1, 64));
+  calibrate_cmd->add_option("--threads", calibrate_args.threads, "Simulations at once (default: all cores)")
+      ->check(CLI::Range(1, 1024));
+  calibrate_cmd->add_flag("--quiet,-q", calibrate_args.quiet, "Print nothing but errors and warnings");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -402,6 +522,7 @@ int main(int argc, char** argv) {
     }
     if (*validate_cmd) return command_validate(json, group);
     if (*plot_cmd) return command_plot(plot_dir);
+    if (*calibrate_cmd) return command_calibrate(calibrate_args);
   } catch (const stemdem::InputError& e) {
     fmt::print(stderr, "error: {}\n", e.what());
     return kExitBadInput;
