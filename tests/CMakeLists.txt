@@ -44,3 +44,7 @@ foreach(example drop_weight_impact press_three_point)
             ${CMAKE_SOURCE_DIR}/examples/${example}.toml)
   set_tests_properties(ParaView.VtkReadsTheSeriesOf_${example} PROPERTIES TIMEOUT 300)
 endforeach()
+# Calibration: the scenario writer, the loading path, the misfit, the round trip, the command
+stemdem_test(test_write)
+stemdem_test(test_calibrate)
+target_link_libraries(test_calibrate PRIVATE stemdem_calibration)

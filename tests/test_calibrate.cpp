@@ -1,0 +1,205 @@
+// Tests of the calibration (calibration/calibrate.hpp, simulate.hpp, misfit.hpp, report.hpp,
+// `stemdem calibrate`):
+//   - the quasi-static loading path passes every measured displacement at its sample time, and
+//     a failure is found where the force falls;
+//   - the misfit of exact expectations (a constant offset gives NRMSE = offset / peak);
+//   - the round trip: a curve made by the model with known parameters, with a finer
+//     discretisation (36 segments instead of the 30 the calibration uses), slower loading and
+//     2 % Gaussian noise, written as a CSV in mm and kN, is calibrated back by the command
+//     line: MOE and MOR within 2 %, alpha_NL and alpha_Unld within 10 %, with the report,
+//     the fit, the calibrated scenario (which runs) and the figure;
+//   - command-line errors.
+#include "calibration/calibrate.hpp"
+
+#include <fmt/format.h>
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <random>
+
+#include "calibration/misfit.hpp"
+#include "calibration/simulate.hpp"
+#include "core/piecewise_linear.hpp"
+#include "test_support.hpp"
+
+namespace stemdem {
+namespace {
+
+using ::testing::HasSubstr;
+
+// The quasi-static experiment of the round trip: 1.2 m x 8 cm stem, span 1 m, loaded to 15 mm,
+// unloaded to 8 mm, reloaded to 45 mm (it breaks on the way), `per_leg` samples per leg.
+ExperimentSpec three_point_experiment(int per_leg) {
+  ExperimentSpec e;
+  e.file = "three_point.toml";
+  e.name = "three_point";
+  e.kind = ExperimentKind::QuasiStatic;
+  e.length = 1.2;
+  e.diameter = 0.08;
+  e.span = 1.0;
+  e.support_radius = 0.02;
+  e.nose_radius = 0.02;
+  e.rate = 0.001;
+  const double knots[] = {0.0, 0.015, 0.008, 0.045};
+  for (int j = 0; j < 3; ++j)
+    for (int i = j == 0 ? 0 : 1; i <= per_leg; ++i)
+      e.curve.displacement.push_back(knots[j] + (knots[j + 1] - knots[j]) * i / per_leg);
+  e.curve.force.assign(e.curve.displacement.size(), 0.0);
+  return e;
+}
+
+ParamValues truth() {
+  ParamValues p = default_parameters();
+  p[Param::YoungsModulus] = 12e9;
+  p[Param::ElasticLimit] = 30e6;
+  p[Param::ModulusOfRupture] = 52e6;
+  p[Param::AlphaNl] = 0.25;
+  p[Param::AlphaUnld] = 1.3;
+  return p;
+}
+
+TEST(LoadingPath, TheNosePassesEveryMeasuredDisplacementAtItsSampleTime) {
+  const ExperimentSpec e = three_point_experiment(50);
+  const PreparedExperiment prep = prepare_experiment(e, truth());
+  EXPECT_EQ(prep.turning_displacement, (std::vector<double>{0.0, 0.015, 0.008, 0.045}));
+  const PiecewiseLinear velocity(prep.nose_velocity_z.times, prep.nose_velocity_z.values);
+  ASSERT_EQ(prep.sample_time.size(), e.curve.size());
+  for (std::size_t k = 0; k < e.curve.size(); ++k) {
+    EXPECT_NEAR(-velocity.integral(prep.sample_time[k]), e.curve.displacement[k], 1e-9) << k;
+    if (k > 0) {
+      EXPECT_GT(prep.sample_time[k], prep.sample_time[k - 1]);
+    }
+  }
+  EXPECT_GE(prep.nose_speed, e.rate);
+  EXPECT_EQ(prep.measured_failure_time, -1.0) << "a zero force curve does not break";
+}
+
+TEST(LoadingPath, AFailureIsWhereTheForceFirstFallsBelowHalfThePeak) {
+  ExperimentSpec e = three_point_experiment(10);
+  for (std::size_t k = 0; k < e.curve.size(); ++k) e.curve.force[k] = k < 25 ? 1000.0 + static_cast<double>(k) : 10.0;
+  const PreparedExperiment prep = prepare_experiment(e, truth());
+  EXPECT_EQ(prep.measured_failure_time, 0.5 * (prep.sample_time[24] + prep.sample_time[25]));
+  EXPECT_EQ(prep.intact_until, prep.sample_time[24]);
+}
+
+TEST(Misfit, AConstantOffsetGivesItsRatioToThePeakAndTheMeasuredCurveZero) {
+  ExperimentSpec e = three_point_experiment(20);
+  for (std::size_t k = 0; k < e.curve.size(); ++k) e.curve.force[k] = 4000.0 * e.curve.displacement[k] / 0.045;
+  PreparedExperiment prep = prepare_experiment(e, truth());
+  SimulatedCurve s;  // the measured curve itself, densely, plus 50 N
+  for (std::size_t k = 0; k < e.curve.size(); ++k) {
+    s.time.push_back(prep.sample_time[k]);
+    s.force.push_back(e.curve.force[k] + 50.0);
+    s.displacement.push_back(e.curve.displacement[k]);
+  }
+  const Misfit m = misfit(prep, s);
+  EXPECT_NEAR(m.force_nrmse, 50.0 / 4000.0, 1e-12);
+  EXPECT_EQ(m.displacement_nrmse, -1.0);
+  for (double& f : s.force) f -= 50.0;
+  EXPECT_NEAR(misfit(prep, s).force_nrmse, 0.0, 1e-12);
+  std::vector<double> r;
+  append_residuals(prep, s, 2.0 * e.weight, r);  // half the weight
+  EXPECT_EQ(static_cast<int>(r.size()), comparison_points(prep));
+}
+
+TEST(Literature, WarnsOutsideTheRangeOfFreshConifers) {
+  ParamValues p = truth();
+  EXPECT_TRUE(literature_warnings(p).empty());
+  p[Param::YoungsModulus] = 9e9;
+  p[Param::ModulusOfRupture] = 70e6;
+  const auto w = literature_warnings(p);
+  ASSERT_EQ(w.size(), 2u);
+  EXPECT_THAT(w[0], HasSubstr("MOE = 9 GPa is outside the range of fresh conifer stems, 10.6-15.6 GPa"));
+  EXPECT_THAT(w[1], HasSubstr("MOR = 70 MPa is outside"));
+}
+
+TEST(CalibrationRoundTrip, AQuasiStaticCurveWithNoiseGivesItsParametersBack) {
+  const test::TempDir dir;
+  // The "measurement": finer stem, ten times slower loading, smaller time step.
+  ExperimentSpec e = three_point_experiment(666);
+  SimulationSettings lab;
+  lab.segments = 36;
+  lab.quasi_static_periods = 40;
+  lab.time_step_safety = 0.5;
+  const SimulatedCurve measured = simulate(prepare_experiment(e, truth(), lab), truth());
+  ASSERT_TRUE(measured.broke);
+  double peak = 0.0;
+  for (const double f : measured.sample_force) peak = std::max(peak, f);
+  std::mt19937_64 rng(20161);
+  std::normal_distribution<double> noise(0.0, 0.02 * peak);
+  {
+    std::ofstream csv(dir.path() / "curve.csv");
+    csv << "# synthetic, 2 % noise\ndisplacement [mm], force [kN]\n";
+    for (std::size_t k = 0; k < e.curve.size(); ++k)
+      csv << fmt::format("{:.5f},{:.5f}\n", 1e3 * e.curve.displacement[k],
+                         1e-3 * (measured.sample_force[k] + noise(rng)));
+    std::ofstream toml(dir.path() / "stem.toml");
+    toml << "[experiment]\nkind = \"quasi_static\"\nname = \"stem A\"\n"
+            "[stem]\nlength = 1.2\ndiameter = 0.08\n"
+            "[setup]\nspan = 1.0\nsupport_radius = 0.02\nnose_radius = 0.02\nrate = 0.001\n"
+            "[data]\nfile = \"curve.csv\"\n";
+  }
+  const test::Outcome o = test::run_stemdem(dir.path(), {"calibrate", "stem.toml", "--out", "calib"});
+  ASSERT_EQ(o.exit_code(), 0) << o.err;
+  EXPECT_THAT(o.out, HasSubstr("wrote in calib/: fit_stem_A.csv, calibrated_stem_A.toml, calibration.json"));
+  const nlohmann::json j = nlohmann::json::parse(test::read_text(dir.path() / "calib" / "calibration.json"));
+  const ParamValues t = truth();
+  auto relative_error = [&](Param q) {
+    const double v = j["parameters"][std::string(param_info(q).name)]["value"].get<double>();
+    return std::abs(v / t[q] - 1.0);
+  };
+  EXPECT_LT(relative_error(Param::YoungsModulus), 0.02);
+  EXPECT_LT(relative_error(Param::ModulusOfRupture), 0.02);
+  EXPECT_LT(relative_error(Param::AlphaNl), 0.10);
+  EXPECT_LT(relative_error(Param::AlphaUnld), 0.10);
+  EXPECT_LT(relative_error(Param::ElasticLimit), 0.10);
+  for (const char* name : {"youngs_modulus", "elastic_limit", "modulus_of_rupture", "alpha_nl", "alpha_unld"}) {
+    const auto& p = j["parameters"][name];
+    EXPECT_TRUE(p["fitted"].get<bool>()) << name;
+    ASSERT_TRUE(p["standard_error"].is_number()) << name;
+    EXPECT_GT(p["standard_error"].get<double>(), 0.0) << name;
+  }
+  EXPECT_EQ(j["parameters"]["youngs_modulus"]["display_unit"], "GPa");
+  EXPECT_TRUE(j["literature"]["moe_gpa"]["inside"].get<bool>());
+  const auto& fit = j["experiments"][0];
+  EXPECT_EQ(fit["name"], "stem A");
+  EXPECT_LT(fit["force_nrmse"].get<double>(), 0.03) << "about the noise";
+  EXPECT_LT(std::abs(fit["peak_force_error"].get<double>()), 0.05);
+  EXPECT_TRUE(fit["measured_failure"].get<bool>());
+  // The calibrated scenario runs and breaks the stem as the measurement did.
+  const test::Outcome run = test::run_stemdem(dir.path(), {"run", "calib/calibrated_stem_A.toml", "--quiet", "--out", "rerun"});
+  ASSERT_EQ(run.exit_code(), 0) << run.err;
+  const nlohmann::json summary = nlohmann::json::parse(test::read_text(dir.path() / "rerun" / "summary.json"));
+  EXPECT_FALSE(summary["failures"].empty());
+  EXPECT_TRUE(std::filesystem::exists(dir.path() / "calib" / "calibration.png"));
+  const std::vector<std::string> lines = test::lines_of(test::read_text(dir.path() / "calib" / "fit_stem_A.csv"));
+  EXPECT_EQ(lines.size(), e.curve.size() + 1);
+}
+
+TEST(CalibrateCommand, BadOptionsAndFilesExitWith2NamingTheProblem) {
+  const test::TempDir dir;
+  test::write_text(dir.path() / "bad.toml", "[experiment]\nkind = \"quasi_static\"\n");
+  const test::Outcome missing = test::run_stemdem(dir.path(), {"calibrate", "bad.toml"});
+  EXPECT_EQ(missing.exit_code(), 2);
+  EXPECT_THAT(missing.err, HasSubstr("bad.toml"));
+  const test::Outcome fix = test::run_stemdem(
+      dir.path(), {"calibrate", test::example_path("calibration/spruce_three_point.toml").string(), "--fix", "youngs_modulos=1.2e10"});
+  EXPECT_EQ(fix.exit_code(), 2);
+  EXPECT_THAT(fix.err, HasSubstr("did you mean 'youngs_modulus'?"));
+  const test::Outcome value = test::run_stemdem(
+      dir.path(), {"calibrate", test::example_path("calibration/spruce_three_point.toml").string(), "--fix", "alpha_unld=abc"});
+  EXPECT_EQ(value.exit_code(), 2);
+  EXPECT_THAT(value.err, HasSubstr("expected NAME=VALUE with VALUE a number"));
+  const test::Outcome rate = test::run_stemdem(
+      dir.path(), {"calibrate", test::example_path("calibration/spruce_three_point.toml").string(), "--strain-rate-factor"});
+  EXPECT_EQ(rate.exit_code(), 2);
+  EXPECT_THAT(rate.err, HasSubstr("quasi-static and impact experiments together"));
+  const test::Outcome none = test::run_stemdem(dir.path(), {"calibrate", "nothing.toml"});
+  EXPECT_EQ(none.exit_code(), 2);
+}
+
+}  // namespace
+}  // namespace stemdem
