@@ -8,6 +8,7 @@
 //     2 % Gaussian noise, written as a CSV in mm and kN, is calibrated back by the command
 //     line: MOE and MOR within 2 %, alpha_NL and alpha_Unld within 10 %, with the report,
 //     the fit, the calibrated scenario (which runs) and the figure;
+//   - an impact's own parameters (contact, damping) with the material held;
 //   - command-line errors.
 #include "calibration/calibrate.hpp"
 
@@ -177,6 +178,35 @@ TEST(CalibrationRoundTrip, AQuasiStaticCurveWithNoiseGivesItsParametersBack) {
   EXPECT_TRUE(std::filesystem::exists(dir.path() / "calib" / "calibration.png"));
   const std::vector<std::string> lines = test::lines_of(test::read_text(dir.path() / "calib" / "fit_stem_A.csv"));
   EXPECT_EQ(lines.size(), e.curve.size() + 1);
+}
+
+// The impact's own parameters with the material held (a single impact does not determine the
+// trilinear parameters: docs/calibration.md): the example's synthetic curve (36 segments,
+// contact 3e7 N/m, restitution 0.4, damping 0.04, 2 % noise), calibrated with 30 segments. The
+// contact stiffness comes back within 5 %; restitution and damping, which the curve determines
+// less, within three of their reported standard errors.
+TEST(CalibrationRoundTrip, AnImpactGivesItsContactStiffnessBackWithTheMaterialHeld) {
+  const test::TempDir dir;
+  const test::Outcome o = test::run_stemdem(
+      dir.path(), {"calibrate", test::example_path("calibration/spruce_drop_weight.toml").string(),
+                   "--out", "calib", "--quiet", "--fix", "youngs_modulus=12e9", "--fix",
+                   "elastic_limit=30e6", "--fix", "modulus_of_rupture=52e6", "--fix",
+                   "alpha_nl=0.25", "--fix", "alpha_unld=1.3"});
+  ASSERT_EQ(o.exit_code(), 0) << o.err;
+  const nlohmann::json j = nlohmann::json::parse(test::read_text(dir.path() / "calib" / "calibration.json"));
+  EXPECT_EQ(j["fitted"], (nlohmann::json{"damping_ratio", "contact_stiffness", "contact_restitution"}));
+  const auto& p = j["parameters"];
+  EXPECT_EQ(p["youngs_modulus"]["value"].get<double>(), 12e9) << "held";
+  EXPECT_FALSE(p["youngs_modulus"]["fitted"].get<bool>());
+  EXPECT_LT(std::abs(p["contact_stiffness"]["value"].get<double>() / 3e7 - 1.0), 0.05);
+  for (const auto& [name, value] : {std::pair{"contact_restitution", 0.4}, std::pair{"damping_ratio", 0.04}}) {
+    ASSERT_TRUE(p[name]["standard_error"].is_number()) << name;
+    EXPECT_LE(std::abs(p[name]["value"].get<double>() - value), 3.0 * p[name]["standard_error"].get<double>()) << name;
+  }
+  const auto& fit = j["experiments"][0];
+  EXPECT_EQ(fit["kind"], "impact");
+  EXPECT_LT(fit["force_nrmse"].get<double>(), 0.04);
+  EXPECT_TRUE(fit["displacement_nrmse"].is_number());
 }
 
 TEST(CalibrateCommand, BadOptionsAndFilesExitWith2NamingTheProblem) {

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/piecewise_linear.hpp"
+
 namespace stemdem {
 
 namespace {
@@ -13,14 +15,6 @@ double largest_magnitude(const std::vector<double>& v) {
   return m;
 }
 
-double interpolate(const std::vector<double>& t, const std::vector<double>& y, double at) {
-  if (at <= t.front()) return y.front();
-  if (at >= t.back()) return y.back();
-  const auto hi = static_cast<std::size_t>(std::upper_bound(t.begin(), t.end(), at) - t.begin());
-  const std::size_t lo = hi - 1;
-  const double w = (at - t[lo]) / (t[hi] - t[lo]);
-  return (1.0 - w) * y[lo] + w * y[hi];
-}
 
 // The comparison points: kComparisonPoints midpoints of equal intervals of the measured span
 // (up to `until` when > 0).
@@ -47,7 +41,7 @@ void scaled_differences(const PreparedExperiment& e, const SimulatedCurve& s, bo
   for (int i = 0; i < points; ++i) {
     const double t = comparison_time(e, i, points, until);
     const double sim = displacement ? s.displacement_at(t) : s.force_at(t);
-    difference[static_cast<std::size_t>(i)] = sim - interpolate(e.sample_time, measured, t);
+    difference[static_cast<std::size_t>(i)] = sim - interpolate_linear(e.sample_time, measured, t);
   }
   // Impacts: both curves through the same centred moving average of kImpactFilterWidth, which
   // keeps the response of the stem and leaves out the contact chatter that depends on the

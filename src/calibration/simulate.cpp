@@ -62,14 +62,6 @@ double nose_displacement(const PiecewiseLinear& velocity_z, double t) {
   return -velocity_z.integral(t);
 }
 
-double interpolate(const std::vector<double>& t, const std::vector<double>& y, double at) {
-  if (at <= t.front()) return y.front();
-  if (at >= t.back()) return y.back();
-  const auto hi = static_cast<std::size_t>(std::upper_bound(t.begin(), t.end(), at) - t.begin());
-  const std::size_t lo = hi - 1;
-  const double w = (at - t[lo]) / (t[hi] - t[lo]);
-  return (1.0 - w) * y[lo] + w * y[hi];
-}
 
 }  // namespace
 
@@ -289,10 +281,10 @@ ScenarioSpec experiment_scenario(const PreparedExperiment& prep, const ParamValu
 
 double SimulatedCurve::force_at(double t) const {
   if (broke && t > time.back()) return 0.0;
-  return interpolate(time, force, t);
+  return interpolate_linear(time, force, t);
 }
 
-double SimulatedCurve::displacement_at(double t) const { return interpolate(time, displacement, t); }
+double SimulatedCurve::displacement_at(double t) const { return interpolate_linear(time, displacement, t); }
 
 SimulatedCurve simulate(const PreparedExperiment& prep, const ParamValues& p, bool allow_failure) {
   const CompiledScenario sc = compile(experiment_scenario(prep, p, allow_failure));

@@ -18,14 +18,19 @@ static std::ptrdiff_t interval_of(const std::vector<double>& times, double t) {
   return (it - times.begin()) - 1;
 }
 
+double interpolate_linear(const std::vector<double>& times, const std::vector<double>& values,
+                          double t) {
+  const auto k = interval_of(times, t);
+  if (k < 0) return values.front();
+  const auto i = static_cast<std::size_t>(k);
+  if (i + 1 >= times.size()) return values.back();
+  const double w = (t - times[i]) / (times[i + 1] - times[i]);
+  return values[i] + w * (values[i + 1] - values[i]);
+}
+
 double PiecewiseLinear::operator()(double t) const {
   if (times_.empty()) return 0.0;
-  const auto k = interval_of(times_, t);
-  if (k < 0) return values_.front();
-  const auto i = static_cast<std::size_t>(k);
-  if (i + 1 >= times_.size()) return values_.back();
-  const double w = (t - times_[i]) / (times_[i + 1] - times_[i]);
-  return values_[i] + w * (values_[i + 1] - values_[i]);
+  return interpolate_linear(times_, values_, t);
 }
 
 double PiecewiseLinear::slope(double t) const {

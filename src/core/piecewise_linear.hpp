@@ -5,6 +5,11 @@
 
 namespace stemdem {
 
+// Linear interpolation of (times, values) at t, constant outside (times strictly increasing,
+// the same size as values, not empty): what PiecewiseLinear evaluates, on borrowed arrays.
+double interpolate_linear(const std::vector<double>& times, const std::vector<double>& values,
+                          double t);
+
 class PiecewiseLinear {
  public:
   PiecewiseLinear() = default;                 // the zero function
