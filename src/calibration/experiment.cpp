@@ -455,29 +455,10 @@ void read_stem_section(const Table& t, ExperimentSpec& e) {
   t.allow_only({"length", "diameter", "base_diameter", "top_diameter", "density"});
   e.length = t.number("length", kPositive, "m");
   // diameter, or base_diameter + top_diameter
-  const bool has_diameter = t.get("diameter").has_value();
-  const bool has_base = t.get("base_diameter").has_value();
-  const bool has_top = t.get("top_diameter").has_value();
-  const char* taper_hint =
-      "give either 'diameter', or 'base_diameter' and 'top_diameter' for a taper";
-  if (has_diameter && (has_base || has_top))
-    fail_both(t, "diameter", has_base ? "base_diameter" : "top_diameter", taper_hint);
-  if (!has_diameter && !has_base && !has_top) {
-    t.fail_missing("diameter",
-                   "missing required key 'diameter' [m] (or 'base_diameter' and 'top_diameter')");
-  }
-  if (has_diameter) {
-    e.diameter = t.opt_number("diameter", kPositive, "m");
-  } else {
-    if (!has_base)
-      t.fail_missing("base_diameter",
-                     "missing required key 'base_diameter' [m]: 'top_diameter' needs it");
-    if (!has_top)
-      t.fail_missing("top_diameter",
-                     "missing required key 'top_diameter' [m]: 'base_diameter' needs it");
-    e.base_diameter = t.opt_number("base_diameter", kPositive, "m");
-    e.top_diameter = t.opt_number("top_diameter", kPositive, "m");
-  }
+  const Diameters diameters = read_diameters(t);
+  e.diameter = diameters.diameter;
+  e.base_diameter = diameters.base_diameter;
+  e.top_diameter = diameters.top_diameter;
   e.density = t.number_or("density", e.density, kPositive, "kg/m^3");
 }
 

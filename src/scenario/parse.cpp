@@ -321,29 +321,10 @@ StemSpec read_stem(const Table& t, const std::vector<std::string>& materials, St
   }
 
   // Diameter: diameter, or base_diameter + top_diameter.
-  const bool has_diameter = t.get("diameter").has_value();
-  const bool has_base = t.get("base_diameter").has_value();
-  const bool has_top = t.get("top_diameter").has_value();
-  const char* taper_hint =
-      "give either 'diameter', or 'base_diameter' and 'top_diameter' for a taper";
-  if (has_diameter && (has_base || has_top))
-    fail_both(t, "diameter", has_base ? "base_diameter" : "top_diameter", taper_hint);
-  if (!has_diameter && !has_base && !has_top) {
-    t.fail_missing("diameter",
-                   "missing required key 'diameter' [m] (or 'base_diameter' and 'top_diameter')");
-  }
-  if (has_diameter) {
-    s.diameter = t.opt_number("diameter", kPositive, "m");
-  } else {
-    if (!has_base)
-      t.fail_missing("base_diameter",
-                     "missing required key 'base_diameter' [m]: 'top_diameter' needs it");
-    if (!has_top)
-      t.fail_missing("top_diameter",
-                     "missing required key 'top_diameter' [m]: 'base_diameter' needs it");
-    s.base_diameter = t.opt_number("base_diameter", kPositive, "m");
-    s.top_diameter = t.opt_number("top_diameter", kPositive, "m");
-  }
+  const Diameters diameters = read_diameters(t);
+  s.diameter = diameters.diameter;
+  s.base_diameter = diameters.base_diameter;
+  s.top_diameter = diameters.top_diameter;
 
   if (exactly_one(t, "segments", "segment_length",
                   "give the number of segments or their length [m]")) {

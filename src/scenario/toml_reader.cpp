@@ -332,6 +332,34 @@ bool exactly_one(const Table& t, std::string_view a, std::string_view b, std::st
   return has_a;
 }
 
+Diameters read_diameters(const Table& t) {
+  const bool has_diameter = t.get("diameter").has_value();
+  const bool has_base = t.get("base_diameter").has_value();
+  const bool has_top = t.get("top_diameter").has_value();
+  const char* taper_hint =
+      "give either 'diameter', or 'base_diameter' and 'top_diameter' for a taper";
+  if (has_diameter && (has_base || has_top))
+    fail_both(t, "diameter", has_base ? "base_diameter" : "top_diameter", taper_hint);
+  if (!has_diameter && !has_base && !has_top) {
+    t.fail_missing("diameter",
+                   "missing required key 'diameter' [m] (or 'base_diameter' and 'top_diameter')");
+  }
+  Diameters d;
+  if (has_diameter) {
+    d.diameter = t.opt_number("diameter", kPositive, "m");
+    return d;
+  }
+  if (!has_base)
+    t.fail_missing("base_diameter",
+                   "missing required key 'base_diameter' [m]: 'top_diameter' needs it");
+  if (!has_top)
+    t.fail_missing("top_diameter",
+                   "missing required key 'top_diameter' [m]: 'base_diameter' needs it");
+  d.base_diameter = t.opt_number("base_diameter", kPositive, "m");
+  d.top_diameter = t.opt_number("top_diameter", kPositive, "m");
+  return d;
+}
+
 void reject_forbidden(const Table& t, const std::vector<ForbiddenKey>& keys) {
   std::optional<Field> first;
   const ForbiddenKey* first_key = nullptr;

@@ -197,6 +197,13 @@ Table read_table(const Field& f, std::string_view expected = "a table");
 // Exactly one of a and b; returns true when it is a.
 bool exactly_one(const Table& t, std::string_view a, std::string_view b, std::string_view hint);
 
+// A stem's diameter: `diameter` [m] > 0, or `base_diameter` and `top_diameter` [m] > 0 for a
+// linear taper (scenario stems and experiment files alike).
+struct Diameters {
+  std::optional<double> diameter, base_diameter, top_diameter;
+};
+Diameters read_diameters(const Table& t);
+
 // [[name]] entries: an array whose elements are tables, each visited with its path "name[i]".
 template <typename Visit>
 void for_each_entry(const Table& root, std::string_view name, Visit&& visit) {
