@@ -25,7 +25,7 @@ double interpolate_linear(const std::vector<double>& times, const std::vector<do
   const auto i = static_cast<std::size_t>(k);
   if (i + 1 >= times.size()) return values.back();
   const double w = (t - times[i]) / (times[i + 1] - times[i]);
-  return values[i] + w * (values[i + 1] - values[i]);
+  return (1.0 - w) * values[i] + w * values[i + 1];
 }
 
 double PiecewiseLinear::operator()(double t) const {
