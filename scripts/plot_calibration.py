@@ -12,7 +12,6 @@ import csv
 import json
 import math
 import os
-import re
 import sys
 
 try:
@@ -24,10 +23,6 @@ except ImportError:
     print("error: matplotlib is missing: apt-get install python3-matplotlib (or scripts/setup.sh)",
           file=sys.stderr)
     sys.exit(2)
-
-
-def file_stem(name):
-    return re.sub(r"[^A-Za-z0-9_-]", "_", name) or "experiment"
 
 
 def read_fit(path):
@@ -55,7 +50,7 @@ def main():
     experiments = report["experiments"]
     panels = []
     for e in experiments:
-        fit = read_fit(os.path.join(folder, f"fit_{file_stem(e['name'])}.csv"))
+        fit = read_fit(os.path.join(folder, e["fit_file"]))
         panels.append((e, fit, "force"))
         if e["kind"] == "impact" and not all(math.isnan(v) for v in fit["measured_displacement"]):
             panels.append((e, fit, "displacement"))

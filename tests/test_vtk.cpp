@@ -508,17 +508,18 @@ TEST(VtkSeries, CollectionIsWrittenEvenWhenFinishIsNotCalled) {
   EXPECT_EQ(items.size(), 3u) << "t = 0, 1e-4, 2e-4 with dt = 1e-5";
 }
 
-TEST(Pvd, ParsesWhatItWrites) {
+TEST(Pvd, AnXmlReaderReadsBackWhatItWrites) {
+  const TempDir dir;
   const std::vector<PvdEntry> entries = {{0.0, "stems_000000.vtp"},
                                          {0.1 + 1e-17, "stems_000001.vtp"},
                                          {1.0 / 3.0, "stems_000002.vtp"}};
-  const std::vector<PvdEntry> back = parse_pvd(pvd_document(entries));
+  test::write_text(dir.path() / "stems.pvd", pvd_document(entries));
+  const std::vector<PvdItem> back = read_pvd(dir.path() / "stems.pvd");
   ASSERT_EQ(back.size(), entries.size());
   for (std::size_t k = 0; k < entries.size(); ++k) {
     EXPECT_EQ(back[k].time, entries[k].time) << "times round-trip exactly";
     EXPECT_EQ(back[k].file, entries[k].file);
   }
-  EXPECT_TRUE(parse_pvd("not a collection").empty());
 }
 
 TEST(VtkSeries, CollectionIsUpToDateDuringTheRun) {

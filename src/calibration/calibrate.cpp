@@ -87,44 +87,64 @@ class Problem {
     for (const PreparedExperiment& e : prepared_) total_weight_ += e.experiment.weight;
   }
 
-  // J of p; residuals of p when `residuals` is given. Thread-safe. before_failure: the stems
-  // cannot break and the curves are compared up to their measured failures.
-  // failure_stress: with before_failure, the weighted mean over the experiments that broke of
-  // the largest bending stress of the unbreakable stem at the measured failure (impacts divided
-  // by the strain-rate factor): the MOR that makes the simulated stems break there. -1: none.
-  double objective(const ParamValues& p, bool before_failure = false,
-                   std::vector<double>* residuals = nullptr, double* failure_stress = nullptr) {
-    double j = 0.0;
-    double stress_sum = 0.0, stress_weight = 0.0;
+  // What an evaluation of a parameter set gives. Thread-safe. before_failure: the stems cannot
+  // break and the curves are compared up to their measured failures; then also
+  //   failure_stress: the weighted mean over the experiments that broke of the largest bending
+  //     stress of the unbreakable stem at the measured failure (impacts divided by the
+  //     strain-rate factor): the MOR that makes the simulated stems break there (-1: none);
+  //   failure_spread: its standard deviation from where in its sample interval each measured
+  //     failure lies (uniform over the interval, at the stress rate of the history there).
+  struct Evaluation {
+    double objective = 0.0;           // J
+    std::vector<double> residuals;    // when asked for; empty if the run failed
+    double failure_stress = -1.0;     // [Pa]
+    double failure_spread = 0.0;      // [Pa]
+  };
+
+  Evaluation evaluate(const ParamValues& p, bool before_failure, bool with_residuals) {
+    Evaluation out;
+    double stress_sum = 0.0, stress_weight = 0.0, spread_sum = 0.0;
     try {
       for (const PreparedExperiment& e : prepared_) {
         const SimulatedCurve curve = simulate(e, p, /*allow_failure=*/!before_failure);
         const double until = before_failure ? e.intact_until : -1.0;
         const Misfit m = misfit(e, curve, until);
-        j += e.experiment.weight / total_weight_ * m.value * m.value;
-        if (residuals) append_residuals(e, curve, total_weight_, *residuals, until);
-        if (before_failure && e.measured_failure_time >= 0.0) {
-          double s = 0.0;
-          for (std::size_t k = 0; k < curve.time.size() && curve.time[k] <= e.measured_failure_time; ++k)
-            s = std::max(s, curve.max_stress[k]);
-          if (e.experiment.kind == ExperimentKind::Impact) s /= p[Param::StrainRateFactor];
-          stress_sum += e.experiment.weight * s;
-          stress_weight += e.experiment.weight;
+        out.objective += e.experiment.weight / total_weight_ * m.value * m.value;
+        if (with_residuals) append_residuals(e, curve, total_weight_, out.residuals, until);
+        if (!before_failure || e.measured_failure_time < 0.0) continue;
+        const double factor = e.experiment.kind == ExperimentKind::Impact ? p[Param::StrainRateFactor] : 1.0;
+        double stress = 0.0, rate = 0.0;  // [Pa], [Pa/s]
+        for (std::size_t k = 0; k < curve.time.size() && curve.time[k] <= e.measured_failure_time; ++k) {
+          stress = std::max(stress, curve.max_stress[k]);
+          if (k + 1 < curve.time.size())
+            rate = std::abs(curve.max_stress[k + 1] - curve.max_stress[k]) / (curve.time[k + 1] - curve.time[k]);
         }
+        const double w = e.experiment.weight;
+        const double spread = rate * 2.0 * (e.measured_failure_time - e.intact_until) / std::sqrt(12.0);
+        stress_sum += w * stress / factor;
+        spread_sum += w * w * spread * spread / (factor * factor);
+        stress_weight += w;
       }
     } catch (const SimulationError&) {
-      j = kFailedObjective;
-      if (residuals) residuals->clear();
+      out.objective = kFailedObjective;
+      out.residuals.clear();
       stress_weight = 0.0;
     }
-    if (failure_stress) *failure_stress = stress_weight > 0.0 ? stress_sum / stress_weight : -1.0;
+    if (stress_weight > 0.0) {
+      out.failure_stress = stress_sum / stress_weight;
+      out.failure_spread = std::sqrt(spread_sum) / stress_weight;
+    }
     const int n = ++evaluations_;
     {
       const std::lock_guard lock(mutex_);
-      best_ = std::min(best_, j);
+      best_ = std::min(best_, out.objective);
       if (options_.on_progress) options_.on_progress(n, best_);
     }
-    return j;
+    return out;
+  }
+
+  double objective(const ParamValues& p, bool before_failure = false) {
+    return evaluate(p, before_failure, /*with_residuals=*/false).objective;
   }
 
   int evaluations() const { return evaluations_; }
@@ -278,7 +298,8 @@ CalibrationResult calibrate(const std::vector<ExperimentSpec>& experiments,
     result.lower[q] = b.lower;
     result.upper[q] = b.upper;
   }
-  // A held sigma_el bounds MOR from below; a held MOR bounds the ratio of sigma_el.
+  // A held sigma_el bounds MOR from below (a held MOR needs nothing: sigma_el is searched as a
+  // fraction of it below 0.95).
   for (const auto& [q, v] : options.fixed) {
     if (q == Param::ElasticLimit)
       result.lower[Param::ModulusOfRupture] = std::max(result.lower[Param::ModulusOfRupture], 1.05 * v);
@@ -356,8 +377,7 @@ CalibrationResult calibrate(const std::vector<ExperimentSpec>& experiments,
 
   // 3. MOR: the largest bending stress of the unbreakable stem at the measured failure.
   if (mor_fitted) {
-    double stress = -1.0;
-    problem.objective(current, true, nullptr, &stress);
+    const double stress = problem.evaluate(current, true, false).failure_stress;
     if (stress > 0.0) {
       current[Param::ModulusOfRupture] = std::clamp(stress, result.lower[Param::ModulusOfRupture],
                                                     result.upper[Param::ModulusOfRupture]);
@@ -376,7 +396,17 @@ CalibrationResult calibrate(const std::vector<ExperimentSpec>& experiments,
   const Encoding encoding(result.fitted, current, result.lower, result.upper);
   const std::size_t n = encoding.size();
   result.best = current;
-  result.objective = problem.objective(result.best);
+  double total_weight = 0.0;
+  for (const PreparedExperiment& e : problem.prepared()) {
+    ExperimentFit fit;
+    fit.prepared = e;
+    fit.curve = simulate(e, result.best);
+    fit.misfit = misfit(e, fit.curve);
+    result.objective += e.experiment.weight * fit.misfit.value * fit.misfit.value;
+    total_weight += e.experiment.weight;
+    result.fits.push_back(std::move(fit));
+  }
+  result.objective /= total_weight;
   result.notes.push_back(fmt::format("whole curves: J = {:.6g}", result.objective));
 
   // 5. Uncertainty (docs/calibration.md): the parameters of the response before failure from the
@@ -384,9 +414,8 @@ CalibrationResult calibrate(const std::vector<ExperimentSpec>& experiments,
   // failure stress, plus the resolution of the measured failure.
   for (int i = 0; i < kParamCount; ++i) result.standard_error.v[static_cast<std::size_t>(i)] = 0.0;
   result.correlation.assign(n, std::vector<double>(n, 0.0));
-  std::vector<double> r0;
-  double stress0 = -1.0;
-  problem.objective(result.best, true, &r0, &stress0);
+  const auto at_best = problem.evaluate(result.best, true, true);
+  const std::vector<double>& r0 = at_best.residuals;
   const std::size_t nb = before.size();
   std::vector<std::vector<double>> shifted(2 * nb);
   std::vector<double> shifted_stress(2 * nb, -1.0), steps(nb);
@@ -395,7 +424,9 @@ CalibrationResult calibrate(const std::vector<ExperimentSpec>& experiments,
     const auto i = static_cast<std::size_t>(k) / 2;
     ParamValues p = result.best;
     p[before[i]] += (k % 2 == 0 ? 1.0 : -1.0) * steps[i];
-    problem.objective(p, true, &shifted[static_cast<std::size_t>(k)], &shifted_stress[static_cast<std::size_t>(k)]);
+    auto shifted_at = problem.evaluate(p, true, true);
+    shifted[static_cast<std::size_t>(k)] = std::move(shifted_at.residuals);
+    shifted_stress[static_cast<std::size_t>(k)] = shifted_at.failure_stress;
   });
   const std::size_t m = r0.size();
   std::size_t samples = 0;  // measured samples compared: the independent data
@@ -462,25 +493,8 @@ CalibrationResult calibrate(const std::vector<ExperimentSpec>& experiments,
       if (slot[i] >= 0 && slot[j] >= 0) {
         full(ii, jj) = covariance(slot[i], slot[j]);
       } else if (slot[i] < 0 && slot[j] < 0) {  // MOR with itself
-        double resolution = 0.0;
-        for (const PreparedExperiment& e : problem.prepared())
-          if (e.measured_failure_time >= 0.0 && e.intact_until < e.measured_failure_time)
-            resolution = std::max(resolution, 2.0 * (e.measured_failure_time - e.intact_until));
-        // The failure lies somewhere in the sample interval: a uniform spread of the stress
-        // there (the stress rate from the unbreakable stem's history at the failure).
-        double rate = 0.0;
-        if (resolution > 0.0) {
-          const PreparedExperiment& e = problem.prepared().front();
-          const SimulatedCurve c = simulate(e, result.best, false);
-          const double t = e.measured_failure_time;
-          for (std::size_t k = 1; k < c.time.size(); ++k)
-            if (c.time[k] >= t) {
-              rate = std::abs(c.max_stress[k] - c.max_stress[k - 1]) / (c.time[k] - c.time[k - 1]);
-              break;
-            }
-        }
-        const double spread = rate * resolution / std::sqrt(12.0);
-        full(ii, jj) = stress_gradient.dot(covariance * stress_gradient) + spread * spread;
+        full(ii, jj) = stress_gradient.dot(covariance * stress_gradient) +
+                       at_best.failure_spread * at_best.failure_spread;
       } else {  // MOR with a parameter of the response before failure
         const Eigen::Index other = slot[i] >= 0 ? slot[i] : slot[j];
         full(ii, jj) = (covariance * stress_gradient)(other);
@@ -490,7 +504,7 @@ CalibrationResult calibrate(const std::vector<ExperimentSpec>& experiments,
     const Param q = result.fitted[i];
     const auto ii = static_cast<Eigen::Index>(i);
     const bool unknown = (slot[i] >= 0 && undetermined[static_cast<std::size_t>(slot[i])]) ||
-                         (slot[i] < 0 && stress0 < 0.0) || !jacobian_ok;
+                         (slot[i] < 0 && at_best.failure_stress < 0.0) || !jacobian_ok;
     result.standard_error[q] = unknown ? std::numeric_limits<double>::infinity() : std::sqrt(full(ii, ii));
     if (unknown && jacobian_ok)
       result.warnings.push_back(fmt::format(
@@ -502,17 +516,10 @@ CalibrationResult calibrate(const std::vector<ExperimentSpec>& experiments,
     }
   }
 
-  // The curves at the calibrated parameters, and how they fit.
-  for (const PreparedExperiment& e : problem.prepared()) {
-    ExperimentFit fit;
-    fit.prepared = e;
-    fit.curve = simulate(e, result.best);
-    fit.misfit = misfit(e, fit.curve);
-    result.fits.push_back(std::move(fit));
-  }
+  const std::vector<double> u_best = encoding.encode(result.best);
   for (int i = 0; i < static_cast<int>(n); ++i) {
     const Param q = result.fitted[static_cast<std::size_t>(i)];
-    const double u = encoding.encode(result.best)[static_cast<std::size_t>(i)];
+    const double u = u_best[static_cast<std::size_t>(i)];
     if (u > 1e-3 && u < 1.0 - 1e-3) continue;
     if (q == Param::ElasticLimit)
       result.warnings.push_back(fmt::format("elastic_limit / modulus_of_rupture is at a bound of its "

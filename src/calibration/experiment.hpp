@@ -16,6 +16,9 @@
 // force, time optional. Impact: time and force, displacement optional. Displacement is the
 // loading point's (nose's, impactor's) travel into the stem, force the load it applies, both
 // positive when pushing. Impact time counts from the first contact.
+#include <algorithm>
+#include <cmath>
+#include <numbers>
 #include <optional>
 #include <string>
 #include <vector>
@@ -77,7 +80,20 @@ struct ExperimentSpec {
   double mean_diameter() const {
     return diameter ? *diameter : 0.5 * (base_diameter.value_or(0.0) + top_diameter.value_or(0.0));
   }
+  // [m] the diameter at x [m] from the stem's start (linear taper, constant beyond its ends).
+  double diameter_at(double x) const {
+    if (diameter) return *diameter;
+    const double s = std::clamp(x / length, 0.0, 1.0);
+    return (1.0 - s) * base_diameter.value_or(0.0) + s * top_diameter.value_or(0.0);
+  }
+  // [m] from the stem's start: the first support (the supports are centred) and the load point.
+  double first_support_x() const { return 0.5 * (length - span); }
+  double load_x() const { return first_support_x() + load_position * span; }
 };
+
+// Section properties of a circle of diameter d [m]: second moment [m^4], section modulus [m^3].
+inline double circle_second_moment(double d) { return std::numbers::pi * std::pow(d, 4) / 64.0; }
+inline double circle_section_modulus(double d) { return std::numbers::pi * std::pow(d, 3) / 32.0; }
 
 // Reads and checks an experiment file and its CSV (InputError naming the file, line and key, or
 // for the CSV its line and column, and what was expected).

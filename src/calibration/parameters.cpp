@@ -22,17 +22,6 @@ constexpr std::array<ParamInfo, kParamCount> kInfo = {{
     {"strain_rate_factor", "f_rate", "-", "-", 1.0, false},
 }};
 
-double second_moment(double d) { return std::numbers::pi * std::pow(d, 4) / 64.0; }  // [m^4]
-double section_modulus(double d) { return std::numbers::pi * std::pow(d, 3) / 32.0; }  // [m^3]
-
-// The stem's diameter at the load point (linear taper).
-double diameter_at_load(const ExperimentSpec& e) {
-  if (e.diameter) return *e.diameter;
-  const double x = 0.5 * (e.length - e.span) + e.load_position * e.span;
-  const double s = x / e.length;
-  return (1.0 - s) * *e.base_diameter + s * *e.top_diameter;
-}
-
 struct CurveFeatures {
   double peak_force = 0.0;           // [N]
   std::size_t peak_index = 0;
@@ -121,17 +110,17 @@ ParamValues start_parameters(const std::vector<ExperimentSpec>& experiments,
   for (const ExperimentSpec& e : experiments) {
     const bool qs = e.kind == ExperimentKind::QuasiStatic;
     const CurveFeatures f = features(e.curve, qs);
-    const double d = diameter_at_load(e);
+    const double d = e.diameter_at(e.load_x());
     const double a = e.load_position * e.span, b = e.span - a;
     if (qs && f.initial_slope > 0.0) {
-      const double E = f.initial_slope * a * a * b * b / (3.0 * second_moment(d) * e.span);
+      const double E = f.initial_slope * a * a * b * b / (3.0 * circle_second_moment(d) * e.span);
       moe_sum += E;
       ++moe_n;
       note(fmt::format("{}: initial slope {:.4g} N/mm -> MOE {:.4g} GPa", e.name,
                        1e-3 * f.initial_slope, 1e-9 * E));
     }
     if (f.peak_force > 0.0 && qs) {
-      const double mor = f.peak_force * a * b / e.span / section_modulus(d);
+      const double mor = f.peak_force * a * b / e.span / circle_section_modulus(d);
       mor_sum += mor;
       ++mor_n;
       note(fmt::format("{}: peak force {:.4g} kN -> MOR {:.4g} MPa", e.name, 1e-3 * f.peak_force,

@@ -21,6 +21,10 @@ const char* kind_name(ExperimentKind k) {
 // JSON has no infinity: a parameter the curves do not determine gets null.
 nlohmann::json number_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
 
+// The files of one experiment in the output folder.
+std::string fit_file(const ExperimentSpec& e) { return "fit_" + file_stem(e.name) + ".csv"; }
+std::string scenario_file(const ExperimentSpec& e) { return "calibrated_" + file_stem(e.name) + ".toml"; }
+
 bool is_fitted(const CalibrationResult& r, Param q) {
   for (const Param f : r.fitted)
     if (f == q) return true;
@@ -69,6 +73,8 @@ nlohmann::json calibration_json(const CalibrationResult& r) {
         {"name", e.name},
         {"file", e.file},
         {"data_file", e.curve.file},
+        {"fit_file", fit_file(e)},
+        {"scenario_file", scenario_file(e)},
         {"kind", kind_name(e.kind)},
         {"weight", e.weight},
         {"samples", e.curve.size()},
@@ -154,17 +160,16 @@ std::vector<std::string> write_calibration_outputs(const std::string& dir,
   };
   for (const ExperimentFit& f : r.fits) {
     const ExperimentSpec& e = f.prepared.experiment;
-    const std::string stem = file_stem(e.name);
-    write("fit_" + stem + ".csv", fit_csv(f));
+    write(fit_file(e), fit_csv(f));
     ScenarioSpec spec = experiment_scenario(f.prepared, r.best);
     spec.output.vtk_interval = spec.simulation.duration / 100.0;
     const std::string header = fmt::format(
         "The {} test of {} with the calibrated parameters (stemdem {} calibrate).\n"
         "The stem material [materials.wood] is the calibrated one: copy it into other scenarios.\n"
-        "Run it with: stemdem run calibrated_{}.toml --out DIR",
+        "Run it with: stemdem run {} --out DIR",
         e.kind == ExperimentKind::Impact ? "drop-weight impact" : "quasi-static three-point bending",
-        e.file, kVersion, stem);
-    write("calibrated_" + stem + ".toml", scenario_to_toml(spec, header));
+        e.file, kVersion, scenario_file(e));
+    write(scenario_file(e), scenario_to_toml(spec, header));
   }
   write("calibration.json", calibration_json(r).dump(2) + "\n");
   return written;

@@ -18,14 +18,6 @@ constexpr double kSupportContactStiffness = 2e8;  // [N/m] steel on wood, stiff
 constexpr double kTurningFraction = 0.02;        // of the largest displacement: a reversal
 constexpr double kQuasiStaticLocalDamping = 0.2;  // Cundall lambda, quasi-static runs
 
-double diameter_at(const ExperimentSpec& e, double x) {
-  if (e.diameter) return *e.diameter;
-  const double s = std::clamp(x / e.length, 0.0, 1.0);
-  return (1.0 - s) * *e.base_diameter + s * *e.top_diameter;
-}
-
-double first_support_x(const ExperimentSpec& e) { return 0.5 * (e.length - e.span); }
-double load_x(const ExperimentSpec& e) { return first_support_x(e) + e.load_position * e.span; }
 
 // The nose displacement at the end of each monotone leg of the measured path, and the index of
 // the last sample of each leg.
@@ -95,9 +87,9 @@ PreparedExperiment prepare_experiment(const ExperimentSpec& e, const ParamValues
 
   // Quasi-static: the speed. Elastic-limit displacement of the beam-theory start:
   // K = 3 E I L / (a^2 b^2), F_el = sigma_el W L / (a b).
-  const double d = diameter_at(e, load_x(e));
-  const double I = std::numbers::pi * std::pow(d, 4) / 64.0;
-  const double W = std::numbers::pi * std::pow(d, 3) / 32.0;
+  const double d = e.diameter_at(e.load_x());
+  const double I = circle_second_moment(d);
+  const double W = circle_section_modulus(d);
   const double a = e.load_position * e.span, b = e.span - a;
   const double E = start[Param::YoungsModulus];
   const double stiffness = 3.0 * E * I * e.span / (a * a * b * b);
@@ -207,20 +199,20 @@ ScenarioSpec experiment_scenario(const PreparedExperiment& prep, const ParamValu
   stem.segments = prep.segments;
   spec.stems.push_back(stem);
 
-  const double x_load = load_x(e);
+  const double x_load = e.load_x();
   SupportSpec hold;  // rigid-body modes the frictionless supports leave free
   hold.node.stem = "stem";
   hold.node.at = x_load / e.length;
   hold.fixed = {Dof::X, Dof::Y, Dof::RX};
   spec.supports.push_back(hold);
 
-  for (const auto& [name, x] : {std::pair{"support_1", first_support_x(e)},
-                                std::pair{"support_2", first_support_x(e) + e.span}}) {
+  for (const auto& [name, x] : {std::pair{"support_1", e.first_support_x()},
+                                std::pair{"support_2", e.first_support_x() + e.span}}) {
     BodySpec s;
     s.name = name;
     s.shape = BodyShapeSpec::Cylinder;
     s.material = "steel";
-    s.position = Vec3(x, 0.0, -(0.5 * diameter_at(e, x) + e.support_radius));
+    s.position = Vec3(x, 0.0, -(0.5 * e.diameter_at(x) + e.support_radius));
     s.radius = e.support_radius;
     s.axis = Vec3::UnitY();
     s.length = 3.0 * e.mean_diameter();
@@ -233,7 +225,7 @@ ScenarioSpec experiment_scenario(const PreparedExperiment& prep, const ParamValu
   steel.restitution = 0.5;
   spec.contact_laws.push_back(steel);
 
-  const double r_load = 0.5 * diameter_at(e, x_load);
+  const double r_load = 0.5 * e.diameter_at(x_load);
   BodySpec loader;
   loader.axis = Vec3::UnitY();
   if (impact) {

@@ -4,12 +4,10 @@
 
 #include <bit>
 #include <cmath>
-#include <cstdlib>
 #include <filesystem>
 #include <iterator>
 #include <limits>
 #include <numbers>
-#include <optional>
 #include <stdexcept>
 
 #include "io/csv.hpp"
@@ -432,37 +430,24 @@ std::string pvd_document(const std::vector<PvdEntry>& entries) {
   return out;
 }
 
-std::vector<PvdEntry> parse_pvd(const std::string& text) {
-  // Enough XML for what pvd_document writes: one <DataSet .../> per entry.
-  auto attribute = [](std::string_view element,
-                      std::string_view name) -> std::optional<std::string> {
-    const std::string key = fmt::format(" {}=\"", name);
-    const std::size_t at = element.find(key);
-    if (at == std::string_view::npos) return std::nullopt;
-    const std::size_t begin = at + key.size();
-    const std::size_t end = element.find('"', begin);
-    if (end == std::string_view::npos) return std::nullopt;
-    return std::string(element.substr(begin, end - begin));
-  };
-  std::vector<PvdEntry> out;
-  for (std::size_t at = text.find("<DataSet"); at != std::string::npos;
-       at = text.find("<DataSet", at + 1)) {
-    const std::size_t end = text.find('>', at);
-    if (end == std::string::npos) break;
-    const std::string_view element(text.data() + at, end - at);
-    const auto time = attribute(element, "timestep");
-    const auto file = attribute(element, "file");
-    if (!time || !file || file->find('&') != std::string::npos) continue;
-    char* stop = nullptr;
-    const double t = std::strtod(time->c_str(), &stop);
-    if (stop == time->c_str() || !std::isfinite(t)) continue;
-    out.push_back({t, *file});
-  }
-  return out;
-}
-
 // ---------------------------------------------------------------------------------------------
 // The series of a run
+
+std::string VtkSeries::Series::kind() const {
+  switch (objects) {
+    case Objects::Stems:
+      return "stems";
+    case Objects::Bodies:
+      return "bodies";
+    case Objects::Contacts:
+      return "contacts";
+  }
+  return "stems";
+}
+
+std::string VtkSeries::Series::frame_file(std::size_t index) const {
+  return fmt::format("{}_{:06d}.vtp", kind(), index);
+}
 
 VtkSeries::VtkSeries(const std::string& output_dir, double interval, VtkFormat format,
                      const Model& model, const State& initial,
@@ -478,15 +463,15 @@ VtkSeries::VtkSeries(const std::string& output_dir, double interval, VtkFormat f
   if (ec)
     throw std::runtime_error(
         fmt::format("cannot create output folder '{}': {}", folder_, ec.message()));
-  series_.push_back({Objects::Stems, "stems", {}, 0});
-  if (model.body_count() > 0) series_.push_back({Objects::Bodies, "bodies", {}, 0});
-  if (!model.contact_laws.empty()) series_.push_back({Objects::Contacts, "contacts", {}, 0});
+  series_.push_back({Objects::Stems, {}, 0});
+  if (model.body_count() > 0) series_.push_back({Objects::Bodies, {}, 0});
+  if (!model.contact_laws.empty()) series_.push_back({Objects::Contacts, {}, 0});
   next_time_ = (std::floor(initial.time / interval_ + 1e-12) + 1.0) * interval_;
   remove_interrupted_writes(folder_);
   frame_times_ = earlier_frame_times;
   for (Series& series : series_) {
     for (const double t : frame_times_)
-      series.entries.push_back({t, fmt::format("{}_{:06d}.vtp", series.kind, series.entries.size())});
+      series.entries.push_back({t, series.frame_file(series.entries.size())});
     remove_frames(series, series.entries.size());
   }
   if (frame_times_.empty()) {
@@ -499,7 +484,7 @@ VtkSeries::VtkSeries(const std::string& output_dir, double interval, VtkFormat f
 
 std::vector<std::string> VtkSeries::collections() const {
   std::vector<std::string> out;
-  for (const Series& series : series_) out.push_back("paraview/" + series.kind + ".pvd");
+  for (const Series& series : series_) out.push_back("paraview/" + series.kind() + ".pvd");
   return out;
 }
 
@@ -509,8 +494,8 @@ void VtkSeries::remove_frames(const Series& series, std::size_t first) {
   std::vector<std::filesystem::path> doomed;
   for (const auto& e : std::filesystem::directory_iterator(folder_, ec)) {
     const std::string name = e.path().filename().string();
-    const std::size_t prefix = series.kind.size() + 1;
-    if (name.size() != prefix + 6 + 4 || name.compare(0, prefix, series.kind + "_") != 0 ||
+    const std::size_t prefix = series.kind().size() + 1;
+    if (name.size() != prefix + 6 + 4 || name.compare(0, prefix, series.kind() + "_") != 0 ||
         name.compare(prefix + 6, 4, ".vtp") != 0 ||
         name.find_first_not_of("0123456789", prefix) != prefix + 6 || !e.is_regular_file(ec))
       continue;
@@ -558,7 +543,7 @@ void VtkSeries::write(const Model& model, const State& state) {
 }
 
 void VtkSeries::write_frame(Series& series, const VtpPiece& piece, double time) {
-  const std::string file = fmt::format("{}_{:06d}.vtp", series.kind, series.entries.size());
+  const std::string file = series.frame_file(series.entries.size());
   write_file_atomically((std::filesystem::path(folder_) / file).string(),
                         vtp_document(piece, time, format_));
   series.entries.push_back({time, file});
@@ -568,7 +553,7 @@ void VtkSeries::write_frame(Series& series, const VtpPiece& piece, double time) 
 }
 
 void VtkSeries::write_pvd(Series& series) {
-  write_file_atomically((std::filesystem::path(folder_) / (series.kind + ".pvd")).string(),
+  write_file_atomically((std::filesystem::path(folder_) / (series.kind() + ".pvd")).string(),
                         pvd_document(series.entries));
   series.entries_in_pvd = series.entries.size();
 }

@@ -95,8 +95,6 @@ struct PvdEntry {
 };
 // A ParaView data collection: one DataSet per entry, timestep = time.
 std::string pvd_document(const std::vector<PvdEntry>& entries);
-// The entries of a collection written by pvd_document (empty if the text has none).
-std::vector<PvdEntry> parse_pvd(const std::string& text);
 
 // base64 (RFC 4648, with '=' padding).
 std::string base64_encode(const std::uint8_t* data, std::size_t size);
@@ -142,9 +140,11 @@ class VtkSeries {
   enum class Objects { Stems, Bodies, Contacts };
   struct Series {
     Objects objects = Objects::Stems;
-    std::string kind;  // file stem: "stems" -> stems_000000.vtp, stems.pvd
     std::vector<PvdEntry> entries;
     std::size_t entries_in_pvd = 0;  // entries when the .pvd was last written
+    // The file stem: "stems" -> stems_000000.vtp, stems.pvd.
+    std::string kind() const;
+    std::string frame_file(std::size_t index) const;  // "stems_000012.vtp"
   };
   void write_frame(Series& series, const VtpPiece& piece, double time);
   void write_pvd(Series& series);
