@@ -51,7 +51,8 @@ def normalised(path: pathlib.Path) -> bytes:
     return data
 
 
-def normalised_stdout(text: str) -> bytes:
+def normalised_stdout(text: str, out_dir: pathlib.Path) -> bytes:
+    text = text.replace(str(out_dir), "<out>")
     # "ran 12731 steps to t = 0.03 s in 0.11 s (1.2e+06 node-steps/s)": the wall part varies.
     text = re.sub(r" in [0-9.]+ s \([^)]*node-steps/s\)", " in <wall>", text)
     # calibrate: "195 simulations on 2 thread(s) in 49.1 s"
@@ -77,7 +78,7 @@ def hash_case(binary: str, name: str, args, work: pathlib.Path):
                           cwd=ROOT, env={**os.environ, "OMP_NUM_THREADS": "2"})
     if proc.returncode != 0:
         raise RuntimeError(f"{name}: exit {proc.returncode}\n{proc.stderr}")
-    hashes = {"stdout": hashlib.sha256(normalised_stdout(proc.stdout)).hexdigest()}
+    hashes = {"stdout": hashlib.sha256(normalised_stdout(proc.stdout, out_dir)).hexdigest()}
     for f in sorted(out_dir.rglob("*")):
         if f.is_file() and f.suffix != ".png":
             rel = f.relative_to(out_dir).as_posix()

@@ -48,3 +48,11 @@ endforeach()
 stemdem_test(test_write)
 stemdem_test(test_calibrate)
 target_link_libraries(test_calibrate PRIVATE stemdem_calibration)
+# Every example's outputs, byte for byte, against tests/output_hashes.txt (scripts/output_hashes.py;
+# regenerate the list with --update only when an issue asks for changed outputs).
+add_test(NAME OutputHashes.Examples
+  COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/scripts/output_hashes.py $<TARGET_FILE:stemdem> --skip-calibration)
+add_test(NAME OutputHashes.Calibration
+  COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/scripts/output_hashes.py $<TARGET_FILE:stemdem>
+          --only calibration/spruce_drop_weight calibration/spruce_three_point)
+set_tests_properties(OutputHashes.Examples OutputHashes.Calibration PROPERTIES TIMEOUT 600)
