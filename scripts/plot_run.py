@@ -219,26 +219,38 @@ def plot_load_deflection_time(history, summary, out_dir, written):
     save(fig, out_dir, "load_deflection_time.png", written)
 
 
+# The energy terms of history.csv are its columns energy_<term> (the ledger's table,
+# src/physics/energy_terms.hpp), grouped here by what their names say they are, so that a new term
+# shows up without a change here: work_* is input, kinetic/elastic is stored, the rest dissipated.
+ENERGY_GROUPS = [  # (label, colour, does a term name belong to it)
+    ("stored (kinetic + elastic)", "tab:blue", lambda t: "kinetic" in t or "elastic" in t),
+    ("plastic work", "tab:orange", lambda t: t == "plastic_work"),
+    ("damping", "tab:green", lambda t: "damping" in t),
+    ("released at failure", "tab:red", lambda t: "fracture" in t),
+    ("contact plasticity and friction", "tab:purple", lambda t: True),
+]
+
+
+def energy_terms(history):
+    """The ledger's term names in history.csv (energy_balance_error is no term)."""
+    return [n[len("energy_"):] for n in history if n.startswith("energy_") and n != "energy_balance_error"]
+
+
 def plot_energy(history, summary, out_dir, written):
     time = history["time"]
-    stored = column_sum(history, ["energy_kinetic_translation", "energy_kinetic_rotation",
-                                  "energy_kinetic_bodies", "energy_elastic_normal",
-                                  "energy_elastic_shear", "energy_elastic_twist",
-                                  "energy_elastic_bending", "energy_contact_elastic"])
-    layers = [
-        ("stored (kinetic + elastic)", stored, "tab:blue"),
-        ("plastic work", column_sum(history, ["energy_plastic_work"]), "tab:orange"),
-        ("damping", column_sum(history, ["energy_bond_damping", "energy_local_damping",
-                                         "energy_contact_damping"]), "tab:green"),
-        ("released at failure", column_sum(history, ["energy_fracture_released"]), "tab:red"),
-        ("contact plasticity and friction",
-         column_sum(history, ["energy_contact_plastic", "energy_friction"]), "tab:purple"),
-    ]
+    terms = energy_terms(history)
+    inputs = [t for t in terms if t.startswith("work_")]
+    grouped = {label: [] for label, _, _ in ENERGY_GROUPS}
+    for t in terms:
+        if t in inputs:
+            continue
+        label = next(label for label, _, belongs in ENERGY_GROUPS if belongs(t))
+        grouped[label].append("energy_" + t)
+    layers = [(label, column_sum(history, grouped[label]), colour) for label, colour, _ in ENERGY_GROUPS]
     # Leave out terms that stay zero (no contacts, no failure...), keep the first four's order.
     layers = [l for i, l in enumerate(layers) if i < 4 or any(abs(v) > 0 for v in l[1])]
     initial = summary.get("energy", {}).get("initial", 0.0)
-    work_in = column_sum(history, ["energy_work_external_loads", "energy_work_gravity",
-                                   "energy_work_prescribed"])
+    work_in = column_sum(history, ["energy_" + t for t in inputs])
     work_line = [w + initial for w in work_in]
     fig, ax = new_figure()
     ax.stackplot(time, *[l[1] for l in layers], labels=[l[0] for l in layers],

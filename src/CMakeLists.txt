@@ -1,5 +1,8 @@
 # One library per module; each depends only on the modules before it:
-# core -> physics -> scenario -> io -> run -> validation -> calibration -> cli
+# core -> physics -> scenario -> run -> io -> validation -> calibration -> cli
+# (scripts/check_layers.py, a test, fails on an #include against these DEPS; tests/CMakeLists.txt
+# links each module's whole archive with its DEPS alone, so a use of an undeclared module fails
+# the build.)
 function(stemdem_module name)
   cmake_parse_arguments(M "" "" "SOURCES;DEPS" ${ARGN})
   add_library(stemdem_${name} STATIC ${M_SOURCES})
@@ -7,7 +10,7 @@ function(stemdem_module name)
   target_link_libraries(stemdem_${name} PUBLIC ${M_DEPS} PRIVATE stemdem_flags)
 endfunction()
 
-stemdem_module(core SOURCES core/error.cpp core/piecewise_linear.cpp
+stemdem_module(core SOURCES core/error.cpp core/piecewise_linear.cpp core/archive.cpp
   DEPS Eigen3::Eigen fmt::fmt)
 stemdem_module(physics SOURCES physics/trilinear.cpp physics/bond.cpp physics/model.cpp
   physics/step.cpp physics/timestep.cpp
@@ -19,10 +22,11 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_SOURCE_DI
 configure_file(scenario/default_scenario.cpp.in ${CMAKE_BINARY_DIR}/generated/default_scenario.cpp @ONLY)
 stemdem_module(scenario SOURCES scenario/toml_reader.cpp scenario/parse.cpp scenario/write.cpp scenario/compile.cpp ${CMAKE_BINARY_DIR}/generated/default_scenario.cpp
   DEPS stemdem_physics tomlplusplus::tomlplusplus)
+stemdem_module(run SOURCES run/runner.cpp run/recorders.cpp run/history_table.cpp run/bond_history.cpp
+  DEPS stemdem_scenario)
 stemdem_module(io SOURCES io/csv.cpp io/outputs.cpp io/checkpoint.cpp io/manifest.cpp io/vtk.cpp
-  DEPS stemdem_scenario nlohmann_json::nlohmann_json)
-stemdem_module(run SOURCES run/runner.cpp run/bond_history.cpp
-  DEPS stemdem_io)
+  io/vtk_recorder.cpp
+  DEPS stemdem_run nlohmann_json::nlohmann_json)
 stemdem_module(validation SOURCES validation/cases.cpp validation/static_solve.cpp
   validation/contact_cases.cpp
   DEPS stemdem_run)
@@ -31,10 +35,10 @@ find_package(OpenMP REQUIRED)
 stemdem_module(calibration SOURCES calibration/experiment.cpp calibration/parameters.cpp
   calibration/simulate.cpp calibration/misfit.cpp calibration/calibrate.cpp
   calibration/report.cpp
-  DEPS stemdem_run NLopt::nlopt OpenMP::OpenMP_CXX)
+  DEPS stemdem_io NLopt::nlopt OpenMP::OpenMP_CXX)
 
 add_executable(stemdem cli/main.cpp)
-target_link_libraries(stemdem PRIVATE stemdem_validation stemdem_calibration CLI11::CLI11 stemdem_flags)
+target_link_libraries(stemdem PRIVATE stemdem_validation stemdem_calibration stemdem_io CLI11::CLI11 stemdem_flags)
 set_target_properties(stemdem PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 # `stemdem plot` runs scripts/plot_run.py: next to the executable's folder, else in the source tree.
 target_compile_definitions(stemdem PRIVATE STEMDEM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

@@ -4,7 +4,7 @@ include(GoogleTest)
 # One test file per source file (tests/test_<source>.cpp).
 function(stemdem_test name)
   add_executable(${name} ${name}.cpp)
-  target_link_libraries(${name} PRIVATE stemdem_validation GTest::gtest_main GTest::gmock stemdem_flags)
+  target_link_libraries(${name} PRIVATE stemdem_validation stemdem_io GTest::gtest_main GTest::gmock stemdem_flags)
   target_compile_definitions(${name} PRIVATE STEMDEM_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
     STEMDEM_BINARY="$<TARGET_FILE:stemdem>")
   add_dependencies(${name} stemdem)
@@ -52,7 +52,18 @@ target_link_libraries(test_calibrate PRIVATE stemdem_calibration)
 # regenerate the list with --update only when an issue asks for changed outputs).
 add_test(NAME OutputHashes.Examples
   COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/scripts/output_hashes.py $<TARGET_FILE:stemdem> --skip-calibration)
-add_test(NAME OutputHashes.Calibration
-  COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/scripts/output_hashes.py $<TARGET_FILE:stemdem>
-          --only calibration/spruce_drop_weight calibration/spruce_three_point)
-set_tests_properties(OutputHashes.Examples OutputHashes.Calibration PROPERTIES TIMEOUT 600)
+foreach(experiment spruce_drop_weight spruce_three_point)  # two tests: they run in parallel
+  add_test(NAME OutputHashes.Calibration_${experiment}
+    COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/scripts/output_hashes.py $<TARGET_FILE:stemdem>
+            --only calibration/${experiment})
+  set_tests_properties(OutputHashes.Calibration_${experiment} PROPERTIES TIMEOUT 600)
+endforeach()
+set_tests_properties(OutputHashes.Examples PROPERTIES TIMEOUT 600)
+# The module layering (src/CMakeLists.txt): no include against the declared order, and each
+# module's whole archive links with its declared dependencies alone (a build error otherwise).
+add_test(NAME Layers.IncludesFollowTheModuleOrder
+  COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/scripts/check_layers.py ${CMAKE_SOURCE_DIR})
+foreach(module core physics scenario run io validation calibration)
+  add_executable(link_check_${module} link_check.cpp)
+  target_link_libraries(link_check_${module} PRIVATE "$<LINK_LIBRARY:WHOLE_ARCHIVE,stemdem_${module}>" stemdem_flags)
+endforeach()

@@ -149,14 +149,16 @@ State random_state(Filler& f) {
     b.axial_strain = f.d();
     b.broken_time = f.d();
   }
-  s.failures.resize(f.n());
-  for (FailureEvent& e : s.failures) {
-    e.bond = f.i32();
-    e.stem = f.i32();
-    e.bond_in_stem = f.i32();
-    e.time = f.d();
-    e.position = f.v3();
-    e.moment = f.d();
+  for (std::vector<BondEvent>* events : {&s.failures, &s.yields}) {
+    events->resize(f.n());
+    for (BondEvent& e : *events) {
+      e.bond = f.i32();
+      e.stem = f.i32();
+      e.bond_in_stem = f.i32();
+      e.time = f.d();
+      e.position = f.v3();
+      e.moment = f.d();
+    }
   }
   s.body_position = f.vec3s();
   s.body_orientation.resize(f.n());
@@ -267,6 +269,7 @@ void expect_same_state(const State& a, const State& b) {
   STEMDEM_EXPECT_SAME(reaction_torque);
   STEMDEM_EXPECT_SAME(bonds);
   STEMDEM_EXPECT_SAME(failures);
+  STEMDEM_EXPECT_SAME(yields);
   STEMDEM_EXPECT_SAME(body_position);
   STEMDEM_EXPECT_SAME(body_orientation);
   STEMDEM_EXPECT_SAME(body_velocity);
@@ -302,24 +305,17 @@ void expect_same_state(const State& a, const State& b) {
 #undef STEMDEM_EXPECT_SAME
 }
 
-void expect_same_progress(const RunProgress& a, const RunProgress& b) {
-  EXPECT_EQ(a.history.names, b.history.names);
-  EXPECT_EQ(a.history.units, b.history.units);
-  EXPECT_TRUE(same_bits(a.history.values, b.history.values)) << "history.values";
-  EXPECT_TRUE(same_bits(a.next_sample, b.next_sample)) << "next_sample";
-  EXPECT_EQ(a.end_step, b.end_step);
-  EXPECT_EQ(a.stopped_after_failure, b.stopped_after_failure);
-  EXPECT_EQ(a.failures_seen, b.failures_seen);
-  EXPECT_EQ(a.yielded, b.yielded);
-  EXPECT_TRUE(same_bits(a.first_yield_time, b.first_yield_time)) << "first_yield_time";
-  EXPECT_TRUE(same_bits(a.first_yield_load, b.first_yield_load)) << "first_yield_load";
-  EXPECT_TRUE(same_bits(a.peak_load, b.peak_load)) << "peak_load";
-  EXPECT_TRUE(same_bits(a.deflection_at_peak, b.deflection_at_peak)) << "deflection_at_peak";
-  EXPECT_TRUE(same_bits(a.wall_seconds, b.wall_seconds)) << "wall_seconds";
-  EXPECT_TRUE(same_bits(a.bond_samples.values, b.bond_samples.values)) << "bond_samples.values";
-  EXPECT_EQ(a.bond_samples.stride, b.bond_samples.stride);
-  EXPECT_EQ(a.bond_samples.offered, b.bond_samples.offered);
-  EXPECT_TRUE(same_bits(a.positions_at_peak, b.positions_at_peak)) << "positions_at_peak";
+void expect_same_runner_and_parts(const RunSnapshot& a, const RunSnapshot& b) {
+  EXPECT_TRUE(same_bits(a.runner.next_sample, b.runner.next_sample)) << "next_sample";
+  EXPECT_EQ(a.runner.end_step, b.runner.end_step);
+  EXPECT_EQ(a.runner.stopped_after_failure, b.runner.stopped_after_failure);
+  EXPECT_EQ(a.runner.failures_seen, b.runner.failures_seen);
+  EXPECT_TRUE(same_bits(a.runner.wall_seconds, b.runner.wall_seconds)) << "wall_seconds";
+  ASSERT_EQ(a.sections.size(), b.sections.size());
+  for (std::size_t k = 0; k < a.sections.size(); ++k) {
+    EXPECT_EQ(a.sections[k].name, b.sections[k].name);
+    EXPECT_EQ(a.sections[k].bytes, b.sections[k].bytes) << a.sections[k].name;
+  }
 }
 
 // --- The serializer -------------------------------------------------------------------------------
@@ -367,13 +363,13 @@ TEST(Checkpoint, SnapshotOfARealRunRoundTripsThroughTheFileFormat) {
   options.stop_requested = &stop;
   const RunResult r = run(sc, options);
   ASSERT_FALSE(saved.state.failures.empty());
-  ASSERT_TRUE(saved.progress.yielded);
+  ASSERT_FALSE(saved.state.yields.empty());
   ASSERT_FALSE(saved.state.local_damping_force.empty());
   ASSERT_FALSE(saved.state.load_force.empty());
   const Checkpoint back =
       decode_checkpoint(encode_checkpoint(saved, text, "x.toml", 0.05), "c.bin", text, "x.toml");
   expect_same_state(saved.state, back.snapshot.state);
-  expect_same_progress(saved.progress, back.snapshot.progress);
+  expect_same_runner_and_parts(saved, back.snapshot);
   EXPECT_EQ(back.info.stemdem_version, kVersion);
   EXPECT_EQ(back.info.git_revision, kGitRevision);
   EXPECT_EQ(back.info.scenario_file, "x.toml");
@@ -382,31 +378,56 @@ TEST(Checkpoint, SnapshotOfARealRunRoundTripsThroughTheFileFormat) {
   EXPECT_EQ(back.info.format_version, kCheckpointFormatVersion);
 }
 
-TEST(Checkpoint, RandomProgressRoundTrips) {
+TEST(Checkpoint, RandomRunnerProgressAndRecorderPartsRoundTrip) {
   Filler f(7);
   RunSnapshot s;
   s.state = random_state(f);
-  RunProgress& p = s.progress;
-  p.history.names = {"time", "load"};
-  p.history.units = {"s", "N"};
-  for (int k = 0; k < 6; ++k) p.history.values.push_back(f.d());
+  RunnerProgress& p = s.runner;
   p.next_sample = f.d();
   p.end_step = static_cast<std::int64_t>(f.u64());
   p.stopped_after_failure = true;
   p.failures_seen = 3;
-  p.yielded = true;
-  p.first_yield_time = f.d();
-  p.first_yield_load = f.d();
-  p.peak_load = f.d();
-  p.deflection_at_peak = f.d();
   p.wall_seconds = f.d();
-  p.bond_samples.values = {f.d(), f.d(), f.d()};
-  p.bond_samples.stride = 4;
-  p.bond_samples.offered = 17;
-  p.positions_at_peak = f.vec3s();
+  for (const char* name : {"history", "probe", "paraview"}) {
+    std::string bytes;
+    for (std::size_t k = 0; k < f.n(); ++k) bytes.push_back(static_cast<char>(f.u32() & 0xff));
+    s.sections.push_back({name, bytes});
+  }
   const Checkpoint back = decode_checkpoint(encode_checkpoint(s, "text", "f"), "c", "text", "f");
   expect_same_state(s.state, back.snapshot.state);
-  expect_same_progress(p, back.snapshot.progress);
+  expect_same_runner_and_parts(s, back.snapshot);
+}
+
+// Each recorder's part decodes back to the same recorder: a run resumed from a snapshot that went
+// through the file format ends with the outputs of the uninterrupted run (the Resume tests below
+// check the whole chain; this one names a recorder whose part does not decode).
+TEST(Checkpoint, ARecorderPartThatDoesNotDecodeIsRefusedByName) {
+  const CompiledScenario sc = compile_text(kSmallScenario);
+  RunSnapshot saved;
+  bool have = false;
+  RunOptions options;
+  options.checkpoint_interval = 1e-3;
+  options.on_checkpoint = [&](const RunSnapshot& at) {
+    if (!have) saved = at;
+    have = true;
+  };
+  run(sc, options);
+  ASSERT_TRUE(have);
+  for (RecorderSection& part : saved.sections)
+    if (part.name == "probe") part.bytes.resize(part.bytes.size() / 2);
+  try {
+    run(sc, saved);
+    FAIL() << "a truncated recorder part was accepted";
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), testing::HasSubstr("'probe' part does not decode"));
+  }
+  saved.sections.erase(saved.sections.begin());
+  try {
+    run(sc, saved);
+    FAIL() << "a snapshot without the history part was accepted";
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), testing::HasSubstr("no 'history' part"));
+  }
 }
 
 // --- Refused checkpoint files -------------------------------------------------------------------

@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "io/vtk.hpp"
+#include "io/vtk_recorder.hpp"
 #include "physics/step.hpp"
 #include "run/runner.hpp"
 #include "scenario/compile.hpp"
@@ -394,8 +395,7 @@ SeriesRun run_with_vtk(const TempDir& dir, double interval, VtkFormat format) {
   spec.output.vtk_format = format;
   SeriesRun r{compile(spec), {}};
   RunOptions options;
-  options.output_dir = dir.path().string();
-  r.result = run(r.sc, options);
+  r.result = run_with_paraview(r.sc, dir.path().string(), options);
   return r;
 }
 
@@ -479,8 +479,7 @@ TEST(VtkSeries, AsciiFramesHoldTheSameState) {
 TEST(VtkSeries, NothingIsWrittenWithoutAnIntervalOrWithoutAFolder) {
   const TempDir dir;
   RunOptions options;
-  options.output_dir = dir.path().string();
-  run(compile(breaking_bond(0.005)), options);  // no vtk_interval
+  run_with_paraview(compile(breaking_bond(0.005)), dir.path().string(), options);  // no vtk_interval
   EXPECT_FALSE(fs::exists(dir.path() / "paraview"));
 
   ScenarioSpec spec = breaking_bond(0.005);
@@ -731,8 +730,7 @@ TEST(VtkSeriesFiles, AScenarioWithBodiesAndContactsWritesThreeCollectionsOfTheSa
   const TempDir dir;
   const CompiledScenario sc = bodies_scenario();
   RunOptions options;
-  options.output_dir = dir.path().string();
-  const RunResult r = run(sc, options);
+  const RunResult r = run_with_paraview(sc, dir.path().string(), options);
   EXPECT_EQ(r.paraview_collections,
             (std::vector<std::string>{"paraview/stems.pvd", "paraview/bodies.pvd", "paraview/contacts.pvd"}));
   EXPECT_EQ(r.paraview_frames, 5u) << "t = 0, 1, 2, 3, 4 ms";
@@ -763,8 +761,7 @@ TEST(VtkSeriesFiles, AStemOnlyScenarioWritesNoBodyOrContactCollections) {
   ScenarioSpec spec = cantilever(0.002);
   spec.output.vtk_interval = 1e-3;
   RunOptions options;
-  options.output_dir = dir.path().string();
-  const RunResult r = run(compile(spec), options);
+  const RunResult r = run_with_paraview(compile(spec), dir.path().string(), options);
   EXPECT_EQ(r.paraview_collections, (std::vector<std::string>{"paraview/stems.pvd"}));
   EXPECT_FALSE(fs::exists(dir.path() / "paraview" / "bodies.pvd"));
   EXPECT_FALSE(fs::exists(dir.path() / "paraview" / "contacts.pvd"));
@@ -780,12 +777,11 @@ TEST_P(VtkResume, AResumedRunKeepsTheEarlierFramesAndNumbersOn) {
   // The whole run, keeping the snapshot of the first checkpoint to resume from.
   std::optional<RunSnapshot> snapshot;
   RunOptions options;
-  options.output_dir = dir.path().string();
   options.checkpoint_interval = GetParam();
   options.on_checkpoint = [&](const RunSnapshot& at) {
     if (!snapshot) snapshot = at;
   };
-  const RunResult whole = run(sc, options);
+  const RunResult whole = run_with_paraview(sc, dir.path().string(), options);
   const fs::path pvd = dir.path() / "paraview" / "stems.pvd";
   const std::vector<PvdItem> before = read_pvd(pvd);
   ASSERT_TRUE(snapshot);
@@ -793,7 +789,7 @@ TEST_P(VtkResume, AResumedRunKeepsTheEarlierFramesAndNumbersOn) {
 
   // Resume from the checkpoint into the same folder: the collection comes out the same.
   options.on_checkpoint = {};
-  const RunResult resumed = run(sc, *snapshot, options);
+  const RunResult resumed = run_with_paraview(sc, dir.path().string(), *snapshot, options);
   const std::vector<PvdItem> after = read_pvd(pvd);
   ASSERT_EQ(after.size(), before.size());
   for (std::size_t k = 0; k < after.size(); ++k) {

@@ -284,10 +284,10 @@ SimulatedCurve simulate(const PreparedExperiment& prep, const ParamValues& p, bo
   SimulatedCurve out;
   out.broke = !r.final_state.failures.empty();
   if (out.broke) out.failure_time = r.final_state.failures.front().time;
-  out.time = r.history.series("time");
-  out.force = r.history.series("load");
-  out.displacement = r.history.series("deflection");
-  out.max_stress = r.history.series("max_utilisation");
+  out.time = std::move(r.curves.time);
+  out.force = std::move(r.curves.load);
+  out.displacement = std::move(r.curves.deflection);
+  out.max_stress = std::move(r.curves.max_utilisation);
   const double mor = sc.spec.materials.front().modulus_of_rupture;
   for (double& s : out.max_stress) s *= mor;
   for (const double f : out.force) out.peak_force = std::max(out.peak_force, f);

@@ -28,6 +28,7 @@
 #include "io/csv.hpp"
 #include "io/manifest.hpp"
 #include "io/outputs.hpp"
+#include "io/vtk_recorder.hpp"
 #include "run/runner.hpp"
 #include "scenario/compile.hpp"
 #include "scenario/default_scenario.hpp"
@@ -190,12 +191,13 @@ int command_run(const RunCommand& cmd) {
     write_checkpoint(checkpoint_path, snapshot, text, file, interval.value_or(0.0));
   };
   options.stop_requested = &g_stop_signal;
-  options.output_dir = dir;
   install_stop_handlers();
   RunResult r;
   std::vector<std::string> written;
   try {
-    r = checkpoint ? run(sc, std::move(checkpoint->snapshot), options) : run(sc, options);
+    // [output] vtk_interval: the ParaView series in DIR/paraview.
+    r = checkpoint ? run_with_paraview(sc, dir, std::move(checkpoint->snapshot), options)
+                   : run_with_paraview(sc, dir, options);
     if (*bar_drawn) fmt::print(stderr, "\n");
     written = write_run_outputs(dir, sc, r);
   } catch (const std::exception& e) {
@@ -215,19 +217,16 @@ int command_run(const RunCommand& cmd) {
   write_manifest(dir, sc, manifest);
   if (!quiet) {
     const EnergyLedger& e = r.final_state.energy;
-    const double segment_wall = r.wall_seconds - (checkpoint ? checkpoint->snapshot.progress.wall_seconds : 0.0);
+    const double segment_wall = r.wall_seconds - (checkpoint ? checkpoint->snapshot.runner.wall_seconds : 0.0);
     fmt::print("  ran {} steps to t = {:.4g} s in {:.2f} s ({:.3g} node-steps/s){}\n", r.steps,
                r.end_time, r.wall_seconds,
                segment_wall > 0 ? static_cast<double>(r.steps - r.start_step) * m.node_count() / segment_wall : 0.0,
                r.interrupted ? ", interrupted" : r.stopped_after_failure ? ", stopped after failure" : "");
-    const nlohmann::json bodies = bodies_summary_json(sc, r);
-    for (const nlohmann::json& b : bodies)
+    for (const BodyImpact& b : r.bodies)
       fmt::print("  body '{}': peak contact force {:.4g} N, contact {:.4g} ms, stem deflection under "
                  "it {:.4g} mm, rebound {:.3g} m/s, energy given {:.4g} J\n",
-                 b["name"].get<std::string>(), b["peak_contact_force"].get<double>(),
-                 1e3 * b["contact_duration"].get<double>(),
-                 1e3 * b["max_stem_deflection_under"].get<double>(),
-                 b["final_velocity"][2].get<double>(), b["energy_transferred"].get<double>());
+                 b.name, b.peak_contact_force, 1e3 * b.contact_duration,
+                 1e3 * b.max_stem_deflection_under, b.final_velocity.z(), b.energy_transferred);
     if (sc.probe) {
       fmt::print("  peak load {:.4g} N at deflection {:.4g} mm", r.peak_load, 1e3 * r.deflection_at_peak);
       if (r.elastic_stiffness > 0.0)  // a quasi-static curve's initial slope

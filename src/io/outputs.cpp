@@ -7,6 +7,8 @@
 
 #include "core/version.hpp"
 #include "io/csv.hpp"
+#include "physics/energy_terms.hpp"
+#include "run/runner.hpp"
 
 namespace stemdem {
 
@@ -160,50 +162,34 @@ nlohmann::json resolved_inputs_json(const CompiledScenario& sc) {
   return out;
 }
 
-// Impact measures of each free body, from the history samples: peak contact force, contact
-// start, end and duration, rebound, the stem's deflection under it, the energy it lost.
-nlohmann::json bodies_summary_json(const CompiledScenario& sc, const RunResult& r) {
+nlohmann::json bodies_summary_json(const std::vector<BodyImpact>& bodies) {
   nlohmann::json out = nlohmann::json::array();
-  const Model& m = sc.model;
-  const HistoryTable& h = r.history;
-  if (h.row_count() == 0) return out;
-  const std::vector<double> time = h.series("time");
-  for (std::size_t b = 0; b < m.bodies.size(); ++b) {
-    const BodyParams& body = m.bodies[b];
-    if (!body.free) continue;
-    const auto column = [&](const std::string& what, const char* axis) {
-      return h.series(fmt::format("body_{}_{}_{}", body.name, what, axis));
-    };
-    const std::vector<double> fx = column("force", "x"), fy = column("force", "y"), fz = column("force", "z");
-    const std::vector<double> deflection = h.series(fmt::format("deflection_under_{}", body.name));
-    double peak = 0.0, start = -1.0, end = -1.0, max_deflection = 0.0;
-    for (std::size_t k = 0; k < time.size(); ++k) {
-      const double f = std::sqrt(fx[k] * fx[k] + fy[k] * fy[k] + fz[k] * fz[k]);
-      peak = std::max(peak, f);
-      if (f > 0.0) {
-        if (start < 0.0) start = time[k];
-        end = time[k];
-      }
-      max_deflection = std::max(max_deflection, deflection[k]);
-    }
-    const Vec3 v0 = sc.initial_state.body_velocity[b], v1 = r.final_state.body_velocity[b];
-    const double ke0 = 0.5 * body.mass * v0.squaredNorm(), ke1 = 0.5 * body.mass * v1.squaredNorm();
-    const double gravity_work =
-        body.mass * m.gravity.dot(r.final_state.body_position[b] - m.body_initial_position[b]);
-    out.push_back({{"name", body.name},
-                   {"mass", body.mass},
-                   {"impact_velocity", vec_json(v0)},
-                   {"final_velocity", vec_json(v1)},
-                   {"peak_contact_force", peak},
-                   {"contact_start", start},
-                   {"contact_end", end},
-                   {"contact_duration", start >= 0.0 ? end - start : 0.0},
-                   {"max_stem_deflection_under", max_deflection},
-                   {"kinetic_energy_initial", ke0},
-                   {"kinetic_energy_final", ke1},
-                   // What the body gave to what it hit: kinetic energy lost plus gravity's work.
-                   {"energy_transferred", ke0 - ke1 + gravity_work}});
-  }
+  for (const BodyImpact& b : bodies)
+    out.push_back({{"name", b.name},
+                   {"mass", b.mass},
+                   {"impact_velocity", vec_json(b.impact_velocity)},
+                   {"final_velocity", vec_json(b.final_velocity)},
+                   {"peak_contact_force", b.peak_contact_force},
+                   {"contact_start", b.contact_start},
+                   {"contact_end", b.contact_end},
+                   {"contact_duration", b.contact_duration},
+                   {"max_stem_deflection_under", b.max_stem_deflection_under},
+                   {"kinetic_energy_initial", b.kinetic_energy_initial},
+                   {"kinetic_energy_final", b.kinetic_energy_final},
+                   {"energy_transferred", b.energy_transferred}});
+  return out;
+}
+
+nlohmann::json energy_json(const State& s) {
+  const EnergyLedger& e = s.energy;
+  nlohmann::json out;
+  for (const EnergyTerm& term : kEnergyTerms) out[term.name] = e.*term.member;
+  // Energy held or dissipated by the stems: what an impact leaves in the structure.
+  out["absorbed_by_stems"] = e.kinetic_stems() + e.elastic_normal + e.elastic_shear +
+                             e.elastic_twist + e.elastic_bending + e.plastic_work +
+                             e.bond_damping + e.local_damping + e.fracture_released;
+  out["initial"] = s.initial_energy;
+  out["balance_error"] = energy_balance_error(s);
   return out;
 }
 
@@ -211,7 +197,6 @@ nlohmann::json summary_json(const CompiledScenario& sc, const RunResult& r) {
   using nlohmann::json;
   const Model& m = sc.model;
   const State& s = r.final_state;
-  const EnergyLedger& e = s.energy;
   json failures = json::array();
   for (const FailureEvent& f : s.failures)
     failures.push_back({{"stem", m.stems[static_cast<std::size_t>(f.stem)].name},
@@ -241,32 +226,8 @@ nlohmann::json summary_json(const CompiledScenario& sc, const RunResult& r) {
       {"elastic_stiffness", r.elastic_stiffness},
       {"first_yield", {{"time", r.first_yield_time}, {"load", r.first_yield_load}}},
       {"failures", failures},
-      {"bodies", bodies_summary_json(sc, r)},
-      {"energy",
-       {{"kinetic_translation", e.kinetic_translation},
-        {"kinetic_rotation", e.kinetic_rotation},
-        {"elastic_normal", e.elastic_normal},
-        {"elastic_shear", e.elastic_shear},
-        {"elastic_twist", e.elastic_twist},
-        {"elastic_bending", e.elastic_bending},
-        {"plastic_work", e.plastic_work},
-        {"bond_damping", e.bond_damping},
-        {"local_damping", e.local_damping},
-        {"fracture_released", e.fracture_released},
-        {"work_external_loads", e.work_external_loads},
-        {"work_gravity", e.work_gravity},
-        {"work_prescribed", e.work_prescribed},
-        {"kinetic_bodies", e.kinetic_bodies},
-        {"contact_elastic", e.contact_elastic},
-        {"contact_damping", e.contact_damping},
-        {"contact_plastic", e.contact_plastic},
-        {"friction", e.friction},
-        // Energy held or dissipated by the stems: what an impact leaves in the structure.
-        {"absorbed_by_stems", e.kinetic_stems() + e.elastic_normal + e.elastic_shear +
-                                  e.elastic_twist + e.elastic_bending + e.plastic_work +
-                                  e.bond_damping + e.local_damping + e.fracture_released},
-        {"initial", s.initial_energy},
-        {"balance_error", energy_balance_error(s)}}},
+      {"bodies", bodies_summary_json(r.bodies)},
+      {"energy", energy_json(s)},
       {"units", {{"time", "s"}, {"load", "N"}, {"deflection", "m"}, {"stiffness", "N/m"},
                  {"energy", "J"}, {"moment", "N*m"}}},
   };

@@ -5,7 +5,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "run/runner.hpp"
+#include "run/results.hpp"
+#include "scenario/compile.hpp"
 
 namespace stemdem {
 
@@ -19,8 +20,11 @@ std::string shape_csv(const Model& model, const std::vector<Vec3>& positions);
 // energies, version.
 nlohmann::json summary_json(const CompiledScenario& scenario, const RunResult& result);
 // Impact measures of each free rigid body (peak contact force, contact duration, rebound, the
-// stem's deflection under it, the energy it gave), from the history samples.
-nlohmann::json bodies_summary_json(const CompiledScenario& scenario, const RunResult& result);
+// stem's deflection under it, the energy it gave).
+nlohmann::json bodies_summary_json(const std::vector<BodyImpact>& bodies);
+// The final energy ledger (every term of physics/energy_terms.hpp), what the stems absorbed, the
+// initial energy and the balance error.
+nlohmann::json energy_json(const State& state);
 // The resolved model inputs (materials with defaults, stem geometry, supports, loads).
 nlohmann::json resolved_inputs_json(const CompiledScenario& scenario);
 

@@ -39,6 +39,7 @@ BondEnergy evaluate_bond(const BondParams& b, BondState& s, const State& st, Vec
   const BendingIncrement inc = update_bending(b.bending, s.bending, theta_b - s.theta_bending);
   s.theta_bending = theta_b;
   e.plastic = inc.plastic_work;
+  e.just_yielded = inc.just_yielded;
   if (inc.just_broke) {
     // Everything the bond stored goes: bending, and the normal, shear and twist energy too.
     e.released = inc.released_energy + e.normal + e.shear + e.twist;

@@ -26,6 +26,7 @@ struct BondEnergy {
   double plastic = 0.0;   // [J] dissipated in this increment
   double damping = 0.0;   // [J] dissipated in this increment (viscous power * dt)
   double released = 0.0;  // [J] released by a failure in this increment
+  bool just_yielded = false;  // the bond left the elastic range in this increment
   bool just_broke = false;
 };
 

@@ -57,14 +57,18 @@ struct EnergyLedger {
   double stored() const { return kinetic() + elastic(); }
 };
 
-struct FailureEvent {
+// A bond's first yield or its failure, reported by the step as it happens (at most one of each
+// per bond, so the arrays are reserved for all bonds and a step appends without allocating).
+struct BondEvent {
   BondIndex bond = 0;
   StemIndex stem = 0;
   int bond_in_stem = 0;
   double time = 0.0;             // [s]
-  Vec3 position = Vec3::Zero();  // [m] bond midpoint at failure
-  double moment = 0.0;           // [N·m] bending moment norm that broke it
+  Vec3 position = Vec3::Zero();  // [m] bond midpoint then
+  double moment = 0.0;           // [N·m] bending moment norm then: M_Elast (yield), M_Rupt (failure)
 };
+using FailureEvent = BondEvent;
+using YieldEvent = BondEvent;
 
 struct State {
   double time = 0.0;      // [s]
@@ -85,6 +89,7 @@ struct State {
   std::vector<Vec3> reaction_torque;   // [N·m]
   std::vector<BondState> bonds;
   std::vector<FailureEvent> failures;
+  std::vector<YieldEvent> yields;      // first yield of each bond that left the elastic range
   // Rigid bodies (same order as Model::bodies).
   std::vector<Vec3> body_position;          // [m]
   std::vector<Quat> body_orientation;

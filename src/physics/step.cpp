@@ -121,6 +121,19 @@ void apply_constraints_at_time(const Model& m, State& s, double dt) {
   }
 }
 
+// What happened to bond b now: which stem, where, at what moment [N·m].
+BondEvent bond_event(const Model& m, const State& s, BondIndex b, double moment) {
+  const BondParams& bp = m.bonds[b];
+  BondEvent ev;
+  ev.bond = b;
+  ev.stem = m.node_stem[bp.node_i];
+  ev.bond_in_stem = b - m.stems[ev.stem].first_bond;
+  ev.time = s.time;
+  ev.position = 0.5 * (s.position[bp.node_i] + s.position[bp.node_j]);
+  ev.moment = moment;
+  return ev;
+}
+
 // Stage 2: all forces and torques at the current positions, with the velocities of the half step
 // (viscous and Cundall terms). dt_work: the step over which works are accumulated (0 at start).
 void compute_forces(const Model& m, State& s, double dt_work) {
@@ -142,17 +155,10 @@ void compute_forces(const Model& m, State& s, double dt_work) {
     e_bending += be.bending;
     e.plastic_work += be.plastic;
     e.bond_damping += be.damping;
+    if (be.just_yielded) s.yields.push_back(bond_event(m, s, b, m.bonds[b].bending.m_elast));
     if (be.just_broke) {
       e.fracture_released += be.released;
-      const BondParams& bp = m.bonds[b];
-      FailureEvent ev;
-      ev.bond = b;
-      ev.stem = m.node_stem[bp.node_i];
-      ev.bond_in_stem = b - m.stems[ev.stem].first_bond;
-      ev.time = s.time;
-      ev.position = 0.5 * (s.position[bp.node_i] + s.position[bp.node_j]);
-      ev.moment = m.bonds[b].bending.m_rupt;
-      s.failures.push_back(ev);
+      s.failures.push_back(bond_event(m, s, b, m.bonds[b].bending.m_rupt));
     }
   }
   e.elastic_normal = e_normal;
@@ -330,7 +336,8 @@ State make_initial_state(const Model& m) {
   s.bonds.resize(m.bonds.size());
   for (std::size_t b = 0; b < m.bonds.size(); ++b)
     s.bonds[b].bending = initial_bending_state(m.bonds[b].bending);
-  s.failures.reserve(m.bonds.size());
+  s.failures.reserve(m.bonds.size());  // a step appends without allocating
+  s.yields.reserve(m.bonds.size());
   const auto nb = m.bodies.size();
   s.body_position = m.body_initial_position;
   s.body_orientation.assign(nb, Quat::Identity());

@@ -11,7 +11,8 @@
 
 namespace stemdem {
 
-// Advances the state by model.time_step. Failure events are appended to state.failures.
+// Advances the state by model.time_step. Failure and first-yield events are appended to
+// state.failures and state.yields.
 void step(const Model& model, State& state);
 
 // Completes a state at time 0 after its velocities were set: angular momenta, forces of time 0,

@@ -6,7 +6,7 @@
 #include <numeric>
 #include <tuple>
 
-#include "run/runner.hpp"
+#include "run/history_table.hpp"
 
 namespace stemdem {
 

@@ -7,10 +7,9 @@
 
 #include "physics/model.hpp"
 #include "physics/state.hpp"
+#include "run/history_table.hpp"
 
 namespace stemdem {
-
-struct HistoryTable;  // run/runner.hpp
 
 // All bonds, every history row: time, then |M_k|, |theta_k| for every bond k. To bound the memory
 // of large models, when the samples exceed kValueBudget values every other row is dropped (the

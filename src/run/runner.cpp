@@ -5,26 +5,13 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <optional>
 #include <stdexcept>
 
-#include "io/vtk.hpp"
+#include "core/error.hpp"
 #include "physics/step.hpp"
+#include "run/recorders.hpp"
 
 namespace stemdem {
-
-std::size_t HistoryTable::column(const std::string& name) const {
-  for (std::size_t c = 0; c < names.size(); ++c)
-    if (names[c] == name) return c;
-  throw std::out_of_range("no history column '" + name + "'");
-}
-
-std::vector<double> HistoryTable::series(const std::string& name) const {
-  const std::size_t c = column(name);
-  std::vector<double> out(row_count());
-  for (std::size_t r = 0; r < out.size(); ++r) out[r] = at(r, c);
-  return out;
-}
 
 double energy_balance_scale(const State& s) {
   const EnergyLedger& e = s.energy;
@@ -62,108 +49,7 @@ double probe_deflection(const CompiledScenario& sc, const State& s) {
 
 namespace {
 
-// The stem node nearest to where body b started: the impact point, found once per run.
-NodeIndex node_under_body(const Model& m, std::size_t b) {
-  const Vec3& start = m.body_initial_position[b];
-  NodeIndex nearest = 0;
-  for (NodeIndex n = 1; n < m.node_count(); ++n)
-    if ((m.node_initial_position[n] - start).squaredNorm() <
-        (m.node_initial_position[nearest] - start).squaredNorm())
-      nearest = n;
-  return nearest;
-}
-
-// Displacement of a node along gravity (or -z without gravity): the stem's deflection there.
-double deflection_along_gravity(const Model& m, const State& s, NodeIndex n) {
-  const Vec3 down = m.gravity.norm() > 0.0 ? Vec3(m.gravity.normalized()) : Vec3(-Vec3::UnitZ());
-  return (s.position[n] - m.node_initial_position[n]).dot(down);
-}
-
-// The columns of history.csv and one row of them per sample.
-class HistoryRecorder {
- public:
-  explicit HistoryRecorder(const CompiledScenario& sc) : sc_(sc) {
-    if (sc.model.node_count() > 0)
-      for (std::size_t b = 0; b < sc.model.bodies.size(); ++b)
-        if (sc.model.bodies[b].free) nodes_under_free_bodies_.push_back(node_under_body(sc.model, b));
-  }
-
-  // The table with its columns and no rows.
-  HistoryTable empty_table() {
-    table_ = {};
-    add("time", "s");
-    add("load", "N");
-    add("deflection", "m");
-    const Model& m = sc_.model;
-    for (const ConstrainedNode& c : m.constrained_nodes) {
-      const StemInfo& stem = m.stems[m.node_stem[c.node]];
-      const int local = c.node - stem.first_node;
-      for (const char* axis : {"x", "y", "z"})
-        add(fmt::format("reaction_{}_node{}_{}", stem.name, local, axis), "N");
-    }
-    for (const char* name : {"kinetic_translation", "kinetic_rotation", "elastic_normal",
-                             "elastic_shear", "elastic_twist", "elastic_bending", "plastic_work",
-                             "bond_damping", "local_damping", "fracture_released",
-                             "work_external_loads", "work_gravity", "work_prescribed",
-                             "kinetic_bodies", "contact_elastic", "contact_damping",
-                             "contact_plastic", "friction"})
-      add(fmt::format("energy_{}", name), "J");
-    // Every rigid body: the contact force on it, its displacement and velocity.
-    for (const BodyParams& b : sc_.model.bodies)
-      for (const char* what : {"force", "displacement", "velocity"})
-        for (const char* axis : {"x", "y", "z"})
-          add(fmt::format("body_{}_{}_{}", b.name, what, axis),
-              what[0] == 'f' ? "N" : (what[0] == 'd' ? "m" : "m/s"));
-    // Under every free body: the stem's deflection at the impact point (the node nearest to the
-    // body's start), along gravity.
-    for (const BodyParams& b : sc_.model.bodies)
-      if (b.free) add(fmt::format("deflection_under_{}", b.name), "m");
-    add("energy_balance_error", "-");
-    add("broken_bonds", "-");
-    add("max_utilisation", "-");  // largest |M| / M_Rupt of the intact bonds
-    return std::move(table_);
-  }
-
-  void record(const State& s, HistoryTable& into) {
-    std::vector<double>& row = into.values;
-    auto push = [&row](double v) { row.push_back(v); };
-    push(s.time);
-    push(probe_load(sc_, s));
-    push(probe_deflection(sc_, s));
-    for (const Vec3& r : s.reaction_force)
-      for (int d = 0; d < 3; ++d) push(r(d));
-    const EnergyLedger& e = s.energy;
-    for (double v : {e.kinetic_translation, e.kinetic_rotation, e.elastic_normal, e.elastic_shear,
-                     e.elastic_twist, e.elastic_bending, e.plastic_work, e.bond_damping,
-                     e.local_damping, e.fracture_released, e.work_external_loads, e.work_gravity,
-                     e.work_prescribed, e.kinetic_bodies, e.contact_elastic, e.contact_damping,
-                     e.contact_plastic, e.friction})
-      push(v);
-    for (std::size_t b = 0; b < s.body_position.size(); ++b) {
-      const Vec3 displacement = s.body_position[b] - sc_.model.body_initial_position[b];
-      for (const Vec3* v : {&s.body_contact_force[b], &displacement, &s.body_velocity[b]})
-        for (int d = 0; d < 3; ++d) push((*v)(d));
-    }
-    for (NodeIndex n : nodes_under_free_bodies_) push(deflection_along_gravity(sc_.model, s, n));
-    push(energy_balance_error(s));
-    push(static_cast<double>(s.failures.size()));
-    double utilisation = 0.0;
-    for (std::size_t b = 0; b < s.bonds.size(); ++b)
-      if (!s.bonds[b].bending.broken)
-        utilisation = std::max(utilisation, s.bonds[b].bending.moment.norm() / sc_.model.bonds[b].bending.m_rupt);
-    push(utilisation);
-  }
-
- private:
-  void add(std::string name, std::string unit) {
-    table_.names.push_back(std::move(name));
-    table_.units.push_back(std::move(unit));
-  }
-
-  const CompiledScenario& sc_;
-  std::vector<NodeIndex> nodes_under_free_bodies_;  // one per free body, in body order
-  HistoryTable table_;
-};
+using clock = std::chrono::steady_clock;
 
 void check_stability(const State& s) {
   const EnergyLedger& e = s.energy;
@@ -181,42 +67,83 @@ void check_stability(const State& s) {
         s.time, s.step, imbalance, scale));
 }
 
-// Least-squares slope of load against deflection over the first loading (rows before end_row):
-// the rows whose deflection lies between 5% and 50% of the deflection at the end of the first
-// loading. Selecting by deflection keeps out the start-up impulse of a drive (a load at zero
-// deflection) and whatever happens after the first loading.
-double initial_slope(const std::vector<double>& load, const std::vector<double>& deflection,
-                     std::size_t end_row) {
-  if (end_row == 0) return 0.0;
-  const double end_deflection = deflection[end_row - 1];
-  if (!(end_deflection > 0.0)) return 0.0;
-  double sx = 0, sy = 0, sxx = 0, sxy = 0;
-  int count = 0;
-  for (std::size_t r = 0; r < end_row; ++r) {
-    if (deflection[r] < 0.05 * end_deflection || deflection[r] > 0.5 * end_deflection) continue;
-    sx += deflection[r];
-    sy += load[r];
-    sxx += deflection[r] * deflection[r];
-    sxy += deflection[r] * load[r];
-    ++count;
+// Saves the run at the multiples of the interval (where they fall changes nothing in the run),
+// at the end of a run with an interval, and where an interrupted run stopped. Last of the step
+// recorders, so that a checkpoint holds what every other recorder did at that step; first at the
+// end (reverse order), so that it holds nothing of where an interrupted run stopped.
+class CheckpointRecorder final : public Recorder {
+ public:
+  CheckpointRecorder(const RunOptions& options, std::function<void()> save)
+      : enabled_(static_cast<bool>(options.on_checkpoint)),
+        interval_(enabled_ ? options.checkpoint_interval : 0.0), save_(std::move(save)) {}
+  void on_start(const State& s, bool) override {
+    next_ = interval_ > 0.0 ? next_multiple(s.time) : std::numeric_limits<double>::infinity();
   }
-  if (count < 3) return 0.0;
-  const double denom = count * sxx - sx * sx;
-  return denom > 0.0 ? (count * sxy - sx * sy) / denom : 0.0;
-}
+  void on_step(const StepView& v) override {
+    if (v.state.time >= next_ && !v.last) {
+      save_();
+      next_ = next_multiple(v.state.time);
+    }
+  }
+  void on_end(const State&, bool interrupted) override {
+    if (enabled_ && (interrupted || interval_ > 0.0)) save_();
+  }
+
+ private:
+  double next_multiple(double t) const { return (std::floor(t / interval_) + 1.0) * interval_; }
+  bool enabled_;
+  double interval_;  // [s], 0: none
+  double next_ = std::numeric_limits<double>::infinity();
+  std::function<void()> save_;
+};
+
+// Calls on_progress about once per second of wall time, with the time left at the step rate
+// smoothed over the last few reports.
+class ProgressRecorder final : public Recorder {
+ public:
+  ProgressRecorder(const RunOptions& options, clock::time_point wall_start, double time_step,
+                   std::int64_t end_step)
+      : on_progress_(options.on_progress), wall_start_(wall_start), rate_wall_(wall_start),
+        next_(wall_start + std::chrono::seconds(1)), time_step_(time_step), end_step_(end_step) {}
+  void on_start(const State& s, bool) override { start_step_ = rate_step_ = s.step; }
+  void on_step(const StepView& v) override {
+    const State& s = v.state;
+    if ((s.step & 1023) != 0 || !on_progress_) return;
+    const auto now = clock::now();
+    if (now < next_) return;
+    const double recent = static_cast<double>(s.step - rate_step_) /
+                          std::chrono::duration<double>(now - rate_wall_).count();
+    rate_ = rate_ > 0.0 ? 0.7 * rate_ + 0.3 * recent : recent;
+    rate_step_ = s.step;
+    rate_wall_ = now;
+    Progress p;
+    p.time = s.time;
+    p.end_time = static_cast<double>(end_step_) * time_step_;
+    p.step = s.step;
+    p.wall_seconds = std::chrono::duration<double>(now - wall_start_).count();
+    p.steps_per_second = static_cast<double>(s.step - start_step_) / p.wall_seconds;
+    p.seconds_left = static_cast<double>(end_step_ - s.step) / rate_;
+    on_progress_(p);
+    next_ = now + std::chrono::seconds(1);
+  }
+  void set_end_step(std::int64_t end_step) { end_step_ = end_step; }
+
+ private:
+  std::function<void(const Progress&)> on_progress_;
+  clock::time_point wall_start_, rate_wall_, next_;
+  double time_step_;      // [s]
+  std::int64_t end_step_;
+  std::int64_t start_step_ = 0, rate_step_ = 0;
+  double rate_ = 0.0;  // [steps/s]
+};
 
 }  // namespace
 
 RunSnapshot initial_snapshot(const CompiledScenario& sc) {
   RunSnapshot start;
   start.state = sc.initial_state;
-  RunProgress& p = start.progress;
-  HistoryRecorder recorder(sc);
-  p.history = recorder.empty_table();
-  recorder.record(start.state, p.history);
-  p.bond_samples.record(start.state, /*last=*/false);
-  p.next_sample = sc.history_interval;
-  p.end_step = sc.step_count;
+  start.runner.next_sample = sc.history_interval;
+  start.runner.end_step = sc.step_count;
   return start;
 }
 
@@ -225,152 +152,105 @@ RunResult run(const CompiledScenario& sc, const RunOptions& options) {
 }
 
 RunResult run(const CompiledScenario& sc, RunSnapshot from, const RunOptions& options) {
-  using clock = std::chrono::steady_clock;
   const auto wall_start = clock::now();
   const Model& m = sc.model;
   State& s = from.state;
-  RunProgress& p = from.progress;
+  RunnerProgress& p = from.runner;
+  const bool resumed = !from.sections.empty();
   RunResult result;
   result.start_step = s.step;
   const double wall_before = p.wall_seconds;
   auto wall_now = [&] {
     return wall_before + std::chrono::duration<double>(clock::now() - wall_start).count();
   };
-  HistoryRecorder recorder(sc);
-  auto next_progress = wall_start + std::chrono::seconds(1);
-  // Checkpoints at the multiples of the interval: where they fall changes nothing in the run.
-  const double checkpoint_interval = options.on_checkpoint ? options.checkpoint_interval : 0.0;
-  auto next_multiple = [checkpoint_interval](double t) {
-    return (std::floor(t / checkpoint_interval) + 1.0) * checkpoint_interval;
-  };
-  double next_checkpoint = checkpoint_interval > 0.0 ? next_multiple(s.time)
-                                                     : std::numeric_limits<double>::infinity();
-  std::optional<VtkSeries> vtk;  // (constructed below, read when saving)
-  auto save_checkpoint = [&] {
-    p.wall_seconds = wall_now();
-    if (vtk) p.vtk_frame_times = vtk->frame_times();
-    options.on_checkpoint(from);
-    p.wall_seconds = wall_before;
-  };
-  // For the time left: the step rate smoothed over the last few reports, not since the start.
-  std::int64_t rate_step = s.step;
-  auto rate_wall = wall_start;
-  double rate = 0.0;  // [steps/s]
-  // ParaView frames: at the start, every vtk_interval and at the last step (io/vtk.hpp).
-  if (sc.spec.output.vtk_interval && !options.output_dir.empty())
-    vtk.emplace(options.output_dir, *sc.spec.output.vtk_interval, sc.spec.output.vtk_format, m, s,
-                p.vtk_frame_times);
 
-  // The state at t = 0 is left out of the peak: a drive that starts at speed needs an impulsive
-  // reaction m v / dt there, which is no load the specimen carries.
-  while (s.step < p.end_step) {
-    step(m, s);
-    if (sc.probe && s.failures.empty()) {  // the peak a press reads: before the stem breaks
-      const double load = probe_load(sc, s);
-      if (load > p.peak_load) {
-        p.peak_load = load;
-        p.deflection_at_peak = probe_deflection(sc, s);
-        p.positions_at_peak = s.position;
+  // The recorders, in the order they see each step.
+  HistoryRecorder history(sc);
+  BondSampleRecorder bond_samples(m);
+  ProbeRecorder probe(sc);
+  BodyImpactRecorder impacts(sc);
+  std::vector<Recorder*> recorders = {&history, &probe, &bond_samples, &impacts};
+  recorders.insert(recorders.end(), options.recorders.begin(), options.recorders.end());
+  // Saving: the state, the runner's variables and every recorder's part, as they are now.
+  auto save = [&] {
+    RunSnapshot snapshot;
+    snapshot.state = s;
+    snapshot.runner = p;
+    snapshot.runner.wall_seconds = wall_now();
+    for (Recorder* r : recorders) {
+      const std::string name = r->name();
+      if (name.empty()) continue;
+      ByteWriter w;
+      Saver ar(w);
+      r->save(ar);
+      snapshot.sections.push_back({name, w.take()});
+    }
+    options.on_checkpoint(snapshot);
+  };
+  CheckpointRecorder checkpoints(options, save);
+  ProgressRecorder progress(options, wall_start, m.time_step, p.end_step);
+  recorders.push_back(&checkpoints);
+  recorders.push_back(&progress);
+
+  if (resumed) {
+    for (Recorder* r : recorders) {
+      const std::string name = r->name();
+      if (name.empty()) continue;
+      const RecorderSection* section = from.section(name);
+      if (!section)
+        throw InputError(SourceLocation{}, "",
+                         fmt::format("cannot resume: the checkpoint has no '{}' part (was it "
+                                     "written by a run with other outputs?)", name));
+      try {
+        ByteReader reader(section->bytes);
+        Loader ar(reader);
+        r->load(ar);
+        if (reader.remaining() != 0)
+          throw DecodeError(fmt::format("{} bytes left over", reader.remaining()));
+      } catch (const DecodeError& e) {
+        throw InputError(SourceLocation{}, "",
+                         fmt::format("corrupted checkpoint: its '{}' part does not decode ({})",
+                                     name, e.what()));
       }
     }
-    if (!p.yielded) {
-      for (const BondState& b : s.bonds)
-        if (b.bending.yielded) {
-          p.yielded = true;
-          p.first_yield_time = s.time;
-          p.first_yield_load = probe_load(sc, s);
-          break;
-        }
-    }
+  }
+  for (Recorder* r : recorders) r->on_start(s, resumed);
+
+  while (s.step < p.end_step) {
+    step(m, s);
     if (s.failures.size() != p.failures_seen) {
       if (p.failures_seen == 0 && sc.stop_after_failure) {
         const auto extra = static_cast<std::int64_t>(std::ceil(*sc.stop_after_failure / m.time_step));
         if (s.step + extra < p.end_step) {
           p.end_step = s.step + extra;
           p.stopped_after_failure = true;
+          progress.set_end_step(p.end_step);
         }
       }
       p.failures_seen = s.failures.size();
     }
     const bool last = s.step >= p.end_step;
-    if (s.time >= p.next_sample - 1e-12 * sc.history_interval || last) {
+    const bool sample = s.time >= p.next_sample - 1e-12 * sc.history_interval || last;
+    if (sample) {
       check_stability(s);
-      recorder.record(s, p.history);
-      p.bond_samples.record(s, last);
       while (p.next_sample <= s.time + 1e-12 * sc.history_interval) p.next_sample += sc.history_interval;
     }
-    if (vtk) vtk->sample(m, s, last);
-    if (s.time >= next_checkpoint && !last) {
-      save_checkpoint();
-      next_checkpoint = next_multiple(s.time);
-    }
-    if ((s.step & 1023) == 0) {
-      if (options.stop_requested && *options.stop_requested != 0 && !last) {
-        result.interrupted = true;
-        break;
-      }
-      if (options.on_progress) {
-        const auto now = clock::now();
-        if (now >= next_progress) {
-          const double recent = static_cast<double>(s.step - rate_step) /
-                                std::chrono::duration<double>(now - rate_wall).count();
-          rate = rate > 0.0 ? 0.7 * rate + 0.3 * recent : recent;
-          rate_step = s.step;
-          rate_wall = now;
-          Progress pr;
-          pr.time = s.time;
-          pr.end_time = static_cast<double>(p.end_step) * m.time_step;
-          pr.step = s.step;
-          pr.wall_seconds = std::chrono::duration<double>(now - wall_start).count();
-          pr.steps_per_second = static_cast<double>(s.step - result.start_step) / pr.wall_seconds;
-          pr.seconds_left = static_cast<double>(p.end_step - s.step) / rate;
-          options.on_progress(pr);
-          next_progress = now + std::chrono::seconds(1);
-        }
-      }
+    const StepView view{s, sample, last};
+    for (Recorder* r : recorders) r->on_step(view);
+    if ((s.step & 1023) == 0 && options.stop_requested && *options.stop_requested != 0 && !last) {
+      result.interrupted = true;
+      break;
     }
   }
   check_stability(s);
-  // The checkpoint first: a frame written below where an interrupted run stopped is one the
-  // uninterrupted run does not have, so it is not in the checkpoint's list of frames.
-  if (options.on_checkpoint && (result.interrupted || checkpoint_interval > 0.0)) save_checkpoint();
-  if (vtk) {
-    vtk->sample(m, s, /*last=*/true);  // also where an interrupted run stopped
-    vtk->finish();
-    result.paraview_collections = vtk->collections();
-    result.paraview_frames = vtk->frame_times().size();
-  }
+  for (auto r = recorders.rbegin(); r != recorders.rend(); ++r) (*r)->on_end(s, result.interrupted);
+
   result.steps = s.step;
   result.end_time = s.time;
   result.stopped_after_failure = p.stopped_after_failure;
-  result.first_yield_time = p.first_yield_time;
-  result.first_yield_load = p.first_yield_load;
-  result.history = std::move(p.history);
-  // An interrupted run reports its curve up to where it stopped.
-  if (result.interrupted && result.history.at(result.history.row_count() - 1, 0) < s.time)
-    recorder.record(s, result.history);
   result.wall_seconds = wall_now();
-
-  if (sc.probe) {
-    const std::vector<double> load = result.history.series("load");
-    const std::vector<double> deflection = result.history.series("deflection");
-    std::size_t peak_row = 0;
-    for (std::size_t r = 0; r < load.size(); ++r)
-      if (load[r] > load[peak_row]) peak_row = r;
-    result.peak_load = std::isfinite(p.peak_load) ? p.peak_load : 0.0;
-    result.deflection_at_peak = p.deflection_at_peak;
-    // The first loading ends at the first yield, else at the peak.
-    std::size_t end_row = peak_row + 1;
-    if (result.first_yield_time >= 0.0) {
-      const std::vector<double> time = result.history.series("time");
-      end_row = static_cast<std::size_t>(
-          std::lower_bound(time.begin(), time.end(), result.first_yield_time) - time.begin());
-    }
-    result.elastic_stiffness = initial_slope(load, deflection, std::min(end_row, load.size()));
-  }
-  result.bond_history = bond_history_table(m, s, p.bond_samples);
-  result.positions_at_peak = std::move(p.positions_at_peak);
   result.final_state = std::move(s);
+  for (Recorder* r : recorders) r->finish(result);
   return result;
 }
 

@@ -1,0 +1,117 @@
+#pragma once
+// The built-in recorders of every run (run/recorder.hpp), in the order the runner calls them.
+#include <limits>
+#include <vector>
+
+#include "physics/model.hpp"
+#include "run/bond_history.hpp"
+#include "run/recorder.hpp"
+#include "scenario/compile.hpp"
+
+namespace stemdem {
+
+// history.csv: one row of named columns per history row (time, probe, reactions, energies,
+// bodies, balance, broken bonds, utilisation), and the typed curves taken from the same values.
+class HistoryRecorder final : public SavedRecorder<HistoryRecorder> {
+ public:
+  explicit HistoryRecorder(const CompiledScenario& scenario);
+  std::string name() const override { return "history"; }
+  template <class Ar>
+  void describe_saved(Ar& ar) { ar(table_); }
+  void on_start(const State& state, bool resumed) override;
+  void on_step(const StepView& view) override;
+  void on_end(const State& state, bool interrupted) override;
+  void finish(RunResult& result) override;
+
+ private:
+  void add_column(std::string name, std::string unit);
+  void record(const State& state);
+
+  const CompiledScenario& sc_;
+  std::vector<NodeIndex> nodes_under_free_bodies_;  // one per free body, in body order
+  HistoryTable table_;
+  // Where the typed curves are in a row (the columns this recorder laid out).
+  std::size_t max_utilisation_column_ = 0;
+};
+
+// bond_history.csv: |M| and |theta| of every bond at the history rows (thinned for long runs).
+class BondSampleRecorder final : public SavedRecorder<BondSampleRecorder> {
+ public:
+  explicit BondSampleRecorder(const Model& model) : model_(model) {}
+  std::string name() const override { return "bond_samples"; }
+  template <class Ar>
+  void describe_saved(Ar& ar) {
+    ar(samples_.values, samples_.stride, samples_.offered);
+    ar.check(samples_.stride >= 1, "bond sample stride " + std::to_string(samples_.stride));
+  }
+  void on_start(const State& state, bool resumed) override;
+  void on_step(const StepView& view) override;
+  void finish(RunResult& result) override;
+
+ private:
+  const Model& model_;
+  BondSamples samples_;
+};
+
+// The peak a press reads (the largest probe load after t = 0 and before the first failure, the
+// deflection and node positions then) and the first yield (from the step's yield events, with
+// the probe load then). Nothing without a probe but the first yield.
+class ProbeRecorder final : public SavedRecorder<ProbeRecorder> {
+ public:
+  explicit ProbeRecorder(const CompiledScenario& scenario) : sc_(scenario) {}
+  std::string name() const override { return "probe"; }
+  template <class Ar>
+  void describe_saved(Ar& ar) {
+    ar(peak_load_, deflection_at_peak_, positions_at_peak_, yielded_, first_yield_time_,
+       first_yield_load_);
+  }
+  void on_step(const StepView& view) override;
+  void finish(RunResult& result) override;
+
+ private:
+  const CompiledScenario& sc_;
+  double peak_load_ = -std::numeric_limits<double>::infinity();  // [N], -inf: none yet
+  double deflection_at_peak_ = 0.0;                              // [m]
+  std::vector<Vec3> positions_at_peak_;                          // [m]
+  bool yielded_ = false;
+  double first_yield_time_ = -1.0;  // [s]
+  double first_yield_load_ = 0.0;   // [N]
+};
+
+// The impact measures of every free body, at the history rows.
+class BodyImpactRecorder final : public SavedRecorder<BodyImpactRecorder> {
+ public:
+  explicit BodyImpactRecorder(const CompiledScenario& scenario);
+  std::string name() const override { return "body_impacts"; }
+  template <class Ar>
+  void describe_saved(Ar& ar) {
+    for (Track& t : tracks_) ar(t.peak, t.start, t.end, t.max_deflection, t.last_time);
+  }
+  void on_start(const State& state, bool resumed) override;
+  void on_step(const StepView& view) override;
+  void on_end(const State& state, bool interrupted) override;
+  void finish(RunResult& result) override;
+
+ private:
+  struct Track {
+    int body = 0;
+    NodeIndex node_under = 0;  // the stem node nearest to where it started
+    double peak = 0.0, start = -1.0, end = -1.0, max_deflection = 0.0;
+    double last_time = -1.0;  // [s] of the last row seen
+  };
+  void record(const State& state);
+
+  const CompiledScenario& sc_;
+  std::vector<Track> tracks_;
+};
+
+// The stem node nearest to where body b started: the impact point, found once per run.
+NodeIndex node_under_body(const Model& model, std::size_t body);
+// Displacement of a node along gravity (or -z without gravity): the stem's deflection there.
+double deflection_along_gravity(const Model& model, const State& state, NodeIndex node);
+// Least-squares slope of load against deflection over the first loading (rows before end_row),
+// over the rows whose deflection lies between 5% and 50% of the deflection at its end.
+double initial_slope(const std::vector<double>& load, const std::vector<double>& deflection,
+                     std::size_t end_row);
+
+}  // namespace stemdem

@@ -1,0 +1,68 @@
+#pragma once
+// The typed results of a run: what the writers of io serialise, what the command line prints,
+// what the calibration, campaigns and the Python API read. Every number here is computed once,
+// by the recorder that owns it (run/recorders.hpp).
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "physics/state.hpp"
+#include "run/history_table.hpp"
+
+namespace stemdem {
+
+// The probe's curve at the history rows, with the largest utilisation of the intact bonds.
+struct SampledCurves {
+  std::vector<double> time;             // [s]
+  std::vector<double> load;             // [N] probe load (0 without a probe)
+  std::vector<double> deflection;       // [m] probe deflection (0 without a probe)
+  std::vector<double> max_utilisation;  // [-] largest |M| / M_Rupt of the intact bonds
+};
+
+// What a free rigid body did (a drop weight, a rock), measured at the history rows.
+struct BodyImpact {
+  int body = 0;                        // index in Model::bodies
+  std::string name;
+  double mass = 0.0;                   // [kg]
+  Vec3 impact_velocity = Vec3::Zero(); // [m/s] at the start
+  Vec3 final_velocity = Vec3::Zero();  // [m/s] at the end
+  double peak_contact_force = 0.0;     // [N] largest |contact force| on it
+  double contact_start = -1.0;         // [s] first row with a contact force, -1: none
+  double contact_end = -1.0;           // [s] last row with a contact force
+  double contact_duration = 0.0;       // [s] end - start
+  double max_stem_deflection_under = 0.0;  // [m] of the stem node nearest to its start, along gravity
+  double kinetic_energy_initial = 0.0;     // [J]
+  double kinetic_energy_final = 0.0;       // [J]
+  double energy_transferred = 0.0;  // [J] what it gave to what it hit: kinetic energy lost plus gravity's work
+};
+
+struct RunResult {
+  State final_state;           // failures and yields: final_state.failures, final_state.yields
+  HistoryTable history;        // history.csv
+  HistoryTable bond_history;   // bond_history.csv: time, M_k, theta_k (run/bond_history.hpp)
+  SampledCurves curves;        // the probe curve at the history rows
+  std::vector<BodyImpact> bodies;  // every free body, in model order
+  std::int64_t steps = 0;
+  std::int64_t start_step = 0;  // the step it started from (> 0: a resumed run)
+  double wall_seconds = 0.0;    // [s] the whole run, earlier parts of a resumed run included
+  double end_time = 0.0;        // [s]
+  bool stopped_after_failure = false;
+  bool interrupted = false;     // stopped by RunOptions::stop_requested before the end
+  // Probe curve summaries (zero without a probe).
+  double peak_load = 0.0;           // [N] largest load before the first failure
+  double deflection_at_peak = 0.0;  // [m]
+  double elastic_stiffness = 0.0;   // [N/m] slope of load against deflection over 5-50% of the
+                                    // deflection of the first loading (to first yield)
+  double first_yield_load = 0.0;    // [N] probe load when the first bond first yielded (0: never)
+  double first_yield_time = -1.0;   // [s], -1: never
+  std::vector<Vec3> positions_at_peak;  // [m] node positions at the peak load (empty: no probe)
+  // The events and the energy ledger, as the step reported them (in final_state).
+  const std::vector<FailureEvent>& failures() const { return final_state.failures; }
+  const std::vector<YieldEvent>& yields() const { return final_state.yields; }
+  const EnergyLedger& energy() const { return final_state.energy; }
+  // Files written during the run by recorders of io (the ParaView series).
+  std::vector<std::string> paraview_collections;  // relative to the output folder
+  std::size_t paraview_frames = 0;                // frames in each of them
+};
+
+}  // namespace stemdem
