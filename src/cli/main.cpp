@@ -28,7 +28,7 @@
 #include "io/csv.hpp"
 #include "io/manifest.hpp"
 #include "io/outputs.hpp"
-#include "io/vtk_recorder.hpp"
+#include "io/run_folder.hpp"
 #include "run/runner.hpp"
 #include "scenario/compile.hpp"
 #include "scenario/default_scenario.hpp"
@@ -113,111 +113,51 @@ struct RunCommand {
 };
 
 int command_run(const RunCommand& cmd) {
-  namespace fs = std::filesystem;
-  const bool resume = !cmd.resume_dir.empty();
-  const std::string dir = resume ? cmd.resume_dir : cmd.out_dir;
-  const std::string scenario_copy = (fs::path(dir) / "scenario.toml").string();
-  const std::string checkpoint_path = (fs::path(dir) / kCheckpointFileName).string();
+  FolderRunRequest request;
+  request.resume = !cmd.resume_dir.empty();
+  request.dir = request.resume ? cmd.resume_dir : cmd.out_dir;
+  if (!request.resume && cmd.scenario.empty()) {
+    request.scenario_text = std::string(default_scenario_toml());
+    request.scenario_file = kDefaultScenarioName;
+  } else if (!request.resume) {
+    request.scenario_text = read_scenario_text(cmd.scenario);
+    request.scenario_file = cmd.scenario;
+  }
+  if (cmd.checkpoint_interval_given) request.checkpoint_interval = cmd.checkpoint_interval;
+  request.command_line = cmd.command_line;
+  FolderRun folder(std::move(request));
+  const CompiledScenario& sc = folder.scenario();
+  const Checkpoint* checkpoint = folder.checkpoint();
+  const std::string& dir = folder.request().dir;
   const bool quiet = cmd.quiet;
-
-  // The scenario text (kept in DIR/scenario.toml, hashed into checkpoints) and its name.
-  std::string text, file;
-  std::optional<Checkpoint> checkpoint;
-  if (resume) {
-    std::error_code ec;
-    if (!fs::is_directory(dir, ec))
-      throw InputError(SourceLocation{dir, 0, 0}, "", "cannot resume: no such run folder");
-    text = read_scenario_text(scenario_copy);
-    checkpoint = read_checkpoint(checkpoint_path, text, scenario_copy);
-    file = checkpoint->info.scenario_file;
-  } else if (cmd.scenario.empty()) {
-    text = std::string(default_scenario_toml());
-    file = kDefaultScenarioName;
-  } else {
-    text = read_scenario_text(cmd.scenario);
-    file = cmd.scenario;
-  }
-  const ScenarioSpec spec = parse_scenario(text, file);
-  const CompiledScenario sc = compile(spec);
-  if (checkpoint) check_snapshot_fits(sc, checkpoint->snapshot, checkpoint_path);
-  // The interval: the command line's, else that of the run resumed, else the scenario's.
-  std::optional<double> interval = spec.output.checkpoint_interval;
-  if (checkpoint && checkpoint->info.checkpoint_interval > 0.0)
-    interval = checkpoint->info.checkpoint_interval;
-  if (cmd.checkpoint_interval_given) {
-    if (!(cmd.checkpoint_interval > 0.0) || !std::isfinite(cmd.checkpoint_interval))
-      throw InputError(SourceLocation{}, "--checkpoint-interval",
-                       fmt::format("got {}, expected a number > 0 [s]", cmd.checkpoint_interval));
-    interval = cmd.checkpoint_interval;
-  }
   const Model& m = sc.model;
   if (!quiet) {
     fmt::print("stemdem {}: {}\n  {} stem(s), {} nodes, {} bonds; dt = {:.4g} s ({}, stability limit "
                "{:.4g} s); {} steps planned\n",
-               kVersion, spec.name.empty() ? spec.file : spec.name, m.stems.size(), m.node_count(),
-               m.bond_count(), m.time_step, sc.automatic_time_step ? "automatic" : "user",
-               sc.stability.critical_time_step, sc.step_count);
+               kVersion, sc.spec.name.empty() ? sc.spec.file : sc.spec.name, m.stems.size(),
+               m.node_count(), m.bond_count(), m.time_step,
+               sc.automatic_time_step ? "automatic" : "user", sc.stability.critical_time_step,
+               sc.step_count);
     if (checkpoint)
-      fmt::print("  resuming from {} at step {}, t = {:.6g} s\n", checkpoint_path,
+      fmt::print("  resuming from {} at step {}, t = {:.6g} s\n", folder.checkpoint_path(),
                  checkpoint->snapshot.state.step, checkpoint->snapshot.state.time);
   }
-
-  // The run folder: the scenario used, the manifest, no checkpoint of an earlier run.
-  std::error_code ec;
-  fs::create_directories(dir, ec);
-  if (ec) throw std::runtime_error(fmt::format("cannot create output folder '{}': {}", dir, ec.message()));
-  remove_interrupted_writes(dir);  // a killed run's half-written files
-  if (!resume) {
-    write_file_atomically(scenario_copy, text);
-    fs::remove(checkpoint_path, ec);
-  }
-  RunManifest manifest;
-  manifest.scenario_file = file;
-  manifest.checkpoint_interval = interval;
-  manifest.start_time = iso8601_utc_now();
-  manifest.command_line = cmd.command_line;
-  if (checkpoint) {
-    manifest.resumed = true;
-    manifest.resumed_from_step = checkpoint->snapshot.state.step;
-    manifest.resumed_from_time = checkpoint->snapshot.state.time;
-  }
-  write_manifest(dir, sc, manifest);
+  const double wall_before = checkpoint ? checkpoint->snapshot.runner.wall_seconds : 0.0;
 
   auto bar_drawn = std::make_shared<bool>(false);
-  RunOptions options;
-  options.on_progress = progress_printer(quiet, bar_drawn);
-  options.checkpoint_interval = interval.value_or(0.0);
-  options.on_checkpoint = [&](const RunSnapshot& snapshot) {
-    write_checkpoint(checkpoint_path, snapshot, text, file, interval.value_or(0.0));
-  };
-  options.stop_requested = &g_stop_signal;
   install_stop_handlers();
-  RunResult r;
-  std::vector<std::string> written;
+  FolderRunResult outcome;
   try {
-    // [output] vtk_interval: the ParaView series in DIR/paraview.
-    r = checkpoint ? run_with_paraview(sc, dir, std::move(checkpoint->snapshot), options)
-                   : run_with_paraview(sc, dir, options);
+    outcome = folder.run(progress_printer(quiet, bar_drawn), &g_stop_signal);
+  } catch (const std::exception&) {
     if (*bar_drawn) fmt::print(stderr, "\n");
-    written = write_run_outputs(dir, sc, r);
-  } catch (const std::exception& e) {
-    if (*bar_drawn) fmt::print(stderr, "\n");
-    manifest.status = fmt::format("failed: {}", e.what());
-    manifest.end_time = iso8601_utc_now();
-    try {
-      write_manifest(dir, sc, manifest);
-    } catch (const std::exception&) {  // the first error is the one to report
-    }
     throw;
   }
-  manifest.status = r.interrupted              ? "interrupted"
-                    : r.stopped_after_failure ? "stopped after failure"
-                                              : "completed";
-  manifest.end_time = iso8601_utc_now();
-  write_manifest(dir, sc, manifest);
+  if (*bar_drawn) fmt::print(stderr, "\n");
+  const RunResult& r = outcome.result;
   if (!quiet) {
-    const EnergyLedger& e = r.final_state.energy;
-    const double segment_wall = r.wall_seconds - (checkpoint ? checkpoint->snapshot.runner.wall_seconds : 0.0);
+    const EnergyLedger& e = r.energy();
+    const double segment_wall = r.wall_seconds - wall_before;
     fmt::print("  ran {} steps to t = {:.4g} s in {:.2f} s ({:.3g} node-steps/s){}\n", r.steps,
                r.end_time, r.wall_seconds,
                segment_wall > 0 ? static_cast<double>(r.steps - r.start_step) * m.node_count() / segment_wall : 0.0,
@@ -234,7 +174,7 @@ int command_run(const RunCommand& cmd) {
       if (r.first_yield_time >= 0.0) fmt::print("; first yield at {:.4g} N", r.first_yield_load);
       fmt::print("\n");
     }
-    for (const FailureEvent& f : r.final_state.failures)
+    for (const FailureEvent& f : r.failures())
       fmt::print("  failure: stem '{}' bond {} at t = {:.5g} s, x = ({:.3f}, {:.3f}, {:.3f}) m\n",
                  m.stems[static_cast<std::size_t>(f.stem)].name, f.bond_in_stem, f.time,
                  f.position.x(), f.position.y(), f.position.z());
@@ -243,10 +183,7 @@ int command_run(const RunCommand& cmd) {
                e.work_in(), e.kinetic(), e.elastic(), e.plastic_work,
                e.bond_damping + e.local_damping, e.fracture_released,
                energy_balance_error(r.final_state));
-    written.emplace_back("manifest.json");
-    written.emplace_back("scenario.toml");
-    if (interval || r.interrupted) written.emplace_back("checkpoint.bin");
-    fmt::print("  wrote in {}/: {}\n", dir, fmt::join(written, ", "));
+    fmt::print("  wrote in {}/: {}\n", dir, fmt::join(outcome.written, ", "));
     if (!r.paraview_collections.empty())
       fmt::print("  ParaView: {} frames in {} (open the .pvd files in ParaView)\n",
                  r.paraview_frames, fmt::join(r.paraview_collections, ", "));
@@ -258,7 +195,7 @@ int command_run(const RunCommand& cmd) {
                "interrupted by {} at t = {:.6g} s (step {} of {}); wrote {} and the outputs so far\n"
                "resume with: stemdem run --resume {}\n",
                sig == SIGINT ? "SIGINT" : sig == SIGTERM ? "SIGTERM" : fmt::format("signal {}", sig),
-               r.end_time, r.steps, sc.step_count, checkpoint_path, dir);
+               r.end_time, r.steps, sc.step_count, folder.checkpoint_path(), dir);
     return 128 + sig;
   }
   return kExitOk;

@@ -184,10 +184,7 @@ nlohmann::json energy_json(const State& s) {
   const EnergyLedger& e = s.energy;
   nlohmann::json out;
   for (const EnergyTerm& term : kEnergyTerms) out[term.name] = e.*term.member;
-  // Energy held or dissipated by the stems: what an impact leaves in the structure.
-  out["absorbed_by_stems"] = e.kinetic_stems() + e.elastic_normal + e.elastic_shear +
-                             e.elastic_twist + e.elastic_bending + e.plastic_work +
-                             e.bond_damping + e.local_damping + e.fracture_released;
+  out["absorbed_by_stems"] = absorbed_by_stems(e);
   out["initial"] = s.initial_energy;
   out["balance_error"] = energy_balance_error(s);
   return out;

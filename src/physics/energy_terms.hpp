@@ -42,4 +42,12 @@ inline constexpr std::array<EnergyTerm, 18> kEnergyTerms = {{
 static_assert(sizeof(EnergyLedger) == kEnergyTerms.size() * sizeof(double),
               "EnergyLedger gained a member: add it to kEnergyTerms (and to its sums)");
 
+// Energy held or dissipated by the stems [J]: what an impact leaves in the structure (kinetic,
+// elastic, plastic, damping and fracture energy of the stems; not the bodies' or the contacts').
+inline double absorbed_by_stems(const EnergyLedger& e) {
+  return e.kinetic_stems() + e.elastic_normal + e.elastic_shear + e.elastic_twist +
+         e.elastic_bending + e.plastic_work + e.bond_damping + e.local_damping +
+         e.fracture_released;
+}
+
 }  // namespace stemdem
