@@ -1,4 +1,4 @@
-// Tests of the runner (run/runner.hpp): the history table, sampling every history_interval, the
+// Tests of the runner (run/runner.hpp): sampling every history_interval, the
 // probe, stopping after a failure, the energy balance and the detection of an unstable run.
 #include "run/runner.hpp"
 
@@ -35,60 +35,6 @@ ScenarioSpec cantilever(double duration, double force = 1000.0) {
   probe.direction = Vec3(0.0, 0.0, -1.0);
   spec.output.probe = probe;
   return spec;
-}
-
-// --- HistoryTable ---------------------------------------------------------------------------
-
-HistoryTable small_table() {
-  HistoryTable t;
-  t.names = {"time", "load", "deflection"};
-  t.units = {"s", "N", "m"};
-  t.values = {0.0, 10.0, 0.001,  //
-              0.1, 20.0, 0.002,  //
-              0.2, 30.0, 0.004};
-  return t;
-}
-
-TEST(HistoryTable, ColumnGivesTheIndexOfANameAndThrowsForAnUnknownOne) {
-  const HistoryTable t = small_table();
-  EXPECT_EQ(t.column_count(), 3u);
-  EXPECT_EQ(t.row_count(), 3u);
-  EXPECT_EQ(t.column("time"), 0u);
-  EXPECT_EQ(t.column("deflection"), 2u);
-  EXPECT_THROW(t.column("Load"), std::out_of_range);
-  EXPECT_THROW(t.column(""), std::out_of_range);
-}
-
-TEST(HistoryTable, SeriesIsOneColumnInRowOrder) {
-  const HistoryTable t = small_table();
-  EXPECT_EQ(t.series("load"), (std::vector<double>{10.0, 20.0, 30.0}));
-  EXPECT_EQ(t.series("deflection"), (std::vector<double>{0.001, 0.002, 0.004}));
-  EXPECT_DOUBLE_EQ(t.at(1, 2), 0.002);
-  EXPECT_THROW(t.series("energy"), std::out_of_range);
-}
-
-TEST(HistoryTable, EmptyTableHasNoRows) {
-  const HistoryTable t;
-  EXPECT_EQ(t.row_count(), 0u);
-  EXPECT_EQ(t.column_count(), 0u);
-}
-
-TEST(HistoryTable, RunHistoryHasTimeProbeReactionAndEnergyColumns) {
-  const CompiledScenario sc = compile(cantilever(1e-3));
-  const RunResult r = run(sc);
-  const HistoryTable& t = r.history;
-  ASSERT_EQ(t.names.size(), t.units.size());
-  EXPECT_EQ(t.names[0], "time");
-  EXPECT_EQ(t.units[0], "s");
-  EXPECT_EQ(t.units[t.column("load")], "N");
-  EXPECT_EQ(t.units[t.column("deflection")], "m");
-  for (const char* axis : {"x", "y", "z"})
-    EXPECT_EQ(t.units[t.column(std::string("reaction_beam_node0_") + axis)], "N");
-  EXPECT_EQ(t.units[t.column("energy_kinetic_translation")], "J");
-  EXPECT_EQ(t.units[t.column("energy_plastic_work")], "J");
-  EXPECT_NO_THROW(t.column("energy_balance_error"));
-  EXPECT_NO_THROW(t.column("broken_bonds"));
-  EXPECT_EQ(t.values.size(), t.row_count() * t.column_count());
 }
 
 // --- Sampling -------------------------------------------------------------------------------

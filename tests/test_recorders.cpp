@@ -1,0 +1,146 @@
+// Tests of the built-in recorders (run/recorders.hpp): the history columns, the first yield from
+// the step's yield events at the time beam-free arithmetic gives, the elastic slope, the body
+// impact figures against the history they were sampled with.
+#include "run/recorders.hpp"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "physics/energy_terms.hpp"
+#include "run/runner.hpp"
+#include "scenario/compile.hpp"
+#include "scenario/parse.hpp"
+
+#include "physics_fixtures.hpp"
+#include "test_support.hpp"
+
+namespace stemdem {
+namespace {
+
+using test::breaking_bond;
+using test::clamped_beam;
+using test::node_of;
+
+// A 1 m x 8 cm cantilever of 20 segments under a constant tip force, probe at the tip.
+ScenarioSpec cantilever(double duration) {
+  ScenarioSpec spec = clamped_beam(20, duration);
+  LoadSpec load;
+  load.node = node_of("beam", -1);
+  load.force = Vec3(0.0, 0.0, -1000.0);
+  spec.loads.push_back(load);
+  ProbeSpec probe;
+  probe.node = node_of("beam", -1);
+  probe.direction = Vec3(0.0, 0.0, -1.0);
+  spec.output.probe = probe;
+  return spec;
+}
+
+TEST(HistoryRecorder, RunHistoryHasTimeProbeReactionAndEnergyColumns) {
+  const CompiledScenario sc = compile(cantilever(1e-3));
+  const RunResult r = run(sc);
+  const HistoryTable& t = r.history;
+  ASSERT_EQ(t.names.size(), t.units.size());
+  EXPECT_EQ(t.names[0], "time");
+  EXPECT_EQ(t.units[0], "s");
+  EXPECT_EQ(t.units[t.column("load")], "N");
+  EXPECT_EQ(t.units[t.column("deflection")], "m");
+  for (const char* axis : {"x", "y", "z"})
+    EXPECT_EQ(t.units[t.column(std::string("reaction_beam_node0_") + axis)], "N");
+  for (const EnergyTerm& term : kEnergyTerms)  // every term of the ledger's table, in J
+    EXPECT_EQ(t.units[t.column(std::string("energy_") + term.name)], "J") << term.name;
+  EXPECT_NO_THROW(t.column("energy_balance_error"));
+  EXPECT_NO_THROW(t.column("broken_bonds"));
+  EXPECT_EQ(t.values.size(), t.row_count() * t.column_count());
+}
+
+TEST(HistoryRecorder, TheTypedCurvesAreTheColumnsOfTheTable) {
+  const RunResult r = run(compile(cantilever(2e-3)));
+  EXPECT_EQ(r.curves.time, r.history.series("time"));
+  EXPECT_EQ(r.curves.load, r.history.series("load"));
+  EXPECT_EQ(r.curves.deflection, r.history.series("deflection"));
+  EXPECT_EQ(r.curves.max_utilisation, r.history.series("max_utilisation"));
+}
+
+// The guided bond turned at 1 rad/s: it yields when its rotation reaches M_Elast / k_Elast, so
+// the first yield event comes at that time, rounded up to the step.
+TEST(ProbeRecorder, FirstYieldIsTheStepWhereTheRotationReachesTheElasticLimit) {
+  const CompiledScenario sc = compile(breaking_bond(0.02));
+  const TrilinearParams& law = sc.model.bonds[0].bending;
+  const double theta_el = law.m_elast / law.k_elast;  // [rad] = [s] at 1 rad/s
+  const double dt = sc.model.time_step;
+  const RunResult r = run(sc);
+  ASSERT_EQ(r.yields().size(), 1u);  // one bond, one first yield
+  const YieldEvent& y = r.yields().front();
+  EXPECT_EQ(y.bond, 0);
+  EXPECT_EQ(y.moment, law.m_elast);
+  EXPECT_GE(y.time, theta_el * (1.0 - 1e-9));
+  EXPECT_LE(y.time, theta_el + dt * (1.0 + 1e-9));
+  EXPECT_EQ(r.first_yield_time, y.time);
+  ASSERT_EQ(r.failures().size(), 1u);
+  EXPECT_GT(r.failures().front().time, y.time);
+}
+
+TEST(ProbeRecorder, ABondYieldsOnceThroughUnloadingAndReloading) {
+  const std::string path = test::example_path("single_bond_cyclic.toml").string();
+  const RunResult r = run(compile(parse_scenario(test::read_text(path), path)));
+  EXPECT_EQ(r.yields().size(), 1u);
+  EXPECT_EQ(r.failures().size(), 1u);
+}
+
+TEST(InitialSlope, IsTheExactSlopeOfALinearFirstLoadingBetween5And50Percent) {
+  // load = 3e5 d + 7 between 5 % and 50 % of the end deflection; other rows off the line.
+  std::vector<double> d, load;
+  for (int k = 0; k <= 100; ++k) {
+    const double x = 1e-4 * k;  // [m], end deflection 0.01 m
+    d.push_back(x);
+    const bool inside = x >= 0.05 * 0.01 && x <= 0.5 * 0.01;
+    load.push_back(inside ? 3e5 * x + 7.0 : 1e9);
+  }
+  EXPECT_NEAR(initial_slope(load, d, d.size()), 3e5, 3e5 * 1e-9);
+  EXPECT_EQ(initial_slope(load, d, 0), 0.0);
+  EXPECT_EQ(initial_slope(load, d, 3), 0.0);  // fewer than three rows in the range
+}
+
+TEST(BodyImpactRecorder, TheFiguresAreThoseOfTheBodyColumnsOfTheHistory) {
+  const std::string path = test::example_path("drop_weight_impact.toml").string();
+  const CompiledScenario sc = compile(parse_scenario(test::read_text(path), path));
+  const RunResult r = run(sc);
+  ASSERT_EQ(r.bodies.size(), 1u);
+  const BodyImpact& b = r.bodies.front();
+  const HistoryTable& h = r.history;
+  const std::vector<double> t = h.series("time");
+  const std::vector<double> fx = h.series("body_impactor_force_x"),
+                            fy = h.series("body_impactor_force_y"),
+                            fz = h.series("body_impactor_force_z");
+  const std::vector<double> under = h.series("deflection_under_impactor");
+  double peak = 0.0, start = -1.0, end = -1.0, deepest = 0.0;
+  for (std::size_t k = 0; k < t.size(); ++k) {
+    const double f = std::hypot(fx[k], fy[k], fz[k]);
+    peak = std::max(peak, f);
+    if (f > 0.0) {
+      if (start < 0.0) start = t[k];
+      end = t[k];
+    }
+    deepest = std::max(deepest, under[k]);
+  }
+  EXPECT_NEAR(b.peak_contact_force, peak, 1e-12 * peak);
+  EXPECT_EQ(b.contact_start, start);
+  EXPECT_EQ(b.contact_end, end);
+  EXPECT_EQ(b.contact_duration, end - start);
+  EXPECT_EQ(b.max_stem_deflection_under, deepest);
+  EXPECT_GT(b.contact_duration, 0.0);
+  // The energy it gave: kinetic energy lost plus gravity's work on it, 0.5 m v^2 from the
+  // velocities of the history.
+  const double vz0 = h.series("body_impactor_velocity_z").front();
+  const double vz1 = h.series("body_impactor_velocity_z").back();
+  const double dz = h.series("body_impactor_displacement_z").back();
+  const double given = 0.5 * b.mass * (vz0 * vz0 - vz1 * vz1) + b.mass * sc.model.gravity.z() * dz;
+  EXPECT_NEAR(b.energy_transferred, given, 1e-9 * std::abs(given));
+}
+
+}  // namespace
+}  // namespace stemdem
