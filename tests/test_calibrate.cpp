@@ -129,7 +129,7 @@ TEST(CalibrationRoundTrip, AQuasiStaticCurveWithNoiseGivesItsParametersBack) {
   ASSERT_TRUE(measured.broke);
   double peak = 0.0;
   for (const double f : measured.sample_force) peak = std::max(peak, f);
-  std::mt19937_64 rng(20161);
+  std::mt19937_64 rng(test::test_seed(20161));
   std::normal_distribution<double> noise(0.0, 0.02 * peak);
   {
     std::ofstream csv(dir.path() / "curve.csv");

@@ -7,8 +7,8 @@
 //     then resumed: its files are byte for byte those of an uninterrupted run;
 //   - the run manifest and the scenario copy of a run folder;
 //   - determinism: the same scenario gives the same bytes run after run.
-// The random moments come from a seed printed in the test output; set STEMDEM_TEST_SEED to
-// replay one.
+// The random bits and moments come from fixed seeds, printed in the test output; set
+// STEMDEM_TEST_SEED to try another (test_support.hpp).
 #include "io/checkpoint.hpp"
 
 #include <fmt/format.h>
@@ -53,12 +53,8 @@ using test::kSmallScenario;
 using test::Outcome;
 using test::read_text;
 using test::TempDir;
+using test::test_seed;
 using test::write_text;
-
-std::uint64_t test_seed() {
-  if (const char* env = std::getenv("STEMDEM_TEST_SEED")) return std::strtoull(env, nullptr, 10);
-  return std::random_device{}();
-}
 
 // --- Scenarios -----------------------------------------------------------------------------------
 
@@ -325,7 +321,8 @@ void expect_same_progress(const RunProgress& a, const RunProgress& b) {
 // --- The serializer -------------------------------------------------------------------------------
 
 TEST(Checkpoint, EveryFieldOfAStateRoundTripsBitForBit) {
-  for (std::uint64_t seed = 1; seed <= 20; ++seed) {
+  const std::uint64_t first = test_seed(1);
+  for (std::uint64_t seed = first; seed < first + 20; ++seed) {
     Filler f(seed);
     const State s = random_state(f);
     const std::string bytes = state_bytes(s);
@@ -383,7 +380,7 @@ TEST(Checkpoint, SnapshotOfARealRunRoundTripsThroughTheFileFormat) {
 }
 
 TEST(Checkpoint, RandomProgressRoundTrips) {
-  Filler f(7);
+  Filler f(test_seed(7));
   RunSnapshot s;
   s.state = random_state(f);
   RunProgress& p = s.progress;
@@ -439,9 +436,7 @@ class RefusedCheckpoint : public ::testing::Test {
 TEST_F(RefusedCheckpoint, AnIntactFileIsAccepted) { EXPECT_EQ(refusal(bytes_), ""); }
 
 TEST_F(RefusedCheckpoint, ACorruptedByteAnywhereInThePayloadOrChecksum) {
-  const std::uint64_t seed = test_seed();
-  std::cout << "[ seed     ] " << seed << " (STEMDEM_TEST_SEED to replay)\n";
-  std::mt19937_64 rng(seed);
+  std::mt19937_64 rng(test_seed(20160325));
   // The payload starts after the header (the scenario file name is its last string).
   const std::size_t payload = bytes_.find("small.toml") + 10 + 8 + 8;
   for (int trial = 0; trial < 20; ++trial) {
@@ -696,9 +691,7 @@ class Binary : public ::testing::Test {
   // checks what it leaves, resumes it and compares it with an uninterrupted run.
   void interrupt_and_resume(int sig, const std::string& scenario = bending()) {
     const double wall = reference_run(scenario, "whole");
-    const std::uint64_t seed = test_seed();
-    std::cout << "[ seed     ] " << seed << " (STEMDEM_TEST_SEED to replay)\n";
-    std::mt19937_64 rng(seed);
+    std::mt19937_64 rng(test_seed(20160326));
     const auto start = std::chrono::steady_clock::now();
     const Child c = spawn({"run", scenario, "--out", "cut", "--checkpoint-interval", kInterval});
     ASSERT_TRUE(wait_for(path("cut") / kCheckpointFileName, c));

@@ -22,7 +22,7 @@ namespace stemdem {
 namespace {
 
 TEST(ContactGeometry, ClosestPointsOfSegmentsMatchBruteForce) {
-  std::mt19937 rng(7);
+  std::mt19937 rng(static_cast<std::mt19937::result_type>(test::test_seed(7)));
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   auto random_point = [&] { return Vec3(u(rng), u(rng), u(rng)); };
   for (int k = 0; k < 200; ++k) {
@@ -49,7 +49,7 @@ TEST(ContactDetection, BroadPhaseFindsWhatAllPairsFind) {
   b.start = Vec3(0.5, -0.5, 0.05);
   b.end = Vec3(0.5, 0.5, 0.05);
   spec.stems.push_back(b);
-  std::mt19937 rng(3);
+  std::mt19937 rng(static_cast<std::mt19937::result_type>(test::test_seed(3)));
   std::uniform_real_distribution<double> u(0.0, 1.0);
   for (int k = 0; k < 60; ++k) {
     BodySpec ball;

@@ -1,23 +1,47 @@
 #pragma once
-// Helpers shared by the tests that touch files or run the real binary: a temporary folder, whole
-// files as text, the examples of the source tree, and `stemdem` as a child process. Header-only
-// because every test is one executable of one .cpp file (tests/CMakeLists.txt); STEMDEM_SOURCE_DIR
-// and STEMDEM_BINARY are defined for each of them there.
+// Helpers shared by the tests: the seed of their random numbers, a temporary folder, whole files
+// as text, the examples of the source tree, and `stemdem` as a child process. Header-only because
+// every test is one executable of one .cpp file (tests/CMakeLists.txt); STEMDEM_SOURCE_DIR and
+// STEMDEM_BINARY are defined for each of them there.
 #include <errno.h>  // errno and glibc's program_invocation_short_name
 #include <fcntl.h>
+#include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <charconv>
+#include <cstdint>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <sstream>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
 namespace stemdem::test {
+
+// --- Random numbers ----------------------------------------------------------------------------
+
+// The seed of a test's random numbers: `fixed` (each call site has its own), unless the
+// environment sets STEMDEM_TEST_SEED to a whole number, which then seeds every generator. The
+// seed in use is printed on stdout and recorded as the test's property `seed` (in the XML report
+// of --gtest_output=xml), so that a failure can be replayed with STEMDEM_TEST_SEED=<seed>.
+inline std::uint64_t test_seed(std::uint64_t fixed) {
+  std::uint64_t seed = fixed;
+  if (const char* env = std::getenv("STEMDEM_TEST_SEED")) {
+    const std::string_view text(env);
+    const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), seed);
+    if (error != std::errc() || end != text.data() + text.size())
+      throw std::invalid_argument("STEMDEM_TEST_SEED='" + std::string(text) +
+                                  "': expected a whole number >= 0");
+  }
+  std::cout << "[ seed     ] " << seed << " (STEMDEM_TEST_SEED=" << seed << " to replay)\n";
+  ::testing::Test::RecordProperty("seed", std::to_string(seed));
+  return seed;
+}
 
 // --- Files -----------------------------------------------------------------------------------
 
