@@ -12,7 +12,7 @@
 // plus, optionally, viscous terms c * (rate in the bond frame). The stored moment lives in the
 // bond frame, so it turns with the frame exactly and a rigid motion changes no internal force.
 // Forces on the nodes: F_i = R_m f, F_j = -R_m f (f = (N, S)); torques: each node takes
-// (d/2) x R_m f, and +-R_m (T, M) (i: +, j: -). Spec: shared/spec/model.md section 2.
+// (d/2) x R_m f, and +-R_m (T, M) (i: +, j: -). docs/model.md section 2.
 #include "physics/model.hpp"
 #include "physics/state.hpp"
 
