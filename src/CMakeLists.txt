@@ -7,7 +7,7 @@ function(stemdem_module name)
   target_link_libraries(stemdem_${name} PUBLIC ${M_DEPS} PRIVATE stemdem_flags)
 endfunction()
 
-stemdem_module(core SOURCES core/error.cpp core/piecewise_linear.cpp
+stemdem_module(core SOURCES core/error.cpp core/names.cpp core/piecewise_linear.cpp
   DEPS Eigen3::Eigen fmt::fmt)
 stemdem_module(physics SOURCES physics/trilinear.cpp physics/bond.cpp physics/model.cpp
   physics/step.cpp physics/timestep.cpp

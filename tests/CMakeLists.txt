@@ -12,6 +12,7 @@ function(stemdem_test name)
 endfunction()
 
 stemdem_test(test_piecewise_linear)
+stemdem_test(test_names)
 stemdem_test(test_parse)
 stemdem_test(test_trilinear)
 stemdem_test(test_bond)

@@ -282,6 +282,15 @@ file = "curve.csv"
   EXPECT_FALSE(dropped.impact_velocity);
 }
 
+// The names of experiment.kind, as the file writes them and calibration.json prints them.
+TEST(Experiment, KindNamesAreTheFilesKeywords) {
+  EXPECT_EQ(kind_name(ExperimentKind::QuasiStatic), "quasi_static");
+  EXPECT_EQ(kind_name(ExperimentKind::Impact), "impact");
+  EXPECT_EQ(value_of(kExperimentKindNames, "impact"), ExperimentKind::Impact);
+  EXPECT_EQ(value_of(kImpactorShapeNames, "sphere"), ImpactorShape::Sphere);
+  EXPECT_EQ(name_of(kImpactorShapeNames, ImpactorShape::Cylinder), "cylinder");
+}
+
 // ---------------------------------------------------------------------------------------------
 // Files: data.file is relative to the experiment file's folder.
 

@@ -1582,36 +1582,6 @@ INSTANTIATE_TEST_SUITE_P(Parse, BadScenario, ::testing::ValuesIn(bad_cases()),
                          });
 
 // ---------------------------------------------------------------------------------------------
-// nearest_name
-
-TEST(NearestName, SuggestsTheClosestCandidate) {
-  const std::vector<std::string> keys = {"diameter", "base_diameter", "top_diameter", "segments"};
-  EXPECT_EQ(nearest_name("diameterr", keys), "diameter");
-  EXPECT_EQ(nearest_name("diamter", keys), "diameter");
-  EXPECT_EQ(nearest_name("top_diametr", keys), "top_diameter");
-  EXPECT_EQ(nearest_name("segments", keys), "segments");  // exact
-  EXPECT_EQ(nearest_name("colour", keys), "");
-  EXPECT_EQ(nearest_name("x", {}), "");
-  EXPECT_EQ(nearest_name("", {"abc", "ab"}), "ab");  // 2 edits are always within reach
-}
-
-TEST(NearestName, LimitIsMaxOfTwoAndAThirdOfTheLength) {
-  // "abcdefghi" has 9 characters: up to 3 edits.
-  EXPECT_EQ(nearest_name("abcdefghi", {"abcdefxyz"}), "abcdefxyz");
-  EXPECT_EQ(nearest_name("abcdefghi", {"abcdewxyz"}), "");
-  // Short words: up to 2 edits.
-  EXPECT_EQ(nearest_name("ab", {"xy"}), "xy");
-  EXPECT_EQ(nearest_name("abc", {"xyz"}), "");
-  // Ties go to the first candidate.
-  EXPECT_EQ(nearest_name("ax", {"ay", "az"}), "ay");
-}
-
-TEST(NearestName, VeryLongWordsAreNotCompared) {
-  const std::string word(100000, 'a');
-  EXPECT_EQ(nearest_name(word, {word}), "");
-}
-
-// ---------------------------------------------------------------------------------------------
 // Files
 
 class ScenarioFile : public ::testing::Test {

@@ -23,18 +23,6 @@ namespace {
 
 using namespace toml_reader;  // the checked reading layer shared with the scenario parser
 
-const std::vector<std::string>& kind_names() {
-  static const std::vector<std::string> names = {"quasi_static", "impact"};  // ExperimentKind
-  return names;
-}
-const std::vector<std::string>& shape_names() {
-  static const std::vector<std::string> names = {"cylinder", "sphere"};  // ImpactorShape
-  return names;
-}
-const std::string& kind_name(ExperimentKind kind) {
-  return kind_names()[static_cast<std::size_t>(kind)];
-}
-
 // ---------------------------------------------------------------------------------------------
 // CSV columns and their units
 
@@ -442,9 +430,9 @@ Table require_section(const Table& root, std::string_view name, std::string_view
 void read_experiment_section(const Table& t, ExperimentSpec& e) {
   t.allow_only({"name", "kind", "weight", "species", "moisture_content", "notes"});
   if (const auto f = t.get("name")) e.name = read_name(*f, "experiment name");
-  const std::vector<std::string>& kinds = kind_names();
-  e.kind = static_cast<ExperimentKind>(
-      read_choice(t.require("kind", {}, fmt::format("one of {}", join_names(kinds, true))), kinds));
+  e.kind = read_named(t.require("kind", {},
+                                fmt::format("one of {}", join_names(names_of(kExperimentKindNames), true))),
+                      kExperimentKindNames);
   e.weight = t.number_or("weight", e.weight, kPositive);
   e.species = t.string_or("species", "");
   e.moisture_content = t.opt_number("moisture_content", kNonNegative);
@@ -467,7 +455,7 @@ void read_setup_section(const Table& t, ExperimentSpec& e) {
                 "impactor_shape", "impactor_radius", "impactor_length", "drop_height",
                 "impact_velocity"});
   const bool impact = e.kind == ExperimentKind::Impact;
-  const std::string& kind = kind_name(e.kind);
+  const std::string_view kind = kind_name(e.kind);
   const std::string for_kind =
       fmt::format("for {} \"{}\" experiment (experiment.kind)", impact ? "an" : "a", kind);
   std::vector<ForbiddenKey> forbidden;
@@ -510,9 +498,7 @@ void read_setup_section(const Table& t, ExperimentSpec& e) {
     return;
   }
   e.impactor_mass = require_for_kind("impactor_mass", "kg", "the falling mass", kPositive);
-  const std::vector<std::string>& shapes = shape_names();
-  if (const auto f = t.get("impactor_shape"))
-    e.impactor_shape = static_cast<ImpactorShape>(read_choice(*f, shapes));
+  if (const auto f = t.get("impactor_shape")) e.impactor_shape = read_named(*f, kImpactorShapeNames);
   e.impactor_radius = require_for_kind("impactor_radius", "m", "the radius of its nose", kPositive);
   if (e.impactor_shape == ImpactorShape::Cylinder) {
     e.impactor_length = t.number_or("impactor_length", 3.0 * e.mean_diameter(), kPositive, "m");
@@ -573,6 +559,8 @@ ExperimentSpec read_experiment(const Table& root, const std::string& file_name) 
 }
 
 }  // namespace
+
+std::string_view kind_name(ExperimentKind kind) { return name_of(kExperimentKindNames, kind); }
 
 ExperimentSpec parse_experiment_file(const std::string& path) {
   return parse_experiment(toml_reader::read_text_file(path, "experiment file", "a TOML file",

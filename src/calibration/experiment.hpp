@@ -17,18 +17,32 @@
 // loading point's (nose's, impactor's) travel into the stem, force the load it applies, both
 // positive when pushing. Impact time counts from the first contact.
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <numbers>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "core/error.hpp"
+#include "core/names.hpp"
 
 namespace stemdem {
 
 enum class ExperimentKind { QuasiStatic, Impact };
 enum class ImpactorShape { Cylinder, Sphere };
+
+// Their names in experiment files (experiment.kind, setup.impactor_shape) and calibration.json.
+inline constexpr std::array<NamedValue<ExperimentKind>, 2> kExperimentKindNames = {{
+    {ExperimentKind::QuasiStatic, "quasi_static"},
+    {ExperimentKind::Impact, "impact"},
+}};
+inline constexpr std::array<NamedValue<ImpactorShape>, 2> kImpactorShapeNames = {{
+    {ImpactorShape::Cylinder, "cylinder"},
+    {ImpactorShape::Sphere, "sphere"},
+}};
+std::string_view kind_name(ExperimentKind kind);
 
 // The measured curve, in SI units. Columns that the CSV does not have are empty; the others
 // all have the same number of samples (at least 2).

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <stdexcept>
 
+#include "core/format.hpp"
 #include "core/version.hpp"
 #include "io/csv.hpp"
 #include "scenario/write.hpp"
@@ -13,10 +14,6 @@
 namespace stemdem {
 
 namespace {
-
-const char* kind_name(ExperimentKind k) {
-  return k == ExperimentKind::Impact ? "impact" : "quasi_static";
-}
 
 // JSON has no infinity: a parameter the curves do not determine gets null.
 nlohmann::json number_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }

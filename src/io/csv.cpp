@@ -41,6 +41,4 @@ int remove_interrupted_writes(const std::string& folder) {
   return removed;
 }
 
-std::string format_number(double v) { return fmt::format("{}", v); }
-
 }  // namespace stemdem

@@ -1,7 +1,10 @@
 #pragma once
 // Writing files that a reader never sees half-written: content goes to a temporary file in the
-// same folder, which is then renamed over the target (atomic on POSIX).
+// same folder, which is then renamed over the target (atomic on POSIX). Their numbers are written
+// by format_number (core/format.hpp).
 #include <string>
+
+#include "core/format.hpp"
 
 namespace stemdem {
 
@@ -11,8 +14,5 @@ void write_file_atomically(const std::string& path, const std::string& text);
 // Removes the temporary files that writers killed before their rename left in `folder`
 // (NAME.tmp.PID); returns how many. Errors are ignored (nothing depends on them).
 int remove_interrupted_writes(const std::string& folder);
-
-// A number as CSV/JSON text: shortest representation that reads back to the same double.
-std::string format_number(double v);
 
 }  // namespace stemdem

@@ -5,6 +5,8 @@
 #include <string>
 #include <string_view>
 
+#include "core/names.hpp"  // nearest_name, which the callers of the parser use for their own
+                           // messages
 #include "scenario/spec.hpp"
 
 namespace stemdem {
@@ -15,8 +17,5 @@ ScenarioSpec parse_scenario(std::string_view toml_text, const std::string& file_
 ScenarioSpec parse_scenario_file(const std::string& path);
 // The text of a scenario file (InputError naming it if it cannot be read).
 std::string read_scenario_text(const std::string& path);
-
-// The candidate closest to `word` by edit distance, or "" when none is reasonably close.
-std::string nearest_name(std::string_view word, const std::vector<std::string>& candidates);
 
 }  // namespace stemdem

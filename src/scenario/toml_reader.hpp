@@ -22,14 +22,11 @@
 #include <vector>
 
 #include "core/error.hpp"
+#include "core/format.hpp"  // format_number: how messages show numbers
+#include "core/names.hpp"   // nearest_name: the suggestions of messages
 #include "core/types.hpp"
 
 namespace stemdem {
-
-// The candidate closest to `word` by edit distance, or "" when none is reasonably close (also
-// declared in scenario/parse.hpp, its public home).
-std::string nearest_name(std::string_view word, const std::vector<std::string>& candidates);
-
 namespace toml_reader {
 
 inline constexpr double kInf = std::numeric_limits<double>::infinity();
@@ -38,7 +35,6 @@ inline constexpr double kInf = std::numeric_limits<double>::infinity();
 // Showing what the user wrote. Messages quote the offending value, so it must come out short
 // and unambiguous whatever the file holds (long strings, control characters, huge arrays).
 
-std::string format_number(double v);  // shortest round trip
 // In double quotes, with control characters escaped, cut after 60 bytes (at a character start).
 std::string quote(std::string_view s);
 bool is_bare_key(std::string_view s);
@@ -122,8 +118,13 @@ std::string read_string(const Field& f, std::string_view expected = "a string");
 std::string read_name(const Field& f, std::string_view what);
 const toml::array& read_array(const Field& f, std::string_view expected);
 Vec3 read_vec3(const Field& f, std::string_view unit, bool nonzero = false);
-// One of a few keywords; returns its index in `choices` (the order of the spec's enum).
+// One of a few keywords; returns its index in `choices`.
 std::size_t read_choice(const Field& f, const std::vector<std::string>& choices);
+// One of the names of an enum's name table (core/names.hpp); returns the value it names.
+template <class Enum, std::size_t N>
+Enum read_named(const Field& f, const std::array<NamedValue<Enum>, N>& table) {
+  return table[read_choice(f, names_of(table))].value;
+}
 
 // ---------------------------------------------------------------------------------------------
 // Tables
