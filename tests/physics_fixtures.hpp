@@ -4,46 +4,29 @@
 #include <string>
 
 #include "physics/model.hpp"
+#include "scenario/compile.hpp"
 #include "scenario/spec.hpp"
 #include "validation/cases.hpp"
 
 namespace stemdem::test {
 
-// E 12 GPa, G = E/16, rho 900 kg/m^3, MOR 50 MPa, sigma_el 30 MPa, alpha_NL 0.2, alpha_Unld 1.2,
-// kappa 0.89; `damping` as the fraction of critical of every bond mode.
+// The wood of the validation cases (validation_wood(): E 12 GPa, G = E/16, rho 900 kg/m^3,
+// MOR 50 MPa, sigma_el 30 MPa, alpha_NL 0.2, alpha_Unld 1.2, kappa 0.89) as the scenario compiler
+// resolves it for a stem; `damping` as the fraction of critical of every bond mode.
 inline StemMaterial wood(double damping = 0.0) {
-  StemMaterial m;
-  m.youngs_modulus = 12e9;
-  m.shear_modulus = 0.75e9;
-  m.density = 900.0;
-  m.modulus_of_rupture = 50e6;
-  m.elastic_limit = 30e6;
-  m.alpha_nl = 0.2;
-  m.alpha_unld = 1.2;
-  m.shear_factor = 0.89;
-  m.damping_normal = m.damping_shear = m.damping_twist = m.damping_bending = damping;
-  return m;
+  MaterialSpec m = validation_wood();
+  m.damping.normal = m.damping.shear = m.damping.twist = m.damping.bending = damping;
+  return compile(beam_scenario(m, straight_stem("wood", 1.0, 0.08, 1), 1.0)).model.stems[0].material;
 }
 
 // --- Scenarios built in C++ --------------------------------------------------------------------
-
-// Node `node` of stem `stem` (negative: counted from the end, -1 the last).
-inline NodeSelectorSpec node_of(const std::string& stem, int node) {
-  NodeSelectorSpec s;
-  s.stem = stem;
-  s.node = node;
-  return s;
-}
 
 // "beam": 1 m x 8 cm of validation wood along +x in `segments` segments, node 0 clamped (all six
 // DOFs), no gravity. The callers add their load or motion and their probe.
 inline ScenarioSpec clamped_beam(int segments, double duration) {
   ScenarioSpec spec =
       beam_scenario(validation_wood(), straight_stem("beam", 1.0, 0.08, segments), duration);
-  SupportSpec clamp;
-  clamp.node = node_of("beam", 0);
-  clamp.fixed = {Dof::X, Dof::Y, Dof::Z, Dof::RX, Dof::RY, Dof::RZ};
-  spec.supports.push_back(clamp);
+  spec.supports.push_back(fixed_dofs("beam", 0, {Dof::X, Dof::Y, Dof::Z, Dof::RX, Dof::RY, Dof::RZ}));
   return spec;
 }
 
@@ -53,14 +36,8 @@ inline ScenarioSpec clamped_beam(int segments, double duration) {
 inline ScenarioSpec guided_bond(double duration) {
   ScenarioSpec spec =
       beam_scenario(validation_wood(), straight_stem("bond", 0.05, 0.08, 1), duration);
-  SupportSpec clamp;
-  clamp.node = node_of("bond", 0);
-  clamp.fixed = {Dof::X, Dof::Y, Dof::Z, Dof::RX, Dof::RY, Dof::RZ};
-  spec.supports.push_back(clamp);
-  SupportSpec guide;
-  guide.node = node_of("bond", 1);
-  guide.fixed = {Dof::X, Dof::Y, Dof::Z, Dof::RX, Dof::RZ};
-  spec.supports.push_back(guide);
+  spec.supports.push_back(fixed_dofs("bond", 0, {Dof::X, Dof::Y, Dof::Z, Dof::RX, Dof::RY, Dof::RZ}));
+  spec.supports.push_back(fixed_dofs("bond", 1, {Dof::X, Dof::Y, Dof::Z, Dof::RX, Dof::RZ}));
   spec.simulation.time_step = 1e-5;
   return spec;
 }

@@ -18,7 +18,6 @@ namespace stemdem {
 namespace {
 
 using test::clamped_beam;
-using test::node_of;
 
 // A clamped cantilever of `segments` segments; its tip is pushed down 4 mm and on the way back up
 // at the end, so the peak of the probe load comes before the end.

@@ -23,7 +23,6 @@ namespace {
 using ::testing::HasSubstr;
 constexpr double kPi = std::numbers::pi;
 
-using test::node_of;
 
 NodeSelectorSpec at_of(const std::string& stem, double at) {
   NodeSelectorSpec s;

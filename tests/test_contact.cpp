@@ -104,13 +104,8 @@ TEST(ContactDetection, BroadPhaseFindsWhatAllPairsFind) {
 
 ScenarioSpec ball_at_stem(double speed) {
   ScenarioSpec spec = beam_scenario(validation_wood(), straight_stem("stem", 1.0, 0.08, 10), 0.01);
-  for (int node : {0, 10}) {
-    SupportSpec clamp;
-    clamp.node.stem = "stem";
-    clamp.node.node = node;
-    clamp.fixed = {Dof::X, Dof::Y, Dof::Z, Dof::RX, Dof::RY, Dof::RZ};
-    spec.supports.push_back(clamp);
-  }
+  for (int node : {0, 10})
+    spec.supports.push_back(fixed_dofs("stem", node, {Dof::X, Dof::Y, Dof::Z, Dof::RX, Dof::RY, Dof::RZ}));
   BodySpec ball;
   ball.name = "block";
   ball.shape = BodyShapeSpec::Sphere;

@@ -16,6 +16,7 @@
 #include "scenario/compile.hpp"
 #include "scenario/default_scenario.hpp"
 #include "scenario/parse.hpp"
+#include "validation/cases.hpp"
 
 #include "test_support.hpp"
 
@@ -80,29 +81,6 @@ bool is_elastic_everywhere(const State& s) {
   for (const BondState& b : s.bonds)
     if (b.bending.yielded || b.bending.broken) return false;
   return true;
-}
-
-// Period of an oscillation from its zero crossings. A crossing counts only once the signal has
-// gone past +-threshold on the other side, so the wiggles of higher modes near zero do not add
-// crossings; the crossing time is interpolated linearly between samples.
-double period_from_zero_crossings(const std::vector<double>& t, const std::vector<double>& x,
-                                  double threshold) {
-  std::vector<double> crossings;
-  int side = 0;  // sign of the last excursion past the threshold
-  double last_crossing = -1.0;
-  for (std::size_t k = 1; k < x.size(); ++k) {
-    if ((x[k - 1] < 0.0) != (x[k] < 0.0)) {
-      const double w = x[k - 1] / (x[k - 1] - x[k]);
-      last_crossing = t[k - 1] + w * (t[k] - t[k - 1]);
-    }
-    const int now = x[k] > threshold ? 1 : (x[k] < -threshold ? -1 : 0);
-    if (now != 0 && now != side) {
-      if (side != 0) crossings.push_back(last_crossing);
-      side = now;
-    }
-  }
-  if (crossings.size() < 3) return std::numeric_limits<double>::quiet_NaN();
-  return 2.0 * (crossings.back() - crossings.front()) / static_cast<double>(crossings.size() - 1);
 }
 
 // --- Every example -----------------------------------------------------------------------------

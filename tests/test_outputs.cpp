@@ -33,7 +33,6 @@ using test::cells_of;
 using test::clamped_beam;
 using test::guided_bond;
 using test::lines_of;
-using test::node_of;
 using test::read_text;
 using test::TempDir;
 

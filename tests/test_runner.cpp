@@ -21,7 +21,6 @@ using ::testing::HasSubstr;
 
 using test::breaking_bond;
 using test::clamped_beam;
-using test::node_of;
 
 // A 1 m x 8 cm cantilever of 20 segments under a constant tip force F, probe at the tip.
 ScenarioSpec cantilever(double duration, double force = 1000.0) {

@@ -35,7 +35,6 @@ namespace {
 namespace fs = std::filesystem;
 using test::breaking_bond;
 using test::clamped_beam;
-using test::node_of;
 using test::read_text;
 using test::TempDir;
 

@@ -4,6 +4,7 @@
 
 #include <array>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <stdexcept>
 
@@ -35,20 +36,6 @@ Section section(double diameter) {
   return {kPi * r * r, kPi * std::pow(r, 4) / 4.0, r};
 }
 
-NodeSelectorSpec node_of(const std::string& stem, int node) {
-  NodeSelectorSpec s;
-  s.stem = stem;
-  s.node = node;
-  return s;
-}
-
-SupportSpec fixed_dofs(const std::string& stem, int node, std::vector<Dof> fixed) {
-  SupportSpec s;
-  s.node = node_of(stem, node);
-  s.fixed = std::move(fixed);
-  return s;
-}
-
 const std::vector<Dof> kAll = {Dof::X, Dof::Y, Dof::Z, Dof::RX, Dof::RY, Dof::RZ};
 const std::vector<Dof> kPinned = {Dof::X, Dof::Y, Dof::Z, Dof::RX};  // rx: no free twist
 const std::vector<Dof> kRoller = {Dof::Y, Dof::Z};
@@ -77,18 +64,6 @@ double mode_slope(BeamSupport support, int mode, double x, double length) {
   const double h = 1e-6 * length;
   return (mode_shape(support, mode, x + h, length) - mode_shape(support, mode, x - h, length)) /
          (2.0 * h);
-}
-
-// Period from the zero crossings of a sampled signal (linear interpolation between samples).
-double period_from_zero_crossings(const std::vector<double>& t, const std::vector<double>& q) {
-  std::vector<double> crossings;
-  for (std::size_t k = 1; k < q.size(); ++k)
-    if ((q[k - 1] < 0.0) != (q[k] < 0.0)) {
-      const double w = q[k - 1] / (q[k - 1] - q[k]);
-      crossings.push_back(t[k - 1] + w * (t[k] - t[k - 1]));
-    }
-  if (crossings.size() < 3) throw std::runtime_error("too few zero crossings to measure a period");
-  return 2.0 * (crossings.back() - crossings.front()) / static_cast<double>(crossings.size() - 1);
 }
 
 }  // namespace
@@ -141,6 +116,40 @@ ScenarioSpec beam_scenario(const MaterialSpec& material, const StemSpec& stem, d
   spec.materials.push_back(material);
   spec.stems.push_back(stem);
   return spec;
+}
+
+NodeSelectorSpec node_of(const std::string& stem, int node) {
+  NodeSelectorSpec s;
+  s.stem = stem;
+  s.node = node;
+  return s;
+}
+
+SupportSpec fixed_dofs(const std::string& stem, int node, std::vector<Dof> fixed) {
+  SupportSpec s;
+  s.node = node_of(stem, node);
+  s.fixed = std::move(fixed);
+  return s;
+}
+
+double period_from_zero_crossings(const std::vector<double>& t, const std::vector<double>& x,
+                                  double threshold) {
+  std::vector<double> crossings;
+  int side = 0;  // sign of the last excursion past the threshold
+  double last_crossing = -1.0;
+  for (std::size_t k = 1; k < x.size(); ++k) {
+    if ((x[k - 1] < 0.0) != (x[k] < 0.0)) {
+      const double w = x[k - 1] / (x[k - 1] - x[k]);
+      last_crossing = t[k - 1] + w * (t[k] - t[k - 1]);
+    }
+    const int now = x[k] > threshold ? 1 : (x[k] < -threshold ? -1 : 0);
+    if (now != 0 && now != side) {
+      if (side != 0) crossings.push_back(last_crossing);
+      side = now;
+    }
+  }
+  if (crossings.size() < 3) return std::numeric_limits<double>::quiet_NaN();
+  return 2.0 * (crossings.back() - crossings.front()) / static_cast<double>(crossings.size() - 1);
 }
 
 // ----------------------------------------------------------------------------------------------
@@ -241,7 +250,9 @@ double measured_period(ScenarioSpec spec, const std::function<double(double)>& s
     t.push_back(s.time);
     q.push_back(value);
   }
-  return period_from_zero_crossings(t, q);
+  const double period = period_from_zero_crossings(t, q);
+  if (!std::isfinite(period)) throw std::runtime_error("too few zero crossings to measure a period");
+  return period;
 }
 
 }  // namespace

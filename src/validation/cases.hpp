@@ -32,6 +32,17 @@ MaterialSpec validation_wood();
 StemSpec straight_stem(const std::string& name, double length, double diameter, int segments);
 // Scenario skeleton: one material, one stem, no gravity, the given duration.
 ScenarioSpec beam_scenario(const MaterialSpec& material, const StemSpec& stem, double duration);
+// Node `node` of stem `stem` (negative: counted from the end, -1 the last).
+NodeSelectorSpec node_of(const std::string& stem, int node);
+// A support of that node that blocks the `fixed` world DOFs.
+SupportSpec fixed_dofs(const std::string& stem, int node, std::vector<Dof> fixed);
+
+// Period [s] of an oscillation x sampled at times t: twice the mean time between its zero
+// crossings, each interpolated linearly between samples. A crossing counts only once the signal
+// has gone past +-threshold on the other side, so that the wiggles of higher modes near zero add
+// none. NaN with fewer than 3 crossings.
+double period_from_zero_crossings(const std::vector<double>& t, const std::vector<double>& x,
+                                  double threshold = 0.0);
 
 // Static tip deflection [m] of a cantilever (clamped at x = 0) under a tip force F.
 double cantilever_tip_deflection(int segments, double shear_modulus, double force);

@@ -57,11 +57,7 @@ ScenarioSpec bodies_only(double duration) {
   stem.start = Vec3(100.0, 100.0, 100.0);
   stem.end = Vec3(100.1, 100.0, 100.0);
   ScenarioSpec spec = beam_scenario(validation_wood(), stem, duration);
-  SupportSpec hold;
-  hold.node.stem = "idle";
-  hold.node.node = 0;
-  hold.fixed = {Dof::X, Dof::Y, Dof::Z, Dof::RX, Dof::RY, Dof::RZ};
-  spec.supports.push_back(hold);
+  spec.supports.push_back(fixed_dofs("idle", 0, {Dof::X, Dof::Y, Dof::Z, Dof::RX, Dof::RY, Dof::RZ}));
   return spec;
 }
 
@@ -164,13 +160,8 @@ HeavyImpactResult heavy_impactor_on_stem() {
   const int segments = 20;
   const double length = 1.0, diameter = 0.08;
   ScenarioSpec spec = beam_scenario(mat, straight_stem("stem", length, diameter, segments), 0.05);
-  SupportSpec pinned, roller;
-  pinned.node.stem = roller.node.stem = "stem";
-  pinned.node.node = 0;
-  roller.node.node = segments;
-  pinned.fixed = {Dof::X, Dof::Y, Dof::Z, Dof::RX};
-  roller.fixed = {Dof::Y, Dof::Z};
-  spec.supports = {pinned, roller};
+  spec.supports = {fixed_dofs("stem", 0, {Dof::X, Dof::Y, Dof::Z, Dof::RX}),  // pinned
+                   fixed_dofs("stem", segments, {Dof::Y, Dof::Z})};         // roller
   const double r = 0.5 * diameter;
   const double stem_mass = mat.density * kPi * r * r * length;
   const double mass = 12.0 * stem_mass;  // "at least ten times the stem's mass"
@@ -188,8 +179,7 @@ HeavyImpactResult heavy_impactor_on_stem() {
   contact.stiffness = 200.0 * k_beam;
   spec.contact_laws.push_back(contact);
   ProbeSpec probe;
-  probe.node.stem = "stem";
-  probe.node.node = segments / 2;
+  probe.node = node_of("stem", segments / 2);
   spec.output.probe = probe;
   const CompiledScenario sc = compile(spec);
   State s = sc.initial_state;
