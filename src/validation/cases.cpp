@@ -595,7 +595,7 @@ std::vector<ValidationCase> run_validation_group(const std::string& group) {
       for (int mode : {1, 2})
         out.push_back(make_case(
             fmt::format("{} bending frequency, mode {}, 20 segments",
-                        support == BeamSupport::Cantilever ? "cantilever" : "simply supported", mode),
+                        name_of(kBeamSupportNames, support), mode),
             measured_bending_frequency(support, mode, 20), bending_frequency_theory(support, mode),
             0.02, "Hz", "lambda^2/(2 pi L^2) sqrt(EI/(rho A)), slender rod L/D = 100"));
   } else if (group == "axial_wave") {

@@ -2,10 +2,12 @@
 // The validation suite: each case runs the simulator on a problem with an independent answer
 // (beam theory, the exact piecewise-linear bending law, conservation of energy) and reports the
 // relative error against a tolerance. `stemdem validate` prints them; the tests assert them.
+#include <array>
 #include <functional>
 #include <string>
 #include <vector>
 
+#include "core/names.hpp"
 #include "scenario/spec.hpp"
 
 namespace stemdem {
@@ -50,6 +52,11 @@ double cantilever_tip_deflection(int segments, double shear_modulus, double forc
 double simply_supported_deflection(int segments, double force);
 
 enum class BeamSupport { Cantilever, SimplySupported };
+// Their names in the case names.
+inline constexpr std::array<NamedValue<BeamSupport>, 2> kBeamSupportNames = {{
+    {BeamSupport::Cantilever, "cantilever"},
+    {BeamSupport::SimplySupported, "simply supported"},
+}};
 // Frequency [Hz] of bending mode `mode` (1 or 2), measured from a free vibration started with the
 // mode's velocity shape, by zero crossings of the modal coordinate.
 double measured_bending_frequency(BeamSupport support, int mode, int segments);
