@@ -52,17 +52,12 @@ using test::finish;
 using test::kSmallScenario;
 using test::Outcome;
 using test::read_text;
+using test::replaced;
 using test::TempDir;
 using test::test_seed;
 using test::write_text;
 
 // --- Scenarios -----------------------------------------------------------------------------------
-
-std::string replaced(std::string text, const std::string& from, const std::string& to) {
-  const std::size_t at = text.find(from);
-  if (at == std::string::npos) throw std::runtime_error("no '" + from + "' in the scenario");
-  return text.replace(at, from.size(), to);
-}
 
 // The three-point bending example, coarser (10 segments: a quarter of the work), with Cundall
 // damping and a ramped side load so that every array of the State is in use. It yields, is

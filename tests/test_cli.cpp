@@ -20,9 +20,11 @@ using ::testing::HasSubstr;
 using stemdem::test::cells_of;
 using stemdem::test::example_path;
 using stemdem::test::kSmallScenario;
+using stemdem::test::line_of;
 using stemdem::test::lines_of;
 using stemdem::test::Outcome;
 using stemdem::test::read_text;
+using stemdem::test::replaced;
 using stemdem::test::run_stemdem;
 using stemdem::test::TempDir;
 using stemdem::test::write_text;
@@ -125,13 +127,8 @@ TEST_F(Cli, RunWithoutQuietPrintsASummaryWithThePeakLoad) {
 // --- stemdem run: bad input exits with 2 ----------------------------------------------------
 
 TEST_F(Cli, MisspeltKeyExitsWith2NamingFileLineAndTheRightKey) {
-  std::string text = kSmallScenario;
-  const std::string good = "diameter = 0.08";
-  const std::size_t at = text.find(good);
-  ASSERT_NE(at, std::string::npos);
-  text.replace(at, good.size(), "diameterr = 0.08");
-  const auto newlines = std::count(text.begin(), text.begin() + static_cast<long>(at), '\n');
-  const int line = 1 + static_cast<int>(newlines);
+  const std::string text = replaced(kSmallScenario, "diameter = 0.08", "diameterr = 0.08");
+  const int line = line_of(text, "diameterr");
   const fs::path scenario = write_scenario("typo.toml", text);
   const Outcome o = stemdem({"run", scenario.string(), "--out", "result"});
   EXPECT_EQ(o.exit_code(), 2);
@@ -165,8 +162,8 @@ TEST_F(Cli, UnknownValidationGroupExitsWith2) {
 }
 
 TEST_F(Cli, TimeStepAboveStabilityLimitExitsWith2) {
-  std::string text = kSmallScenario;
-  text.replace(text.find("duration = 0.01"), 15, "duration = 0.01\ntime_step = 0.001");
+  const std::string text =
+      replaced(kSmallScenario, "duration = 0.01", "duration = 0.01\ntime_step = 0.001");
   const fs::path scenario = write_scenario("big_step.toml", text);
   const Outcome o = stemdem({"run", scenario.string(), "--out", "result"});
   EXPECT_EQ(o.exit_code(), 2);

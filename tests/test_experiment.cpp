@@ -15,11 +15,19 @@
 
 #include "calibration/experiment.hpp"
 
+#include "test_support.hpp"
+
 namespace stemdem {
 namespace {
 
 using ::testing::HasSubstr;
 using ::testing::StartsWith;
+using test::bad;
+using test::BadInput;
+using test::error_of;
+using test::line_of;
+using test::replaced;
+using test::TempDir;
 
 // Every key, most with a value other than its default.
 constexpr std::string_view kQuasiStatic = R"(# a three-point bending test
@@ -84,66 +92,7 @@ time [ms], displacement [mm], force [kN]
 0.2, 12.5, 3
 )";
 
-std::string edited(std::string_view text, std::string_view from, std::string_view to) {
-  std::string out(text);
-  const std::size_t at = out.find(from);
-  EXPECT_NE(at, std::string::npos) << "no '" << from << "' in the test document";
-  if (at != std::string::npos) out.replace(at, from.size(), to);
-  return out;
-}
-
-std::string removed(std::string_view text, std::string_view line) { return edited(text, line, ""); }
-
-// 1-based line of the first occurrence of marker.
-int line_of(std::string_view text, std::string_view marker) {
-  const std::size_t at = text.find(marker);
-  EXPECT_NE(at, std::string_view::npos) << "no '" << marker << "' in the test document";
-  int line = 1;
-  for (std::size_t i = 0; i < at && i < text.size(); ++i) line += text[i] == '\n' ? 1 : 0;
-  return line;
-}
-
-// A folder of its own for each test, removed afterwards.
-class TempDir {
- public:
-  TempDir() {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    std::string name = std::string(info->test_suite_name()) + "_" + info->name();
-    for (char& c : name) {
-      if (c == '/') c = '_';
-    }
-    path_ = std::filesystem::temp_directory_path() / ("stemdem_test_experiment_" + name);
-    std::filesystem::remove_all(path_);
-    std::filesystem::create_directories(path_);
-  }
-  ~TempDir() {
-    std::error_code ignored;
-    std::filesystem::remove_all(path_, ignored);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-
-  std::string path(const std::string& name) const { return (path_ / name).string(); }
-  std::string write(const std::string& name, std::string_view text) const {
-    const auto file = path_ / name;
-    std::filesystem::create_directories(file.parent_path());
-    std::ofstream(file, std::ios::binary) << text;
-    return file.string();
-  }
-
- private:
-  std::filesystem::path path_;
-};
-
-InputError error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e;
-  }
-  ADD_FAILURE() << "no InputError";
-  return InputError({}, "", "no error");
-}
+std::string removed(std::string_view text, std::string_view line) { return replaced(text, line, ""); }
 
 // ---------------------------------------------------------------------------------------------
 // Valid experiments
@@ -151,7 +100,7 @@ InputError error_of(const std::function<void()>& f) {
 TEST(Experiment, QuasiStaticReadsEveryField) {
   const TempDir dir;
   const std::string csv = dir.write("curve.csv", kCurve);
-  const std::string file = dir.path("bend.toml");
+  const std::string file = dir.file("bend.toml");
   const ExperimentSpec e = parse_experiment(std::string(kQuasiStatic), file);
   EXPECT_EQ(e.file, file);
   EXPECT_EQ(e.where.file, file);
@@ -188,7 +137,7 @@ TEST(Experiment, QuasiStaticReadsEveryField) {
 TEST(Experiment, ImpactReadsEveryField) {
   const TempDir dir;
   dir.write("curve.csv", kCurve);
-  const ExperimentSpec e = parse_experiment(std::string(kImpact), dir.path("drop.toml"));
+  const ExperimentSpec e = parse_experiment(std::string(kImpact), dir.file("drop.toml"));
   EXPECT_EQ(e.name, "drop-03");
   EXPECT_EQ(e.kind, ExperimentKind::Impact);
   EXPECT_EQ(e.weight, 0.5);
@@ -231,7 +180,7 @@ rate = 1e-4
 [data]
 file = "curve.csv"
 )",
-                                            dir.path("run_12.toml"));
+                                            dir.file("run_12.toml"));
   EXPECT_EQ(e.name, "run_12");  // the file name without folder and extension
   EXPECT_EQ(e.weight, 1.0);
   EXPECT_EQ(e.species, "");
@@ -262,7 +211,7 @@ impact_velocity = 3.5
 [data]
 file = "curve.csv"
 )";
-  const ExperimentSpec e = parse_experiment(minimal, dir.path("drop.toml"));
+  const ExperimentSpec e = parse_experiment(minimal, dir.file("drop.toml"));
   EXPECT_EQ(e.impactor_shape, ImpactorShape::Cylinder);
   EXPECT_DOUBLE_EQ(e.impactor_length, 3 * 0.04);  // 3 mean diameters of the stem
   EXPECT_FALSE(e.drop_height);
@@ -271,13 +220,13 @@ file = "curve.csv"
   EXPECT_EQ(e.curve.time, (std::vector<double>{0.0, 0.001}));
 
   const ExperimentSpec sphere = parse_experiment(
-      edited(minimal, "impactor_radius", "impactor_shape = \"sphere\"\nimpactor_radius"),
-      dir.path("drop.toml"));
+      replaced(minimal, "impactor_radius", "impactor_shape = \"sphere\"\nimpactor_radius"),
+      dir.file("drop.toml"));
   EXPECT_EQ(sphere.impactor_shape, ImpactorShape::Sphere);
   EXPECT_EQ(sphere.impactor_length, 0.0);  // a sphere has none
 
   const ExperimentSpec dropped = parse_experiment(
-      edited(minimal, "impact_velocity = 3.5", "drop_height = 0"), dir.path("drop.toml"));
+      replaced(minimal, "impact_velocity = 3.5", "drop_height = 0"), dir.file("drop.toml"));
   EXPECT_EQ(dropped.drop_height, 0.0);  // >= 0
   EXPECT_FALSE(dropped.impact_velocity);
 }
@@ -297,7 +246,7 @@ TEST(Experiment, KindNamesAreTheFilesKeywords) {
 TEST(ExperimentFile, CsvIsFoundNextToTheExperimentFile) {
   const TempDir dir;
   const std::string toml =
-      dir.write("tests/bend.toml", edited(kQuasiStatic, "\"curve.csv\"", "\"data/run 7.csv\""));
+      dir.write("tests/bend.toml", replaced(kQuasiStatic, "\"curve.csv\"", "\"data/run 7.csv\""));
   const std::string csv = dir.write("tests/data/run 7.csv", kCurve);
   const ExperimentSpec e = parse_experiment_file(toml);
   EXPECT_EQ(e.file, toml);
@@ -309,16 +258,16 @@ TEST(ExperimentFile, AbsoluteCsvPathIsTakenAsIs) {
   const TempDir dir;
   const std::string csv = dir.write("elsewhere/curve.csv", kCurve);
   const std::string toml =
-      dir.write("exp/drop.toml", edited(kImpact, "\"curve.csv\"", "\"" + csv + "\""));
+      dir.write("exp/drop.toml", replaced(kImpact, "\"curve.csv\"", "\"" + csv + "\""));
   EXPECT_EQ(parse_experiment_file(toml).curve.file, csv);
 }
 
 TEST(ExperimentFile, MissingCsvNamesTheKeyThePathAndTheReason) {
   const TempDir dir;
-  const std::string text = edited(kQuasiStatic, "\"curve.csv\"", "\"curves/nope.csv\"");
+  const std::string text = replaced(kQuasiStatic, "\"curve.csv\"", "\"curves/nope.csv\"");
   const std::string toml = dir.write("bend.toml", text);
   const InputError e = error_of([&] { parse_experiment_file(toml); });
-  const std::string tried = dir.path("curves/nope.csv");
+  const std::string tried = dir.file("curves/nope.csv");
   EXPECT_EQ(e.where().file, toml);
   EXPECT_EQ(e.where().line, line_of(text, "file ="));
   EXPECT_EQ(e.key(), "data.file");
@@ -329,7 +278,7 @@ TEST(ExperimentFile, MissingCsvNamesTheKeyThePathAndTheReason) {
 
 TEST(ExperimentFile, CsvThatIsAFolderIsRejected) {
   const TempDir dir;
-  const std::string toml = dir.write("bend.toml", edited(kQuasiStatic, "\"curve.csv\"", "\".\""));
+  const std::string toml = dir.write("bend.toml", replaced(kQuasiStatic, "\"curve.csv\"", "\".\""));
   const InputError e = error_of([&] { parse_experiment_file(toml); });
   EXPECT_EQ(e.key(), "data.file");
   EXPECT_THAT(e.what(), HasSubstr("it is a directory, expected a CSV file"));
@@ -337,7 +286,7 @@ TEST(ExperimentFile, CsvThatIsAFolderIsRejected) {
 
 TEST(ExperimentFile, ErrorsInTheCsvNameTheCsvFileAndLine) {
   const TempDir dir;
-  const std::string csv = dir.write("curve.csv", edited(kCurve, "0.2, 12.5, 3", "0.2, 12.5, x"));
+  const std::string csv = dir.write("curve.csv", replaced(kCurve, "0.2, 12.5, 3", "0.2, 12.5, x"));
   const std::string toml = dir.write("bend.toml", kQuasiStatic);
   const InputError e = error_of([&] { parse_experiment_file(toml); });
   EXPECT_EQ(e.where().file, csv);
@@ -348,7 +297,7 @@ TEST(ExperimentFile, ErrorsInTheCsvNameTheCsvFileAndLine) {
 
 TEST(ExperimentFile, MissingExperimentFile) {
   const TempDir dir;
-  const std::string path = dir.path("nope.toml");
+  const std::string path = dir.file("nope.toml");
   const InputError e = error_of([&] { parse_experiment_file(path); });
   EXPECT_EQ(e.where().file, path);
   EXPECT_THAT(e.what(), HasSubstr("cannot read experiment file '" + path + "'"));
@@ -363,8 +312,8 @@ TEST(ExperimentFile, ReadCurveCsv) {
   EXPECT_EQ(c.file, csv);
   EXPECT_EQ(c.time.size(), 3U);
   const InputError e =
-      error_of([&] { read_curve_csv(dir.path("none.csv"), ExperimentKind::Impact); });
-  EXPECT_THAT(e.what(), HasSubstr("cannot read CSV file '" + dir.path("none.csv") + "'"));
+      error_of([&] { read_curve_csv(dir.file("none.csv"), ExperimentKind::Impact); });
+  EXPECT_THAT(e.what(), HasSubstr("cannot read CSV file '" + dir.file("none.csv") + "'"));
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -487,28 +436,13 @@ TEST(CurveCsv, TimeIsCheckedInQuasiStaticCurvesToo) {
 // Invalid experiment files: one case per rule. `line` is where the message must point: the
 // offending value, or for a missing key the table that should hold it.
 
-struct BadExperiment {
-  std::string name;
-  std::string toml;
-  std::vector<std::string> expected;  // substrings of the message: key, value, what was expected
-  int line;
-};
-
-void PrintTo(const BadExperiment& c, std::ostream* os) { *os << c.name; }
-
-BadExperiment bad(std::string name, std::string toml, std::vector<std::string> expected,
-                  std::string_view marker) {
-  const int line = line_of(toml, marker);
-  return {std::move(name), std::move(toml), std::move(expected), line};
-}
-
-std::vector<BadExperiment> bad_experiments() {
+std::vector<BadInput> bad_experiments() {
   const std::string qs(kQuasiStatic);
   const std::string im(kImpact);
-  const std::string sphere = edited(im, "\"cylinder\"", "\"sphere\"");
+  const std::string sphere = replaced(im, "\"cylinder\"", "\"sphere\"");
   return {
       // Structure
-      bad("UnknownSectionSuggested", edited(qs, "[setup]", "[set_up]"),
+      bad("UnknownSectionSuggested", replaced(qs, "[setup]", "[set_up]"),
           {"key 'set_up'", "unknown key 'set_up'; did you mean 'setup'?"}, "[set_up]"),
       bad("UnknownSectionListsValid", qs + "[plots]\nx = 1\n",
           {"key 'plots'", "unknown key 'plots'; valid keys here: experiment, stem, setup, data"},
@@ -536,53 +470,53 @@ std::vector<BadExperiment> bad_experiments() {
            "missing required section [setup] (with 'span', 'support_radius', "
            "'nose_radius' and 'rate')"},
           "# a three-point"),
-      bad("TomlSyntaxError", edited(qs, "span = 1.0", "span = = 1.0"), {"TOML syntax error"},
+      bad("TomlSyntaxError", replaced(qs, "span = 1.0", "span = = 1.0"), {"TOML syntax error"},
           "span ="),
       // [experiment]
-      bad("UnknownExperimentKey", edited(qs, "species =", "specie ="),
+      bad("UnknownExperimentKey", replaced(qs, "species =", "specie ="),
           {"key 'experiment.specie'", "unknown key 'specie'; did you mean 'species'?"}, "specie"),
       bad("MissingKind", removed(qs, "kind = \"quasi_static\"\n"),
           {"key 'experiment.kind'",
            "missing required key 'kind', expected one of \"quasi_static\", \"impact\""},
           "[experiment]"),
-      bad("UnknownKindSuggested", edited(qs, "\"quasi_static\"", "\"quasistatic\""),
+      bad("UnknownKindSuggested", replaced(qs, "\"quasi_static\"", "\"quasistatic\""),
           {"key 'experiment.kind'",
            "got \"quasistatic\", expected one of \"quasi_static\", \"impact\"; did you mean "
            "\"quasi_static\"?"},
           "kind ="),
-      bad("KindNotAString", edited(qs, "\"quasi_static\"", "1"),
+      bad("KindNotAString", replaced(qs, "\"quasi_static\"", "1"),
           {"key 'experiment.kind'", "got 1, expected one of \"quasi_static\", \"impact\""},
           "kind ="),
-      bad("EmptyName", edited(qs, "\"bend-07\"", "\"\""),
+      bad("EmptyName", replaced(qs, "\"bend-07\"", "\"\""),
           {"key 'experiment.name'", "got an empty string, expected a non-empty experiment name"},
           "name ="),
-      bad("WeightZero", edited(qs, "weight = 2.5", "weight = 0"),
+      bad("WeightZero", replaced(qs, "weight = 2.5", "weight = 0"),
           {"key 'experiment.weight'", "got 0, expected a number > 0"}, "weight ="),
-      bad("WeightNotANumber", edited(qs, "weight = 2.5", "weight = \"high\""),
+      bad("WeightNotANumber", replaced(qs, "weight = 2.5", "weight = \"high\""),
           {"key 'experiment.weight'", "got a string \"high\", expected a number > 0"}, "weight ="),
-      bad("MoistureNegative", edited(qs, "moisture_content = 0.85", "moisture_content = -0.1"),
+      bad("MoistureNegative", replaced(qs, "moisture_content = 0.85", "moisture_content = -0.1"),
           {"key 'experiment.moisture_content'", "got -0.1, expected a number >= 0"}, "moisture"),
-      bad("MoistureNan", edited(qs, "moisture_content = 0.85", "moisture_content = nan"),
+      bad("MoistureNan", replaced(qs, "moisture_content = 0.85", "moisture_content = nan"),
           {"key 'experiment.moisture_content'", "got nan, expected a finite number"}, "moisture"),
-      bad("SpeciesNotAString", edited(qs, "\"Picea abies\"", "3"),
+      bad("SpeciesNotAString", replaced(qs, "\"Picea abies\"", "3"),
           {"key 'experiment.species'", "got 3, expected a string"}, "species ="),
-      bad("NotesNotAString", edited(qs, "\"knot near mid-span\"", "[1]"),
+      bad("NotesNotAString", replaced(qs, "\"knot near mid-span\"", "[1]"),
           {"key 'experiment.notes'", "got an array [1], expected a string"}, "notes ="),
       // [stem]
-      bad("UnknownStemKeySuggested", edited(qs, "density = 950", "densty = 950"),
+      bad("UnknownStemKeySuggested", replaced(qs, "density = 950", "densty = 950"),
           {"key 'stem.densty'", "did you mean 'density'?"}, "densty"),
-      bad("UnknownStemKeyListsValid", edited(qs, "density = 950", "colour = 950"),
+      bad("UnknownStemKeyListsValid", replaced(qs, "density = 950", "colour = 950"),
           {"key 'stem.colour'",
            "valid keys here: length, diameter, base_diameter, top_diameter, density"},
           "colour"),
       bad("MissingLength", removed(qs, "length = 1.2\n"),
           {"key 'stem.length'", "missing required key 'length' [m], expected a number > 0"},
           "[stem]"),
-      bad("NegativeLength", edited(qs, "length = 1.2", "length = -1.2"),
+      bad("NegativeLength", replaced(qs, "length = 1.2", "length = -1.2"),
           {"key 'stem.length'", "got -1.2, expected a number > 0 [m]"}, "length ="),
-      bad("LengthWithUnitText", edited(qs, "length = 1.2", "length = \"1.2 m\""),
+      bad("LengthWithUnitText", replaced(qs, "length = 1.2", "length = \"1.2 m\""),
           {"key 'stem.length'", "got a string \"1.2 m\", expected a number > 0 [m]"}, "length ="),
-      bad("DiameterAndTaper", edited(qs, "density = 950", "diameter = 0.041"),
+      bad("DiameterAndTaper", replaced(qs, "density = 950", "diameter = 0.041"),
           {"key 'stem.diameter'",
            "got both diameter = 0.041 and base_diameter = 0.045, expected only one of them"},
           "diameter = 0.041"),
@@ -594,30 +528,30 @@ std::vector<BadExperiment> bad_experiments() {
           {"key 'stem.base_diameter'", "'top_diameter' needs it"}, "[stem]"),
       bad("BaseWithoutTop", removed(qs, "top_diameter = 0.035\n"),
           {"key 'stem.top_diameter'", "'base_diameter' needs it"}, "[stem]"),
-      bad("ZeroDiameter", edited(im, "diameter = 0.05", "diameter = 0"),
+      bad("ZeroDiameter", replaced(im, "diameter = 0.05", "diameter = 0"),
           {"key 'stem.diameter'", "got 0, expected a number > 0 [m]"}, "diameter ="),
-      bad("ZeroDensity", edited(qs, "density = 950", "density = 0"),
+      bad("ZeroDensity", replaced(qs, "density = 950", "density = 0"),
           {"key 'stem.density'", "got 0, expected a number > 0 [kg/m^3]"}, "density ="),
       // [setup], both kinds
-      bad("UnknownSetupKeySuggested", edited(qs, "support_radius", "suport_radius"),
+      bad("UnknownSetupKeySuggested", replaced(qs, "support_radius", "suport_radius"),
           {"key 'setup.suport_radius'", "did you mean 'support_radius'?"}, "suport"),
       bad("MissingSpan", removed(qs, "span = 1.0\n"),
           {"key 'setup.span'", "missing required key 'span' [m], expected a number > 0"},
           "[setup]"),
-      bad("SpanLongerThanStem", edited(qs, "span = 1.0", "span = 1.3"),
+      bad("SpanLongerThanStem", replaced(qs, "span = 1.0", "span = 1.3"),
           {"key 'setup.span'",
            "got 1.3, expected a span shorter than the stem: span = 1.3 must be < stem.length = "
            "1.2 [m]"},
           "span ="),
-      bad("SpanAsLongAsStem", edited(qs, "span = 1.0", "span = 1.2"),
+      bad("SpanAsLongAsStem", replaced(qs, "span = 1.0", "span = 1.2"),
           {"key 'setup.span'", "span = 1.2 must be < stem.length = 1.2 [m]"}, "span ="),
       bad("MissingSupportRadius", removed(qs, "support_radius = 0.015\n"),
           {"key 'setup.support_radius'", "missing required key 'support_radius' [m]"}, "[setup]"),
-      bad("LoadPositionOne", edited(qs, "load_position = 0.4", "load_position = 1"),
+      bad("LoadPositionOne", replaced(qs, "load_position = 0.4", "load_position = 1"),
           {"key 'setup.load_position'",
            "got 1, expected a number in (0, 1): load_position = 1 must be < 1"},
           "load_position"),
-      bad("LoadPositionZero", edited(qs, "load_position = 0.4", "load_position = 0"),
+      bad("LoadPositionZero", replaced(qs, "load_position = 0.4", "load_position = 0"),
           {"key 'setup.load_position'", "load_position = 0 must be > 0"}, "load_position"),
       // quasi-static
       bad("QuasiStaticWithoutNose", removed(qs, "nose_radius = 0.02\n"),
@@ -629,25 +563,25 @@ std::vector<BadExperiment> bad_experiments() {
           {"key 'setup.rate'", "missing required key 'rate' [m/s]",
            "for a \"quasi_static\" experiment"},
           "[setup]"),
-      bad("ZeroRate", edited(qs, "rate = 0.0001", "rate = 0"),
+      bad("ZeroRate", replaced(qs, "rate = 0.0001", "rate = 0"),
           {"key 'setup.rate'", "got 0, expected a number > 0 [m/s]"}, "rate ="),
       bad("QuasiStaticWithImpactorMass",
-          edited(qs, "rate = 0.0001", "rate = 0.0001\nimpactor_mass = 10"),
+          replaced(qs, "rate = 0.0001", "rate = 0.0001\nimpactor_mass = 10"),
           {"key 'setup.impactor_mass'",
            "got 10, expected no 'impactor_mass' for a \"quasi_static\" experiment "
            "(experiment.kind): 'impactor_mass' is only for \"impact\" experiments"},
           "impactor_mass"),
-      bad("QuasiStaticWithDropHeight", edited(qs, "span = 1.0", "drop_height = 1\nspan = 1.0"),
+      bad("QuasiStaticWithDropHeight", replaced(qs, "span = 1.0", "drop_height = 1\nspan = 1.0"),
           {"key 'setup.drop_height'", "expected no 'drop_height' for a \"quasi_static\""},
           "drop_height"),
       // impact
-      bad("ImpactWithRate", edited(im, "drop_height = 0.8", "drop_height = 0.8\nrate = 0.001"),
+      bad("ImpactWithRate", replaced(im, "drop_height = 0.8", "drop_height = 0.8\nrate = 0.001"),
           {"key 'setup.rate'",
            "got 0.001, expected no 'rate' for an \"impact\" experiment (experiment.kind): 'rate' "
            "is only for \"quasi_static\" experiments"},
           "rate ="),
       bad("ImpactWithNoseFirstInFile",
-          edited(im, "span = 1.2", "nose_radius = 0.01\nspan = 1.2\nrate = 1"),
+          replaced(im, "span = 1.2", "nose_radius = 0.01\nspan = 1.2\nrate = 1"),
           {"key 'setup.nose_radius'", "expected no 'nose_radius' for an \"impact\" experiment"},
           "nose_radius"),
       bad("ImpactWithoutMass", removed(im, "impactor_mass = 12.5\n"),
@@ -655,60 +589,60 @@ std::vector<BadExperiment> bad_experiments() {
            "missing required key 'impactor_mass' [kg], expected a number > 0 (the falling mass) "
            "for an \"impact\" experiment"},
           "[setup]"),
-      bad("NegativeMass", edited(im, "impactor_mass = 12.5", "impactor_mass = -12.5"),
+      bad("NegativeMass", replaced(im, "impactor_mass = 12.5", "impactor_mass = -12.5"),
           {"key 'setup.impactor_mass'", "got -12.5, expected a number > 0 [kg]"}, "impactor_mass"),
       bad("ImpactWithoutRadius", removed(im, "impactor_radius = 0.025\n"),
           {"key 'setup.impactor_radius'", "missing required key 'impactor_radius' [m]"}, "[setup]"),
-      bad("UnknownShapeSuggested", edited(im, "\"cylinder\"", "\"cilinder\""),
+      bad("UnknownShapeSuggested", replaced(im, "\"cylinder\"", "\"cilinder\""),
           {"key 'setup.impactor_shape'",
            "got \"cilinder\", expected one of \"cylinder\", \"sphere\"; did you mean "
            "\"cylinder\"?"},
           "impactor_shape"),
-      bad("UnknownShape", edited(im, "\"cylinder\"", "\"cube\""),
+      bad("UnknownShape", replaced(im, "\"cylinder\"", "\"cube\""),
           {"key 'setup.impactor_shape'", "got \"cube\", expected one of \"cylinder\", \"sphere\""},
           "impactor_shape"),
       bad("SphereWithLength", sphere,
           {"key 'setup.impactor_length'",
            "got 0.2, expected no 'impactor_length' for a \"sphere\" impactor"},
           "impactor_length"),
-      bad("ZeroImpactorLength", edited(im, "impactor_length = 0.2", "impactor_length = 0"),
+      bad("ZeroImpactorLength", replaced(im, "impactor_length = 0.2", "impactor_length = 0"),
           {"key 'setup.impactor_length'", "got 0, expected a number > 0 [m]"}, "impactor_length"),
       bad("DropHeightAndVelocity",
-          edited(im, "drop_height = 0.8", "drop_height = 0.8\nimpact_velocity = 3"),
+          replaced(im, "drop_height = 0.8", "drop_height = 0.8\nimpact_velocity = 3"),
           {"key 'setup.impact_velocity'",
            "got both drop_height = 0.8 and impact_velocity = 3, expected only one of them"},
           "impact_velocity"),
       bad("NeitherDropHeightNorVelocity", removed(im, "drop_height = 0.8\n"),
           {"key 'setup.drop_height'", "missing required key 'drop_height' or 'impact_velocity'"},
           "[setup]"),
-      bad("NegativeDropHeight", edited(im, "drop_height = 0.8", "drop_height = -0.8"),
+      bad("NegativeDropHeight", replaced(im, "drop_height = 0.8", "drop_height = -0.8"),
           {"key 'setup.drop_height'", "got -0.8, expected a number >= 0 [m]"}, "drop_height"),
-      bad("ZeroImpactVelocity", edited(im, "drop_height = 0.8", "impact_velocity = 0"),
+      bad("ZeroImpactVelocity", replaced(im, "drop_height = 0.8", "impact_velocity = 0"),
           {"key 'setup.impact_velocity'", "got 0, expected a number > 0 [m/s]"}, "impact_velocity"),
       // [data]
-      bad("UnknownDataKeySuggested", edited(qs, "file =", "fil ="),
+      bad("UnknownDataKeySuggested", replaced(qs, "file =", "fil ="),
           {"key 'data.fil'", "did you mean 'file'?"}, "fil ="),
-      bad("MissingDataFile", edited(qs, "file = \"curve.csv\"", "# none"),
+      bad("MissingDataFile", replaced(qs, "file = \"curve.csv\"", "# none"),
           {"key 'data.file'", "missing required key 'file', expected the path of the CSV file"},
           "[data]"),
-      bad("DataFileNotAString", edited(qs, "\"curve.csv\"", "3"),
+      bad("DataFileNotAString", replaced(qs, "\"curve.csv\"", "3"),
           {"key 'data.file'", "got 3, expected a string (the path of the CSV file)"}, "file ="),
-      bad("DataFileEmpty", edited(qs, "\"curve.csv\"", "\"\""),
+      bad("DataFileEmpty", replaced(qs, "\"curve.csv\"", "\"\""),
           {"key 'data.file'", "got an empty string, expected a non-empty path of the CSV file"},
           "file ="),
-      bad("DataFileMissing", edited(qs, "\"curve.csv\"", "\"missing.csv\""),
+      bad("DataFileMissing", replaced(qs, "\"curve.csv\"", "\"missing.csv\""),
           {"key 'data.file'", "cannot read CSV file '", "missing.csv': No such file or directory"},
           "file ="),
   };
 }
 
-class BadExperimentFile : public ::testing::TestWithParam<BadExperiment> {};
+class BadExperimentFile : public ::testing::TestWithParam<BadInput> {};
 
 TEST_P(BadExperimentFile, ReportsFileLineKeyAndValue) {
-  const BadExperiment& c = GetParam();
+  const BadInput& c = GetParam();
   const TempDir dir;
   dir.write("curve.csv", kCurve);
-  const std::string file = dir.path("bad.toml");
+  const std::string file = dir.file("bad.toml");
   const InputError e = error_of([&] { parse_experiment(c.toml, file); });
   const std::string message = e.what();
   EXPECT_EQ(e.where().file, file);
@@ -719,7 +653,7 @@ TEST_P(BadExperimentFile, ReportsFileLineKeyAndValue) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Experiment, BadExperimentFile, ::testing::ValuesIn(bad_experiments()),
-                         [](const ::testing::TestParamInfo<BadExperiment>& param) {
+                         [](const ::testing::TestParamInfo<BadInput>& param) {
                            return param.param.name;
                          });
 
@@ -908,7 +842,7 @@ TEST(ExperimentRobustness, EveryPrefixAndMutationOfACsv) {
 TEST(ExperimentRobustness, EveryPrefixAndMutationOfAnExperimentFile) {
   const TempDir dir;
   dir.write("curve.csv", kCurve);
-  const std::string file = dir.path("fuzz.toml");
+  const std::string file = dir.file("fuzz.toml");
   auto parse_or_input_error = [&](const std::string& text) {
     try {
       parse_experiment(text, file);

@@ -14,11 +14,18 @@
 #include <string_view>
 #include <vector>
 
+#include "test_support.hpp"
+
 namespace stemdem {
 namespace {
 
 using ::testing::HasSubstr;
 using ::testing::StartsWith;
+using test::bad;
+using test::BadInput;
+using test::line_of;
+using test::replaced;
+using test::TempDir;
 
 // Every key, most with a value other than its default.
 constexpr std::string_view kFull = R"([scenario]
@@ -222,15 +229,6 @@ std::string base() {
          std::string(kSupport) + std::string(kMotion);
 }
 
-// doc with the first `from` replaced by `to`.
-std::string replaced(std::string doc, std::string_view from, std::string_view to) {
-  const auto pos = doc.find(from);
-  if (pos == std::string::npos)
-    throw std::logic_error("test bug: not in the document: " + std::string(from));
-  doc.replace(pos, from.size(), to);
-  return doc;
-}
-
 std::string edit(std::string_view from, std::string_view to) { return replaced(base(), from, to); }
 
 std::string repeated(std::string_view s, int n) {
@@ -280,24 +278,9 @@ std::string law_edit(std::string_view from, std::string_view to) {
   return base() + std::string(kCylinder) + replaced(std::string(kLaw), from, to);
 }
 
-// 1-based line of the first occurrence of `marker`.
-int line_of(std::string_view doc, std::string_view marker) {
-  const auto pos = doc.find(marker);
-  if (pos == std::string_view::npos)
-    throw std::logic_error("test bug: marker not found: " + std::string(marker));
-  return 1 + static_cast<int>(
-                 std::count(doc.begin(), doc.begin() + static_cast<std::ptrdiff_t>(pos), '\n'));
-}
-
-// The message of the InputError that parsing throws, or "" (with a test failure) if none.
+// The InputError that parsing throws (a test failure and an empty error if none).
 InputError parse_error(std::string_view doc, const std::string& file = "bad.toml") {
-  try {
-    parse_scenario(doc, file);
-  } catch (const InputError& e) {
-    return e;
-  }
-  ADD_FAILURE() << "no InputError for:\n" << doc;
-  return InputError({}, "", "");
+  return test::error_of([&] { parse_scenario(doc, file); }, doc);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -763,26 +746,9 @@ TEST(Parse, DocumentationImpactExampleIsValid) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// Invalid input: one case per rule. `line` is where the message must point: the offending value,
-// or for a missing key the table that should hold it.
+// Invalid input: one case per rule (test::BadInput: the line is that of the marker).
 
-struct BadCase {
-  std::string name;
-  std::string toml;
-  std::vector<std::string> expected;  // substrings of the message: key, value, what was expected
-  int line;
-};
-
-void PrintTo(const BadCase& c, std::ostream* os) { *os << c.name; }
-
-// Shorthand: the line is that of `marker` in the document.
-BadCase bad(std::string name, std::string toml, std::vector<std::string> expected,
-            std::string_view marker) {
-  const int line = line_of(toml, marker);
-  return {std::move(name), std::move(toml), std::move(expected), line};
-}
-
-std::vector<BadCase> bad_cases() {
+std::vector<BadInput> bad_cases() {
   const std::string no_stems = std::string(kSimulation) + std::string(kMaterial);
   return {
       // Document structure
@@ -1564,10 +1530,10 @@ std::vector<BadCase> bad_cases() {
   };
 }
 
-class BadScenario : public ::testing::TestWithParam<BadCase> {};
+class BadScenario : public ::testing::TestWithParam<BadInput> {};
 
 TEST_P(BadScenario, ReportsFileLineKeyAndValue) {
-  const BadCase& c = GetParam();
+  const BadInput& c = GetParam();
   const InputError e = parse_error(c.toml);
   const std::string message = e.what();
   EXPECT_EQ(e.where().file, "bad.toml");
@@ -1577,7 +1543,7 @@ TEST_P(BadScenario, ReportsFileLineKeyAndValue) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Parse, BadScenario, ::testing::ValuesIn(bad_cases()),
-                         [](const ::testing::TestParamInfo<BadCase>& param) {
+                         [](const ::testing::TestParamInfo<BadInput>& param) {
                            return param.param.name;
                          });
 
@@ -1586,19 +1552,8 @@ INSTANTIATE_TEST_SUITE_P(Parse, BadScenario, ::testing::ValuesIn(bad_cases()),
 
 class ScenarioFile : public ::testing::Test {
  protected:
-  void SetUp() override {
-    dir_ = std::filesystem::temp_directory_path() /
-           ("stemdem_test_parse_" +
-            std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
-    std::filesystem::create_directories(dir_);
-  }
-  void TearDown() override { std::filesystem::remove_all(dir_); }
-  std::string write(const std::string& name, std::string_view text) {
-    const auto path = (dir_ / name).string();
-    std::ofstream(path, std::ios::binary) << text;
-    return path;
-  }
-  std::filesystem::path dir_;
+  std::string write(const std::string& name, std::string_view text) { return dir_.write(name, text); }
+  TempDir dir_;
 };
 
 TEST_F(ScenarioFile, ReadsAFile) {
@@ -1622,7 +1577,7 @@ TEST_F(ScenarioFile, ErrorsNameThePathAndLine) {
 }
 
 TEST_F(ScenarioFile, MissingFileIsAnInputError) {
-  const std::string path = (dir_ / "nope.toml").string();
+  const std::string path = dir_.file("nope.toml");
   try {
     parse_scenario_file(path);
     ADD_FAILURE() << "no error";
@@ -1635,7 +1590,7 @@ TEST_F(ScenarioFile, MissingFileIsAnInputError) {
 
 TEST_F(ScenarioFile, DirectoryIsAnInputError) {
   try {
-    parse_scenario_file(dir_.string());
+    parse_scenario_file(dir_.path().string());
     ADD_FAILURE() << "no error";
   } catch (const InputError& e) {
     EXPECT_THAT(e.what(), HasSubstr("it is a directory"));

@@ -1,6 +1,7 @@
 #pragma once
-// Helpers shared by the tests: the seed of their random numbers, a temporary folder, whole files
-// as text, the examples of the source tree, and `stemdem` as a child process. Header-only because
+// Helpers shared by the tests: the seed of their random numbers, edited test documents and the
+// errors they must raise, a temporary folder, whole files as text, the examples of the source
+// tree, and `stemdem` as a child process. Header-only because
 // every test is one executable of one .cpp file (tests/CMakeLists.txt); STEMDEM_SOURCE_DIR and
 // STEMDEM_BINARY are defined for each of them there.
 #include <errno.h>  // errno and glibc's program_invocation_short_name
@@ -9,17 +10,23 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <charconv>
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iostream>
+#include <ostream>
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <vector>
+
+#include "core/error.hpp"
 
 namespace stemdem::test {
 
@@ -41,6 +48,56 @@ inline std::uint64_t test_seed(std::uint64_t fixed) {
   std::cout << "[ seed     ] " << seed << " (STEMDEM_TEST_SEED=" << seed << " to replay)\n";
   ::testing::Test::RecordProperty("seed", std::to_string(seed));
   return seed;
+}
+
+// --- Test documents and their errors --------------------------------------------------------
+
+// `text` with the first `from` replaced by `to`. A `from` that is not in the text is a bug of the
+// test: std::logic_error.
+inline std::string replaced(std::string_view text, std::string_view from, std::string_view to) {
+  std::string out(text);
+  const std::size_t at = out.find(from);
+  if (at == std::string::npos)
+    throw std::logic_error("test bug: not in the document: " + std::string(from));
+  return out.replace(at, from.size(), to);
+}
+
+// 1-based line of the first `marker` in `text` (std::logic_error if it is not there).
+inline int line_of(std::string_view text, std::string_view marker) {
+  const std::size_t at = text.find(marker);
+  if (at == std::string_view::npos)
+    throw std::logic_error("test bug: marker not found: " + std::string(marker));
+  return 1 + static_cast<int>(
+                 std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(at), '\n'));
+}
+
+// The InputError that `f` throws; a test failure (showing `input`) and an empty error if none.
+inline InputError error_of(const std::function<void()>& f, std::string_view input = {}) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e;
+  }
+  ADD_FAILURE() << "no InputError" << (input.empty() ? "" : " for:\n") << input;
+  return InputError({}, "", "");
+}
+
+// A bad input document and what its InputError must say: substrings of the message (key, value,
+// what was expected) and the line it points at (the offending value, or for a missing key the
+// table that should hold it). The parametrised tests of bad input are made of these.
+struct BadInput {
+  std::string name;
+  std::string toml;
+  std::vector<std::string> expected;
+  int line;
+};
+inline void PrintTo(const BadInput& c, std::ostream* os) { *os << c.name; }
+
+// The case whose error points at the line of `marker` in the document.
+inline BadInput bad(std::string name, std::string toml, std::vector<std::string> expected,
+                    std::string_view marker) {
+  const int line = line_of(toml, marker);
+  return {std::move(name), std::move(toml), std::move(expected), line};
 }
 
 // --- Files -----------------------------------------------------------------------------------
@@ -98,6 +155,15 @@ class TempDir {
   TempDir(const TempDir&) = delete;
   TempDir& operator=(const TempDir&) = delete;
   const std::filesystem::path& path() const { return path_; }
+  // The path of `name` in the folder.
+  std::string file(const std::string& name) const { return (path_ / name).string(); }
+  // Writes `text` into `name` (its folders made first); returns its path.
+  std::string write(const std::string& name, std::string_view text) const {
+    const std::filesystem::path file = path_ / name;
+    std::filesystem::create_directories(file.parent_path());
+    std::ofstream(file, std::ios::binary) << text;
+    return file.string();
+  }
 
  private:
   std::filesystem::path path_;
