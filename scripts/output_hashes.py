@@ -62,12 +62,14 @@ def normalised_stdout(text: str, out_dir: pathlib.Path) -> bytes:
 
 def cases(skip_calibration: bool):
     """(name, command arguments after the binary) of every example."""
+    # Paths relative to the checkout (the commands run in it): the outputs name the scenario or
+    # experiment file, and must be the same bytes in any clone.
     out = [("default", ["run"])]
     for f in sorted((ROOT / "examples").glob("*.toml")):
-        out.append((f.stem, ["run", str(f)]))
+        out.append((f.stem, ["run", f.relative_to(ROOT).as_posix()]))
     if not skip_calibration:
         for f in sorted((ROOT / "examples" / "calibration").glob("*.toml")):
-            out.append((f"calibration/{f.stem}", ["calibrate", str(f)]))
+            out.append((f"calibration/{f.stem}", ["calibrate", f.relative_to(ROOT).as_posix()]))
     return out
 
 

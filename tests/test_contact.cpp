@@ -22,7 +22,7 @@ namespace stemdem {
 namespace {
 
 TEST(ContactGeometry, ClosestPointsOfSegmentsMatchBruteForce) {
-  std::mt19937 rng(7);
+  std::mt19937 rng(static_cast<std::mt19937::result_type>(test::test_seed(7)));
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   auto random_point = [&] { return Vec3(u(rng), u(rng), u(rng)); };
   for (int k = 0; k < 200; ++k) {
@@ -49,7 +49,7 @@ TEST(ContactDetection, BroadPhaseFindsWhatAllPairsFind) {
   b.start = Vec3(0.5, -0.5, 0.05);
   b.end = Vec3(0.5, 0.5, 0.05);
   spec.stems.push_back(b);
-  std::mt19937 rng(3);
+  std::mt19937 rng(static_cast<std::mt19937::result_type>(test::test_seed(3)));
   std::uniform_real_distribution<double> u(0.0, 1.0);
   for (int k = 0; k < 60; ++k) {
     BodySpec ball;
@@ -104,13 +104,8 @@ TEST(ContactDetection, BroadPhaseFindsWhatAllPairsFind) {
 
 ScenarioSpec ball_at_stem(double speed) {
   ScenarioSpec spec = beam_scenario(validation_wood(), straight_stem("stem", 1.0, 0.08, 10), 0.01);
-  for (int node : {0, 10}) {
-    SupportSpec clamp;
-    clamp.node.stem = "stem";
-    clamp.node.node = node;
-    clamp.fixed = {Dof::X, Dof::Y, Dof::Z, Dof::RX, Dof::RY, Dof::RZ};
-    spec.supports.push_back(clamp);
-  }
+  for (int node : {0, 10})
+    spec.supports.push_back(fixed_dofs("stem", node, {Dof::X, Dof::Y, Dof::Z, Dof::RX, Dof::RY, Dof::RZ}));
   BodySpec ball;
   ball.name = "block";
   ball.shape = BodyShapeSpec::Sphere;

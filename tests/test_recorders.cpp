@@ -23,7 +23,6 @@ namespace {
 
 using test::breaking_bond;
 using test::clamped_beam;
-using test::node_of;
 
 // A 1 m x 8 cm cantilever of 20 segments under a constant tip force, probe at the tip.
 ScenarioSpec cantilever(double duration) {

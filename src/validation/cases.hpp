@@ -2,10 +2,12 @@
 // The validation suite: each case runs the simulator on a problem with an independent answer
 // (beam theory, the exact piecewise-linear bending law, conservation of energy) and reports the
 // relative error against a tolerance. `stemdem validate` prints them; the tests assert them.
+#include <array>
 #include <functional>
 #include <string>
 #include <vector>
 
+#include "core/names.hpp"
 #include "scenario/spec.hpp"
 
 namespace stemdem {
@@ -32,6 +34,17 @@ MaterialSpec validation_wood();
 StemSpec straight_stem(const std::string& name, double length, double diameter, int segments);
 // Scenario skeleton: one material, one stem, no gravity, the given duration.
 ScenarioSpec beam_scenario(const MaterialSpec& material, const StemSpec& stem, double duration);
+// Node `node` of stem `stem` (negative: counted from the end, -1 the last).
+NodeSelectorSpec node_of(const std::string& stem, int node);
+// A support of that node that blocks the `fixed` world DOFs.
+SupportSpec fixed_dofs(const std::string& stem, int node, std::vector<Dof> fixed);
+
+// Period [s] of an oscillation x sampled at times t: twice the mean time between its zero
+// crossings, each interpolated linearly between samples. A crossing counts only once the signal
+// has gone past +-threshold on the other side, so that the wiggles of higher modes near zero add
+// none. NaN with fewer than 3 crossings.
+double period_from_zero_crossings(const std::vector<double>& t, const std::vector<double>& x,
+                                  double threshold = 0.0);
 
 // Static tip deflection [m] of a cantilever (clamped at x = 0) under a tip force F.
 double cantilever_tip_deflection(int segments, double shear_modulus, double force);
@@ -39,6 +52,11 @@ double cantilever_tip_deflection(int segments, double shear_modulus, double forc
 double simply_supported_deflection(int segments, double force);
 
 enum class BeamSupport { Cantilever, SimplySupported };
+// Their names in the case names.
+inline constexpr std::array<NamedValue<BeamSupport>, 2> kBeamSupportNames = {{
+    {BeamSupport::Cantilever, "cantilever"},
+    {BeamSupport::SimplySupported, "simply supported"},
+}};
 // Frequency [Hz] of bending mode `mode` (1 or 2), measured from a free vibration started with the
 // mode's velocity shape, by zero crossings of the modal coordinate.
 double measured_bending_frequency(BeamSupport support, int mode, int segments);
