@@ -17,7 +17,7 @@ stemdem_module(physics SOURCES physics/trilinear.cpp physics/bond.cpp physics/mo
 file(READ ${CMAKE_SOURCE_DIR}/examples/drop_weight_impact.toml STEMDEM_DEFAULT_SCENARIO)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/examples/drop_weight_impact.toml)
 configure_file(scenario/default_scenario.cpp.in ${CMAKE_BINARY_DIR}/generated/default_scenario.cpp @ONLY)
-stemdem_module(scenario SOURCES scenario/toml_reader.cpp scenario/parse.cpp scenario/write.cpp scenario/compile.cpp ${CMAKE_BINARY_DIR}/generated/default_scenario.cpp
+stemdem_module(scenario SOURCES scenario/toml_reader.cpp scenario/parse.cpp scenario/rules.cpp scenario/write.cpp scenario/compile.cpp ${CMAKE_BINARY_DIR}/generated/default_scenario.cpp
   DEPS stemdem_physics tomlplusplus::tomlplusplus)
 stemdem_module(io SOURCES io/csv.cpp io/outputs.cpp io/checkpoint.cpp io/manifest.cpp io/vtk.cpp
   DEPS stemdem_scenario nlohmann_json::nlohmann_json)

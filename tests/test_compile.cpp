@@ -123,6 +123,156 @@ TEST(CompileMaterial, UnknownMaterialNameIsInputErrorNamingTheStemKey) {
   EXPECT_THAT(e.what(), HasSubstr("oak"));
 }
 
+// --- Rules on a spec built in code ---------------------------------------------------------
+// compile() checks the rules across keys and entries (scenario/rules.hpp) whatever made the
+// spec; one built in code has no file locations, so the messages name the key only. (The same
+// rules read from a file, with their lines: tests/test_parse.cpp, BrokenRule.)
+
+TEST(CompileRules, ElasticLimitAtModulusOfRuptureIsInputErrorNamingTheKey) {
+  MaterialSpec mat = validation_wood();
+  mat.elastic_limit = mat.modulus_of_rupture;
+  const InputError e = compile_error(beam(mat));
+  EXPECT_EQ(e.key(), "materials.wood.elastic_limit");
+  EXPECT_THAT(e.what(), HasSubstr("modulus_of_rupture (50000000) must be greater than "
+                                  "elastic_limit (50000000)"));
+  EXPECT_EQ(e.where().line, 0);
+}
+
+TEST(CompileRules, AlphaUnldNotAboveAlphaNlIsInputError) {
+  MaterialSpec mat = validation_wood();
+  mat.alpha_nl = 0.5;
+  mat.alpha_unld = 0.5;
+  const InputError e = compile_error(beam(mat));
+  EXPECT_EQ(e.key(), "materials.wood.alpha_unld");
+  EXPECT_THAT(e.what(), HasSubstr("alpha_unld (0.5) must be greater than alpha_nl (0.5)"));
+}
+
+TEST(CompileRules, BothOrNeitherElasticLimitIsInputError) {
+  MaterialSpec both = validation_wood();
+  both.elastic_limit_ratio = 0.6;
+  EXPECT_THAT(compile_error(beam(both)).what(),
+              HasSubstr("got both elastic_limit = 30000000 and elastic_limit_ratio = 0.6"));
+  MaterialSpec neither = validation_wood();
+  neither.elastic_limit.reset();
+  EXPECT_EQ(compile_error(beam(neither)).key(), "materials.wood.elastic_limit");
+}
+
+TEST(CompileRules, StemWithoutAxisDiameterOrSegmentsIsInputErrorNamingTheKey) {
+  ScenarioSpec no_end = beam();
+  no_end.stems[0].end.reset();
+  EXPECT_EQ(compile_error(no_end).key(), "stems[0].end");
+  ScenarioSpec no_length = beam();
+  no_length.stems[0].end.reset();
+  no_length.stems[0].direction = Vec3(1.0, 0.0, 0.0);
+  EXPECT_EQ(compile_error(no_length).key(), "stems[0].length");
+  ScenarioSpec no_top = beam();
+  no_top.stems[0].diameter.reset();
+  no_top.stems[0].base_diameter = 0.1;
+  EXPECT_EQ(compile_error(no_top).key(), "stems[0].top_diameter");
+  ScenarioSpec both = beam();
+  both.stems[0].segment_length = 0.1;
+  EXPECT_THAT(compile_error(both).what(),
+              HasSubstr("got both segments = 20 and segment_length = 0.1"));
+}
+
+TEST(CompileRules, StemNameUsedTwiceIsInputError) {
+  ScenarioSpec spec = beam();
+  spec.stems.push_back(spec.stems[0]);
+  const InputError e = compile_error(spec);
+  EXPECT_EQ(e.key(), "stems[1].name");
+  EXPECT_THAT(e.what(), HasSubstr("expected a stem name not used by an earlier stem"));
+}
+
+TEST(CompileRules, SelectorWithNeitherOrBothOfNodeAndAtIsInputError) {
+  ScenarioSpec neither = beam();
+  SupportSpec s;
+  s.node.stem = "beam";
+  s.fixed = {Dof::Z};
+  neither.supports.push_back(s);
+  EXPECT_EQ(compile_error(neither).key(), "supports[0].node");
+  ScenarioSpec both = neither;
+  both.supports[0].node.node = 0;
+  both.supports[0].node.at = 0.5;
+  const InputError e = compile_error(both);
+  EXPECT_THAT(e.what(), HasSubstr("got both node = 0 and at = 0.5, expected only one of them"));
+}
+
+TEST(CompileRules, UnknownStemOfASelectorIsInputErrorWithTheNearestName) {
+  ScenarioSpec spec = beam();
+  spec.loads.push_back(LoadSpec{});
+  spec.loads[0].node = node_of("bean", 0);
+  const InputError e = compile_error(spec);
+  EXPECT_EQ(e.key(), "loads[0].stem");
+  EXPECT_THAT(e.what(), HasSubstr("unknown stem \"bean\"; did you mean \"beam\"?"));
+}
+
+BodySpec free_sphere() {
+  BodySpec b;
+  b.name = "rock";
+  b.shape = BodyShapeSpec::Sphere;
+  b.material = "granite";
+  b.radius = 0.1;
+  b.motion = BodyMotionSpec::Free;
+  b.mass = 10.0;
+  return b;
+}
+
+TEST(CompileRules, FreeBodyNeedsExactlyOneOfMassAndDensity) {
+  ScenarioSpec both = beam();
+  both.bodies.push_back(free_sphere());
+  both.bodies[0].density = 2700.0;
+  EXPECT_THAT(compile_error(both).what(), HasSubstr("got both mass = 10 and density = 2700"));
+  ScenarioSpec neither = beam();
+  neither.bodies.push_back(free_sphere());
+  neither.bodies[0].mass.reset();
+  EXPECT_EQ(compile_error(neither).key(), "bodies[0].mass");
+}
+
+TEST(CompileRules, FreePlaneIsInputError) {
+  ScenarioSpec spec = beam();
+  BodySpec plane;
+  plane.name = "ground";
+  plane.shape = BodyShapeSpec::Plane;
+  plane.material = "soil";
+  plane.normal = Vec3::UnitZ();
+  plane.motion = BodyMotionSpec::Free;
+  plane.mass = 1.0;
+  spec.bodies.push_back(plane);
+  const InputError e = compile_error(spec);
+  EXPECT_EQ(e.key(), "bodies[0].motion");
+  EXPECT_THAT(e.what(), HasSubstr("a plane cannot move freely"));
+}
+
+TEST(CompileRules, ShapeAndLawKeysThatAreMissingAreInputErrors) {
+  ScenarioSpec no_radius = beam();
+  no_radius.bodies.push_back(free_sphere());
+  no_radius.bodies[0].radius.reset();
+  EXPECT_EQ(compile_error(no_radius).key(), "bodies[0].radius");
+  ScenarioSpec no_stiffness = beam();
+  no_stiffness.bodies.push_back(free_sphere());
+  ContactLawSpec law;
+  law.material_a = "granite";
+  law.material_b = "wood";
+  law.law = NormalLawSpec::Hysteretic;
+  law.stiffness = 1e7;
+  no_stiffness.contact_laws.push_back(law);
+  EXPECT_EQ(compile_error(no_stiffness).key(), "contact_laws[0].unloading_stiffness");
+  no_stiffness.contact_laws[0].unloading_stiffness = 1e7;
+  EXPECT_THAT(compile_error(no_stiffness).what(),
+              HasSubstr("got 10000000, expected a number > stiffness (10000000) [N/m]"));
+}
+
+TEST(CompileRules, ProbeOfAnUnknownBodyIsInputError) {
+  ScenarioSpec spec = beam();
+  spec.bodies.push_back(free_sphere());
+  ProbeSpec probe;
+  probe.body = "rok";
+  spec.output.probe = probe;
+  const InputError e = compile_error(spec);
+  EXPECT_EQ(e.key(), "output.probe.body");
+  EXPECT_THAT(e.what(), HasSubstr("unknown body \"rok\"; did you mean \"rock\"?"));
+}
+
 // --- Geometry and masses --------------------------------------------------------------------
 
 TEST(CompileGeometry, TaperedStemHasLinearlyVaryingNodeRadii) {

@@ -2,9 +2,14 @@
 // validation rule produces a message that names the file, line, key and value.
 #include "scenario/parse.hpp"
 
+#include "scenario/compile.hpp"
+#include "scenario/keys.hpp"
+
+#include <fmt/format.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <ostream>
@@ -510,24 +515,28 @@ TEST(Parse, FixedGroupsExpandAndDeduplicate) {
             (std::vector<Dof>{Dof::X, Dof::Y, Dof::Z, Dof::RZ}));
 }
 
+// The node count is compile()'s (the parser does not re-derive the discretisation): the first
+// and last nodes by index, and the node count that segment_length gives.
 TEST(Parse, NodeIndexLimitsAreInclusive) {
-  EXPECT_EQ(*parse_scenario(edit("node = 0", "node = 20"), "x.toml").supports[0].node.node, 20);
-  EXPECT_EQ(*parse_scenario(edit("node = 0", "node = -21"), "x.toml").supports[0].node.node, -21);
+  auto supported_node = [](const std::string& doc) {
+    const CompiledScenario sc = compile(parse_scenario(doc, "x.toml"));
+    return sc.model.constrained_nodes.at(0).node;
+  };
+  EXPECT_EQ(supported_node(edit("node = 0", "node = 20")), 20);
+  EXPECT_EQ(supported_node(edit("node = 0", "node = -21")), 0);
   // 1 / 0.3 = 3.33 rounds to 3 segments: nodes 0..3.
   const std::string three = edit("segments = 20", "segment_length = 0.3");
-  EXPECT_EQ(*parse_scenario(three.substr(0, three.find("[[supports]]")) +
-                                "[[supports]]\nstem = \"stem\"\nnode = 3\nfixed = [\"x\"]\n",
-                            "x.toml")
-                 .supports[0]
-                 .node.node,
+  const std::string stem_only = three.substr(0, three.find("[[supports]]"));
+  EXPECT_EQ(supported_node(stem_only + "[[supports]]\nstem = \"stem\"\nnode = 3\nfixed = [\"x\"]\n"),
             3);
+  EXPECT_THROW(
+      compile(parse_scenario(
+          stem_only + "[[supports]]\nstem = \"stem\"\nnode = 4\nfixed = [\"x\"]\n", "x.toml")),
+      InputError);
   // A segment_length longer than the stem still gives one segment.
   const std::string one = edit("segments = 20", "segment_length = 5");
-  EXPECT_EQ(*parse_scenario(one.substr(0, one.find("[[supports]]")) +
-                                "[[supports]]\nstem = \"stem\"\nnode = 1\nfixed = [\"x\"]\n",
-                            "x.toml")
-                 .supports[0]
-                 .node.node,
+  EXPECT_EQ(supported_node(one.substr(0, one.find("[[supports]]")) +
+                           "[[supports]]\nstem = \"stem\"\nnode = 1\nfixed = [\"x\"]\n"),
             1);
 }
 
@@ -562,6 +571,53 @@ TEST(Parse, DocumentationExampleIsValid) {
   EXPECT_EQ(s.stems.size(), 1U);
   EXPECT_EQ(s.supports.size(), 2U);
   EXPECT_TRUE(s.output.probe);
+}
+
+// The first cells of the table rows of a section of docs/scenario.md: from its heading to the
+// next heading.
+std::vector<std::string> documented_keys(const std::string& doc, std::string_view heading) {
+  std::vector<std::string> cells;
+  const auto begin = doc.find(fmt::format("\n{}\n", heading));
+  if (begin == std::string::npos) {
+    ADD_FAILURE() << "no heading " << heading;
+    return cells;
+  }
+  std::istringstream lines(doc.substr(begin + heading.size() + 2));
+  for (std::string line; std::getline(lines, line) && line.rfind("#", 0) != 0;) {
+    if (line.rfind("| ", 0) == 0) cells.push_back(line.substr(0, line.find('|', 1)));
+  }
+  return cells;
+}
+
+// The key tables (scenario/keys.hpp) that drive the reader and the writer are documented: each
+// key has a row in the table of its section.
+TEST(Parse, EveryKeyOfTheKeyTablesIsDocumented) {
+  const std::string path = std::string(STEMDEM_SOURCE_DIR) + "/docs/scenario.md";
+  std::ifstream in(path);
+  ASSERT_TRUE(in) << path;
+  std::stringstream text;
+  text << in.rdbuf();
+  const std::string doc = text.str();
+  auto expect_documented = [&](std::string_view heading, const auto& rows) {
+    const std::vector<std::string> cells = documented_keys(doc, heading);
+    for (const auto& row : rows) {
+      const std::string key = fmt::format("`{}`", row.name);
+      EXPECT_TRUE(std::any_of(cells.begin(), cells.end(),
+                              [&](const std::string& cell) { return cell.find(key) != std::string::npos; }))
+          << key << " under " << heading;
+    }
+  };
+  expect_documented("## `[simulation]`", kSimulationKeys);
+  expect_documented("## `[materials.NAME]`", kMaterialKeys);
+  expect_documented("### `[materials.NAME.damping]`", kDampingKeys);
+  expect_documented("## `[[stems]]`", kStemKeys);
+  expect_documented("## `[[supports]]`", kSupportKeys);
+  expect_documented("## `[[loads]]`", kLoadKeys);
+  expect_documented("## `[[initial_velocities]]`", kInitialVelocityKeys);
+  expect_documented("## `[[bodies]]`", kBodyKeys);
+  expect_documented("## `[[contact_laws]]`", kContactLawKeys);
+  expect_documented("## `[output]`", kOutputKeys);
+  expect_documented("### `probe`", kProbeKeys);
 }
 
 TEST(Parse, BodiesAndContactLawsRoundTrip) {
@@ -882,29 +938,6 @@ std::vector<BadCase> bad_cases() {
           {"materials.spruce.alpha_nl", "alpha_nl = 1 must be < 1"}, "alpha_nl"),
       bad("AlphaNlNegative", edit("elastic_limit = 30e6", "elastic_limit = 30e6\nalpha_nl = -0.1"),
           {"materials.spruce.alpha_nl", "alpha_nl = -0.1 must be >= 0"}, "alpha_nl"),
-      bad("AlphaUnldNotAboveAlphaNl",
-          edit("elastic_limit = 30e6", "elastic_limit = 30e6\nalpha_nl = 0.25\nalpha_unld = 0.2"),
-          {"key 'materials.spruce.alpha_unld'",
-           "alpha_unld (0.2) must be greater than alpha_nl (0.25)"},
-          "alpha_unld"),
-      bad("MorBelowElasticLimit",
-          edit("modulus_of_rupture = 50e6\nelastic_limit = 30e6",
-               "modulus_of_rupture = 40e6\nelastic_limit = 45e6"),
-          {"key 'materials.spruce.elastic_limit'",
-           "modulus_of_rupture (40000000) must be greater than elastic_limit (45000000)"},
-          "elastic_limit"),
-      bad("MorEqualsElasticLimit", edit("elastic_limit = 30e6", "elastic_limit = 50e6"),
-          {"modulus_of_rupture (50000000) must be greater than elastic_limit (50000000)"},
-          "elastic_limit"),
-      bad("BothElasticLimits",
-          edit("elastic_limit = 30e6", "elastic_limit = 30e6\nelastic_limit_ratio = 0.6"),
-          {"key 'materials.spruce.elastic_limit_ratio'",
-           "got both elastic_limit = 30000000 and elastic_limit_ratio = 0.6"},
-          "elastic_limit_ratio"),
-      bad("NoElasticLimit", edit("elastic_limit = 30e6\n", ""),
-          {"key 'materials.spruce.elastic_limit'",
-           "missing required key 'elastic_limit' or 'elastic_limit_ratio'"},
-          "[materials.spruce]"),
       bad("ElasticLimitRatioOne", edit("elastic_limit = 30e6", "elastic_limit_ratio = 1"),
           {"materials.spruce.elastic_limit_ratio", "got 1, expected a number in (0, 1)"},
           "elastic_limit_ratio"),
@@ -958,93 +991,30 @@ std::vector<BadCase> bad_cases() {
           {"key 'stems[0].name'", "missing required key 'name'"}, "[[stems]]"),
       bad("EmptyStemName", edit("name = \"stem\"", "name = \"\""),
           {"key 'stems[0].name'", "got an empty string"}, "name ="),
-      bad("DuplicateStemName",
-          edit("[[supports]]",
-               "[[stems]]\nname = \"stem\" # again\nmaterial = \"spruce\"\nstart = [0, 0, 0]\n"
-               "end = [0, 1, 0]\ndiameter = 0.1\nsegments = 2\n\n[[supports]]"),
-          {"key 'stems[1].name'", "got \"stem\", expected a stem name not used by an earlier stem"},
-          "# again"),
-      bad("UnknownMaterialSuggested", edit("material = \"spruce\"", "material = \"sprce\""),
-          {"key 'stems[0].material'", "unknown material \"sprce\"; did you mean \"spruce\"?"},
-          "material ="),
-      bad("UnknownMaterialListed", edit("material = \"spruce\"", "material = \"birch\""),
-          {"key 'stems[0].material'", "unknown material \"birch\"; defined: \"spruce\""},
-          "material ="),
       bad("MaterialNotString", edit("material = \"spruce\"", "material = 5"),
           {"key 'stems[0].material'", "got 5, expected a string"}, "material ="),
       bad("MissingStart", edit("start = [0, 0, 0]\n", ""),
           {"key 'stems[0].start'", "missing required key 'start' [m]"}, "[[stems]]"),
-      bad("EndAndDirection", edit("end = [1, 0, 0]", "end = [1, 0, 0]\ndirection = [1, 0, 0]"),
-          {"key 'stems[0].direction'", "got both end = [1, 0, 0] and direction = [1, 0, 0]"},
-          "direction"),
-      bad("EndAndLength", edit("end = [1, 0, 0]", "length = 1\nend = [1, 0, 0]"),
-          {"key 'stems[0].end'", "got both end = [1, 0, 0] and length = 1"}, "end ="),
-      bad("NoEnd", edit("end = [1, 0, 0]\n", ""),
-          {"key 'stems[0].end'", "missing required key 'end' [m] (or 'direction' and 'length')"},
-          "[[stems]]"),
-      bad("DirectionWithoutLength", edit("end = [1, 0, 0]", "direction = [1, 0, 0]"),
-          {"key 'stems[0].length'", "missing required key 'length' [m]"}, "[[stems]]"),
-      bad("LengthWithoutDirection", edit("end = [1, 0, 0]", "length = 1"),
-          {"key 'stems[0].direction'", "missing required key 'direction'"}, "[[stems]]"),
       bad("ZeroDirection", edit("end = [1, 0, 0]", "direction = [0, 0, 0]\nlength = 1"),
           {"key 'stems[0].direction'", "got [0, 0, 0], expected a non-zero vector"}, "direction"),
       bad("NegativeLength", edit("end = [1, 0, 0]", "direction = [1, 0, 0]\nlength = -1"),
           {"key 'stems[0].length'", "got -1, expected a number > 0 [m]"}, "length"),
-      bad("EndEqualsStart", edit("end = [1, 0, 0]", "end = [0, 0, 0]"),
-          {"key 'stems[0].end'", "got [0, 0, 0] equal to start", "zero length"}, "end ="),
-      bad("DiameterAndTaper", edit("diameter = 0.08", "diameter = 0.08\nbase_diameter = 0.09"),
-          {"key 'stems[0].base_diameter'", "got both diameter = 0.08 and base_diameter = 0.09"},
-          "base_diameter"),
-      bad("BaseWithoutTop", edit("diameter = 0.08", "base_diameter = 0.09"),
-          {"key 'stems[0].top_diameter'", "missing required key 'top_diameter' [m]"}, "[[stems]]"),
-      bad("TopWithoutBase", edit("diameter = 0.08", "top_diameter = 0.07"),
-          {"key 'stems[0].base_diameter'", "missing required key 'base_diameter' [m]"},
-          "[[stems]]"),
-      bad("NoDiameter", edit("diameter = 0.08\n", ""),
-          {"key 'stems[0].diameter'", "missing required key 'diameter' [m]"}, "[[stems]]"),
       bad("NegativeTopDiameter",
           edit("diameter = 0.08", "base_diameter = 0.09\ntop_diameter = -0.07"),
           {"key 'stems[0].top_diameter'", "got -0.07, expected a number > 0 [m]"}, "top_diameter"),
-      bad("SegmentsAndSegmentLength", edit("segments = 20", "segments = 20\nsegment_length = 0.05"),
-          {"key 'stems[0].segment_length'", "got both segments = 20 and segment_length = 0.05"},
-          "segment_length"),
-      bad("NoSegments", edit("segments = 20\n", ""),
-          {"key 'stems[0].segments'", "missing required key 'segments' or 'segment_length'"},
-          "[[stems]]"),
       bad("ZeroSegments", edit("segments = 20", "segments = 0"),
-          {"key 'stems[0].segments'", "got 0, expected an integer >= 1"}, "segments"),
+          {"key 'stems[0].segments'", "got 0, expected an integer in [1, 10000000]"}, "segments"),
       bad("FractionalSegments", edit("segments = 20", "segments = 2.5"),
           {"key 'stems[0].segments'", "got 2.5, expected an integer"}, "segments"),
       bad("HugeSegments", edit("segments = 20", "segments = 10000000000"),
-          {"key 'stems[0].segments'", "got 10000000000, expected at most 2147483647 segments"},
+          {"key 'stems[0].segments'", "got 10000000000, expected an integer in [1, 10000000]"},
           "segments"),
       bad("ZeroSegmentLength", edit("segments = 20", "segment_length = 0"),
           {"key 'stems[0].segment_length'", "got 0, expected a number > 0 [m]"}, "segment_length"),
 
       // [[supports]]
-      bad("UnknownStemSuggested",
-          edit("[[supports]]\nstem = \"stem\"", "[[supports]]\nstem = \"stme\""),
-          {"key 'supports[0].stem'", "unknown stem \"stme\"; did you mean \"stem\"?"}, "\"stme\""),
-      bad("UnknownStemListed",
-          edit("[[supports]]\nstem = \"stem\"", "[[supports]]\nstem = \"trunk2000\""),
-          {"key 'supports[0].stem'", "unknown stem \"trunk2000\"; defined: \"stem\""},
-          "\"trunk2000\""),
       bad("SupportWithoutStem", edit("[[supports]]\nstem = \"stem\"\n", "[[supports]]\n"),
           {"key 'supports[0].stem'", "missing required key 'stem'"}, "[[supports]]"),
-      bad("NodeAndAt", edit("node = 0", "node = 0\nat = 0.5"),
-          {"key 'supports[0].at'", "got both node = 0 and at = 0.5, expected only one of them"},
-          "at = 0.5"),
-      bad("NeitherNodeNorAt", edit("node = 0\n", ""),
-          {"key 'supports[0].node'", "missing required key 'node' or 'at'"}, "[[supports]]"),
-      bad("NodeIndexTooLarge", edit("node = 0", "node = 21"),
-          {"key 'supports[0].node'", "got 21, expected an integer in [-21, 20]", "20 segments"},
-          "node = 21"),
-      bad("NodeIndexTooNegative", edit("node = 0", "node = -22"),
-          {"key 'supports[0].node'", "got -22, expected an integer in [-21, 20]"}, "node = -22"),
-      bad("NodeIndexWithSegmentLength",
-          replaced(edit("segments = 20", "segment_length = 0.1"), "node = 0", "node = 11"),
-          {"key 'supports[0].node'", "got 11, expected an integer in [-11, 10]", "10 segments"},
-          "node = 11"),
       bad("NodeIndexFractional", edit("node = 0", "node = 0.5"),
           {"key 'supports[0].node'", "got 0.5, expected an integer", "use 'at'"}, "node = 0.5"),
       bad("AtAboveOne", edit("node = 0", "at = 1.5"),
@@ -1085,14 +1055,6 @@ std::vector<BadCase> bad_cases() {
           {"key 'motions[0].dof'", "got \"all\", expected one of"}, "dof"),
       bad("DofNotString", edit("dof = \"z\"", "dof = 2"),
           {"key 'motions[0].dof'", "got 2, expected a degree of freedom name"}, "dof"),
-      bad("DisplacementAndVelocity",
-          edit("displacement = {", "velocity = { times = [0], values = [1] }\ndisplacement = {"),
-          {"key 'motions[0].displacement'", "got both displacement = {...} and velocity = {...}"},
-          "displacement"),
-      bad("NoDisplacementNorVelocity",
-          edit("displacement = { times = [0, 0.1], values = [0, -0.01] }\n", ""),
-          {"key 'motions[0].displacement'", "missing required key 'displacement' or 'velocity'"},
-          "[[motions]]"),
       bad("EqualTimes",
           edit("times = [0, 0.1], values = [0, -0.01]",
                "times = [0, 0.1, 0.1], values = [0, 1, 2]"),
@@ -1143,21 +1105,10 @@ std::vector<BadCase> bad_cases() {
           {"key 'loads[0].forse'", "did you mean 'force'?"}, "forse"),
 
       // [[initial_velocities]]
-      bad("InitialVelocityUnknownStem",
-          appended("[[initial_velocities]]\nstem = \"stm\"\nvelocity = [0, 0, 1]\n"),
-          {"key 'initial_velocities[0].stem'", "unknown stem \"stm\"; did you mean \"stem\"?"},
-          "\"stm\""),
-      bad("InitialVelocityNodeAndAt",
-          appended("[[initial_velocities]]\nstem = \"stem\"\nnode = 1\nat = 0\n"),
-          {"key 'initial_velocities[0].at'", "got both node = 1 and at = 0"}, "at = 0\n"),
       bad("InitialVelocityNotVector",
           appended("[[initial_velocities]]\nstem = \"stem\"\nvelocity = 1\n"),
           {"key 'initial_velocities[0].velocity'", "got 1, expected an array of 3 numbers [m/s]"},
           "velocity = 1"),
-      bad("InitialVelocityNodeOutOfRange",
-          appended("[[initial_velocities]]\nstem = \"stem\"\nnode = 100\n"),
-          {"key 'initial_velocities[0].node'", "got 100, expected an integer in [-21, 20]"},
-          "node = 100"),
 
       // [output]
       bad("HistoryIntervalZero", appended("[output]\nhistory_interval = 0\n"),
@@ -1182,10 +1133,6 @@ std::vector<BadCase> bad_cases() {
       bad("ProbeZeroDirection",
           appended("[output]\nprobe = { stem = \"stem\", at = 0.5, direction = [0, 0, 0] }\n"),
           {"key 'output.probe.direction'", "got [0, 0, 0], expected a non-zero vector"}, "probe"),
-      bad("ProbeWithoutStem", appended("[output]\n\nprobe = { at = 0.5 }\n"),
-          {"key 'output.probe.stem'", "missing required key 'stem'"}, "probe"),
-      bad("ProbeNodeOutOfRange", appended("[output]\nprobe = { stem = \"stem\", node = 21 }\n"),
-          {"key 'output.probe.node'", "got 21, expected an integer in [-21, 20]"}, "probe"),
       bad("ProbeNotTable", appended("[output]\nprobe = \"stem\"\n"),
           {"key 'output.probe'", "got a string \"stem\", expected a table"}, "probe"),
       bad("UnknownOutputKey", appended("[output]\nhistory_intervall = 1\n"),
@@ -1220,13 +1167,6 @@ std::vector<BadCase> bad_cases() {
       bad("BodyEmptyName", sphere_edit("name = \"rock\"", "name = \"\""),
           {"key 'bodies[0].name'", "got an empty string, expected a non-empty body name"},
           "name = \"\""),
-      bad("BodyDuplicateName", body_edit("name = \"ground\"", "name = \"rock\""),
-          {"key 'bodies[1].name'", "got \"rock\", expected a body name not used by an earlier body"},
-          "name = \"rock\"\nshape = \"plane\""),
-      bad("BodyNamedLikeAStem", sphere_edit("name = \"rock\"", "name = \"stem\""),
-          {"key 'bodies[0].name'",
-           "got \"stem\", expected a body name different from the stem names"},
-          "name = \"stem\"\nshape"),
       bad("BodyShapeSuggested", sphere_edit("shape = \"sphere\"", "shape = \"sphre\""),
           {"key 'bodies[0].shape'",
            "got \"sphre\", expected one of \"sphere\", \"plane\", \"cylinder\"; did you mean "
@@ -1267,28 +1207,12 @@ std::vector<BadCase> bad_cases() {
       bad("FirstMisplacedKeyReported",
           plane_edit("normal = [0, 0, 1]", "length = 2\nnormal = [0, 0, 1]\nradius = 1"),
           {"key 'bodies[0].length'"}, "length"),
-      bad("PlaneMissingNormal", plane_edit("normal = [0, 0, 1]\n", ""),
-          {"key 'bodies[0].normal'",
-           "missing required key 'normal' for a plane, expected a non-zero array of 3 numbers"},
-          "[[bodies]]"),
       bad("PlaneZeroNormal", plane_edit("normal = [0, 0, 1]", "normal = [0, 0, 0]"),
           {"key 'bodies[0].normal'", "got [0, 0, 0], expected a non-zero vector"}, "normal"),
-      bad("SphereMissingRadius", sphere_edit("radius = 0.1\n", ""),
-          {"key 'bodies[0].radius'", "missing required key 'radius' [m] for a sphere, expected a "
-                                     "number > 0"},
-          "[[bodies]]"),
       bad("SphereNegativeRadius", sphere_edit("radius = 0.1", "radius = -0.1"),
           {"key 'bodies[0].radius'", "got -0.1, expected a number > 0 [m]"}, "radius"),
-      bad("CylinderMissingRadius", cylinder_edit("radius = 0.05\n", ""),
-          {"key 'bodies[0].radius'", "missing required key 'radius' [m] for a cylinder"},
-          "[[bodies]]"),
-      bad("CylinderMissingAxis", cylinder_edit("axis = [0, 1, 0]\n", ""),
-          {"key 'bodies[0].axis'", "missing required key 'axis' for a cylinder"}, "[[bodies]]"),
       bad("CylinderZeroAxis", cylinder_edit("axis = [0, 1, 0]", "axis = [0, 0, 0]"),
           {"key 'bodies[0].axis'", "got [0, 0, 0], expected a non-zero vector"}, "axis"),
-      bad("CylinderMissingLength", cylinder_edit("length = 0.2\n", ""),
-          {"key 'bodies[0].length'", "missing required key 'length' [m] for a cylinder"},
-          "[[bodies]]"),
       bad("CylinderLengthZero", cylinder_edit("length = 0.2", "length = 0"),
           {"key 'bodies[0].length'", "got 0, expected a number > 0 [m]"}, "length"),
       bad("BodyMotionSuggested", sphere_edit("motion = \"free\"", "motion = \"fre\""),
@@ -1298,17 +1222,6 @@ std::vector<BadCase> bad_cases() {
           "motion = "),
       bad("BodyMotionNotString", sphere_edit("motion = \"free\"", "motion = true"),
           {"key 'bodies[0].motion'", "got a boolean true, expected one of \"free\""}, "motion = "),
-      bad("FreePlane", plane_edit("normal = [0, 0, 1]", "normal = [0, 0, 1]\nmotion = \"free\""),
-          {"key 'bodies[0].motion'",
-           "got \"free\", expected \"fixed\" or \"prescribed\" for a plane (a plane cannot move "
-           "freely"},
-          "motion = "),
-      bad("MassAndDensity", sphere_edit("density = 2700", "density = 2700\nmass = 10"),
-          {"key 'bodies[0].mass'", "got both mass = 10 and density = 2700, expected only one"},
-          "mass"),
-      bad("FreeBodyWithoutMass", sphere_edit("density = 2700\n", ""),
-          {"key 'bodies[0].mass'", "missing required key 'mass' or 'density': a free body needs"},
-          "[[bodies]]"),
       bad("MassZero", sphere_edit("density = 2700", "mass = 0"),
           {"key 'bodies[0].mass'", "got 0, expected a number > 0 [kg]"}, "mass"),
       bad("DensityNegative", sphere_edit("density = 2700", "density = -1"),
@@ -1369,12 +1282,6 @@ std::vector<BadCase> bad_cases() {
           plane_edit("normal = [0, 0, 1]",
                      "normal = [0, 0, 1]\nvelocity_y = { times = [0], values = [1] }"),
           {"key 'bodies[0].velocity_y'", "(motion = \"fixed\" is the default)"}, "velocity_y"),
-      bad("PrescribedWithoutHistory",
-          cylinder_edit("velocity_z = { times = [0, 0.1], values = [0, -0.02] }\n", ""),
-          {"key 'bodies[0].velocity_x'",
-           "missing required key 'velocity_x', 'velocity_y' or 'velocity_z': a \"prescribed\" "
-           "body needs at least one velocity history [m/s]"},
-          "[[bodies]]"),
       bad("PrescribedHistoryDecreasing",
           cylinder_edit("times = [0, 0.1]", "times = [0.1, 0]"),
           {"key 'bodies[0].velocity_z.times[1]'", "got 0 after 0.1, expected strictly increasing"},
@@ -1418,33 +1325,6 @@ std::vector<BadCase> bad_cases() {
           {"key 'contact_laws[0].materials[0]'",
            "got an empty string, expected a non-empty contact material name"},
           "materials = ["),
-      bad("LawMaterialsUnused", law_edit("[\"steel\", \"spruce\"]", "[\"stel\", \"sprce\"]"),
-          {"key 'contact_laws[0].materials[0]'",
-           "no stem or body uses material \"stel\" or \"sprce\", so this law would never apply; "
-           "the materials in use are \"spruce\", \"steel\" (a stem's is its [materials] name, a "
-           "body's its 'material'); did you mean \"steel\"?"},
-          "materials = ["),
-      bad("LawMaterialsUnusedSecondSuggested",
-          law_edit("[\"steel\", \"spruce\"]", "[\"rubber\", \"spruse\"]"),
-          {"key 'contact_laws[0].materials[1]'", "did you mean \"spruce\"?"}, "materials = ["),
-      bad("LawMaterialsUnusedNoSuggestion",
-          law_edit("[\"steel\", \"spruce\"]", "[\"granite\", \"granite\"]"),
-          {"key 'contact_laws[0].materials'", "no stem or body uses material \"granite\", so",
-           "the materials in use are \"spruce\", \"steel\""},
-          "materials = ["),
-      bad("DuplicateLawPairReversed",
-          with_bodies() + "[[contact_laws]]\nmaterials = [\"spruce\", \"steel\"]\nlaw = "
-                          "\"hertz\"\neffective_modulus = 1e9\n",
-          {"key 'contact_laws[1].materials'",
-           "got [\"spruce\", \"steel\"], expected a pair of materials without a law yet: the law "
-           "at line " +
-               std::to_string(line_of(with_bodies(), "[[contact_laws]]")) +
-               " is already between \"spruce\" and \"steel\" (the order does not matter)"},
-          "materials = [\"spruce\""),
-      bad("DuplicateLawPairSameMaterial",
-          law_edit("[\"steel\", \"spruce\"]", "[\"steel\", \"steel\"]") +
-              "[[contact_laws]]\nmaterials = [ \"steel\", \"steel\" ]\nlaw = \"linear\"\n",
-          {"key 'contact_laws[1].materials'", "without a law yet"}, "[ \"steel\""),
       bad("LawSuggested", law_edit("law = \"linear\"", "law = \"lineer\""),
           {"key 'contact_laws[0].law'",
            "got \"lineer\", expected one of \"linear\", \"hertz\", \"hysteretic\"; did you mean "
@@ -1452,11 +1332,6 @@ std::vector<BadCase> bad_cases() {
           "lineer"),
       bad("LawMissing", law_edit("law = \"linear\"\n", ""),
           {"key 'contact_laws[0].law'", "missing required key 'law', expected one of \"linear\""},
-          "[[contact_laws]]"),
-      bad("LinearMissingStiffness", law_edit("stiffness = 1e7\n", ""),
-          {"key 'contact_laws[0].stiffness'",
-           "missing required key 'stiffness' [N/m], expected a number > 0 (the stiffness) for a "
-           "\"linear\" law"},
           "[[contact_laws]]"),
       bad("LinearStiffnessZero", law_edit("stiffness = 1e7", "stiffness = 0"),
           {"key 'contact_laws[0].stiffness'", "got 0, expected a number > 0 [N/m]"}, "stiffness"),
@@ -1475,30 +1350,10 @@ std::vector<BadCase> bad_cases() {
           {"key 'contact_laws[0].stiffness'", "got 10000000, expected no 'stiffness' for a "
                                               "\"hertz\" law"},
           "stiffness"),
-      bad("HertzMissingModulus", law_edit("law = \"linear\"\nstiffness = 1e7", "law = \"hertz\""),
-          {"key 'contact_laws[0].effective_modulus'",
-           "missing required key 'effective_modulus' [Pa], expected a number > 0"},
-          "[[contact_laws]]"),
       bad("HertzModulusNegative",
           law_edit("law = \"linear\"\nstiffness = 1e7", "law = \"hertz\"\neffective_modulus = -1"),
           {"key 'contact_laws[0].effective_modulus'", "got -1, expected a number > 0 [Pa]"},
           "effective_modulus"),
-      bad("HystereticMissingUnloading", law_edit("law = \"linear\"", "law = \"hysteretic\""),
-          {"key 'contact_laws[0].unloading_stiffness'",
-           "missing required key 'unloading_stiffness' [N/m]"},
-          "[[contact_laws]]"),
-      bad("HystereticUnloadingEqual",
-          law_edit("law = \"linear\"\nstiffness = 1e7",
-                   "law = \"hysteretic\"\nstiffness = 1e7\nunloading_stiffness = 1e7"),
-          {"key 'contact_laws[0].unloading_stiffness'",
-           "got 10000000, expected a number > stiffness (10000000) [N/m]"},
-          "unloading_stiffness"),
-      bad("HystereticUnloadingLower",
-          law_edit("law = \"linear\"\nstiffness = 1e7",
-                   "law = \"hysteretic\"\nunloading_stiffness = 5e6\nstiffness = 1e7"),
-          {"key 'contact_laws[0].unloading_stiffness'",
-           "got 5000000, expected a number > stiffness (10000000) [N/m]"},
-          "unloading_stiffness"),
       bad("RestitutionOnHysteretic",
           law_edit("law = \"linear\"",
                    "law = \"hysteretic\"\nunloading_stiffness = 3e7\nrestitution = 0.5"),
@@ -1530,31 +1385,8 @@ std::vector<BadCase> bad_cases() {
           "stiffness = inf"),
 
       // [output] probe on a body
-      bad("ProbeBodyAndStem",
-          with_bodies() + "[output]\nprobe = { body = \"nose\", stem = \"stem\", at = 0.5 }\n",
-          {"key 'output.probe.stem'",
-           "got both body = \"nose\" and stem = \"stem\", expected only one of them: the probe is "
-           "either a body ('body') or a node ('stem' with 'node' or 'at')"},
-          "probe"),
-      bad("ProbeNodeAndBody",
-          with_bodies() + "[output.probe]\nnode = 1\nbody = \"nose\"\n",
-          {"key 'output.probe.body'", "got both body = \"nose\" and node = 1"}, "body ="),
-      bad("ProbeUnknownBody", with_bodies() + "[output]\nprobe = { body = \"nos\" }\n",
-          {"key 'output.probe.body'", "unknown body \"nos\"; did you mean \"nose\"?"}, "probe"),
-      bad("ProbeUnknownBodyListsDefined", with_bodies() + "[output]\nprobe = { body = \"xyz\" }\n",
-          {"key 'output.probe.body'", "unknown body \"xyz\"; defined: \"rock\", \"ground\", \"nose\""},
-          "probe"),
-      bad("ProbeBodyWithoutBodies", appended("[output]\nprobe = { body = \"nose\" }\n"),
-          {"key 'output.probe.body'", "unknown body \"nose\"; no [[bodies]] are defined"}, "probe"),
-      bad("ProbeBodyIsAStem", with_bodies() + "[output]\nprobe = { body = \"stem\" }\n",
-          {"key 'output.probe.body'", "unknown body \"stem\""}, "probe"),
       bad("ProbeBodyNotString", with_bodies() + "[output]\nprobe = { body = 1 }\n",
           {"key 'output.probe.body'", "got 1, expected a string (the body name)"}, "probe"),
-      bad("ProbeNeitherBodyNorStem",
-          with_bodies() + "[output]\nprobe = { direction = [0, 0, 1] }\n",
-          {"key 'output.probe.stem'",
-           "missing required key 'stem' (with 'node' or 'at') or 'body'"},
-          "probe"),
       bad("ProbeBodyZeroDirection",
           with_bodies() + "[output]\nprobe = { body = \"nose\", direction = [0, 0, 0] }\n",
           {"key 'output.probe.direction'", "expected a non-zero vector"}, "probe"),
@@ -1577,6 +1409,300 @@ TEST_P(BadScenario, ReportsFileLineKeyAndValue) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Parse, BadScenario, ::testing::ValuesIn(bad_cases()),
+                         [](const ::testing::TestParamInfo<BadCase>& param) {
+                           return param.param.name;
+                         });
+
+// ---------------------------------------------------------------------------------------------
+// Rules across keys and entries: each is checked once, by compile() (scenario/rules.hpp, and
+// compile.cpp for those that need the model), not by the parser. So these files parse, and
+// compile() reports the rule at the file, line and key that the parser recorded.
+
+std::vector<BadCase> rule_cases() {
+  return {
+      // [materials.NAME]
+      bad("AlphaUnldNotAboveAlphaNl",
+          edit("elastic_limit = 30e6", "elastic_limit = 30e6\nalpha_nl = 0.25\nalpha_unld = 0.2"),
+          {"key 'materials.spruce.alpha_unld'",
+           "alpha_unld (0.2) must be greater than alpha_nl (0.25)"},
+          "alpha_unld"),
+      bad("MorBelowElasticLimit",
+          edit("modulus_of_rupture = 50e6\nelastic_limit = 30e6",
+               "modulus_of_rupture = 40e6\nelastic_limit = 45e6"),
+          {"key 'materials.spruce.elastic_limit'",
+           "modulus_of_rupture (40000000) must be greater than elastic_limit (45000000)"},
+          "elastic_limit"),
+      bad("MorEqualsElasticLimit", edit("elastic_limit = 30e6", "elastic_limit = 50e6"),
+          {"modulus_of_rupture (50000000) must be greater than elastic_limit (50000000)"},
+          "elastic_limit"),
+      bad("BothElasticLimits",
+          edit("elastic_limit = 30e6", "elastic_limit = 30e6\nelastic_limit_ratio = 0.6"),
+          {"key 'materials.spruce.elastic_limit_ratio'",
+           "got both elastic_limit = 30000000 and elastic_limit_ratio = 0.6"},
+          "elastic_limit_ratio"),
+      bad("NoElasticLimit", edit("elastic_limit = 30e6\n", ""),
+          {"key 'materials.spruce.elastic_limit'",
+           "missing required key 'elastic_limit' or 'elastic_limit_ratio'"},
+          "[materials.spruce]"),
+
+      // [[stems]]
+      bad("DuplicateStemName",
+          edit("[[supports]]",
+               "[[stems]]\nname = \"stem\" # again\nmaterial = \"spruce\"\nstart = [0, 0, 0]\n"
+               "end = [0, 1, 0]\ndiameter = 0.1\nsegments = 2\n\n[[supports]]"),
+          {"key 'stems[1].name'", "got \"stem\", expected a stem name not used by an earlier stem"},
+          "# again"),
+      bad("UnknownMaterialSuggested", edit("material = \"spruce\"", "material = \"sprce\""),
+          {"key 'stems[0].material'", "unknown material \"sprce\"; did you mean \"spruce\"?"},
+          "material ="),
+      bad("UnknownMaterialListed", edit("material = \"spruce\"", "material = \"birch\""),
+          {"key 'stems[0].material'", "unknown material \"birch\"; defined: \"spruce\""},
+          "material ="),
+      bad("EndAndDirection", edit("end = [1, 0, 0]", "end = [1, 0, 0]\ndirection = [1, 0, 0]"),
+          {"key 'stems[0].direction'", "got both end = [1, 0, 0] and direction = [1, 0, 0]"},
+          "direction"),
+      bad("EndAndLength", edit("end = [1, 0, 0]", "length = 1\nend = [1, 0, 0]"),
+          {"key 'stems[0].end'", "got both end = [1, 0, 0] and length = 1"}, "end ="),
+      bad("NoEnd", edit("end = [1, 0, 0]\n", ""),
+          {"key 'stems[0].end'", "missing required key 'end' [m] (or 'direction' and 'length')"},
+          "[[stems]]"),
+      bad("DirectionWithoutLength", edit("end = [1, 0, 0]", "direction = [1, 0, 0]"),
+          {"key 'stems[0].length'", "missing required key 'length' [m]"}, "[[stems]]"),
+      bad("LengthWithoutDirection", edit("end = [1, 0, 0]", "length = 1"),
+          {"key 'stems[0].direction'", "missing required key 'direction'"}, "[[stems]]"),
+      bad("EndEqualsStart", edit("end = [1, 0, 0]", "end = [0, 0, 0]"),
+          {"key 'stems[0].end'", "got [0, 0, 0] equal to start", "zero length"}, "end ="),
+      bad("DiameterAndTaper", edit("diameter = 0.08", "diameter = 0.08\nbase_diameter = 0.09"),
+          {"key 'stems[0].base_diameter'", "got both diameter = 0.08 and base_diameter = 0.09"},
+          "base_diameter"),
+      bad("BaseWithoutTop", edit("diameter = 0.08", "base_diameter = 0.09"),
+          {"key 'stems[0].top_diameter'", "missing required key 'top_diameter' [m]"}, "[[stems]]"),
+      bad("TopWithoutBase", edit("diameter = 0.08", "top_diameter = 0.07"),
+          {"key 'stems[0].base_diameter'", "missing required key 'base_diameter' [m]"},
+          "[[stems]]"),
+      bad("NoDiameter", edit("diameter = 0.08\n", ""),
+          {"key 'stems[0].diameter'", "missing required key 'diameter' [m]"}, "[[stems]]"),
+      bad("SegmentsAndSegmentLength", edit("segments = 20", "segments = 20\nsegment_length = 0.05"),
+          {"key 'stems[0].segment_length'", "got both segments = 20 and segment_length = 0.05"},
+          "segment_length"),
+      bad("NoSegments", edit("segments = 20\n", ""),
+          {"key 'stems[0].segments'", "missing required key 'segments' or 'segment_length'"},
+          "[[stems]]"),
+
+      // Node selectors: the stem by name, node or at, the node against the stem's node count
+      bad("UnknownStemSuggested",
+          edit("[[supports]]\nstem = \"stem\"", "[[supports]]\nstem = \"stme\""),
+          {"key 'supports[0].stem'", "unknown stem \"stme\"; did you mean \"stem\"?"}, "\"stme\""),
+      bad("UnknownStemListed",
+          edit("[[supports]]\nstem = \"stem\"", "[[supports]]\nstem = \"trunk2000\""),
+          {"key 'supports[0].stem'", "unknown stem \"trunk2000\"; defined: \"stem\""},
+          "\"trunk2000\""),
+      bad("NodeAndAt", edit("node = 0", "node = 0\nat = 0.5"),
+          {"key 'supports[0].at'", "got both node = 0 and at = 0.5, expected only one of them"},
+          "at = 0.5"),
+      bad("NeitherNodeNorAt", edit("node = 0\n", ""),
+          {"key 'supports[0].node'", "missing required key 'node' or 'at'"}, "[[supports]]"),
+      bad("NodeIndexTooLarge", edit("node = 0", "node = 21"),
+          {"key 'supports[0].node'", "got 21, expected an integer in [-21, 20]", "20 segments"},
+          "node = 21"),
+      bad("NodeIndexTooNegative", edit("node = 0", "node = -22"),
+          {"key 'supports[0].node'", "got -22, expected an integer in [-21, 20]"}, "node = -22"),
+      bad("NodeIndexWithSegmentLength",
+          replaced(edit("segments = 20", "segment_length = 0.1"), "node = 0", "node = 11"),
+          {"key 'supports[0].node'", "got 11, expected an integer in [-11, 10]", "10 segments"},
+          "node = 11"),
+
+      // [[motions]]
+      bad("DisplacementAndVelocity",
+          edit("displacement = {", "velocity = { times = [0], values = [1] }\ndisplacement = {"),
+          {"key 'motions[0].displacement'", "got both displacement = {...} and velocity = {...}"},
+          "displacement"),
+      bad("NoDisplacementNorVelocity",
+          edit("displacement = { times = [0, 0.1], values = [0, -0.01] }\n", ""),
+          {"key 'motions[0].displacement'", "missing required key 'displacement' or 'velocity'"},
+          "[[motions]]"),
+
+      // [[initial_velocities]] and the probe's node
+      bad("InitialVelocityUnknownStem",
+          appended("[[initial_velocities]]\nstem = \"stm\"\nvelocity = [0, 0, 1]\n"),
+          {"key 'initial_velocities[0].stem'", "unknown stem \"stm\"; did you mean \"stem\"?"},
+          "\"stm\""),
+      bad("InitialVelocityNodeAndAt",
+          appended("[[initial_velocities]]\nstem = \"stem\"\nnode = 1\nat = 0\n"),
+          {"key 'initial_velocities[0].at'", "got both node = 1 and at = 0"}, "at = 0\n"),
+      bad("InitialVelocityNodeOutOfRange",
+          appended("[[initial_velocities]]\nstem = \"stem\"\nnode = 100\n"),
+          {"key 'initial_velocities[0].node'", "got 100, expected an integer in [-21, 20]"},
+          "node = 100"),
+      bad("ProbeWithoutStem", appended("[output]\n\nprobe = { at = 0.5 }\n"),
+          {"key 'output.probe.stem'", "missing required key 'stem'"}, "probe"),
+      bad("ProbeNodeOutOfRange", appended("[output]\nprobe = { stem = \"stem\", node = 21 }\n"),
+          {"key 'output.probe.node'", "got 21, expected an integer in [-21, 20]"}, "probe"),
+
+      // [[bodies]]
+      bad("BodyDuplicateName", body_edit("name = \"ground\"", "name = \"rock\""),
+          {"key 'bodies[1].name'", "got \"rock\", expected a body name not used by an earlier body"},
+          "name = \"rock\"\nshape = \"plane\""),
+      bad("BodyNamedLikeAStem", sphere_edit("name = \"rock\"", "name = \"stem\""),
+          {"key 'bodies[0].name'",
+           "got \"stem\", expected a body name different from the stem names"},
+          "name = \"stem\"\nshape"),
+      bad("PlaneMissingNormal", plane_edit("normal = [0, 0, 1]\n", ""),
+          {"key 'bodies[0].normal'",
+           "missing required key 'normal' for a plane, expected a non-zero array of 3 numbers"},
+          "[[bodies]]"),
+      bad("SphereMissingRadius", sphere_edit("radius = 0.1\n", ""),
+          {"key 'bodies[0].radius'", "missing required key 'radius' [m] for a sphere, expected a "
+                                     "number > 0"},
+          "[[bodies]]"),
+      bad("CylinderMissingRadius", cylinder_edit("radius = 0.05\n", ""),
+          {"key 'bodies[0].radius'", "missing required key 'radius' [m] for a cylinder"},
+          "[[bodies]]"),
+      bad("CylinderMissingAxis", cylinder_edit("axis = [0, 1, 0]\n", ""),
+          {"key 'bodies[0].axis'", "missing required key 'axis' for a cylinder"}, "[[bodies]]"),
+      bad("CylinderMissingLength", cylinder_edit("length = 0.2\n", ""),
+          {"key 'bodies[0].length'", "missing required key 'length' [m] for a cylinder"},
+          "[[bodies]]"),
+      bad("FreePlane", plane_edit("normal = [0, 0, 1]", "normal = [0, 0, 1]\nmotion = \"free\""),
+          {"key 'bodies[0].motion'",
+           "got \"free\", expected \"fixed\" or \"prescribed\" for a plane (a plane cannot move "
+           "freely"},
+          "motion = "),
+      bad("MassAndDensity", sphere_edit("density = 2700", "density = 2700\nmass = 10"),
+          {"key 'bodies[0].mass'", "got both mass = 10 and density = 2700, expected only one"},
+          "mass"),
+      bad("FreeBodyWithoutMass", sphere_edit("density = 2700\n", ""),
+          {"key 'bodies[0].mass'", "missing required key 'mass' or 'density': a free body needs"},
+          "[[bodies]]"),
+      bad("PrescribedWithoutHistory",
+          cylinder_edit("velocity_z = { times = [0, 0.1], values = [0, -0.02] }\n", ""),
+          {"key 'bodies[0].velocity_x'",
+           "missing required key 'velocity_x', 'velocity_y' or 'velocity_z': a \"prescribed\" "
+           "body needs at least one velocity history [m/s]"},
+          "[[bodies]]"),
+
+      // [[contact_laws]]
+      bad("LawMaterialsUnused", law_edit("[\"steel\", \"spruce\"]", "[\"stel\", \"sprce\"]"),
+          {"key 'contact_laws[0].materials[0]'",
+           "no stem or body uses material \"stel\" or \"sprce\", so this law would never apply; "
+           "the materials in use are \"spruce\", \"steel\" (a stem's is its [materials] name, a "
+           "body's its 'material'); did you mean \"steel\"?"},
+          "materials = ["),
+      bad("LawMaterialsUnusedSecondSuggested",
+          law_edit("[\"steel\", \"spruce\"]", "[\"rubber\", \"spruse\"]"),
+          {"key 'contact_laws[0].materials[1]'", "did you mean \"spruce\"?"}, "materials = ["),
+      bad("LawMaterialsUnusedNoSuggestion",
+          law_edit("[\"steel\", \"spruce\"]", "[\"granite\", \"granite\"]"),
+          {"key 'contact_laws[0].materials'", "no stem or body uses material \"granite\", so",
+           "the materials in use are \"spruce\", \"steel\""},
+          "materials = ["),
+      bad("DuplicateLawPairReversed",
+          with_bodies() + "[[contact_laws]]\nmaterials = [\"spruce\", \"steel\"]\nlaw = "
+                          "\"hertz\"\neffective_modulus = 1e9\n",
+          {"key 'contact_laws[1].materials'",
+           "got [\"spruce\", \"steel\"], expected a pair of materials without a law yet: the law "
+           "at line " +
+               std::to_string(line_of(with_bodies(), "[[contact_laws]]")) +
+               " is already between \"spruce\" and \"steel\" (the order does not matter)"},
+          "materials = [\"spruce\""),
+      bad("DuplicateLawPairSameMaterial",
+          law_edit("[\"steel\", \"spruce\"]", "[\"steel\", \"steel\"]") +
+              "[[contact_laws]]\nmaterials = [ \"steel\", \"steel\" ]\nlaw = \"linear\"\n",
+          {"key 'contact_laws[1].materials'", "without a law yet"}, "[ \"steel\""),
+      bad("LinearMissingStiffness", law_edit("stiffness = 1e7\n", ""),
+          {"key 'contact_laws[0].stiffness'",
+           "missing required key 'stiffness' [N/m], expected a number > 0 (the stiffness) for a "
+           "\"linear\" law"},
+          "[[contact_laws]]"),
+      bad("HertzMissingModulus", law_edit("law = \"linear\"\nstiffness = 1e7", "law = \"hertz\""),
+          {"key 'contact_laws[0].effective_modulus'",
+           "missing required key 'effective_modulus' [Pa], expected a number > 0"},
+          "[[contact_laws]]"),
+      bad("HystereticMissingUnloading", law_edit("law = \"linear\"", "law = \"hysteretic\""),
+          {"key 'contact_laws[0].unloading_stiffness'",
+           "missing required key 'unloading_stiffness' [N/m]"},
+          "[[contact_laws]]"),
+      bad("HystereticUnloadingEqual",
+          law_edit("law = \"linear\"\nstiffness = 1e7",
+                   "law = \"hysteretic\"\nstiffness = 1e7\nunloading_stiffness = 1e7"),
+          {"key 'contact_laws[0].unloading_stiffness'",
+           "got 10000000, expected a number > stiffness (10000000) [N/m]"},
+          "unloading_stiffness"),
+      bad("HystereticUnloadingLower",
+          law_edit("law = \"linear\"\nstiffness = 1e7",
+                   "law = \"hysteretic\"\nunloading_stiffness = 5e6\nstiffness = 1e7"),
+          {"key 'contact_laws[0].unloading_stiffness'",
+           "got 5000000, expected a number > stiffness (10000000) [N/m]"},
+          "unloading_stiffness"),
+
+      // [output] probe on a body
+      bad("ProbeBodyAndStem",
+          with_bodies() + "[output]\nprobe = { body = \"nose\", stem = \"stem\", at = 0.5 }\n",
+          {"key 'output.probe.stem'",
+           "got both body = \"nose\" and stem = \"stem\", expected only one of them: the probe is "
+           "either a body ('body') or a node ('stem' with 'node' or 'at')"},
+          "probe"),
+      bad("ProbeNodeAndBody",
+          with_bodies() + "[output.probe]\nnode = 1\nbody = \"nose\"\n",
+          {"key 'output.probe.body'", "got both body = \"nose\" and node = 1"}, "body ="),
+      bad("ProbeUnknownBody", with_bodies() + "[output]\nprobe = { body = \"nos\" }\n",
+          {"key 'output.probe.body'", "unknown body \"nos\"; did you mean \"nose\"?"}, "probe"),
+      bad("ProbeUnknownBodyListsDefined", with_bodies() + "[output]\nprobe = { body = \"xyz\" }\n",
+          {"key 'output.probe.body'", "unknown body \"xyz\"; defined: \"rock\", \"ground\", \"nose\""},
+          "probe"),
+      bad("ProbeBodyWithoutBodies", appended("[output]\nprobe = { body = \"nose\" }\n"),
+          {"key 'output.probe.body'", "unknown body \"nose\"; no [[bodies]] are defined"}, "probe"),
+      bad("ProbeBodyIsAStem", with_bodies() + "[output]\nprobe = { body = \"stem\" }\n",
+          {"key 'output.probe.body'", "unknown body \"stem\""}, "probe"),
+      bad("ProbeNeitherBodyNorStem",
+          with_bodies() + "[output]\nprobe = { direction = [0, 0, 1] }\n",
+          {"key 'output.probe.stem'",
+           "missing required key 'stem' (with 'node' or 'at') or 'body'"},
+          "probe"),
+
+      // Rules that need the compiled model (compile.cpp)
+      bad("EndTooFarFromStart",
+          replaced(edit("end = [1, 0, 0]", "end = [1.7e308, 0, 0]"), "start = [0, 0, 0]",
+                   "start = [-1.7e308, 0, 0]"),
+          {"key 'stems[0].end'", "expected an end whose distance from start", "is a finite number"},
+          "end ="),
+      bad("SegmentLengthTooShort", edit("segments = 20", "segment_length = 1e-300"),
+          {"key 'stems[0].segment_length'",
+           "got 1e-300 m for a 1 m stem:", "segments, expected at most 10000000"},
+          "segment_length"),
+      bad("DofDrivenTwice", appended("[[motions]]\nstem = \"stem\"\nnode = 10\ndof = \"z\"\n"
+                                     "velocity = { times = [0], values = [1] }\n"),
+          {"key 'motions[1].dof'",
+           "DOF 'z' of this node is already fixed or driven by another entry"},
+          "dof = \"z\"\nvelocity"),
+      bad("DofFixedAndDriven", edit("fixed = [\"x\", \"y\", \"z\"]", "fixed = [\"x\"]") +
+                                   "[[motions]]\nstem = \"stem\"\nnode = 0\ndof = \"x\"\n"
+                                   "velocity = { times = [0], values = [1] }\n",
+          {"key 'motions[1].dof'", "DOF 'x' of this node is already fixed"}, "dof = \"x\""),
+      bad("TimeStepAboveStabilityLimit", edit("duration = 0.5", "duration = 0.5\ntime_step = 1"),
+          {"key 'simulation.time_step'", "got 1 s, above the stability limit"}, "time_step"),
+  };
+}
+
+class BrokenRule : public ::testing::TestWithParam<BadCase> {};
+
+TEST_P(BrokenRule, ParsesThenCompileReportsFileLineKeyAndValue) {
+  const BadCase& c = GetParam();
+  ScenarioSpec spec;
+  ASSERT_NO_THROW(spec = parse_scenario(c.toml, "bad.toml")) << "the parser checks a rule";
+  try {
+    compile(spec);
+    ADD_FAILURE() << "no InputError for:\n" << c.toml;
+  } catch (const InputError& e) {
+    const std::string message = e.what();
+    EXPECT_EQ(e.where().file, "bad.toml");
+    EXPECT_EQ(e.where().line, c.line) << message;
+    EXPECT_THAT(message, StartsWith("bad.toml:" + std::to_string(c.line) + ":"));
+    for (const auto& part : c.expected) EXPECT_THAT(message, HasSubstr(part));
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Compile, BrokenRule, ::testing::ValuesIn(rule_cases()),
                          [](const ::testing::TestParamInfo<BadCase>& param) {
                            return param.param.name;
                          });
@@ -1750,11 +1876,7 @@ TEST(ParseRobustness, HugeAndOddValues) {
   parse_or_input_error(edit("diameter = 0.08", "\"" + std::string(100000, 'd') + "\" = 1"));
   parse_or_input_error(
       edit("fixed = [\"x\", \"y\", \"z\"]", "fixed = [\"x\", \"\\u0000\\n\\t\u00e9\"]"));
-  // The start-to-end distance overflows: rejected, not passed on as inf.
-  const InputError far = parse_error(replaced(edit("end = [1, 0, 0]", "end = [1.7e308, 0, 0]"),
-                                              "start = [0, 0, 0]", "start = [-1.7e308, 0, 0]"));
-  EXPECT_THAT(far.what(), HasSubstr("finite"));
-  // The segment_length rule saturates instead of overflowing: 1e300 segments count as INT_MAX.
+  // A node index must fit in an int (whether the stem has that node is compile()'s).
   const InputError e = parse_error(
       replaced(edit("segments = 20", "segment_length = 1e-300"), "node = 0", "node = 2147483648"));
   EXPECT_THAT(e.what(), HasSubstr("[-2147483648, 2147483647]"));

@@ -4,16 +4,27 @@
 
 #include <cmath>
 #include <numbers>
+#include <stdexcept>
 
 #include "physics/step.hpp"
+#include "scenario/keys.hpp"
+#include "scenario/rules.hpp"
+#include "scenario/toml_reader.hpp"
+
+// compile() first checks the rules that the spec alone decides (check_scenario_rules, rules.hpp);
+// the ones here need the model as it is being built: node selectors (the stem by name, the node
+// against the stem's node count), a degree of freedom driven twice, the segment count that
+// segment_length gives, the time step against the stability limit. The ranges of single keys are
+// the parser's (spec.hpp lists them); a spec built in code must keep to them.
 
 namespace stemdem {
 
 namespace {
 
-[[noreturn]] void fail(const SourceLocation& where, const std::string& key, const std::string& msg) {
-  throw InputError(where, key, msg);
-}
+using rules::fail;
+using rules::where_of;
+using toml_reader::format_number;
+using toml_reader::quote;
 
 StemMaterial resolve_material(const MaterialSpec& s) {
   StemMaterial m;
@@ -30,63 +41,51 @@ StemMaterial resolve_material(const MaterialSpec& s) {
   m.damping_shear = s.damping.shear;
   m.damping_twist = s.damping.twist;
   m.damping_bending = s.damping.bending;
-  const std::string key = "materials." + s.name;
-  if (!(m.elastic_limit > 0.0 && m.elastic_limit < m.modulus_of_rupture))
-    fail(s.where, key, fmt::format("the elastic limit ({} Pa) must be > 0 and below "
-                                   "modulus_of_rupture ({} Pa)", m.elastic_limit,
-                                   m.modulus_of_rupture));
-  if (!(m.alpha_unld > m.alpha_nl))
-    fail(s.where, key + ".alpha_unld",
-         fmt::format("alpha_unld = {} must be greater than alpha_nl = {}", m.alpha_unld, m.alpha_nl));
   return m;
 }
 
 StemGeometry resolve_geometry(const StemSpec& s, std::size_t index) {
-  const std::string key = fmt::format("stems[{}]", index);
   StemGeometry g;
   g.start = s.start;
-  if (s.end) {
-    g.end = *s.end;
-  } else if (s.direction && s.length) {
-    if (s.direction->norm() == 0.0) fail(s.where, key + ".direction", "must be a non-zero vector");
-    g.end = s.start + s.direction->normalized() * *s.length;
-  } else {
-    fail(s.where, key, "needs either 'end', or 'direction' and 'length'");
-  }
-  const double length = (g.end - g.start).norm();
-  if (!(length > 0.0)) fail(s.where, key + ".end", "the stem has zero length (end == start)");
+  g.end = s.end ? *s.end : s.start + s.direction->normalized() * *s.length;
   if (s.diameter) {
     g.base_radius = g.top_radius = 0.5 * *s.diameter;
-  } else if (s.base_diameter && s.top_diameter) {
+  } else {
     g.base_radius = 0.5 * *s.base_diameter;
     g.top_radius = 0.5 * *s.top_diameter;
-  } else {
-    fail(s.where, key, "needs either 'diameter', or 'base_diameter' and 'top_diameter' [m]");
   }
-  if (!(g.base_radius > 0.0 && g.top_radius > 0.0))
-    fail(s.where, key + ".diameter", "diameters must be > 0 [m]");
   if (s.segments) {
     g.segments = *s.segments;
-  } else if (s.segment_length) {
-    const double count = std::round(length / *s.segment_length);
-    if (!(count <= 1e7))
-      fail(s.where, key + ".segment_length",
-           fmt::format("got {} m for a {} m stem: {} segments, expected at most 10 million",
-                       *s.segment_length, length, count));
-    g.segments = std::max(1, static_cast<int>(count));
-  } else {
-    fail(s.where, key, "needs either 'segments' or 'segment_length' [m]");
+    return g;
   }
-  if (g.segments < 1 || g.segments > 10'000'000)
-    fail(s.where, key + ".segments",
-         fmt::format("got {}, expected from 1 to 10 million segments", g.segments));
+  // segment_length: the nearest whole number of segments, at least 1, and at most the bound of
+  // `segments`.
+  const double length = (g.end - g.start).norm();
+  const double count = std::round(length / *s.segment_length);
+  if (!(count <= keys::kSegmentCount.hi)) {
+    fail(where_of(s.where, s.key_where, "segment_length"), fmt::format("stems[{}]", index),
+         "segment_length",
+         fmt::format("got {} m for a {} m stem: {} segments, expected at most {}",
+                     *s.segment_length, length, count, format_number(keys::kSegmentCount.hi)));
+  }
+  g.segments = std::max(1, static_cast<int>(count));
   return g;
 }
 
-const StemInfo* find_stem(const Model& m, const std::string& name) {
+// The stem of that name; the message names path.key when there is none.
+const StemInfo& stem_named(const Model& m, const std::string& name, const SourceLocation& where,
+                           const std::string& path, std::string_view key) {
   for (const StemInfo& s : m.stems)
-    if (s.name == name) return &s;
-  return nullptr;
+    if (s.name == name) return s;
+  std::vector<std::string> names;
+  for (const StemInfo& s : m.stems) names.push_back(s.name);
+  rules::fail_unknown(where, path, key, "stem", name, names);
+}
+
+const MaterialSpec& material_named(const ScenarioSpec& spec, const std::string& name) {
+  for (const MaterialSpec& m : spec.materials)
+    if (m.name == name) return m;
+  throw std::logic_error("check_scenario_rules() let an unknown material through");
 }
 
 ConstrainedNode& constrained_node(Model& m, NodeIndex node) {
@@ -108,33 +107,24 @@ std::int32_t contact_material(Model& m, const std::string& name) {
   return static_cast<std::int32_t>(m.contact_materials.size() - 1);
 }
 
-ContactLaw resolve_law(const ContactLawSpec& s, const std::string& key) {
+ContactLaw resolve_law(const ContactLawSpec& s) {
   ContactLaw law;
   law.restitution = s.restitution;
   law.friction = s.friction;
   law.tangential_ratio = s.tangential_ratio;
-  auto need = [&](const std::optional<double>& v, const char* name) {
-    if (!v || !(*v > 0.0))
-      fail(s.where, key + "." + name, "required for this law, a number > 0");
-    return *v;
-  };
   switch (s.law) {
     case NormalLawSpec::Linear:
       law.normal = NormalLaw::Linear;
-      law.stiffness = need(s.stiffness, "stiffness");
+      law.stiffness = *s.stiffness;
       break;
     case NormalLawSpec::Hertz:
       law.normal = NormalLaw::Hertz;
-      law.effective_modulus = need(s.effective_modulus, "effective_modulus");
+      law.effective_modulus = *s.effective_modulus;
       break;
     case NormalLawSpec::Hysteretic:
       law.normal = NormalLaw::Hysteretic;
-      law.stiffness = need(s.stiffness, "stiffness");
-      law.unloading_stiffness = need(s.unloading_stiffness, "unloading_stiffness");
-      if (!(law.unloading_stiffness > law.stiffness))
-        fail(s.where, key + ".unloading_stiffness",
-             fmt::format("got {} N/m, expected more than stiffness = {} N/m", law.unloading_stiffness,
-                         law.stiffness));
+      law.stiffness = *s.stiffness;
+      law.unloading_stiffness = *s.unloading_stiffness;
       law.restitution = std::sqrt(law.stiffness / law.unloading_stiffness);
       break;
   }
@@ -146,7 +136,6 @@ void add_bodies_and_laws(const ScenarioSpec& spec, Model& m) {
     m.stem_contact_material.push_back(contact_material(m, spec.stems[k].material));
   for (std::size_t k = 0; k < spec.bodies.size(); ++k) {
     const BodySpec& s = spec.bodies[k];
-    const std::string key = fmt::format("bodies[{}]", k);
     BodyParams b;
     b.name = s.name;
     b.material = contact_material(m, s.material);
@@ -155,29 +144,18 @@ void add_bodies_and_laws(const ScenarioSpec& spec, Model& m) {
       case BodyShapeSpec::Plane: b.shape = BodyShape::Plane; break;
       case BodyShapeSpec::Cylinder: b.shape = BodyShape::Cylinder; break;
     }
-    if (b.shape != BodyShape::Plane) {
-      if (!s.radius || !(*s.radius > 0.0)) fail(s.where, key + ".radius", "required, a number > 0 [m]");
-      b.radius = *s.radius;
-    }
-    if (b.shape == BodyShape::Plane) {
-      if (!s.normal || s.normal->norm() == 0.0) fail(s.where, key + ".normal", "required, a non-zero vector");
-      b.axis = s.normal->normalized();
-    }
+    if (b.shape != BodyShape::Plane) b.radius = *s.radius;
+    if (b.shape == BodyShape::Plane) b.axis = s.normal->normalized();
     if (b.shape == BodyShape::Cylinder) {
-      if (!s.axis || s.axis->norm() == 0.0) fail(s.where, key + ".axis", "required, a non-zero vector");
-      if (!s.length || !(*s.length > 0.0)) fail(s.where, key + ".length", "required, a number > 0 [m]");
       b.axis = s.axis->normalized();
       b.length = *s.length;
     }
     b.free = s.motion == BodyMotionSpec::Free;
     if (b.free) {
-      if (b.shape == BodyShape::Plane) fail(s.where, key + ".motion", "a plane cannot be free");
       const double volume = b.shape == BodyShape::Sphere
                                 ? 4.0 / 3.0 * std::numbers::pi * std::pow(b.radius, 3)
                                 : std::numbers::pi * b.radius * b.radius * b.length;
-      if (s.mass) b.mass = *s.mass;
-      else if (s.density) b.mass = *s.density * volume;
-      else fail(s.where, key, "a free body needs 'mass' [kg] or 'density' [kg/m^3]");
+      b.mass = s.mass ? *s.mass : *s.density * volume;
       // A sphere turns (2/5 m R^2); a free cylinder only translates (a guided drop weight).
       b.inertia = b.shape == BodyShape::Sphere ? 0.4 * b.mass * b.radius * b.radius : 0.0;
       for (Dof d : s.fixed) b.fixed_mask |= static_cast<std::uint8_t>(1u << static_cast<int>(d));
@@ -203,7 +181,7 @@ void add_bodies_and_laws(const ScenarioSpec& spec, Model& m) {
       continue;
     }
     const auto index = static_cast<std::int32_t>(m.contact_laws.size());
-    m.contact_laws.push_back(resolve_law(s, fmt::format("contact_laws[{}]", k)));
+    m.contact_laws.push_back(resolve_law(s));
     m.contact_law_of_pair[static_cast<std::size_t>(a) * count + static_cast<std::size_t>(b)] = index;
     m.contact_law_of_pair[static_cast<std::size_t>(b) * count + static_cast<std::size_t>(a)] = index;
   }
@@ -212,27 +190,41 @@ void add_bodies_and_laws(const ScenarioSpec& spec, Model& m) {
 }  // namespace
 
 NodeIndex resolve_node(const Model& model, const NodeSelectorSpec& sel, const std::string& key) {
-  const StemInfo* stem = find_stem(model, sel.stem);
-  if (!stem) fail(sel.where, key + ".stem", fmt::format("no stem named '{}'", sel.stem));
-  const int count = stem->node_count;
+  const KeyLocations& keys = sel.key_where;
+  const StemInfo& stem = stem_named(model, sel.stem, where_of(sel.where, keys, "stem"), key, "stem");
+  const char* hint = "give 'node' (a node index) or 'at' (a fraction of the stem length in [0, 1])";
+  if (sel.node && sel.at) {
+    rules::fail_both(sel.where, key, {"node", fmt::format("{}", *sel.node), keys.find("node")},
+                     {"at", format_number(*sel.at), keys.find("at")}, hint);
+  }
+  const int count = stem.node_count;
   if (sel.node) {
     const int k = *sel.node < 0 ? count + *sel.node : *sel.node;
-    if (k < 0 || k >= count)
-      fail(sel.where, key + ".node",
-           fmt::format("got {}, expected a node index in [{}, {}] of stem '{}'", *sel.node, -count,
-                       count - 1, sel.stem));
-    return stem->first_node + k;
+    if (k < 0 || k >= count) {
+      fail(where_of(sel.where, keys, "node"), key, "node",
+           fmt::format("got {}, expected an integer in [{}, {}] (stem {} has {} segments, so {} "
+                       "nodes; negative indices count from the end; use 'at' for a position "
+                       "along the stem)",
+                       *sel.node, -count, count - 1, quote(sel.stem), count - 1, count));
+    }
+    return stem.first_node + k;
   }
   if (sel.at) {
-    if (!(*sel.at >= 0.0 && *sel.at <= 1.0))
-      fail(sel.where, key + ".at", fmt::format("got {}, expected a fraction in [0, 1]", *sel.at));
-    const int k = static_cast<int>(std::lround(*sel.at * (count - 1)));
-    return stem->first_node + k;
+    // The nearest node. The range of `at` is the parser's; this keeps a spec built in code from
+    // selecting a node outside the stem.
+    const long k = std::lround(*sel.at * (count - 1));
+    if (!(k >= 0 && k < count)) {
+      fail(where_of(sel.where, keys, "at"), key, "at",
+           fmt::format("got {}, expected a fraction of the stem length in [0, 1]",
+                       format_number(*sel.at)));
+    }
+    return stem.first_node + static_cast<NodeIndex>(k);
   }
-  fail(sel.where, key, "needs either 'node' (index) or 'at' (fraction of the stem length)");
+  fail(sel.where, key, "node", fmt::format("missing required key 'node' or 'at': {}", hint));
 }
 
 CompiledScenario compile(const ScenarioSpec& spec) {
+  check_scenario_rules(spec);
   CompiledScenario out;
   out.spec = spec;
   Model& m = out.model;
@@ -240,17 +232,9 @@ CompiledScenario compile(const ScenarioSpec& spec) {
   m.gravity = sim.gravity;
   m.local_damping = sim.local_damping;
 
-  if (spec.stems.empty()) fail({spec.file, 0, 0}, "stems", "at least one [[stems]] is required");
   for (std::size_t k = 0; k < spec.stems.size(); ++k) {
     const StemSpec& s = spec.stems[k];
-    if (find_stem(m, s.name))
-      fail(s.where, fmt::format("stems[{}].name", k), fmt::format("stem name '{}' is used twice", s.name));
-    const MaterialSpec* mat = nullptr;
-    for (const MaterialSpec& ms : spec.materials)
-      if (ms.name == s.material) mat = &ms;
-    if (!mat)
-      fail(s.where, fmt::format("stems[{}].material", k), fmt::format("no material named '{}'", s.material));
-    append_stem(m, s.name, resolve_geometry(s, k), resolve_material(*mat));
+    append_stem(m, s.name, resolve_geometry(s, k), resolve_material(material_named(spec, s.material)));
   }
 
   for (std::size_t k = 0; k < spec.supports.size(); ++k) {
@@ -266,20 +250,14 @@ CompiledScenario compile(const ScenarioSpec& spec) {
     ConstrainedNode& c = constrained_node(m, node);
     const int d = static_cast<int>(s.dof);
     if (c.mask & (1u << d))
-      fail(s.where, key + ".dof",
+      fail(where_of(s.where, s.key_where, "dof"), key, "dof",
            fmt::format("DOF '{}' of this node is already fixed or driven by another entry",
                        kDofNames[d]));
     PrescribedMotion pm;
     pm.node = node;
     pm.dof = s.dof;
-    if (s.displacement) {
-      pm.history = to_function(*s.displacement);
-    } else if (s.velocity) {
-      pm.history = to_function(*s.velocity);
-      pm.from_velocity = true;
-    } else {
-      fail(s.where, key, "needs either 'displacement' or 'velocity'");
-    }
+    pm.from_velocity = !s.displacement;
+    pm.history = to_function(s.displacement ? *s.displacement : *s.velocity);
     c.mask |= static_cast<std::uint8_t>(1u << d);
     c.motion[d] = static_cast<std::int32_t>(m.motions.size());
     m.motions.push_back(pm);
@@ -305,7 +283,7 @@ CompiledScenario compile(const ScenarioSpec& spec) {
   if (sim.time_step) {
     out.automatic_time_step = false;
     if (*sim.time_step >= dt_limit)
-      fail(sim.where, "simulation.time_step",
+      fail(where_of(sim.where, sim.key_where, "time_step"), "simulation", "time_step",
            fmt::format("got {:.6g} s, above the stability limit {:.6g} s of this model (highest "
                        "frequency {:.6g} rad/s, {} mode at node {}); use at most {:.6g} s or "
                        "remove the key for the automatic step",
@@ -316,7 +294,6 @@ CompiledScenario compile(const ScenarioSpec& spec) {
   } else {
     m.time_step = sim.time_step_safety * dt_limit;
   }
-  if (!(sim.duration > 0.0)) fail(sim.where, "simulation.duration", "expected a number > 0 [s]");
   out.duration = sim.duration;
   out.step_count = static_cast<std::int64_t>(std::ceil(sim.duration / m.time_step - 1e-9));
   out.stop_after_failure = sim.stop_after_failure;
@@ -327,9 +304,9 @@ CompiledScenario compile(const ScenarioSpec& spec) {
   for (std::size_t k = 0; k < spec.initial_velocities.size(); ++k) {
     const InitialVelocitySpec& s = spec.initial_velocities[k];
     const std::string key = fmt::format("initial_velocities[{}]", k);
-    const StemInfo* stem = find_stem(m, s.stem);
-    if (!stem) fail(s.where, key + ".stem", fmt::format("no stem named '{}'", s.stem));
-    NodeIndex first = stem->first_node, last = stem->first_node + stem->node_count - 1;
+    const StemInfo& stem =
+        stem_named(m, s.stem, where_of(s.where, s.key_where, "stem"), key, "stem");
+    NodeIndex first = stem.first_node, last = stem.first_node + stem.node_count - 1;
     if (s.node) first = last = resolve_node(m, *s.node, key);
     for (NodeIndex n = first; n <= last; ++n) {
       st.velocity[n] = s.velocity;
@@ -353,12 +330,9 @@ CompiledScenario compile(const ScenarioSpec& spec) {
     if (p.body) {
       for (std::size_t k = 0; k < m.bodies.size(); ++k)
         if (m.bodies[k].name == *p.body) probe.body = static_cast<int>(k);
-      if (probe.body < 0) fail(p.where, "output.probe.body", fmt::format("no body named '{}'", *p.body));
     } else {
       probe.node = resolve_node(m, p.node, "output.probe");
     }
-    if (p.direction.norm() == 0.0)
-      fail(p.where, "output.probe.direction", "must be a non-zero vector");
     probe.direction = p.direction.normalized();
     for (std::size_t c = 0; c < m.constrained_nodes.size() && probe.body < 0; ++c)
       if (m.constrained_nodes[c].node == probe.node) probe.constrained_index = static_cast<int>(c);

@@ -1,7 +1,10 @@
 #pragma once
-// ScenarioSpec -> immutable Model + initial State, compiled once. Cross-checks what a single key
-// cannot tell (names, conflicting constraints, the time step against the stability limit) and
-// throws InputError pointing at the user's file and line.
+// ScenarioSpec -> immutable Model + initial State, compiled once. Checks the rules across keys and
+// entries first (check_scenario_rules, rules.hpp), then those that need the model (node
+// selectors against the stems' nodes, a degree of freedom driven twice, the segment count, the
+// time step against the stability limit), and throws InputError pointing at the user's file,
+// line and key. The ranges of single keys are the parser's: a spec built in code must keep to
+// those of spec.hpp.
 #include <optional>
 #include <vector>
 
@@ -38,7 +41,8 @@ struct CompiledScenario {
 
 CompiledScenario compile(const ScenarioSpec& spec);
 
-// Node index of a selector on a compiled model (InputError if out of range).
+// Node index of a selector on a compiled model: its stem by name, and exactly one of `node` (in
+// range of the stem's nodes) or `at`. InputError at key.stem, key.node or key.at otherwise.
 NodeIndex resolve_node(const Model& model, const NodeSelectorSpec& selector, const std::string& key);
 
 }  // namespace stemdem

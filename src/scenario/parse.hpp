@@ -1,7 +1,9 @@
 #pragma once
-// TOML scenario file -> ScenarioSpec. Every key is checked: unknown keys are rejected with the
-// nearest valid name suggested; wrong types, out-of-range values and missing required keys throw
-// InputError naming the file, line, key, the value and what was expected.
+// TOML scenario file -> ScenarioSpec. Every key is checked on its own: unknown keys are rejected
+// with the nearest valid name suggested; wrong types, out-of-range values, missing required keys
+// and keys that do not belong to this kind of entry throw InputError naming the file, line, key,
+// the value and what was expected. The rules across keys and entries are not checked here but
+// by compile() (scenario/rules.hpp), which the spec records the key locations for.
 #include <string>
 #include <string_view>
 

@@ -1,17 +1,52 @@
 #pragma once
 // The editable scenario: what a user writes in a TOML file, checked field by field but not yet
 // compiled. compile() (compile.hpp) turns it into an immutable Model plus an initial State.
-// Every item keeps the SourceLocation it came from so that later checks (unknown names,
-// incompatible combinations) can point at the user's file and line.
+// Every item keeps the SourceLocation it came from, and the parser records where each of its keys
+// was written (KeyLocations), so that the rules across keys and entries (scenario/rules.hpp) can
+// point at the user's file, line and key.
 #include <array>
+#include <cstddef>
 #include <optional>
 #include <string>
+#include <string_view>
+#include <utility>
 #include <vector>
 
 #include "core/error.hpp"
 #include "core/types.hpp"
 
 namespace stemdem {
+
+// Where each key of a spec item was written (the location of its value). The parser fills it; an
+// item built in code has none, and a message about it falls back to the item's `where`.
+struct KeyLocations {
+  std::vector<std::pair<std::string, SourceLocation>> keys;
+
+  void add(std::string_view key, SourceLocation where) {
+    keys.emplace_back(std::string(key), std::move(where));
+  }
+  // The location of `key`, or nullptr when it was not written.
+  const SourceLocation* find(std::string_view key) const {
+    for (const auto& [name, where] : keys)
+      if (name == key) return &where;
+    return nullptr;
+  }
+};
+
+// An enum value and its name in a scenario file. Each enum of the spec has one table of them,
+// which the parser reads and the writer writes (never an index into a list of names).
+template <typename Enum>
+struct EnumName {
+  Enum value;
+  std::string_view name;
+};
+
+template <typename Enum, std::size_t N>
+constexpr std::string_view name_of(const std::array<EnumName<Enum>, N>& names, Enum value) {
+  for (const EnumName<Enum>& n : names)
+    if (n.value == value) return n.name;
+  return {};
+}
 
 // A history given as points: linear in between, constant outside (PiecewiseLinear).
 struct HistorySpec {
@@ -42,6 +77,7 @@ struct MaterialSpec {
   double shear_factor = 0.89;                 // Timoshenko kappa of a circle, in (0, 1]
   BondDampingSpec damping;                    // [materials.NAME.damping]
   SourceLocation where;
+  KeyLocations key_where;
 };
 
 struct StemSpec {
@@ -56,20 +92,23 @@ struct StemSpec {
   std::optional<double> diameter;
   std::optional<double> base_diameter;
   std::optional<double> top_diameter;
-  // Discretisation: exactly one of `segments` (>= 1) or `segment_length` [m] (> 0; rounded to the
-  // nearest whole number of segments, at least 1).
+  // Discretisation: exactly one of `segments` (1 to 10 million) or `segment_length` [m] (> 0;
+  // rounded to the nearest whole number of segments, at least 1, at most 10 million).
   std::optional<int> segments;
   std::optional<double> segment_length;
   SourceLocation where;
+  KeyLocations key_where;
 };
 
 // Which node: a stem and either a node index (0-based; negative counts from the end, -1 = last)
 // or a position `at` as a fraction of the stem's length in [0, 1] (the nearest node is taken).
+// compile() checks the index against the stem's node count (resolve_node).
 struct NodeSelectorSpec {
   std::string stem;
   std::optional<int> node;
   std::optional<double> at;
   SourceLocation where;
+  KeyLocations key_where;
 };
 
 // [[supports]]: blocked degrees of freedom of a node (world frame).
@@ -88,6 +127,7 @@ struct MotionSpec {
   std::optional<HistorySpec> displacement;
   std::optional<HistorySpec> velocity;
   SourceLocation where;
+  KeyLocations key_where;
 };
 
 // [[loads]]: a point force [N] and/or moment [N·m] on a node (world frame), multiplied by an
@@ -107,6 +147,7 @@ struct InitialVelocitySpec {
   Vec3 velocity = Vec3::Zero();          // [m/s]
   Vec3 angular_velocity = Vec3::Zero();  // [rad/s]
   SourceLocation where;
+  KeyLocations key_where;
 };
 
 struct SimulationSpec {
@@ -118,6 +159,7 @@ struct SimulationSpec {
   // Stop this long [s] after the first bond failure (>= 0); absent: run the whole duration.
   std::optional<double> stop_after_failure;
   SourceLocation where;
+  KeyLocations key_where;
 };
 
 // [[bodies]]: a rigid body. Spheres (rock blocks, impactors) move freely under gravity and contact
@@ -126,6 +168,17 @@ struct SimulationSpec {
 // translation only, e.g. a guided drop weight).
 enum class BodyShapeSpec { Sphere, Plane, Cylinder };
 enum class BodyMotionSpec { Free, Fixed, Prescribed };
+
+inline constexpr std::array<EnumName<BodyShapeSpec>, 3> kBodyShapeNames{{
+    {BodyShapeSpec::Sphere, "sphere"},
+    {BodyShapeSpec::Plane, "plane"},
+    {BodyShapeSpec::Cylinder, "cylinder"},
+}};
+inline constexpr std::array<EnumName<BodyMotionSpec>, 3> kBodyMotionNames{{
+    {BodyMotionSpec::Free, "free"},
+    {BodyMotionSpec::Fixed, "fixed"},
+    {BodyMotionSpec::Prescribed, "prescribed"},
+}};
 
 struct BodySpec {
   std::string name;                    // unique among bodies
@@ -148,11 +201,18 @@ struct BodySpec {
   // Prescribed bodies: velocity histories [m/s] of x, y, z (absent axis: not moving along it).
   std::optional<HistorySpec> velocity_x, velocity_y, velocity_z;
   SourceLocation where;
+  KeyLocations key_where;
 };
 
 // [[contact_laws]]: the law between two contact materials (a stem's contact material is the name
 // of its [materials] entry; a body's is its `material`). Pairs without a law do not touch.
 enum class NormalLawSpec { Linear, Hertz, Hysteretic };
+
+inline constexpr std::array<EnumName<NormalLawSpec>, 3> kNormalLawNames{{
+    {NormalLawSpec::Linear, "linear"},
+    {NormalLawSpec::Hertz, "hertz"},
+    {NormalLawSpec::Hysteretic, "hysteretic"},
+}};
 
 struct ContactLawSpec {
   std::string material_a, material_b;  // `materials = ["steel", "fresh_spruce"]` (may be equal)
@@ -164,6 +224,7 @@ struct ContactLawSpec {
   double friction = 0.0;                      // Coulomb mu >= 0
   double tangential_ratio = 0.5;              // k_t / k_n, in [0, 1]
   SourceLocation where;
+  KeyLocations key_where;
 };
 
 // The node or body whose drive force and displacement are reported as "load" and "deflection".
@@ -174,10 +235,16 @@ struct ProbeSpec {
   NodeSelectorSpec node;
   Vec3 direction = Vec3(0.0, 0.0, -1.0);  // non-zero; normalised by compile
   SourceLocation where;
+  KeyLocations key_where;
 };
 
 // Encoding of the ParaView (.vtp) data arrays: base64 binary (compact) or ASCII (readable).
 enum class VtkFormat { Binary, Ascii };
+
+inline constexpr std::array<EnumName<VtkFormat>, 2> kVtkFormatNames{{
+    {VtkFormat::Binary, "binary"},
+    {VtkFormat::Ascii, "ascii"},
+}};
 
 struct OutputSpec {
   std::optional<double> history_interval;  // [s], > 0; absent: about 2000 rows over the run

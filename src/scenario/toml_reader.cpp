@@ -290,7 +290,7 @@ Field Table::require(std::string_view key, std::string_view unit,
   return *f;
 }
 
-void Table::allow_only(std::initializer_list<std::string_view> allowed) const {
+void Table::allow_only(const std::vector<std::string_view>& allowed) const {
   const toml::key* first = nullptr;
   for (auto&& [key, value] : *table_) {
     (void)value;

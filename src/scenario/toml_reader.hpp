@@ -122,7 +122,7 @@ std::string read_string(const Field& f, std::string_view expected = "a string");
 std::string read_name(const Field& f, std::string_view what);
 const toml::array& read_array(const Field& f, std::string_view expected);
 Vec3 read_vec3(const Field& f, std::string_view unit, bool nonzero = false);
-// One of a few keywords; returns its index in `choices` (the order of the spec's enum).
+// One of a few keywords; returns its index in `choices`.
 std::size_t read_choice(const Field& f, const std::vector<std::string>& choices);
 
 // ---------------------------------------------------------------------------------------------
@@ -153,7 +153,10 @@ class Table {
 
   // Rejects any key not in `allowed`, suggesting the nearest; the first such key in the file is
   // reported so that fixing errors top to bottom works.
-  void allow_only(std::initializer_list<std::string_view> allowed) const;
+  void allow_only(std::initializer_list<std::string_view> allowed) const {
+    allow_only(std::vector<std::string_view>(allowed));
+  }
+  void allow_only(const std::vector<std::string_view>& allowed) const;
 
   // Thin typed wrappers, so that each spec field is one line at the call site.
   std::optional<double> opt_number(std::string_view key, const Range& range,

@@ -2,6 +2,9 @@
 
 #include <sstream>
 #include <toml++/toml.h>  // toml++ 3.3 ships toml.h
+#include <type_traits>
+
+#include "scenario/keys.hpp"
 
 namespace stemdem {
 
@@ -31,110 +34,69 @@ void put_selector(toml::table& t, const NodeSelectorSpec& s) {
   if (s.at) t.insert("at", *s.at);
 }
 
-template <typename T>
-void put_optional(toml::table& t, std::string_view key, const std::optional<T>& v) {
-  if (v) t.insert(key, *v);
+// Every row of `rows` that applies to `spec` (keys.hpp): a plain member always, an optional one
+// when set, `fixed` when required or not empty.
+template <typename Spec, std::size_t N>
+void put_keys(toml::table& t, const std::array<KeyRow<Spec>, N>& rows, const Spec& spec) {
+  for (const KeyRow<Spec>& row : rows) {
+    if (row.applies != nullptr && !row.applies(spec)) continue;
+    std::visit(
+        [&](auto member) {
+          const auto& value = spec.*member;
+          using Value = std::remove_cvref_t<decltype(value)>;
+          if constexpr (std::is_same_v<Value, double>)
+            t.insert(row.name, value);
+          else if constexpr (std::is_same_v<Value, Vec3>)
+            t.insert(row.name, vec3(value));
+          else if constexpr (std::is_same_v<Value, std::vector<Dof>>) {
+            if (row.required || !value.empty()) t.insert(row.name, dofs(value));
+          } else if (value) {
+            if constexpr (std::is_same_v<Value, std::optional<double>>)
+              t.insert(row.name, *value);
+            else if constexpr (std::is_same_v<Value, std::optional<Vec3>>)
+              t.insert(row.name, vec3(*value));
+            else if constexpr (std::is_same_v<Value, std::optional<int>>)
+              t.insert(row.name, static_cast<std::int64_t>(*value));
+            else
+              t.insert(row.name, history(*value));
+          }
+        },
+        row.member);
+  }
+}
+
+template <typename Spec, std::size_t N>
+toml::table keys_table(const std::array<KeyRow<Spec>, N>& rows, const Spec& spec) {
+  toml::table t;
+  put_keys(t, rows, spec);
+  return t;
 }
 
 toml::table material(const MaterialSpec& m) {
-  toml::table t{{"youngs_modulus", m.youngs_modulus},
-                {"density", m.density},
-                {"modulus_of_rupture", m.modulus_of_rupture},
-                {"alpha_nl", m.alpha_nl},
-                {"alpha_unld", m.alpha_unld},
-                {"shear_factor", m.shear_factor}};
-  put_optional(t, "shear_modulus", m.shear_modulus);
-  put_optional(t, "elastic_limit", m.elastic_limit);
-  put_optional(t, "elastic_limit_ratio", m.elastic_limit_ratio);
-  t.insert("damping", toml::table{{"normal", m.damping.normal},
-                                  {"shear", m.damping.shear},
-                                  {"twist", m.damping.twist},
-                                  {"bending", m.damping.bending}});
+  toml::table t = keys_table(kMaterialKeys, m);
+  t.insert("damping", keys_table(kDampingKeys, m.damping));
   return t;
 }
 
 toml::table stem(const StemSpec& s) {
-  toml::table t{{"name", s.name}, {"material", s.material}, {"start", vec3(s.start)}};
-  if (s.end) t.insert("end", vec3(*s.end));
-  if (s.direction) t.insert("direction", vec3(*s.direction));
-  put_optional(t, "length", s.length);
-  put_optional(t, "diameter", s.diameter);
-  put_optional(t, "base_diameter", s.base_diameter);
-  put_optional(t, "top_diameter", s.top_diameter);
-  if (s.segments) t.insert("segments", static_cast<std::int64_t>(*s.segments));
-  put_optional(t, "segment_length", s.segment_length);
+  toml::table t{{"name", s.name}, {"material", s.material}};
+  put_keys(t, kStemKeys, s);
   return t;
-}
-
-const char* shape_name(BodyShapeSpec s) {
-  switch (s) {
-    case BodyShapeSpec::Sphere:
-      return "sphere";
-    case BodyShapeSpec::Plane:
-      return "plane";
-    case BodyShapeSpec::Cylinder:
-      return "cylinder";
-  }
-  return "sphere";
-}
-
-const char* motion_name(BodyMotionSpec m) {
-  switch (m) {
-    case BodyMotionSpec::Free:
-      return "free";
-    case BodyMotionSpec::Fixed:
-      return "fixed";
-    case BodyMotionSpec::Prescribed:
-      return "prescribed";
-  }
-  return "fixed";
 }
 
 toml::table body(const BodySpec& b) {
   toml::table t{{"name", b.name},
-                {"shape", shape_name(b.shape)},
+                {"shape", name_of(kBodyShapeNames, b.shape)},
                 {"material", b.material},
-                {"position", vec3(b.position)},
-                {"motion", motion_name(b.motion)}};
-  put_optional(t, "radius", b.radius);
-  if (b.normal) t.insert("normal", vec3(*b.normal));
-  if (b.axis && b.shape == BodyShapeSpec::Cylinder) t.insert("axis", vec3(*b.axis));
-  put_optional(t, "length", b.length);
-  if (b.motion == BodyMotionSpec::Free) {
-    put_optional(t, "mass", b.mass);
-    put_optional(t, "density", b.density);
-    t.insert("velocity", vec3(b.velocity));
-    if (b.shape == BodyShapeSpec::Sphere) t.insert("angular_velocity", vec3(b.angular_velocity));
-    put_optional(t, "drop_height", b.drop_height);
-    if (!b.fixed.empty()) t.insert("fixed", dofs(b.fixed));
-  }
-  if (b.velocity_x) t.insert("velocity_x", history(*b.velocity_x));
-  if (b.velocity_y) t.insert("velocity_y", history(*b.velocity_y));
-  if (b.velocity_z) t.insert("velocity_z", history(*b.velocity_z));
+                {"motion", name_of(kBodyMotionNames, b.motion)}};
+  put_keys(t, kBodyKeys, b);
   return t;
-}
-
-const char* law_name(NormalLawSpec l) {
-  switch (l) {
-    case NormalLawSpec::Linear:
-      return "linear";
-    case NormalLawSpec::Hertz:
-      return "hertz";
-    case NormalLawSpec::Hysteretic:
-      return "hysteretic";
-  }
-  return "linear";
 }
 
 toml::table contact_law(const ContactLawSpec& c) {
   toml::table t{{"materials", toml::array{c.material_a, c.material_b}},
-                {"law", law_name(c.law)},
-                {"friction", c.friction},
-                {"tangential_ratio", c.tangential_ratio}};
-  put_optional(t, "stiffness", c.stiffness);
-  put_optional(t, "unloading_stiffness", c.unloading_stiffness);
-  put_optional(t, "effective_modulus", c.effective_modulus);
-  if (c.law != NormalLawSpec::Hysteretic) t.insert("restitution", c.restitution);
+                {"law", name_of(kNormalLawNames, c.law)}};
+  put_keys(t, kContactLawKeys, c);
   return t;
 }
 
@@ -156,15 +118,11 @@ std::string scenario_to_toml(const ScenarioSpec& spec, const std::string& header
   if (!scenario.empty()) root.insert("scenario", std::move(scenario));
 
   const SimulationSpec& s = spec.simulation;
-  toml::table simulation{{"duration", s.duration},
-                         {"time_step_safety", s.time_step_safety},
-                         {"gravity", vec3(s.gravity)},
-                         {"local_damping", s.local_damping}};
+  toml::table simulation = keys_table(kSimulationKeys, s);
   if (s.time_step)
     simulation.insert("time_step", *s.time_step);
   else
     simulation.insert("time_step", "auto");
-  put_optional(simulation, "stop_after_failure", s.stop_after_failure);
   root.insert("simulation", std::move(simulation));
 
   toml::table materials;
@@ -175,13 +133,13 @@ std::string scenario_to_toml(const ScenarioSpec& spec, const std::string& header
   put_entries(root, "supports", spec.supports, [](const SupportSpec& x) {
     toml::table t;
     put_selector(t, x.node);
-    t.insert("fixed", dofs(x.fixed));
+    put_keys(t, kSupportKeys, x);
     return t;
   });
   put_entries(root, "motions", spec.motions, [](const MotionSpec& x) {
     toml::table t;
     put_selector(t, x.node);
-    t.insert("dof", kDofNames[static_cast<int>(x.dof)]);
+    t.insert("dof", kDofNames[static_cast<int>(x.dof)]);  // kDofNames is in Dof order
     if (x.displacement) t.insert("displacement", history(*x.displacement));
     if (x.velocity) t.insert("velocity", history(*x.velocity));
     return t;
@@ -189,9 +147,7 @@ std::string scenario_to_toml(const ScenarioSpec& spec, const std::string& header
   put_entries(root, "loads", spec.loads, [](const LoadSpec& x) {
     toml::table t;
     put_selector(t, x.node);
-    t.insert("force", vec3(x.force));
-    t.insert("moment", vec3(x.moment));
-    if (x.ramp) t.insert("ramp", history(*x.ramp));
+    put_keys(t, kLoadKeys, x);
     return t;
   });
   put_entries(root, "initial_velocities", spec.initial_velocities,
@@ -201,26 +157,22 @@ std::string scenario_to_toml(const ScenarioSpec& spec, const std::string& header
                   put_selector(t, *x.node);
                 else
                   t.insert("stem", x.stem);
-                t.insert("velocity", vec3(x.velocity));
-                t.insert("angular_velocity", vec3(x.angular_velocity));
+                put_keys(t, kInitialVelocityKeys, x);
                 return t;
               });
   put_entries(root, "bodies", spec.bodies, body);
   put_entries(root, "contact_laws", spec.contact_laws, contact_law);
 
   const OutputSpec& o = spec.output;
-  toml::table output;
-  put_optional(output, "history_interval", o.history_interval);
-  put_optional(output, "checkpoint_interval", o.checkpoint_interval);
-  put_optional(output, "vtk_interval", o.vtk_interval);
-  if (o.vtk_interval) output.insert("vtk_format", o.vtk_format == VtkFormat::Binary ? "binary" : "ascii");
+  toml::table output = keys_table(kOutputKeys, o);
+  if (o.vtk_interval) output.insert("vtk_format", name_of(kVtkFormatNames, o.vtk_format));
   if (o.probe) {
     toml::table probe;
     if (o.probe->body)
       probe.insert("body", *o.probe->body);
     else
       put_selector(probe, o.probe->node);
-    probe.insert("direction", vec3(o.probe->direction));
+    put_keys(probe, kProbeKeys, *o.probe);
     output.insert("probe", std::move(probe));
   }
   if (!output.empty()) root.insert("output", std::move(output));

@@ -1,0 +1,206 @@
+#pragma once
+// The keys of each table of a scenario file, declared once: one row per key with the spec member
+// it fills, its unit and its valid range. The parser (parse.cpp) reads a table through its rows,
+// the list of allowed keys and the suggestions for misspelt ones included; the writer (write.cpp)
+// writes through the same rows; a test holds docs/scenario.md to them. Keys that are more than a
+// value (names, choices from an enum, sub-tables, the node selector) are read and written by hand
+// beside the rows. The rules across keys (exactly one of two, elastic limit below MOR, ...) are
+// not here but in rules.hpp.
+#include <array>
+#include <optional>
+#include <string_view>
+#include <variant>
+#include <vector>
+
+#include "scenario/spec.hpp"
+#include "scenario/toml_reader.hpp"
+
+namespace stemdem {
+
+// The spec member a key fills. A plain member keeps the spec's default when the key is absent
+// (unless the row is required); an optional one stays empty.
+template <typename Spec>
+using KeyMember =
+    std::variant<double Spec::*, std::optional<double> Spec::*, Vec3 Spec::*,
+                 std::optional<Vec3> Spec::*, std::optional<int> Spec::*,
+                 std::optional<HistorySpec> Spec::*, std::vector<Dof> Spec::*>;
+
+template <typename Spec>
+struct KeyRow {
+  std::string_view name;
+  KeyMember<Spec> member;
+  std::string_view unit = {};  // SI, "" when dimensionless; of the values for a history
+  toml_reader::Range range = toml_reader::kAnyNumber;  // numbers, and integers (whole bounds)
+  bool nonzero = false;                                // vectors
+  bool required = false;
+  // Whether the key belongs to this entry, by its shape, motion or law (nullptr: always). A key
+  // that does not is an error when read, and is not written.
+  bool (*applies)(const Spec&) = nullptr;
+};
+
+namespace keys {
+
+using toml_reader::kClosedUnit;
+using toml_reader::kHalfOpenUnit;
+using toml_reader::kLeftOpenUnit;
+using toml_reader::kNonNegative;
+using toml_reader::kOpenUnit;
+using toml_reader::kPositive;
+using toml_reader::Range;
+
+// At most 10 million segments per stem (a bigger model would not fit in memory anyway); compile()
+// holds the count that segment_length gives to the same bound.
+inline constexpr Range kSegmentCount{.lo = 1.0, .hi = 1e7};
+
+constexpr bool free_body(const BodySpec& b) { return b.motion == BodyMotionSpec::Free; }
+
+}  // namespace keys
+
+// [simulation]; and by hand: time_step ("auto" or a number).
+inline constexpr auto kSimulationKeys = std::to_array<KeyRow<SimulationSpec>>({
+    {.name = "duration", .member = &SimulationSpec::duration, .unit = "s",
+     .range = keys::kPositive, .required = true},
+    {.name = "time_step_safety", .member = &SimulationSpec::time_step_safety,
+     .range = keys::kLeftOpenUnit},
+    {.name = "gravity", .member = &SimulationSpec::gravity, .unit = "m/s^2"},
+    {.name = "local_damping", .member = &SimulationSpec::local_damping,
+     .range = keys::kHalfOpenUnit},
+    {.name = "stop_after_failure", .member = &SimulationSpec::stop_after_failure, .unit = "s",
+     .range = keys::kNonNegative},
+});
+
+// [materials.NAME.damping]: fractions of critical damping.
+inline constexpr auto kDampingKeys = std::to_array<KeyRow<BondDampingSpec>>({
+    {.name = "normal", .member = &BondDampingSpec::normal, .range = keys::kClosedUnit},
+    {.name = "shear", .member = &BondDampingSpec::shear, .range = keys::kClosedUnit},
+    {.name = "twist", .member = &BondDampingSpec::twist, .range = keys::kClosedUnit},
+    {.name = "bending", .member = &BondDampingSpec::bending, .range = keys::kClosedUnit},
+});
+
+// [materials.NAME]; and by hand: damping (kDampingKeys).
+inline constexpr auto kMaterialKeys = std::to_array<KeyRow<MaterialSpec>>({
+    {.name = "youngs_modulus", .member = &MaterialSpec::youngs_modulus, .unit = "Pa",
+     .range = keys::kPositive, .required = true},
+    {.name = "shear_modulus", .member = &MaterialSpec::shear_modulus, .unit = "Pa",
+     .range = keys::kPositive},
+    {.name = "density", .member = &MaterialSpec::density, .unit = "kg/m^3",
+     .range = keys::kPositive, .required = true},
+    {.name = "modulus_of_rupture", .member = &MaterialSpec::modulus_of_rupture, .unit = "Pa",
+     .range = keys::kPositive, .required = true},
+    {.name = "elastic_limit", .member = &MaterialSpec::elastic_limit, .unit = "Pa",
+     .range = keys::kPositive},
+    {.name = "elastic_limit_ratio", .member = &MaterialSpec::elastic_limit_ratio,
+     .range = keys::kOpenUnit},
+    {.name = "alpha_nl", .member = &MaterialSpec::alpha_nl, .range = keys::kHalfOpenUnit},
+    {.name = "alpha_unld", .member = &MaterialSpec::alpha_unld, .range = keys::kPositive},
+    {.name = "shear_factor", .member = &MaterialSpec::shear_factor,
+     .range = keys::kLeftOpenUnit},
+});
+
+// [[stems]]; and by hand: name, material.
+inline constexpr auto kStemKeys = std::to_array<KeyRow<StemSpec>>({
+    {.name = "start", .member = &StemSpec::start, .unit = "m", .required = true},
+    {.name = "end", .member = &StemSpec::end, .unit = "m"},
+    {.name = "direction", .member = &StemSpec::direction, .nonzero = true},
+    {.name = "length", .member = &StemSpec::length, .unit = "m", .range = keys::kPositive},
+    {.name = "diameter", .member = &StemSpec::diameter, .unit = "m", .range = keys::kPositive},
+    {.name = "base_diameter", .member = &StemSpec::base_diameter, .unit = "m",
+     .range = keys::kPositive},
+    {.name = "top_diameter", .member = &StemSpec::top_diameter, .unit = "m",
+     .range = keys::kPositive},
+    {.name = "segments", .member = &StemSpec::segments, .range = keys::kSegmentCount},
+    {.name = "segment_length", .member = &StemSpec::segment_length, .unit = "m",
+     .range = keys::kPositive},
+});
+
+// The node selector of [[supports]], [[motions]], [[loads]], [[initial_velocities]] and the
+// probe, read by hand (NodeSelectorSpec).
+inline constexpr std::array<std::string_view, 3> kSelectorKeys = {"stem", "node", "at"};
+
+// [[supports]]; and the node selector.
+inline constexpr auto kSupportKeys = std::to_array<KeyRow<SupportSpec>>({
+    {.name = "fixed", .member = &SupportSpec::fixed, .required = true},
+});
+
+// [[loads]]; and the node selector. At least one of force and moment (the parser: the spec
+// cannot tell an absent force from a zero one).
+inline constexpr auto kLoadKeys = std::to_array<KeyRow<LoadSpec>>({
+    {.name = "force", .member = &LoadSpec::force, .unit = "N"},
+    {.name = "moment", .member = &LoadSpec::moment, .unit = "N m"},
+    {.name = "ramp", .member = &LoadSpec::ramp},
+});
+
+// [[initial_velocities]]; and the node selector (node and at optional).
+inline constexpr auto kInitialVelocityKeys = std::to_array<KeyRow<InitialVelocitySpec>>({
+    {.name = "velocity", .member = &InitialVelocitySpec::velocity, .unit = "m/s"},
+    {.name = "angular_velocity", .member = &InitialVelocitySpec::angular_velocity,
+     .unit = "rad/s"},
+});
+
+// [[bodies]]; and by hand: name, shape, material, motion.
+inline constexpr auto kBodyKeys = std::to_array<KeyRow<BodySpec>>({
+    {.name = "position", .member = &BodySpec::position, .unit = "m", .required = true},
+    {.name = "radius", .member = &BodySpec::radius, .unit = "m", .range = keys::kPositive,
+     .applies = [](const BodySpec& b) { return b.shape != BodyShapeSpec::Plane; }},
+    {.name = "normal", .member = &BodySpec::normal, .nonzero = true,
+     .applies = [](const BodySpec& b) { return b.shape == BodyShapeSpec::Plane; }},
+    {.name = "axis", .member = &BodySpec::axis, .nonzero = true,
+     .applies = [](const BodySpec& b) { return b.shape == BodyShapeSpec::Cylinder; }},
+    {.name = "length", .member = &BodySpec::length, .unit = "m", .range = keys::kPositive,
+     .applies = [](const BodySpec& b) { return b.shape == BodyShapeSpec::Cylinder; }},
+    {.name = "mass", .member = &BodySpec::mass, .unit = "kg", .range = keys::kPositive,
+     .applies = keys::free_body},
+    {.name = "density", .member = &BodySpec::density, .unit = "kg/m^3",
+     .range = keys::kPositive, .applies = keys::free_body},
+    {.name = "velocity", .member = &BodySpec::velocity, .unit = "m/s",
+     .applies = keys::free_body},
+    // A free cylinder only translates.
+    {.name = "angular_velocity", .member = &BodySpec::angular_velocity, .unit = "rad/s",
+     .applies = [](const BodySpec& b) { return keys::free_body(b) && b.shape == BodyShapeSpec::Sphere; }},
+    {.name = "drop_height", .member = &BodySpec::drop_height, .unit = "m",
+     .range = keys::kNonNegative, .applies = keys::free_body},
+    {.name = "fixed", .member = &BodySpec::fixed, .applies = keys::free_body},
+    {.name = "velocity_x", .member = &BodySpec::velocity_x, .unit = "m/s",
+     .applies = [](const BodySpec& b) { return b.motion == BodyMotionSpec::Prescribed; }},
+    {.name = "velocity_y", .member = &BodySpec::velocity_y, .unit = "m/s",
+     .applies = [](const BodySpec& b) { return b.motion == BodyMotionSpec::Prescribed; }},
+    {.name = "velocity_z", .member = &BodySpec::velocity_z, .unit = "m/s",
+     .applies = [](const BodySpec& b) { return b.motion == BodyMotionSpec::Prescribed; }},
+});
+
+// [[contact_laws]]; and by hand: materials, law.
+inline constexpr auto kContactLawKeys = std::to_array<KeyRow<ContactLawSpec>>({
+    {.name = "stiffness", .member = &ContactLawSpec::stiffness, .unit = "N/m",
+     .range = keys::kPositive,
+     .applies = [](const ContactLawSpec& c) { return c.law != NormalLawSpec::Hertz; }},
+    {.name = "unloading_stiffness", .member = &ContactLawSpec::unloading_stiffness,
+     .unit = "N/m", .range = keys::kPositive,
+     .applies = [](const ContactLawSpec& c) { return c.law == NormalLawSpec::Hysteretic; }},
+    {.name = "effective_modulus", .member = &ContactLawSpec::effective_modulus, .unit = "Pa",
+     .range = keys::kPositive,
+     .applies = [](const ContactLawSpec& c) { return c.law == NormalLawSpec::Hertz; }},
+    // A hysteretic law's restitution is sqrt(stiffness / unloading_stiffness).
+    {.name = "restitution", .member = &ContactLawSpec::restitution,
+     .range = keys::kLeftOpenUnit,
+     .applies = [](const ContactLawSpec& c) { return c.law != NormalLawSpec::Hysteretic; }},
+    {.name = "friction", .member = &ContactLawSpec::friction, .range = keys::kNonNegative},
+    {.name = "tangential_ratio", .member = &ContactLawSpec::tangential_ratio,
+     .range = keys::kClosedUnit},
+});
+
+// [output]; and by hand: vtk_format, probe.
+inline constexpr auto kOutputKeys = std::to_array<KeyRow<OutputSpec>>({
+    {.name = "history_interval", .member = &OutputSpec::history_interval, .unit = "s",
+     .range = keys::kPositive},
+    {.name = "checkpoint_interval", .member = &OutputSpec::checkpoint_interval, .unit = "s",
+     .range = keys::kPositive},
+    {.name = "vtk_interval", .member = &OutputSpec::vtk_interval, .unit = "s",
+     .range = keys::kPositive},
+});
+
+// [output] probe; and by hand: body, or the node selector.
+inline constexpr auto kProbeKeys = std::to_array<KeyRow<ProbeSpec>>({
+    {.name = "direction", .member = &ProbeSpec::direction, .nonzero = true},
+});
+
+}  // namespace stemdem

@@ -1,0 +1,382 @@
+#include "scenario/rules.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <unordered_set>
+#include <utility>
+
+#include "scenario/toml_reader.hpp"
+
+namespace stemdem {
+
+namespace rules {
+
+using toml_reader::join_names;
+using toml_reader::quote;
+
+void fail(const SourceLocation& where, const std::string& path, std::string_view key,
+          const std::string& message) {
+  throw InputError(where, key.empty() ? path : fmt::format("{}.{}", path, key), message);
+}
+
+void fail_both(const SourceLocation& item, const std::string& path, const Shown& a,
+               const Shown& b, std::string_view hint) {
+  const bool a_is_later = a.where != nullptr && b.where != nullptr &&
+                          std::pair(b.where->line, b.where->column) <
+                              std::pair(a.where->line, a.where->column);
+  const Shown& later = a_is_later ? a : b;
+  fail(later.where != nullptr ? *later.where : item, path, later.key,
+       fmt::format("got both {} = {} and {} = {}, expected only one of them: {}", a.key, a.value,
+                   b.key, b.value, hint));
+}
+
+void fail_unknown(const SourceLocation& where, const std::string& path, std::string_view key,
+                  std::string_view kind, const std::string& name,
+                  const std::vector<std::string>& defined) {
+  const std::string suggestion = nearest_name(name, defined);
+  if (!suggestion.empty()) {
+    fail(where, path, key,
+         fmt::format("unknown {} {}; did you mean {}?", kind, quote(name), quote(suggestion)));
+  }
+  fail(where, path, key,
+       fmt::format("unknown {} {}; defined: {}", kind, quote(name), join_names(defined, true)));
+}
+
+}  // namespace rules
+
+namespace {
+
+using rules::fail;
+using rules::fail_both;
+using rules::Shown;
+using rules::where_of;
+using toml_reader::format_number;
+using toml_reader::quote;
+using toml_reader::show_vec3;
+
+// A history as the messages show it (as toml_reader::show shows a table).
+constexpr const char* kHistoryShown = "{...}";
+
+// Names in file order, each once, with a fast membership test (a file may hold many).
+class NameSet {
+ public:
+  // False when the name is already there.
+  bool add(const std::string& name) {
+    if (!set_.insert(name).second) return false;
+    names_.push_back(name);
+    return true;
+  }
+  bool contains(const std::string& name) const { return set_.count(name) != 0; }
+  const std::vector<std::string>& names() const { return names_; }
+
+ private:
+  std::unordered_set<std::string> set_;
+  std::vector<std::string> names_;
+};
+
+void check_material(const MaterialSpec& m) {
+  const std::string path = "materials." + toml_reader::key_text(m.name);
+  const KeyLocations& keys = m.key_where;
+  const char* hint =
+      "give the elastic-limit stress [Pa] or its ratio to modulus_of_rupture in (0, 1)";
+  if (m.elastic_limit && m.elastic_limit_ratio) {
+    fail_both(m.where, path,
+              {"elastic_limit", format_number(*m.elastic_limit), keys.find("elastic_limit")},
+              {"elastic_limit_ratio", format_number(*m.elastic_limit_ratio),
+               keys.find("elastic_limit_ratio")},
+              hint);
+  }
+  if (!m.elastic_limit && !m.elastic_limit_ratio) {
+    fail(m.where, path, "elastic_limit",
+         fmt::format("missing required key 'elastic_limit' or 'elastic_limit_ratio': {}", hint));
+  }
+  // A ratio is below 1 by its range.
+  if (m.elastic_limit && *m.elastic_limit >= m.modulus_of_rupture) {
+    fail(where_of(m.where, keys, "elastic_limit"), path, "elastic_limit",
+         fmt::format("modulus_of_rupture ({}) must be greater than elastic_limit ({})",
+                     format_number(m.modulus_of_rupture), format_number(*m.elastic_limit)));
+  }
+  // Reported at alpha_unld, or at the table when alpha_unld is the default (1).
+  if (m.alpha_unld <= m.alpha_nl) {
+    fail(where_of(m.where, keys, "alpha_unld"), path, "alpha_unld",
+         fmt::format("alpha_unld ({}) must be greater than alpha_nl ({})",
+                     format_number(m.alpha_unld), format_number(m.alpha_nl)));
+  }
+}
+
+// stems: the names of the earlier stems (this one is added).
+void check_stem(const StemSpec& s, std::size_t index, const NameSet& materials, NameSet& stems) {
+  const std::string path = fmt::format("stems[{}]", index);
+  const KeyLocations& keys = s.key_where;
+  if (!stems.add(s.name)) {
+    fail(where_of(s.where, keys, "name"), path, "name",
+         fmt::format("got {}, expected a stem name not used by an earlier stem", quote(s.name)));
+  }
+  if (!materials.contains(s.material))
+    rules::fail_unknown(where_of(s.where, keys, "material"), path, "material", "material",
+                        s.material, materials.names());
+
+  // The axis: end, or direction and length.
+  if (s.end && (s.direction || s.length)) {
+    fail_both(s.where, path, {"end", show_vec3(*s.end), keys.find("end")},
+              s.direction ? Shown{"direction", show_vec3(*s.direction), keys.find("direction")}
+                          : Shown{"length", format_number(*s.length), keys.find("length")},
+              "give either 'end', or 'direction' and 'length'");
+  }
+  if (s.end) {
+    const double length = (*s.end - s.start).norm();
+    if (length == 0.0) {  // also when the difference underflows
+      fail(where_of(s.where, keys, "end"), path, "end",
+           fmt::format("got {} equal to start, expected an end different from start (the stem "
+                       "would have zero length)",
+                       show_vec3(*s.end)));
+    }
+    if (!std::isfinite(length)) {
+      fail(where_of(s.where, keys, "end"), path, "end",
+           fmt::format("got {}, expected an end whose distance from start {} is a finite number",
+                       show_vec3(*s.end), show_vec3(s.start)));
+    }
+  } else if (!s.direction && !s.length) {
+    fail(s.where, path, "end", "missing required key 'end' [m] (or 'direction' and 'length')");
+  } else if (!s.direction) {
+    fail(s.where, path, "direction",
+         "missing required key 'direction': 'length' needs a 'direction'");
+  } else if (!s.length) {
+    fail(s.where, path, "length", "missing required key 'length' [m]: 'direction' needs a 'length'");
+  }
+
+  // The diameter: diameter, or base_diameter and top_diameter (a taper).
+  if (s.diameter && (s.base_diameter || s.top_diameter)) {
+    fail_both(s.where, path, {"diameter", format_number(*s.diameter), keys.find("diameter")},
+              s.base_diameter ? Shown{"base_diameter", format_number(*s.base_diameter),
+                                      keys.find("base_diameter")}
+                              : Shown{"top_diameter", format_number(*s.top_diameter),
+                                      keys.find("top_diameter")},
+              "give either 'diameter', or 'base_diameter' and 'top_diameter' for a taper");
+  }
+  if (!s.diameter) {
+    if (!s.base_diameter && !s.top_diameter) {
+      fail(s.where, path, "diameter",
+           "missing required key 'diameter' [m] (or 'base_diameter' and 'top_diameter')");
+    }
+    if (!s.base_diameter)
+      fail(s.where, path, "base_diameter",
+           "missing required key 'base_diameter' [m]: 'top_diameter' needs it");
+    if (!s.top_diameter)
+      fail(s.where, path, "top_diameter",
+           "missing required key 'top_diameter' [m]: 'base_diameter' needs it");
+  }
+
+  // The discretisation: segments or segment_length.
+  const char* hint = "give the number of segments or their length [m]";
+  if (s.segments && s.segment_length) {
+    fail_both(s.where, path, {"segments", fmt::format("{}", *s.segments), keys.find("segments")},
+              {"segment_length", format_number(*s.segment_length), keys.find("segment_length")},
+              hint);
+  }
+  if (!s.segments && !s.segment_length) {
+    fail(s.where, path, "segments",
+         fmt::format("missing required key 'segments' or 'segment_length': {}", hint));
+  }
+}
+
+void check_motion(const MotionSpec& m, std::size_t index) {
+  const std::string path = fmt::format("motions[{}]", index);
+  const char* hint = "prescribe a displacement history or a velocity history";
+  if (m.displacement && m.velocity) {
+    fail_both(m.where, path, {"displacement", kHistoryShown, m.key_where.find("displacement")},
+              {"velocity", kHistoryShown, m.key_where.find("velocity")}, hint);
+  }
+  if (!m.displacement && !m.velocity) {
+    fail(m.where, path, "displacement",
+         fmt::format("missing required key 'displacement' or 'velocity': {}", hint));
+  }
+}
+
+// bodies: the names of the earlier bodies (this one is added).
+void check_body(const BodySpec& b, std::size_t index, const NameSet& stems, NameSet& bodies) {
+  const std::string path = fmt::format("bodies[{}]", index);
+  const KeyLocations& keys = b.key_where;
+  if (stems.contains(b.name)) {
+    fail(where_of(b.where, keys, "name"), path, "name",
+         fmt::format("got {}, expected a body name different from the stem names ({} is a stem)",
+                     quote(b.name), quote(b.name)));
+  }
+  if (!bodies.add(b.name)) {
+    fail(where_of(b.where, keys, "name"), path, "name",
+         fmt::format("got {}, expected a body name not used by an earlier body", quote(b.name)));
+  }
+
+  // The geometry keys each shape needs.
+  const std::string_view shape = name_of(kBodyShapeNames, b.shape);
+  const bool plane = b.shape == BodyShapeSpec::Plane;
+  const bool cylinder = b.shape == BodyShapeSpec::Cylinder;
+  if (!plane && !b.radius) {
+    fail(b.where, path, "radius",
+         fmt::format("missing required key 'radius' [m] for a {}, expected a number > 0", shape));
+  }
+  if (plane && !b.normal) {
+    fail(b.where, path, "normal",
+         "missing required key 'normal' for a plane, expected a non-zero array of 3 numbers (the "
+         "outward normal)");
+  }
+  if (cylinder && !b.axis) {
+    fail(b.where, path, "axis",
+         "missing required key 'axis' for a cylinder, expected a non-zero array of 3 numbers (the "
+         "axis direction)");
+  }
+  if (cylinder && !b.length) {
+    fail(b.where, path, "length",
+         "missing required key 'length' [m] for a cylinder, expected a number > 0 (along the "
+         "axis)");
+  }
+
+  // The keys each motion needs.
+  if (b.motion == BodyMotionSpec::Free) {
+    if (plane) {
+      fail(where_of(b.where, keys, "motion"), path, "motion",
+           "got \"free\", expected \"fixed\" or \"prescribed\" for a plane (a plane cannot move "
+           "freely; use a sphere or a cylinder)");
+    }
+    const char* hint =
+        "a free body needs its mass [kg], or its density [kg/m^3] to compute it from its volume";
+    if (b.mass && b.density) {
+      fail_both(b.where, path, {"mass", format_number(*b.mass), keys.find("mass")},
+                {"density", format_number(*b.density), keys.find("density")}, hint);
+    }
+    if (!b.mass && !b.density)
+      fail(b.where, path, "mass",
+           fmt::format("missing required key 'mass' or 'density': {}", hint));
+  }
+  if (b.motion == BodyMotionSpec::Prescribed && !b.velocity_x && !b.velocity_y && !b.velocity_z) {
+    fail(b.where, path, "velocity_x",
+         "missing required key 'velocity_x', 'velocity_y' or 'velocity_z': a \"prescribed\" body "
+         "needs at least one velocity history [m/s] (or use motion = \"fixed\")");
+  }
+}
+
+// The material pairs that have a law (in alphabetical order within the pair), and that law.
+using LawPairs = std::map<std::pair<std::string, std::string>, const ContactLawSpec*>;
+
+// in_use: the contact materials of the stems and bodies. pairs: those of the earlier laws (this
+// one is added).
+void check_contact_law(const ContactLawSpec& c, std::size_t index, const NameSet& in_use,
+                       LawPairs& pairs) {
+  const std::string path = fmt::format("contact_laws[{}]", index);
+  const KeyLocations& keys = c.key_where;
+
+  // A law between two materials that nothing uses would never apply: most likely a typo.
+  if (!in_use.contains(c.material_a) && !in_use.contains(c.material_b)) {
+    const std::string names =
+        c.material_a == c.material_b
+            ? quote(c.material_a)
+            : fmt::format("{} or {}", quote(c.material_a), quote(c.material_b));
+    const std::string suggestion_a = nearest_name(c.material_a, in_use.names());
+    const std::string suggestion_b = nearest_name(c.material_b, in_use.names());
+    const bool blame_b = suggestion_a.empty() && !suggestion_b.empty();
+    const std::string_view culprit = suggestion_a.empty() && suggestion_b.empty() ? "materials"
+                                     : blame_b                                    ? "materials[1]"
+                                                                                  : "materials[0]";
+    const std::string& suggestion = blame_b ? suggestion_b : suggestion_a;
+    fail(where_of(c.where, keys, culprit), path, culprit,
+         fmt::format("no stem or body uses material {}, so this law would never apply; the "
+                     "materials in use are {} (a stem's is its [materials] name, a body's its "
+                     "'material'){}",
+                     names, toml_reader::join_names(in_use.names(), true),
+                     suggestion.empty() ? "" : fmt::format("; did you mean {}?", quote(suggestion))));
+  }
+  const auto [earlier, added] = pairs.emplace(std::minmax(c.material_a, c.material_b), &c);
+  if (!added) {
+    const SourceLocation& there = earlier->second->where;
+    const std::string which = there.line > 0 ? fmt::format("the law at line {}", there.line)
+                                             : std::string("a law");
+    fail(where_of(c.where, keys, "materials"), path, "materials",
+         fmt::format("got [{}, {}], expected a pair of materials without a law yet: {} is already "
+                     "between {} and {} (the order does not matter)",
+                     quote(c.material_a), quote(c.material_b), which,
+                     quote(earlier->first.first), quote(earlier->first.second)));
+  }
+
+  // The keys each law needs.
+  const std::string_view law = name_of(kNormalLawNames, c.law);
+  auto missing = [&](std::string_view key, std::string_view unit, std::string_view what) {
+    fail(c.where, path, key,
+         fmt::format("missing required key '{}' [{}], expected a number > 0 ({}) for a \"{}\" law",
+                     key, unit, what, law));
+  };
+  const bool hysteretic = c.law == NormalLawSpec::Hysteretic;
+  if (c.law == NormalLawSpec::Hertz) {
+    if (!c.effective_modulus) missing("effective_modulus", "Pa", "the effective modulus E*");
+  } else if (!c.stiffness) {
+    missing("stiffness", "N/m", hysteretic ? "the loading stiffness" : "the stiffness");
+  }
+  if (hysteretic) {
+    if (!c.unloading_stiffness)
+      missing("unloading_stiffness", "N/m", "the unloading stiffness, > stiffness");
+    if (*c.unloading_stiffness <= *c.stiffness) {
+      fail(where_of(c.where, keys, "unloading_stiffness"), path, "unloading_stiffness",
+           fmt::format("got {}, expected a number > stiffness ({}) [N/m]: the unloading stiffness "
+                       "must exceed the loading stiffness (the restitution is sqrt(stiffness / "
+                       "unloading_stiffness) < 1)",
+                       format_number(*c.unloading_stiffness), format_number(*c.stiffness)));
+    }
+  }
+}
+
+// The probe is a body or a node of a stem (which node: compile(), that knows the stems' nodes).
+void check_probe(const ProbeSpec& p, const NameSet& bodies) {
+  const std::string path = "output.probe";
+  const NodeSelectorSpec& node = p.node;
+  if (!p.body) {
+    if (node.stem.empty()) {
+      fail(p.where, path, "stem",
+           "missing required key 'stem' (with 'node' or 'at') or 'body': the probe is a node of a "
+           "stem or a body");
+    }
+    return;
+  }
+  const Shown body{"body", quote(*p.body), p.key_where.find("body")};
+  const char* hint = "the probe is either a body ('body') or a node ('stem' with 'node' or 'at')";
+  if (!node.stem.empty())
+    fail_both(p.where, path, body, {"stem", quote(node.stem), node.key_where.find("stem")}, hint);
+  if (node.node) {
+    fail_both(p.where, path, body,
+              {"node", fmt::format("{}", *node.node), node.key_where.find("node")}, hint);
+  }
+  if (node.at)
+    fail_both(p.where, path, body, {"at", format_number(*node.at), node.key_where.find("at")}, hint);
+  if (!bodies.contains(*p.body)) {
+    const SourceLocation& where = where_of(p.where, p.key_where, "body");
+    if (bodies.names().empty())
+      fail(where, path, "body", fmt::format("unknown body {}; no [[bodies]] are defined", quote(*p.body)));
+    rules::fail_unknown(where, path, "body", "body", *p.body, bodies.names());
+  }
+}
+
+}  // namespace
+
+void check_scenario_rules(const ScenarioSpec& spec) {
+  NameSet materials, stems, bodies, contact_materials;  // contact materials in use
+  for (const MaterialSpec& m : spec.materials) {
+    check_material(m);
+    materials.add(m.name);
+  }
+  for (std::size_t k = 0; k < spec.stems.size(); ++k) {
+    check_stem(spec.stems[k], k, materials, stems);
+    contact_materials.add(spec.stems[k].material);
+  }
+  for (std::size_t k = 0; k < spec.motions.size(); ++k) check_motion(spec.motions[k], k);
+  for (std::size_t k = 0; k < spec.bodies.size(); ++k) {
+    check_body(spec.bodies[k], k, stems, bodies);
+    contact_materials.add(spec.bodies[k].material);
+  }
+  LawPairs law_pairs;
+  for (std::size_t k = 0; k < spec.contact_laws.size(); ++k)
+    check_contact_law(spec.contact_laws[k], k, contact_materials, law_pairs);
+  if (spec.output.probe) check_probe(*spec.output.probe, bodies);
+}
+
+}  // namespace stemdem
