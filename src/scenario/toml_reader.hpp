@@ -201,7 +201,8 @@ Table read_table(const Field& f, std::string_view expected = "a table");
 bool exactly_one(const Table& t, std::string_view a, std::string_view b, std::string_view hint);
 
 // A stem's diameter: `diameter` [m] > 0, or `base_diameter` and `top_diameter` [m] > 0 for a
-// linear taper (scenario stems and experiment files alike).
+// linear taper, read from an experiment file. (A scenario's stems are read key by key; the same
+// rule holds for them in scenario/rules.cpp, on the spec, so that it covers stems built in code.)
 struct Diameters {
   std::optional<double> diameter, base_diameter, top_diameter;
 };
