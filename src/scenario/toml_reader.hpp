@@ -154,7 +154,10 @@ class Table {
 
   // Rejects any key not in `allowed`, suggesting the nearest; the first such key in the file is
   // reported so that fixing errors top to bottom works.
-  void allow_only(std::initializer_list<std::string_view> allowed) const;
+  void allow_only(std::initializer_list<std::string_view> allowed) const {
+    allow_only(std::vector<std::string_view>(allowed));
+  }
+  void allow_only(const std::vector<std::string_view>& allowed) const;
 
   // Thin typed wrappers, so that each spec field is one line at the call site.
   std::optional<double> opt_number(std::string_view key, const Range& range,
@@ -199,7 +202,8 @@ Table read_table(const Field& f, std::string_view expected = "a table");
 bool exactly_one(const Table& t, std::string_view a, std::string_view b, std::string_view hint);
 
 // A stem's diameter: `diameter` [m] > 0, or `base_diameter` and `top_diameter` [m] > 0 for a
-// linear taper (scenario stems and experiment files alike).
+// linear taper, read from an experiment file. (A scenario's stems are read key by key; the same
+// rule holds for them in scenario/rules.cpp, on the spec, so that it covers stems built in code.)
 struct Diameters {
   std::optional<double> diameter, base_diameter, top_diameter;
 };
