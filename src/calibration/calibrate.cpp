@@ -292,8 +292,8 @@ CalibrationResult calibrate(const std::vector<ExperimentSpec>& experiments,
   for (const auto& [q, v] : options.fixed) result.start[q] = v;
   if (!(result.start[Param::ElasticLimit] < result.start[Param::ModulusOfRupture]))
     result.start[Param::ElasticLimit] = 0.6 * result.start[Param::ModulusOfRupture];
-  for (int i = 0; i < kParamCount; ++i) {
-    const auto q = static_cast<Param>(i);
+  for (const ParamInfo& info : param_table()) {
+    const Param q = info.param;
     const Bounds b = search_bounds(q, result.start);
     result.lower[q] = b.lower;
     result.upper[q] = b.upper;

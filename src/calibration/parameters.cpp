@@ -11,16 +11,23 @@ namespace stemdem {
 namespace {
 
 constexpr std::array<ParamInfo, kParamCount> kInfo = {{
-    {"youngs_modulus", "MOE", "Pa", "GPa", 1e-9, true},
-    {"elastic_limit", "sigma_el", "Pa", "MPa", 1e-6, true},
-    {"modulus_of_rupture", "MOR", "Pa", "MPa", 1e-6, true},
-    {"alpha_nl", "alpha_NL", "-", "-", 1.0, false},
-    {"alpha_unld", "alpha_Unld", "-", "-", 1.0, false},
-    {"damping_ratio", "zeta", "-", "-", 1.0, false},
-    {"contact_stiffness", "k_contact", "N/m", "MN/m", 1e-6, true},
-    {"contact_restitution", "e_contact", "-", "-", 1.0, false},
-    {"strain_rate_factor", "f_rate", "-", "-", 1.0, false},
+    {Param::YoungsModulus, "youngs_modulus", "MOE", "Pa", "GPa", 1e-9, true},
+    {Param::ElasticLimit, "elastic_limit", "sigma_el", "Pa", "MPa", 1e-6, true},
+    {Param::ModulusOfRupture, "modulus_of_rupture", "MOR", "Pa", "MPa", 1e-6, true},
+    {Param::AlphaNl, "alpha_nl", "alpha_NL", "-", "-", 1.0, false},
+    {Param::AlphaUnld, "alpha_unld", "alpha_Unld", "-", "-", 1.0, false},
+    {Param::DampingRatio, "damping_ratio", "zeta", "-", "-", 1.0, false},
+    {Param::ContactStiffness, "contact_stiffness", "k_contact", "N/m", "MN/m", 1e-6, true},
+    {Param::ContactRestitution, "contact_restitution", "e_contact", "-", "-", 1.0, false},
+    {Param::StrainRateFactor, "strain_rate_factor", "f_rate", "-", "-", 1.0, false},
 }};
+// ParamValues is indexed by Param: the table is in that order.
+constexpr bool in_param_order() {
+  for (std::size_t k = 0; k < kInfo.size(); ++k)
+    if (static_cast<std::size_t>(kInfo[k].param) != k) return false;
+  return true;
+}
+static_assert(in_param_order(), "kInfo must list the parameters in the order of enum Param");
 
 struct CurveFeatures {
   double peak_force = 0.0;           // [N]
@@ -70,11 +77,13 @@ CurveFeatures features(const MeasuredCurve& c, bool with_displacement) {
 
 }  // namespace
 
+const std::array<ParamInfo, kParamCount>& param_table() { return kInfo; }
+
 const ParamInfo& param_info(Param p) { return kInfo[static_cast<std::size_t>(p)]; }
 
 std::optional<Param> param_from_name(std::string_view name) {
-  for (int i = 0; i < kParamCount; ++i)
-    if (kInfo[static_cast<std::size_t>(i)].name == name) return static_cast<Param>(i);
+  for (const ParamInfo& info : kInfo)
+    if (info.name == name) return info.param;
   return std::nullopt;
 }
 

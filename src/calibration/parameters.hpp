@@ -30,6 +30,7 @@ enum class Param : int {
 inline constexpr int kParamCount = 9;
 
 struct ParamInfo {
+  Param param;
   std::string_view name;          // "youngs_modulus"
   std::string_view symbol;        // "MOE"
   std::string_view unit;          // SI: "Pa"
@@ -37,6 +38,9 @@ struct ParamInfo {
   double display_scale;           // SI value * display_scale = display value
   bool log_scale;                 // searched in log space (spans decades)
 };
+// The table of the parameters, {Param, name, ...} each, in Param order: parsing, printing and
+// every loop over the parameters go through it.
+const std::array<ParamInfo, kParamCount>& param_table();
 const ParamInfo& param_info(Param p);
 std::optional<Param> param_from_name(std::string_view name);
 std::vector<std::string> param_names();

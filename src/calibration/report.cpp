@@ -39,9 +39,8 @@ std::string file_stem(const std::string& name) {
 
 nlohmann::json calibration_json(const CalibrationResult& r) {
   nlohmann::json parameters = nlohmann::json::object();
-  for (int i = 0; i < kParamCount; ++i) {
-    const auto q = static_cast<Param>(i);
-    const ParamInfo& info = param_info(q);
+  for (const ParamInfo& info : param_table()) {
+    const Param q = info.param;
     const bool fitted = is_fitted(r, q);
     nlohmann::json p = {
         {"symbol", info.symbol},

@@ -339,7 +339,7 @@ std::string xml_escape(std::string_view text) {
   return out;
 }
 
-const char* format_name(VtkFormat f) { return f == VtkFormat::Binary ? "binary" : "ascii"; }
+std::string_view format_name(VtkFormat f) { return name_of(kVtkFormatNames, f); }
 
 template <typename T>
 void data_array(std::string& out, std::string_view indent, std::string_view name, int components,

@@ -102,19 +102,9 @@ bool is_rotation(Dof dof) { return static_cast<int>(dof) >= 3; }
 // ---------------------------------------------------------------------------------------------
 // Enums and histories
 
-// One of the names of an enum's table (spec.hpp), with the nearest suggested.
 template <typename Enum, std::size_t N>
-Enum read_enum(const Field& f, const std::array<EnumName<Enum>, N>& names) {
-  std::vector<std::string> choices;
-  for (const EnumName<Enum>& n : names) choices.emplace_back(n.name);
-  return names[read_choice(f, choices)].value;
-}
-
-template <typename Enum, std::size_t N>
-std::string enum_choices(const std::array<EnumName<Enum>, N>& names) {
-  std::vector<std::string> choices;
-  for (const EnumName<Enum>& n : names) choices.emplace_back(n.name);
-  return fmt::format("one of {}", join_names(choices, true));
+std::string enum_choices(const std::array<NamedValue<Enum>, N>& names) {
+  return fmt::format("one of {}", join_names(names_of(names), true));
 }
 
 HistorySpec read_history(const Field& f, std::string_view value_unit) {
@@ -440,14 +430,14 @@ BodySpec read_body(const Table& t) {
   b.name = read_name_key(t, "name", "a unique body name", "body name", b.key_where);
   const Field shape = t.require("shape", {}, enum_choices(kBodyShapeNames));
   b.key_where.add("shape", shape.where());
-  b.shape = read_enum(shape, kBodyShapeNames);
+  b.shape = read_named(shape, kBodyShapeNames);
   b.material = read_name_key(t, "material",
                              "a contact material name (the label used by [[contact_laws]])",
                              "contact material name", b.key_where);
   const auto motion = t.get("motion");
   if (motion) {
     b.key_where.add("motion", motion->where());
-    b.motion = read_enum(*motion, kBodyMotionNames);
+    b.motion = read_named(*motion, kBodyMotionNames);
   }
   reject_misplaced(t, kBodyKeys, b, [&](std::string_view key) {
     return body_key_misplaced(b, key, motion.has_value());
@@ -488,7 +478,7 @@ ContactLawSpec read_contact_law(const Table& t) {
   c.material_b = read_name(field_b, "contact material name");
   const Field law = t.require("law", {}, enum_choices(kNormalLawNames));
   c.key_where.add("law", law.where());
-  c.law = read_enum(law, kNormalLawNames);
+  c.law = read_named(law, kNormalLawNames);
   reject_misplaced(t, kContactLawKeys, c,
                    [&](std::string_view key) { return law_key_misplaced(c.law, key); });
   read_keys(t, kContactLawKeys, c, &c.key_where);
@@ -516,7 +506,7 @@ OutputSpec read_output(const Table& t) {
   OutputSpec o;
   o.where = t.where();
   read_keys(t, kOutputKeys, o, nullptr);
-  if (const auto f = t.get("vtk_format")) o.vtk_format = read_enum(*f, kVtkFormatNames);
+  if (const auto f = t.get("vtk_format")) o.vtk_format = read_named(*f, kVtkFormatNames);
   if (const auto f = t.get("probe")) o.probe = read_probe(*f);
   return o;
 }

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "core/error.hpp"
+#include "core/names.hpp"
 #include "core/types.hpp"
 
 namespace stemdem {
@@ -33,20 +34,8 @@ struct KeyLocations {
   }
 };
 
-// An enum value and its name in a scenario file. Each enum of the spec has one table of them,
-// which the parser reads and the writer writes (never an index into a list of names).
-template <typename Enum>
-struct EnumName {
-  Enum value;
-  std::string_view name;
-};
-
-template <typename Enum, std::size_t N>
-constexpr std::string_view name_of(const std::array<EnumName<Enum>, N>& names, Enum value) {
-  for (const EnumName<Enum>& n : names)
-    if (n.value == value) return n.name;
-  return {};
-}
+// Each enum of the spec has one name table (core/names.hpp: NamedValue), which the parser reads
+// and the writer writes (never an index into a list of names).
 
 // A history given as points: linear in between, constant outside (PiecewiseLinear).
 struct HistorySpec {
@@ -169,12 +158,12 @@ struct SimulationSpec {
 enum class BodyShapeSpec { Sphere, Plane, Cylinder };
 enum class BodyMotionSpec { Free, Fixed, Prescribed };
 
-inline constexpr std::array<EnumName<BodyShapeSpec>, 3> kBodyShapeNames{{
+inline constexpr std::array<NamedValue<BodyShapeSpec>, 3> kBodyShapeNames{{
     {BodyShapeSpec::Sphere, "sphere"},
     {BodyShapeSpec::Plane, "plane"},
     {BodyShapeSpec::Cylinder, "cylinder"},
 }};
-inline constexpr std::array<EnumName<BodyMotionSpec>, 3> kBodyMotionNames{{
+inline constexpr std::array<NamedValue<BodyMotionSpec>, 3> kBodyMotionNames{{
     {BodyMotionSpec::Free, "free"},
     {BodyMotionSpec::Fixed, "fixed"},
     {BodyMotionSpec::Prescribed, "prescribed"},
@@ -208,7 +197,7 @@ struct BodySpec {
 // of its [materials] entry; a body's is its `material`). Pairs without a law do not touch.
 enum class NormalLawSpec { Linear, Hertz, Hysteretic };
 
-inline constexpr std::array<EnumName<NormalLawSpec>, 3> kNormalLawNames{{
+inline constexpr std::array<NamedValue<NormalLawSpec>, 3> kNormalLawNames{{
     {NormalLawSpec::Linear, "linear"},
     {NormalLawSpec::Hertz, "hertz"},
     {NormalLawSpec::Hysteretic, "hysteretic"},
@@ -241,7 +230,7 @@ struct ProbeSpec {
 // Encoding of the ParaView (.vtp) data arrays: base64 binary (compact) or ASCII (readable).
 enum class VtkFormat { Binary, Ascii };
 
-inline constexpr std::array<EnumName<VtkFormat>, 2> kVtkFormatNames{{
+inline constexpr std::array<NamedValue<VtkFormat>, 2> kVtkFormatNames{{
     {VtkFormat::Binary, "binary"},
     {VtkFormat::Ascii, "ascii"},
 }};
