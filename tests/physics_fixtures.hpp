@@ -30,6 +30,21 @@ inline ScenarioSpec clamped_beam(int segments, double duration) {
   return spec;
 }
 
+// A 1 m x 8 cm cantilever of 20 segments under a constant tip force F [N] (downwards), probe at
+// the tip.
+inline ScenarioSpec probed_cantilever(double duration, double force = 1000.0) {
+  ScenarioSpec spec = clamped_beam(20, duration);
+  LoadSpec load;
+  load.node = node_of("beam", -1);
+  load.force = Vec3(0.0, 0.0, -force);
+  spec.loads.push_back(load);
+  ProbeSpec probe;
+  probe.node = node_of("beam", -1);
+  probe.direction = Vec3(0.0, 0.0, -1.0);
+  spec.output.probe = probe;
+  return spec;
+}
+
 // "bond": one 5 cm x 8 cm bond, node 0 clamped, node 1 free only to turn about y; the caller
 // drives that turn (a MotionSpec of node 1, Dof::RY). Every DOF is fixed or driven, so the time
 // step is given: 1e-5 s.

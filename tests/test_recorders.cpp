@@ -24,18 +24,8 @@ namespace {
 using test::breaking_bond;
 using test::clamped_beam;
 
-// A 1 m x 8 cm cantilever of 20 segments under a constant tip force, probe at the tip.
-ScenarioSpec cantilever(double duration) {
-  ScenarioSpec spec = clamped_beam(20, duration);
-  LoadSpec load;
-  load.node = node_of("beam", -1);
-  load.force = Vec3(0.0, 0.0, -1000.0);
-  spec.loads.push_back(load);
-  ProbeSpec probe;
-  probe.node = node_of("beam", -1);
-  probe.direction = Vec3(0.0, 0.0, -1.0);
-  spec.output.probe = probe;
-  return spec;
+ScenarioSpec cantilever(double duration, double force = 1000.0) {
+  return test::probed_cantilever(duration, force);
 }
 
 TEST(HistoryRecorder, RunHistoryHasTimeProbeReactionAndEnergyColumns) {
