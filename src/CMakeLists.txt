@@ -10,7 +10,7 @@ endfunction()
 stemdem_module(core SOURCES core/error.cpp core/piecewise_linear.cpp
   DEPS Eigen3::Eigen fmt::fmt)
 stemdem_module(physics SOURCES physics/trilinear.cpp physics/bond.cpp physics/model.cpp
-  physics/step.cpp physics/timestep.cpp
+  physics/step.cpp physics/step_profile.cpp physics/timestep.cpp
   physics/contact_law.cpp physics/contact.cpp
   DEPS stemdem_core)
 # The default scenario is the example file, embedded (re-run CMake when it changes).

@@ -116,7 +116,8 @@ class Filler {
   std::mt19937_64 rng_;
 };
 
-// Every field of a State set to random bits. When State gains a field, set it here too.
+// Every field of a State set to random bits (but the workspace, which a checkpoint leaves out).
+// When State gains a field, set it here too.
 State random_state(Filler& f) {
   State s;
   s.time = f.d();
@@ -129,8 +130,6 @@ State random_state(Filler& f) {
   s.angular_velocity = f.vec3s();
   s.force = f.vec3s();
   s.torque = f.vec3s();
-  s.local_damping_force = f.vec3s();
-  s.local_damping_torque = f.vec3s();
   s.load_force = f.vec3s();
   s.load_moment = f.vec3s();
   s.reaction_force = f.vec3s();
@@ -166,7 +165,6 @@ State random_state(Filler& f) {
   s.body_force = f.vec3s();
   s.body_torque = f.vec3s();
   s.body_contact_force = f.vec3s();
-  s.body_previous_contact_force = f.vec3s();
   auto random_contact = [&f] {
     Contact c;
     c.key = f.u64();
@@ -184,12 +182,8 @@ State random_state(Filler& f) {
     return c;
   };
   for (std::size_t k = f.n(); k > 0; --k) s.contacts.active.push_back(random_contact());
-  for (std::size_t k = f.n(); k > 0; --k) s.contacts.next.push_back(random_contact());
   for (std::size_t k = f.n(); k > 0; --k)
     s.contacts.boxes.push_back(ColliderBox{f.u32(), f.v3(), f.v3()});
-  for (std::size_t k = f.n(); k > 0; --k) s.contacts.candidates.push_back(f.u64());
-  for (std::size_t k = f.n(); k > 0; --k)
-    s.contacts.node_is_free.push_back(static_cast<std::uint8_t>(f.u32()));
   EnergyLedger& e = s.energy;
   for (double* x : {&e.kinetic_translation, &e.kinetic_rotation, &e.elastic_normal,
                     &e.elastic_shear, &e.elastic_twist, &e.elastic_bending, &e.plastic_work,
@@ -237,8 +231,6 @@ bool same_bits(const Contact& a, const Contact& b) {
 bool same_bits(const ColliderBox& a, const ColliderBox& b) {
   return a.id == b.id && same_bits(a.lower, b.lower) && same_bits(a.upper, b.upper);
 }
-bool same_bits(std::uint64_t a, std::uint64_t b) { return a == b; }
-bool same_bits(std::uint8_t a, std::uint8_t b) { return a == b; }
 template <typename T>
 bool same_bits(const std::vector<T>& a, const std::vector<T>& b) {
   if (a.size() != b.size()) return false;
@@ -259,8 +251,6 @@ void expect_same_state(const State& a, const State& b) {
   STEMDEM_EXPECT_SAME(angular_velocity);
   STEMDEM_EXPECT_SAME(force);
   STEMDEM_EXPECT_SAME(torque);
-  STEMDEM_EXPECT_SAME(local_damping_force);
-  STEMDEM_EXPECT_SAME(local_damping_torque);
   STEMDEM_EXPECT_SAME(load_force);
   STEMDEM_EXPECT_SAME(load_moment);
   STEMDEM_EXPECT_SAME(reaction_force);
@@ -274,12 +264,8 @@ void expect_same_state(const State& a, const State& b) {
   STEMDEM_EXPECT_SAME(body_force);
   STEMDEM_EXPECT_SAME(body_torque);
   STEMDEM_EXPECT_SAME(body_contact_force);
-  STEMDEM_EXPECT_SAME(body_previous_contact_force);
   STEMDEM_EXPECT_SAME(contacts.active);
-  STEMDEM_EXPECT_SAME(contacts.next);
   STEMDEM_EXPECT_SAME(contacts.boxes);
-  STEMDEM_EXPECT_SAME(contacts.candidates);
-  STEMDEM_EXPECT_SAME(contacts.node_is_free);
   STEMDEM_EXPECT_SAME(energy.kinetic_translation);
   STEMDEM_EXPECT_SAME(energy.kinetic_rotation);
   STEMDEM_EXPECT_SAME(energy.elastic_normal);
@@ -368,7 +354,7 @@ TEST(Checkpoint, SnapshotOfARealRunRoundTripsThroughTheFileFormat) {
   const RunResult r = run(sc, options);
   ASSERT_FALSE(saved.state.failures.empty());
   ASSERT_TRUE(saved.progress.yielded);
-  ASSERT_FALSE(saved.state.local_damping_force.empty());
+  ASSERT_GT(saved.state.energy.local_damping, 0.0);
   ASSERT_FALSE(saved.state.load_force.empty());
   const Checkpoint back =
       decode_checkpoint(encode_checkpoint(saved, text, "x.toml", 0.05), "c.bin", text, "x.toml");

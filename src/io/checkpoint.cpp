@@ -38,10 +38,12 @@ static_assert(sizeof(Contact) == 152,
 static_assert(sizeof(ColliderBox) == 56,
               "ColliderBox changed: update write_binary/read_binary(ColliderBox) in "
               "src/io/checkpoint.cpp, bump kCheckpointFormatVersion, then this size");
-static_assert(sizeof(ContactSet) == 5 * 24,
+static_assert(sizeof(ContactSet) == 2 * 24,
               "ContactSet changed: update write_binary/read_binary(ContactSet) in "
               "src/io/checkpoint.cpp, bump kCheckpointFormatVersion, then this size");
-static_assert(sizeof(State) == 16 + 23 * 24 + sizeof(ContactSet) + sizeof(EnergyLedger) + 8,
+// State::workspace is not stored: a step writes it before it reads it (physics/state.hpp).
+static_assert(sizeof(State) ==
+                  16 + 20 * 24 + sizeof(ContactSet) + sizeof(EnergyLedger) + 8 + sizeof(StepWorkspace),
               "State changed: update write_binary/read_binary(State) in src/io/checkpoint.cpp, "
               "bump kCheckpointFormatVersion, then this size");
 static_assert(sizeof(HistoryTable) == 3 * 24,
@@ -145,10 +147,6 @@ namespace {
 
 void write_binary(ByteWriter& w, double v) { w.f64(v); }
 void read_binary(ByteReader& r, double& v) { v = r.f64(); }
-void write_binary(ByteWriter& w, std::uint8_t v) { w.u8(v); }
-void read_binary(ByteReader& r, std::uint8_t& v) { v = r.u8(); }
-void write_binary(ByteWriter& w, std::uint64_t v) { w.u64(v); }
-void read_binary(ByteReader& r, std::uint64_t& v) { v = r.u64(); }
 void write_binary(ByteWriter& w, const std::string& v) { w.str(v); }
 void read_binary(ByteReader& r, std::string& v) { v = r.str(); }
 
@@ -304,20 +302,14 @@ void read_binary(ByteReader& r, ColliderBox& v) {
   read_binary(r, v.upper);
 }
 
-// The scratch arrays too: their contents (the order of the boxes) carry over between steps.
+// The boxes too: their order carries over between steps (physics/contact_state.hpp).
 void write_binary(ByteWriter& w, const ContactSet& v) {
   write_binary(w, v.active);
-  write_binary(w, v.next);
   write_binary(w, v.boxes);
-  write_binary(w, v.candidates);
-  write_binary(w, v.node_is_free);
 }
 void read_binary(ByteReader& r, ContactSet& v) {
   read_binary(r, v.active);
-  read_binary(r, v.next);
   read_binary(r, v.boxes);
-  read_binary(r, v.candidates);
-  read_binary(r, v.node_is_free);
 }
 
 void write_binary(ByteWriter& w, const State& v) {
@@ -330,8 +322,6 @@ void write_binary(ByteWriter& w, const State& v) {
   write_binary(w, v.angular_velocity);
   write_binary(w, v.force);
   write_binary(w, v.torque);
-  write_binary(w, v.local_damping_force);
-  write_binary(w, v.local_damping_torque);
   write_binary(w, v.load_force);
   write_binary(w, v.load_moment);
   write_binary(w, v.reaction_force);
@@ -345,7 +335,6 @@ void write_binary(ByteWriter& w, const State& v) {
   write_binary(w, v.body_force);
   write_binary(w, v.body_torque);
   write_binary(w, v.body_contact_force);
-  write_binary(w, v.body_previous_contact_force);
   write_binary(w, v.contacts);
   write_binary(w, v.energy);
   w.f64(v.initial_energy);
@@ -360,8 +349,6 @@ void read_binary(ByteReader& r, State& v) {
   read_binary(r, v.angular_velocity);
   read_binary(r, v.force);
   read_binary(r, v.torque);
-  read_binary(r, v.local_damping_force);
-  read_binary(r, v.local_damping_torque);
   read_binary(r, v.load_force);
   read_binary(r, v.load_moment);
   read_binary(r, v.reaction_force);
@@ -376,7 +363,6 @@ void read_binary(ByteReader& r, State& v) {
   read_binary(r, v.body_force);
   read_binary(r, v.body_torque);
   read_binary(r, v.body_contact_force);
-  read_binary(r, v.body_previous_contact_force);
   read_binary(r, v.contacts);
   read_binary(r, v.energy);
   v.initial_energy = r.f64();
@@ -599,7 +585,6 @@ void check_snapshot_fits(const CompiledScenario& sc, const RunSnapshot& snapshot
   check("bonds", a.bonds.size(), b.bonds.size());
   check("point loads", a.load_force.size(), b.load_force.size());
   check("constrained nodes", a.reaction_force.size(), b.reaction_force.size());
-  check("local damping forces", a.local_damping_force.size(), b.local_damping_force.size());
   check("bodies", a.body_position.size(), b.body_position.size());
   for (const std::vector<Vec3>* v :
        {&a.velocity, &a.angular_momentum, &a.angular_velocity, &a.force, &a.torque})

@@ -1,6 +1,6 @@
 #pragma once
-// Checkpoints: a RunSnapshot (the whole State and the runner's RunProgress) in a binary file, to
-// continue a run bit-identically (`stemdem run --resume DIR`).
+// Checkpoints: a RunSnapshot (the State without its workspace, and the runner's RunProgress) in a
+// binary file, to continue a run bit-identically (`stemdem run --resume DIR`).
 //
 // File layout (every integer little-endian, doubles as their IEEE-754 bits):
 //   8 bytes   magic "SDMCHKPT"
@@ -30,7 +30,7 @@
 namespace stemdem {
 
 inline constexpr char kCheckpointMagic[8] = {'S', 'D', 'M', 'C', 'H', 'K', 'P', 'T'};
-inline constexpr std::uint32_t kCheckpointFormatVersion = 2;
+inline constexpr std::uint32_t kCheckpointFormatVersion = 3;
 inline constexpr const char* kCheckpointFileName = "checkpoint.bin";
 
 // FNV-1a 64-bit hash.

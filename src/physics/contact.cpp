@@ -167,6 +167,44 @@ bool touch_capsules(const Capsule& a, const Capsule& b, Touch& out) {
   return true;
 }
 
+// The contact of a and b found by the narrow phase or a plane: its law with the memory of the
+// step before, its force on both, its energies; appended to the new contact set.
+void resolve(const Model& m, State& s, ColliderId a, ColliderId b, const Touch& touch,
+             std::int32_t law_index, double dt_work) {
+  const PointDynamics da = dynamics_at(m, s, a, touch.t_a, touch.point);
+  const PointDynamics db = dynamics_at(m, s, b, touch.t_b, touch.point);
+  const double inverse_mass = da.inverse_mass + db.inverse_mass;
+  if (inverse_mass <= 0.0) return;
+  const std::vector<Contact>& active = s.contacts.active;
+  ContactScratch& scratch = s.workspace.contacts;
+  EnergyLedger& e = s.energy;
+  Contact c;
+  c.key = key_of(a, b);
+  c.a = a;
+  c.b = b;
+  const auto it = std::lower_bound(active.begin(), active.end(), c.key,
+                                   [](const Contact& x, std::uint64_t k) { return x.key < k; });
+  c.memory = (it != active.end() && it->key == c.key) ? it->memory : ContactMemory{};
+  c.point = touch.point;
+  c.normal = touch.normal;
+  c.overlap = touch.overlap;
+  const ContactResult r =
+      evaluate_contact(m.contact_laws[static_cast<std::size_t>(law_index)], c.memory, touch.overlap,
+                       touch.normal, da.velocity - db.velocity, 1.0 / inverse_mass, touch.r_eff,
+                       m.time_step);
+  c.force = r.force;
+  c.stored = r.stored;
+  scratch.stored += r.stored;
+  if (dt_work > 0.0) {
+    e.contact_damping += r.damping;
+    e.contact_plastic += r.plastic;
+    e.friction += r.friction;
+  }
+  apply_force(m, s, a, touch.t_a, touch.point, r.force);
+  apply_force(m, s, b, touch.t_b, touch.point, -r.force);
+  scratch.next.push_back(c);
+}
+
 }  // namespace
 
 ColliderRef collider_ref(const Model& m, ColliderId id) {
@@ -200,23 +238,17 @@ double contact_omega_squared(const Model& m) {
   return worst;
 }
 
-void compute_contacts(const Model& m, State& s, double dt_work) {
+void broad_phase(const Model& m, State& s) {
   ContactSet& cs = s.contacts;
-  EnergyLedger& e = s.energy;
-  for (Vec3& f : s.body_contact_force) f.setZero();
-  cs.next.clear();
-  if (m.contact_laws.empty()) {
-    e.contact_elastic = 0.0;
-    return;
-  }
+  ContactScratch& scratch = s.workspace.contacts;
   const int nodes = m.node_count();
   const int bonds = m.bond_count();
   // Free nodes: no live bond left.
-  cs.node_is_free.assign(static_cast<std::size_t>(nodes), 1);
+  scratch.node_is_free.assign(static_cast<std::size_t>(nodes), 1);
   for (int b = 0; b < bonds; ++b)
     if (!s.bonds[static_cast<std::size_t>(b)].bending.broken) {
-      cs.node_is_free[static_cast<std::size_t>(m.bonds[b].node_i)] = 0;
-      cs.node_is_free[static_cast<std::size_t>(m.bonds[b].node_j)] = 0;
+      scratch.node_is_free[static_cast<std::size_t>(m.bonds[b].node_i)] = 0;
+      scratch.node_is_free[static_cast<std::size_t>(m.bonds[b].node_j)] = 0;
     }
 
   // Boxes: every potential capsule collider keeps its slot; inactive ones get an empty box far
@@ -231,7 +263,7 @@ void compute_contacts(const Model& m, State& s, double dt_work) {
     const ColliderRef ref = collider_ref(m, box.id);
     bool active = true;
     if (ref.kind == ColliderKind::Segment) active = !s.bonds[static_cast<std::size_t>(ref.index)].bending.broken;
-    if (ref.kind == ColliderKind::Node) active = cs.node_is_free[static_cast<std::size_t>(ref.index)] != 0;
+    if (ref.kind == ColliderKind::Node) active = scratch.node_is_free[static_cast<std::size_t>(ref.index)] != 0;
     if (ref.kind == ColliderKind::Body) active = m.bodies[static_cast<std::size_t>(ref.index)].shape != BodyShape::Plane;
     if (!active) {
       box.lower = Vec3::Constant(kInf);
@@ -253,7 +285,7 @@ void compute_contacts(const Model& m, State& s, double dt_work) {
     }
     cs.boxes[j] = key;
   }
-  cs.candidates.clear();
+  scratch.candidates.clear();
   for (std::size_t i = 0; i < cs.boxes.size(); ++i) {
     const ColliderBox& a = cs.boxes[i];
     if (!std::isfinite(a.lower.x())) break;  // inactive ones are sorted last
@@ -263,48 +295,16 @@ void compute_contacts(const Model& m, State& s, double dt_work) {
       if (b.lower.y() > a.upper.y() || a.lower.y() > b.upper.y() || b.lower.z() > a.upper.z() ||
           a.lower.z() > b.upper.z())
         continue;
-      cs.candidates.push_back(key_of(a.id, b.id));
+      scratch.candidates.push_back(key_of(a.id, b.id));
     }
   }
+}
 
-  // Narrow phase.
-  double stored = 0.0;
-  auto lookup = [&](std::uint64_t key) -> ContactMemory {
-    const auto it = std::lower_bound(cs.active.begin(), cs.active.end(), key,
-                                     [](const Contact& c, std::uint64_t k) { return c.key < k; });
-    return (it != cs.active.end() && it->key == key) ? it->memory : ContactMemory{};
-  };
-  auto resolve = [&](ColliderId a, ColliderId b, const Touch& touch, std::int32_t law_index) {
-    const PointDynamics da = dynamics_at(m, s, a, touch.t_a, touch.point);
-    const PointDynamics db = dynamics_at(m, s, b, touch.t_b, touch.point);
-    const double inverse_mass = da.inverse_mass + db.inverse_mass;
-    if (inverse_mass <= 0.0) return;
-    Contact c;
-    c.key = key_of(a, b);
-    c.a = a;
-    c.b = b;
-    c.memory = lookup(c.key);
-    c.point = touch.point;
-    c.normal = touch.normal;
-    c.overlap = touch.overlap;
-    const ContactResult r =
-        evaluate_contact(m.contact_laws[static_cast<std::size_t>(law_index)], c.memory, touch.overlap,
-                         touch.normal, da.velocity - db.velocity, 1.0 / inverse_mass, touch.r_eff,
-                         m.time_step);
-    c.force = r.force;
-    c.stored = r.stored;
-    stored += r.stored;
-    if (dt_work > 0.0) {
-      e.contact_damping += r.damping;
-      e.contact_plastic += r.plastic;
-      e.friction += r.friction;
-    }
-    apply_force(m, s, a, touch.t_a, touch.point, r.force);
-    apply_force(m, s, b, touch.t_b, touch.point, -r.force);
-    cs.next.push_back(c);
-  };
-
-  for (const std::uint64_t key : cs.candidates) {
+void narrow_phase(const Model& m, State& s, double dt_work) {
+  ContactScratch& scratch = s.workspace.contacts;
+  scratch.next.clear();
+  scratch.stored = 0.0;
+  for (const std::uint64_t key : scratch.candidates) {
     const auto a = static_cast<ColliderId>(key >> 32), b = static_cast<ColliderId>(key & 0xffffffffu);
     if (is_kinematic_body(m, a) && is_kinematic_body(m, b)) continue;
     const Capsule ca = capsule_of(m, s, a), cb = capsule_of(m, s, b);
@@ -315,10 +315,12 @@ void compute_contacts(const Model& m, State& s, double dt_work) {
     // Where two live segments of a chain meet, the joint belongs to the segment that starts there:
     // the one ending there leaves it (else both capsules would push at the same point).
     if (ends_at_live_joint(m, s, a, touch.t_a) || ends_at_live_joint(m, s, b, touch.t_b)) continue;
-    resolve(a, b, touch, law);
+    resolve(m, s, a, b, touch, law, dt_work);
   }
+}
 
-  // Planes: every stem node (as a sphere of its radius) and every sphere body.
+void planes(const Model& m, State& s, double dt_work) {
+  const int nodes = m.node_count();
   for (int p = 0; p < m.body_count(); ++p) {
     const BodyParams& plane = m.bodies[static_cast<std::size_t>(p)];
     if (plane.shape != BodyShape::Plane) continue;
@@ -335,7 +337,7 @@ void compute_contacts(const Model& m, State& s, double dt_work) {
       touch.point = centre - plane.axis * (radius - 0.5 * overlap);
       touch.t_a = touch.t_b = 0.0;
       touch.r_eff = radius;
-      resolve(id, plane_collider, touch, law);
+      resolve(m, s, id, plane_collider, touch, law, dt_work);
     };
     for (NodeIndex n = 0; n < nodes; ++n)
       against_plane(node_id(m, n), s.position[n], m.node_radius[n],
@@ -346,18 +348,23 @@ void compute_contacts(const Model& m, State& s, double dt_work) {
         against_plane(body_id(m, k), s.body_position[static_cast<std::size_t>(k)], b.radius, b.material);
     }
   }
+}
 
-  // Contacts that ended: what their springs still held (the tangential part) is released.
-  std::sort(cs.next.begin(), cs.next.end(), [](const Contact& x, const Contact& y) { return x.key < y.key; });
+void release(State& s, double dt_work) {
+  ContactSet& cs = s.contacts;
+  ContactScratch& scratch = s.workspace.contacts;
+  EnergyLedger& e = s.energy;
+  std::sort(scratch.next.begin(), scratch.next.end(),
+            [](const Contact& x, const Contact& y) { return x.key < y.key; });
   if (dt_work > 0.0) {
     std::size_t j = 0;
     for (const Contact& old : cs.active) {
-      while (j < cs.next.size() && cs.next[j].key < old.key) ++j;
-      if (j >= cs.next.size() || cs.next[j].key != old.key) e.friction += old.stored;
+      while (j < scratch.next.size() && scratch.next[j].key < old.key) ++j;
+      if (j >= scratch.next.size() || scratch.next[j].key != old.key) e.friction += old.stored;
     }
   }
-  std::swap(cs.active, cs.next);
-  e.contact_elastic = stored;
+  std::swap(cs.active, scratch.next);
+  e.contact_elastic = scratch.stored;
 }
 
 }  // namespace stemdem

@@ -17,9 +17,20 @@
 
 namespace stemdem {
 
-// Detects contacts, evaluates their laws, adds forces and torques to nodes and bodies, and
-// updates the contact energies. dt_work: the step the dissipations are taken over (0 at start).
-void compute_contacts(const Model& model, State& state, double dt_work);
+// The contact stages of a step, in this order (step.cpp runs them when the model has contact
+// laws, after zeroing State::body_contact_force). dt_work: the step the dissipations are taken
+// over (0 at the start).
+// broad_phase: free nodes, the boxes of the live colliders, their sort along x and the sweep: the
+// candidate pairs (StepWorkspace::contacts.candidates).
+void broad_phase(const Model& model, State& state);
+// narrow_phase: the candidates that touch: their laws, forces and torques on nodes and bodies,
+// contact energies; starts the new contact set.
+void narrow_phase(const Model& model, State& state, double dt_work);
+// planes: every stem node (a sphere of the node radius) and sphere body against every plane.
+void planes(const Model& model, State& state, double dt_work);
+// release: contacts that ended give up what their springs still held; the new set becomes
+// State::contacts.active and its stored energy the ledger's contact_elastic.
+void release(State& state, double dt_work);
 
 // What a collider id is (for outputs).
 enum class ColliderKind : std::uint8_t { Segment, Node, Body };

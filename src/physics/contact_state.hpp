@@ -1,6 +1,7 @@
 #pragma once
 // The contacts of a state: the active contacts (sorted by key, with what each carries from step to
-// step) and the scratch arrays of contact detection, kept so that a step allocates nothing once
+// step) and the sweep order of the broad phase (ContactSet, in State), and the scratch arrays of
+// contact detection (ContactScratch, in StepWorkspace), kept so that a step allocates nothing once
 // their capacity has grown.
 #include <cstdint>
 #include <vector>
@@ -30,12 +31,23 @@ struct ColliderBox {
   Vec3 lower = Vec3::Zero(), upper = Vec3::Zero();
 };
 
+// The contacts that continue from step to step (part of State).
 struct ContactSet {
   std::vector<Contact> active;      // sorted by key
-  std::vector<Contact> next;        // built during detection, swapped with active
-  std::vector<ColliderBox> boxes;   // sorted by lower.x (insertion sort: nearly sorted each step)
-  std::vector<std::uint64_t> candidates;
+  // Sorted by lower.x by an insertion sort that starts from the order of the step before. Kept in
+  // the State for that order: colliders whose boxes start at the same x stay in the order they
+  // had, and the order of the candidates is the order in which contact forces are summed on a
+  // node, so a fresh sort could change the last bits of a resumed run. (The bounds themselves are
+  // recomputed every step.)
+  std::vector<ColliderBox> boxes;
+};
+
+// Scratch of contact detection (part of StepWorkspace): written by every step before it is read.
+struct ContactScratch {
+  std::vector<Contact> next;        // built during detection, swapped with ContactSet::active
+  std::vector<std::uint64_t> candidates;   // pairs of the broad phase
   std::vector<std::uint8_t> node_is_free;  // stem node with no live bond: a collider of its own
+  double stored = 0.0;  // [J] running sum of the elastic energy of the contacts found this step
 };
 
 }  // namespace stemdem

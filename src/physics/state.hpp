@@ -1,5 +1,9 @@
 #pragma once
-// The mutable state of a run: everything a step changes. Flat arrays indexed like the Model's.
+// The mutable state of a run, in two parts:
+//   State          what a run needs to continue bit-identically: what a checkpoint stores;
+//   StepWorkspace  what a step fills before it reads it (State::workspace): scratch arrays and
+//                  the caches of the last step, not stored, rebuilt by the next step.
+// Flat arrays indexed like the Model's.
 #include <cstdint>
 #include <vector>
 
@@ -10,7 +14,10 @@
 
 namespace stemdem {
 
-// Per-bond state: the trilinear bending state plus what was last computed (for output).
+// Per-bond state: the trilinear bending state plus what was last computed (for output). The last
+// computed forces stay here, not in the workspace: bonds.csv and the ParaView frames read them,
+// and a resumed run with no step left to take (a checkpoint written at the end) writes them from
+// the checkpoint.
 struct BondState {
   BendingState bending;
   Vec2 theta_bending = Vec2::Zero();  // [rad] last relative bending rotation (bond frame y, z)
@@ -66,6 +73,17 @@ struct FailureEvent {
   double moment = 0.0;           // [N·m] bending moment norm that broke it
 };
 
+// The scratch of a step. Every array here is written by a step before it is read, so its
+// contents never carry over from one step to the next: a checkpoint leaves it out, and a State
+// read back from one (or built by hand) starts with an empty workspace that the next step sizes.
+// It is kept between steps only so that a step allocates nothing once its capacity has grown.
+struct StepWorkspace {
+  std::vector<Vec3> local_damping_force;   // [N] Cundall part of force, of the last step
+  std::vector<Vec3> local_damping_torque;  // [N·m] (both empty when the model has no Cundall damping)
+  std::vector<Vec3> body_previous_contact_force;  // [N] of the step before (work of kinematic bodies)
+  ContactScratch contacts;
+};
+
 struct State {
   double time = 0.0;      // [s]
   std::int64_t step = 0;
@@ -73,14 +91,19 @@ struct State {
   std::vector<Quat> orientation;       // body -> world
   std::vector<Vec3> velocity;          // [m/s]
   std::vector<Vec3> angular_momentum;  // [kg·m^2/s] world
-  std::vector<Vec3> angular_velocity;  // [rad/s] world
-  std::vector<Vec3> force;             // [N] total, at the current time
-  std::vector<Vec3> torque;            // [N·m]
-  std::vector<Vec3> local_damping_force;   // [N] Cundall part of force (empty when unused)
-  std::vector<Vec3> local_damping_torque;  // [N·m]
-  std::vector<Vec3> load_force;        // [N] point loads of the current time, per PointLoad
+  // [rad/s] world, as the last step left it (constrained DOFs at their prescribed rate exactly,
+  // which R I^-1 R^T L reproduces only to round-off): the outputs read it, and
+  // initialize_dynamics takes the initial spin from it.
+  std::vector<Vec3> angular_velocity;
+  // [N], [N·m] total, at the current time: the first half kick of the next step uses them.
+  std::vector<Vec3> force;
+  std::vector<Vec3> torque;
+  // Point loads of the current time, per PointLoad: their work over the next step is the mean of
+  // these and the new ones.
+  std::vector<Vec3> load_force;        // [N]
   std::vector<Vec3> load_moment;       // [N·m]
-  // Reaction of the supports/drives of each ConstrainedNode (same order), world frame.
+  // Reaction of the supports/drives of each ConstrainedNode (same order), world frame; their work
+  // over the next step is the mean of these and the new ones.
   std::vector<Vec3> reaction_force;    // [N]
   std::vector<Vec3> reaction_torque;   // [N·m]
   std::vector<BondState> bonds;
@@ -93,10 +116,11 @@ struct State {
   std::vector<Vec3> body_force;             // [N] contact forces (+ gravity for free bodies)
   std::vector<Vec3> body_torque;            // [N·m]
   std::vector<Vec3> body_contact_force;     // [N] contact forces alone, on each body
-  std::vector<Vec3> body_previous_contact_force;  // [N] of the step before (work of kinematic bodies)
   ContactSet contacts;
   EnergyLedger energy;
   double initial_energy = 0.0;  // [J] kinetic + elastic at the start
+
+  StepWorkspace workspace;  // not part of what continues a run (see StepWorkspace)
 };
 
 // The state at time 0: initial positions and orientations, at rest. The caller may then set

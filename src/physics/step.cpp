@@ -1,6 +1,7 @@
 #include "physics/step.hpp"
 
 #include <Eigen/LU>
+#include <chrono>
 #include <cmath>
 
 #include "physics/bond.hpp"
@@ -87,8 +88,8 @@ Vec3 impose_rotations(const Model& m, const State& s, const ConstrainedNode& c,
   return w;
 }
 
-// Stage 1b: velocities of constrained DOFs over the step [t, t + dt].
-void apply_constraints_for_drift(const Model& m, State& s, double dt) {
+// Stage constrain_for_drift: velocities of constrained DOFs over the step [t, t + dt].
+void constrain_for_drift(const Model& m, State& s, double dt) {
   const double t = s.time;
   for (const ConstrainedNode& c : m.constrained_nodes) {
     for (int d = 0; d < 3; ++d)
@@ -103,8 +104,9 @@ void apply_constraints_for_drift(const Model& m, State& s, double dt) {
   }
 }
 
-// Stage 3b: velocities of constrained DOFs at time t (central difference of the prescription).
-void apply_constraints_at_time(const Model& m, State& s, double dt) {
+// Stage constrain_at_time: velocities of constrained DOFs at time t (central difference of the
+// prescription).
+void constrain_at_time(const Model& m, State& s, double dt) {
   const double t = s.time;
   for (const ConstrainedNode& c : m.constrained_nodes) {
     for (int d = 0; d < 3; ++d)
@@ -121,14 +123,36 @@ void apply_constraints_at_time(const Model& m, State& s, double dt) {
   }
 }
 
-// Stage 2: all forces and torques at the current positions, with the velocities of the half step
-// (viscous and Cundall terms). dt_work: the step over which works are accumulated (0 at start).
-void compute_forces(const Model& m, State& s, double dt_work) {
+// The workspace arrays a step needs, at their sizes: a no-op but for the first step of a State
+// read from a checkpoint or built by hand, whose workspace is empty.
+void size_workspace(const Model& m, State& s) {
+  StepWorkspace& w = s.workspace;
+  const auto n = m.local_damping > 0.0 ? static_cast<std::size_t>(m.node_count()) : 0;
+  if (w.local_damping_force.size() != n) {
+    w.local_damping_force.assign(n, Vec3::Zero());
+    w.local_damping_torque.assign(n, Vec3::Zero());
+  }
+  if (w.body_previous_contact_force.size() != m.bodies.size())
+    w.body_previous_contact_force.assign(m.bodies.size(), Vec3::Zero());
+}
+
+// Stage gravity: the forces start from the weights (nodes and free bodies), torques from zero.
+void gravity(const Model& m, State& s) {
   const int n = m.node_count();
   for (int k = 0; k < n; ++k) {
     s.force[k] = m.node_mass[k] * m.gravity;
     s.torque[k].setZero();
   }
+  for (int k = 0; k < m.body_count(); ++k) {
+    const BodyParams& b = m.bodies[static_cast<std::size_t>(k)];
+    const auto i = static_cast<std::size_t>(k);
+    s.body_force[i] = b.free ? Vec3(b.mass * m.gravity) : Vec3::Zero();
+    s.body_torque[i].setZero();
+  }
+}
+
+// Stage bonds: every bond's forces and torques on its nodes, its energies, its failure.
+void bonds(const Model& m, State& s, double dt_work) {
   EnergyLedger& e = s.energy;
   double e_normal = 0.0, e_shear = 0.0, e_twist = 0.0, e_bending = 0.0;
   const bool damped = m.has_bond_damping;
@@ -159,26 +183,43 @@ void compute_forces(const Model& m, State& s, double dt_work) {
   e.elastic_shear = e_shear;
   e.elastic_twist = e_twist;
   e.elastic_bending = e_bending;
+}
 
-  if (m.body_count() > 0) {
-    for (int k = 0; k < m.body_count(); ++k) {
-      const BodyParams& b = m.bodies[static_cast<std::size_t>(k)];
-      const auto i = static_cast<std::size_t>(k);
-      s.body_force[i] = b.free ? Vec3(b.mass * m.gravity) : Vec3::Zero();
-      s.body_torque[i].setZero();
-      s.body_previous_contact_force[i] = s.body_contact_force[i];
-    }
-  }
-  compute_contacts(m, s, dt_work);
-  // Kinematic bodies do work on what they touch: minus the force on them, on their displacement.
+// Stage kinematic_body_work: kinematic bodies do work on what they touch: minus the force on
+// them, on their displacement.
+void kinematic_body_work(const Model& m, State& s, double dt_work) {
+  const std::vector<Vec3>& previous = s.workspace.body_previous_contact_force;
   for (int k = 0; k < m.body_count(); ++k) {
     const auto i = static_cast<std::size_t>(k);
     if (m.bodies[i].free) continue;
-    e.work_prescribed -= 0.5 * dt_work *
-                         (s.body_previous_contact_force[i] + s.body_contact_force[i]).dot(s.body_velocity[i]);
+    s.energy.work_prescribed -=
+        0.5 * dt_work * (previous[i] + s.body_contact_force[i]).dot(s.body_velocity[i]);
   }
+}
 
+// The contact stages (contact.hpp), then the work of the kinematic bodies.
+template <class Clock>
+void contacts(const Model& m, State& s, double dt_work, Clock& clock) {
+  for (std::size_t i = 0; i < s.body_contact_force.size(); ++i) {
+    s.workspace.body_previous_contact_force[i] = s.body_contact_force[i];
+    s.body_contact_force[i].setZero();
+  }
+  if (m.contact_laws.empty()) {
+    s.workspace.contacts.next.clear();
+    s.energy.contact_elastic = 0.0;
+  } else {
+    clock(Stage::broad_phase, [&] { broad_phase(m, s); });
+    clock(Stage::narrow_phase, [&] { narrow_phase(m, s, dt_work); });
+    clock(Stage::planes, [&] { planes(m, s, dt_work); });
+    clock(Stage::release, [&] { release(s, dt_work); });
+  }
+  clock(Stage::kinematic_body_work, [&] { kinematic_body_work(m, s, dt_work); });
+}
+
+// Stage point_loads: the loads of the current time, and their work over the step.
+void point_loads(const Model& m, State& s, double dt_work) {
   const double t = s.time;
+  EnergyLedger& e = s.energy;
   for (std::size_t l = 0; l < m.loads.size(); ++l) {
     const PointLoad& load = m.loads[l];
     const double f = load.factor(t);
@@ -192,39 +233,47 @@ void compute_forces(const Model& m, State& s, double dt_work) {
     s.force[load.node] += force;
     s.torque[load.node] += moment;
   }
+}
 
-  if (m.local_damping > 0.0) {
-    // Cundall: each component reduced by lambda |F| sign(v); not on constrained DOFs, whose
-    // force is the measured reaction.
-    const double lambda = m.local_damping;
-    double dissipated = 0.0;
-    for (int k = 0; k < n; ++k) {
-      Vec3 fd, td;
-      for (int d = 0; d < 3; ++d) {
-        fd(d) = -lambda * std::abs(s.force[k](d)) * sign_of(s.velocity[k](d));
-        td(d) = -lambda * std::abs(s.torque[k](d)) * sign_of(s.angular_velocity[k](d));
-      }
-      s.local_damping_force[k] = fd;
-      s.local_damping_torque[k] = td;
+// Stage local_damping: Cundall damping, each component reduced by lambda |F| sign(v); not on
+// constrained DOFs, whose force is the measured reaction.
+void local_damping(const Model& m, State& s, double dt_work) {
+  if (m.local_damping <= 0.0) return;
+  const int n = m.node_count();
+  const double lambda = m.local_damping;
+  std::vector<Vec3>& damping_force = s.workspace.local_damping_force;
+  std::vector<Vec3>& damping_torque = s.workspace.local_damping_torque;
+  double dissipated = 0.0;
+  for (int k = 0; k < n; ++k) {
+    Vec3 fd, td;
+    for (int d = 0; d < 3; ++d) {
+      fd(d) = -lambda * std::abs(s.force[k](d)) * sign_of(s.velocity[k](d));
+      td(d) = -lambda * std::abs(s.torque[k](d)) * sign_of(s.angular_velocity[k](d));
     }
-    for (const ConstrainedNode& c : m.constrained_nodes)
-      for (int d = 0; d < 3; ++d) {
-        if (c.mask & (1u << d)) s.local_damping_force[c.node](d) = 0.0;
-        if (c.mask & (1u << (3 + d))) s.local_damping_torque[c.node](d) = 0.0;
-      }
-    for (int k = 0; k < n; ++k) {
-      s.force[k] += s.local_damping_force[k];
-      s.torque[k] += s.local_damping_torque[k];
-      // Dissipation over the step: the new damping force on the half-step displacement, which
-      // is never negative since the force opposes that very velocity.
-      dissipated -= dt_work * (s.local_damping_force[k].dot(s.velocity[k]) +
-                               s.local_damping_torque[k].dot(s.angular_velocity[k]));
-    }
-    e.local_damping += dissipated;
+    damping_force[k] = fd;
+    damping_torque[k] = td;
   }
+  for (const ConstrainedNode& c : m.constrained_nodes)
+    for (int d = 0; d < 3; ++d) {
+      if (c.mask & (1u << d)) damping_force[c.node](d) = 0.0;
+      if (c.mask & (1u << (3 + d))) damping_torque[c.node](d) = 0.0;
+    }
+  for (int k = 0; k < n; ++k) {
+    s.force[k] += damping_force[k];
+    s.torque[k] += damping_torque[k];
+    // Dissipation over the step: the new damping force on the half-step displacement, which
+    // is never negative since the force opposes that very velocity.
+    dissipated -= dt_work * (damping_force[k].dot(s.velocity[k]) +
+                             damping_torque[k].dot(s.angular_velocity[k]));
+  }
+  s.energy.local_damping += dissipated;
+}
 
-  // Reactions of constrained DOFs: what the support/drive must add so that the DOF follows its
-  // prescription, R = m a_prescribed - F (a from the prescribed displacement history).
+// Stage reactions: what the support/drive of each constrained DOF must add so that the DOF
+// follows its prescription, R = m a_prescribed - F (a from the prescribed displacement history),
+// and the work of the reactions over the step.
+void reactions(const Model& m, State& s, double dt_work) {
+  const double t = s.time;
   const double dt = m.time_step;
   for (std::size_t ci = 0; ci < m.constrained_nodes.size(); ++ci) {
     const ConstrainedNode& c = m.constrained_nodes[ci];
@@ -245,15 +294,31 @@ void compute_forces(const Model& m, State& s, double dt_work) {
         r_torque(d) = inertia(d, d) * acc - s.torque[c.node](d);
       }
     }
-    e.work_prescribed += 0.5 * dt_work *
-                         ((s.reaction_force[ci] + r_force).dot(s.velocity[c.node]) +
-                          (s.reaction_torque[ci] + r_torque).dot(s.angular_velocity[c.node]));
+    s.energy.work_prescribed +=
+        0.5 * dt_work *
+        ((s.reaction_force[ci] + r_force).dot(s.velocity[c.node]) +
+         (s.reaction_torque[ci] + r_torque).dot(s.angular_velocity[c.node]));
     s.reaction_force[ci] = r_force;
     s.reaction_torque[ci] = r_torque;
   }
 }
 
-void update_kinetic_energy(const Model& m, State& s) {
+// Stage compute_forces: all forces and torques at the current positions, with the velocities of
+// the half step (viscous and Cundall terms). dt_work: the step over which works are accumulated
+// (0 at the start).
+template <class Clock>
+void compute_forces(const Model& m, State& s, double dt_work, Clock& clock) {
+  size_workspace(m, s);
+  clock(Stage::gravity, [&] { gravity(m, s); });
+  clock(Stage::bonds, [&] { bonds(m, s, dt_work); });
+  contacts(m, s, dt_work, clock);
+  clock(Stage::point_loads, [&] { point_loads(m, s, dt_work); });
+  clock(Stage::local_damping, [&] { local_damping(m, s, dt_work); });
+  clock(Stage::reactions, [&] { reactions(m, s, dt_work); });
+}
+
+// Stage kinetic_energy: of the nodes and the free bodies, at the end of the step.
+void kinetic_energy(const Model& m, State& s) {
   double kt = 0.0, kr = 0.0, kb = 0.0;
   for (int k = 0; k < m.node_count(); ++k) {
     kt += 0.5 * m.node_mass[k] * s.velocity[k].squaredNorm();
@@ -271,7 +336,7 @@ void update_kinetic_energy(const Model& m, State& s) {
   s.energy.kinetic_bodies = kb;
 }
 
-// Half kick of every node, then the angular velocity that goes with the new momentum.
+// Stage kick: half kick of every node, then the angular velocity that goes with the new momentum.
 void kick(const Model& m, State& s, double half_dt) {
   for (int k = 0; k < m.node_count(); ++k) {
     s.velocity[k] += (half_dt * m.node_inv_mass[k]) * s.force[k];
@@ -280,6 +345,8 @@ void kick(const Model& m, State& s, double half_dt) {
   }
 }
 
+// Stage drift: positions and orientations over the step (bodies, then nodes), and the work of
+// gravity on the displacement.
 void drift(const Model& m, State& s, double dt) {
   Vec3 mass_weighted_displacement = Vec3::Zero();
   for (int k = 0; k < m.body_count(); ++k) {
@@ -319,10 +386,6 @@ State make_initial_state(const Model& m) {
   s.angular_velocity.assign(n, Vec3::Zero());
   s.force.assign(n, Vec3::Zero());
   s.torque.assign(n, Vec3::Zero());
-  if (m.local_damping > 0.0) {
-    s.local_damping_force.assign(n, Vec3::Zero());
-    s.local_damping_torque.assign(n, Vec3::Zero());
-  }
   s.load_force.assign(m.loads.size(), Vec3::Zero());
   s.load_moment.assign(m.loads.size(), Vec3::Zero());
   s.reaction_force.assign(m.constrained_nodes.size(), Vec3::Zero());
@@ -339,39 +402,80 @@ State make_initial_state(const Model& m) {
   s.body_force.assign(nb, Vec3::Zero());
   s.body_torque.assign(nb, Vec3::Zero());
   s.body_contact_force.assign(nb, Vec3::Zero());
-  s.body_previous_contact_force.assign(nb, Vec3::Zero());
+  size_workspace(m, s);
   return s;
 }
+
+namespace {
+
+// How step() runs a stage: Untimed just calls it (the ordinary path, nothing added); Timed adds
+// its wall time to a StepProfile.
+struct Untimed {
+  template <class StageFunction>
+  void operator()(Stage, StageFunction&& run) const {
+    run();
+  }
+};
+
+struct Timed {
+  using Clock = std::chrono::steady_clock;
+  StepProfile& profile;
+  template <class StageFunction>
+  void operator()(Stage stage, StageFunction&& run) const {
+    const Clock::time_point start = Clock::now();
+    run();
+    StageTime& t = profile[stage];
+    t.seconds += std::chrono::duration<double>(Clock::now() - start).count();
+    ++t.calls;
+  }
+};
+
+template <class Clock>
+void run_stages(const Model& m, State& s, Clock& clock) {
+  const double dt = m.time_step;
+  const double t = s.time;
+  clock(Stage::kick, [&] { kick(m, s, 0.5 * dt); });
+  clock(Stage::kick_bodies, [&] { kick_bodies(m, s, 0.5 * dt, t, t + dt); });
+  clock(Stage::constrain_for_drift, [&] { constrain_for_drift(m, s, dt); });
+  clock(Stage::drift, [&] { drift(m, s, dt); });
+  s.time = static_cast<double>(s.step + 1) * dt;  // no drift of the clock by summation
+  s.step += 1;
+  compute_forces(m, s, dt, clock);
+  clock(Stage::kick, [&] { kick(m, s, 0.5 * dt); });
+  clock(Stage::kick_bodies, [&] { kick_bodies(m, s, 0.5 * dt, s.time - dt, s.time + dt); });
+  clock(Stage::constrain_at_time, [&] { constrain_at_time(m, s, dt); });
+  clock(Stage::kinetic_energy, [&] { kinetic_energy(m, s); });
+}
+
+}  // namespace
 
 void initialize_dynamics(const Model& m, State& s) {
   for (int k = 0; k < m.node_count(); ++k)
     s.angular_momentum[k] = angular_momentum_from_velocity(m, s, k, s.angular_velocity[k]);
   if (m.time_step > 0.0) {
-    apply_constraints_at_time(m, s, m.time_step);
+    constrain_at_time(m, s, m.time_step);
     for (int k = 0; k < m.body_count(); ++k) {
       const BodyParams& b = m.bodies[static_cast<std::size_t>(k)];
       if (!b.free) s.body_velocity[static_cast<std::size_t>(k)] = kinematic_velocity(m, b, -m.time_step, m.time_step);
     }
   }
-  compute_forces(m, s, 0.0);
-  update_kinetic_energy(m, s);
+  Untimed untimed;
+  compute_forces(m, s, 0.0, untimed);
+  kinetic_energy(m, s);
   s.initial_energy = s.energy.stored();
 }
 
-void step(const Model& m, State& s) {
-  const double dt = m.time_step;
-  const double t = s.time;
-  kick(m, s, 0.5 * dt);
-  kick_bodies(m, s, 0.5 * dt, t, t + dt);
-  apply_constraints_for_drift(m, s, dt);
-  drift(m, s, dt);
-  s.time = static_cast<double>(s.step + 1) * dt;  // no drift of the clock by summation
-  s.step += 1;
-  compute_forces(m, s, dt);
-  kick(m, s, 0.5 * dt);
-  kick_bodies(m, s, 0.5 * dt, s.time - dt, s.time + dt);
-  apply_constraints_at_time(m, s, dt);
-  update_kinetic_energy(m, s);
+void step(const Model& m, State& s, StepProfile* profile) {
+  if (profile == nullptr) {
+    Untimed untimed;
+    run_stages(m, s, untimed);
+    return;
+  }
+  Timed timed{*profile};
+  const Timed::Clock::time_point start = Timed::Clock::now();
+  run_stages(m, s, timed);
+  profile->step.seconds += std::chrono::duration<double>(Timed::Clock::now() - start).count();
+  ++profile->step.calls;
 }
 
 }  // namespace stemdem

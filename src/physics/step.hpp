@@ -1,18 +1,39 @@
 #pragma once
-// One explicit time step (velocity Verlet, kick-drift-kick), as a named list of stages:
-//   1. kick_and_drift      v += dt/2 F/m, L += dt/2 T; constraints; x += dt v; q = exp(w dt) q
-//   2. compute_forces      gravity, bonds, point loads, Cundall local damping
-//   3. kick                v += dt/2 F/m, L += dt/2 T; constraints and their reactions
-//   4. account_energy      kinetic energy, work of every force over the step
+// One explicit time step (velocity Verlet, kick-drift-kick) as a list of named stages. Each stage
+// is a function of that name (step.cpp; the contact stages in contact.hpp) and a line of the
+// StepProfile (step_profile.hpp):
+//   kick                 v += dt/2 F/m, L += dt/2 T, w = R I^-1 R^T L (every node)
+//   kick_bodies          the same for free rigid bodies; kinematic ones take their velocity
+//   constrain_for_drift  constrained DOFs at their prescribed velocity over [t, t + dt]
+//   drift                x += dt v; q = exp(w dt) q; work of gravity
+//   compute_forces       at the new positions, with the half-step velocities:
+//     gravity              weights of the nodes and free bodies; torques from zero
+//     bonds                normal, shear, twist, trilinear bending (bond.hpp); failures
+//     contacts             when the model has contact laws:
+//       broad_phase          sort and sweep of the colliders' boxes: candidate pairs
+//       narrow_phase         the candidates that touch: contact laws, forces
+//       planes               nodes and spheres against planes
+//       release              contacts that ended give up their springs; the new set
+//       kinematic_body_work  work of the kinematic bodies on what they touch
+//     point_loads          loads of the current time and their work
+//     local_damping        Cundall damping and its dissipation
+//     reactions            what the supports and drives add, and its work
+//   kick, kick_bodies    the second half kick
+//   constrain_at_time    constrained DOFs at their prescribed velocity at the new time
+//   kinetic_energy       of nodes and free bodies, for the energy ledger
 // Rotations: angular momentum L (world) is integrated; w = R I^-1 R^T L with the node's
-// axisymmetric inertia (axial about body x, transverse about body y, z). Allocation-free.
+// axisymmetric inertia (axial about body x, transverse about body y, z). Allocation-free once
+// the State's arrays have grown (the first step of a restored State sizes its workspace).
 #include "physics/model.hpp"
 #include "physics/state.hpp"
+#include "physics/step_profile.hpp"
 
 namespace stemdem {
 
-// Advances the state by model.time_step. Failure events are appended to state.failures.
-void step(const Model& model, State& state);
+// Advances the state by model.time_step. Failure events are appended to state.failures. With a
+// profile, adds the wall time of each stage and of the whole step to it (two clock reads per
+// stage); without one, nothing is timed.
+void step(const Model& model, State& state, StepProfile* profile = nullptr);
 
 // Completes a state at time 0 after its velocities were set: angular momenta, forces of time 0,
 // reactions, energies and State::initial_energy.

@@ -16,9 +16,9 @@ double residual_of(const Model& m, const State& s, double f_ref, double l_ref) {
   for (int k = 0; k < m.node_count(); ++k) {
     // The total force minus the Cundall part: what is left unbalanced by the physics.
     Vec3 f = s.force[k], t = s.torque[k];
-    if (!s.local_damping_force.empty()) {
-      f -= s.local_damping_force[k];
-      t -= s.local_damping_torque[k];
+    if (!s.workspace.local_damping_force.empty()) {
+      f -= s.workspace.local_damping_force[k];
+      t -= s.workspace.local_damping_torque[k];
     }
     for (int d = 0; d < 3; ++d) {
       if (!(mask[k] & (1u << d))) worst = std::max(worst, std::abs(f(d)) / f_ref);
