@@ -2,7 +2,10 @@
 // the ground, each pressed 5 mm by a block (sphere), for N = 10, 100, 1000: every stem node is in
 // contact with the ground and every block with its stem, all the time. items_per_second counts colliders
 // (segments + spheres) stepped per second: flat when the contact search is linear.
+// After the benchmarks, the binary prints the StepProfile of a run of the scene for N = 100.
 #include <benchmark/benchmark.h>
+
+#include <cstdio>
 
 #include "physics/step.hpp"
 #include "scenario/compile.hpp"
@@ -72,6 +75,25 @@ void BM_ContactScene(benchmark::State& bench) {
 
 BENCHMARK(BM_ContactScene)->Arg(10)->Arg(100)->Arg(1000)->Unit(benchmark::kMicrosecond);
 
+void print_profile() {
+  using namespace stemdem;
+  const int n = 100;
+  const CompiledScenario sc = scene(n);
+  State state = sc.initial_state;
+  for (int k = 0; k < 200; ++k) step(sc.model, state);
+  StepProfile profile;
+  for (int k = 0; k < 500; ++k) step(sc.model, state, &profile);
+  std::printf("\nStepProfile of 500 steps, N = %d (%d segments, %zu contacts):\n%s", n,
+              sc.model.bond_count(), state.contacts.active.size(), format_profile(profile).c_str());
+}
+
 }  // namespace
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  print_profile();
+  return 0;
+}
