@@ -9,8 +9,25 @@ Vec3 rotation_vector_large(double w, const Vec3& v) {
   return (2.0 * std::atan2(s, w) / s) * v;
 }
 
-BondEnergy evaluate_bond(const BondParams& b, BondState& s, const State& st, Vec3* force,
-                         Vec3* torque, bool damped, double dt) {
+namespace {
+
+// The node arrays a bond reads, as plain pointers: a store through Eigen's packets may alias
+// anything, so State's vectors would have their data pointers reloaded after every store.
+struct Nodes {
+  const Vec3* position;
+  const Quat* orientation;
+  const Vec3* velocity;
+  const Vec3* angular_velocity;
+  double time;
+  explicit Nodes(const State& st)
+      : position(st.position.data()), orientation(st.orientation.data()),
+        velocity(st.velocity.data()), angular_velocity(st.angular_velocity.data()),
+        time(st.time) {}
+};
+
+template <bool kDamped>
+inline BondEnergy evaluate(const BondParams& b, BondState& s, const Nodes& st, Vec3* force,
+                           Vec3* torque, double dt) {
   BondEnergy e;
   if (s.bending.broken) return e;
   const NodeIndex i = b.node_i;
@@ -53,7 +70,7 @@ BondEnergy evaluate_bond(const BondParams& b, BondState& s, const State& st, Vec
   e.bending = bending_energy(b.bending, s.bending);
   Vec3 m_local(twist, s.bending.moment.x(), s.bending.moment.y());
 
-  if (damped) {
+  if constexpr (kDamped) {
     // Rates in the bond frame: the frame turns with the mean spin of the two nodes.
     const Vec3 w_mean = 0.5 * (st.angular_velocity[i] + st.angular_velocity[j]);
     const Vec3 v_local = r_m.transpose() * (st.velocity[j] - st.velocity[i] - w_mean.cross(d));
@@ -78,6 +95,64 @@ BondEnergy evaluate_bond(const BondParams& b, BondState& s, const State& st, Vec
   torque[i] += arm_torque + m_world;
   torque[j] += arm_torque - m_world;
   return e;
+}
+
+}  // namespace
+
+BondEnergy evaluate_bond(const BondParams& b, BondState& s, const State& st, Vec3* force,
+                         Vec3* torque, bool damped, double dt) {
+  const Nodes nodes(st);
+  return damped ? evaluate<true>(b, s, nodes, force, torque, dt)
+                : evaluate<false>(b, s, nodes, force, torque, dt);
+}
+
+namespace {
+
+template <bool kDamped>
+void evaluate_all(const Model& m, State& s, double dt_work) {
+  EnergyLedger& e = s.energy;
+  double e_normal = 0.0, e_shear = 0.0, e_twist = 0.0, e_bending = 0.0;
+  const double dt_bond = dt_work > 0.0 ? m.time_step : 0.0;
+  const Nodes nodes(s);
+  Vec3* force = s.force.data();
+  Vec3* torque = s.torque.data();
+  const BondParams* params = m.bonds.data();
+  BondState* states = s.bonds.data();
+  const int count = m.bond_count();
+  for (int b = 0; b < count; ++b) {
+    const BondEnergy be = evaluate<kDamped>(params[b], states[b], nodes, force, torque, dt_bond);
+    e_normal += be.normal;
+    e_shear += be.shear;
+    e_twist += be.twist;
+    e_bending += be.bending;
+    e.plastic_work += be.plastic;
+    e.bond_damping += be.damping;
+    if (be.just_broke) {
+      e.fracture_released += be.released;
+      const BondParams& bp = params[b];
+      FailureEvent ev;
+      ev.bond = b;
+      ev.stem = m.node_stem[bp.node_i];
+      ev.bond_in_stem = b - m.stems[ev.stem].first_bond;
+      ev.time = s.time;
+      ev.position = 0.5 * (s.position[bp.node_i] + s.position[bp.node_j]);
+      ev.moment = bp.bending.m_rupt;
+      s.failures.push_back(ev);
+    }
+  }
+  e.elastic_normal = e_normal;
+  e.elastic_shear = e_shear;
+  e.elastic_twist = e_twist;
+  e.elastic_bending = e_bending;
+}
+
+}  // namespace
+
+void evaluate_bonds(const Model& m, State& s, double dt_work) {
+  if (m.has_bond_damping)
+    evaluate_all<true>(m, s, dt_work);
+  else
+    evaluate_all<false>(m, s, dt_work);
 }
 
 }  // namespace stemdem

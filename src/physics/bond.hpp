@@ -51,4 +51,9 @@ inline Vec3 rotation_vector(const Quat& q_in) {
 BondEnergy evaluate_bond(const BondParams& b, BondState& s, const State& st, Vec3* force,
                          Vec3* torque, bool damped, double dt);
 
+// Every bond of the model, in order (the stage `bonds` of a step): forces and torques added to
+// state.force / state.torque, the stored bond energies of the ledger set, the dissipated ones
+// added (over dt_work: 0 at the start), failures appended to state.failures.
+void evaluate_bonds(const Model& model, State& state, double dt_work);
+
 }  // namespace stemdem

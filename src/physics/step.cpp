@@ -152,38 +152,7 @@ void gravity(const Model& m, State& s) {
 }
 
 // Stage bonds: every bond's forces and torques on its nodes, its energies, its failure.
-void bonds(const Model& m, State& s, double dt_work) {
-  EnergyLedger& e = s.energy;
-  double e_normal = 0.0, e_shear = 0.0, e_twist = 0.0, e_bending = 0.0;
-  const bool damped = m.has_bond_damping;
-  const double dt_bond = m.time_step;
-  for (int b = 0; b < m.bond_count(); ++b) {
-    const BondEnergy be = evaluate_bond(m.bonds[b], s.bonds[b], s, s.force.data(), s.torque.data(),
-                                        damped, dt_work > 0.0 ? dt_bond : 0.0);
-    e_normal += be.normal;
-    e_shear += be.shear;
-    e_twist += be.twist;
-    e_bending += be.bending;
-    e.plastic_work += be.plastic;
-    e.bond_damping += be.damping;
-    if (be.just_broke) {
-      e.fracture_released += be.released;
-      const BondParams& bp = m.bonds[b];
-      FailureEvent ev;
-      ev.bond = b;
-      ev.stem = m.node_stem[bp.node_i];
-      ev.bond_in_stem = b - m.stems[ev.stem].first_bond;
-      ev.time = s.time;
-      ev.position = 0.5 * (s.position[bp.node_i] + s.position[bp.node_j]);
-      ev.moment = m.bonds[b].bending.m_rupt;
-      s.failures.push_back(ev);
-    }
-  }
-  e.elastic_normal = e_normal;
-  e.elastic_shear = e_shear;
-  e.elastic_twist = e_twist;
-  e.elastic_bending = e_bending;
-}
+void bonds(const Model& m, State& s, double dt_work) { evaluate_bonds(m, s, dt_work); }
 
 // Stage kinematic_body_work: kinematic bodies do work on what they touch: minus the force on
 // them, on their displacement.
@@ -337,11 +306,23 @@ void kinetic_energy(const Model& m, State& s) {
 }
 
 // Stage kick: half kick of every node, then the angular velocity that goes with the new momentum.
+// (Plain pointers: Eigen's packet stores may alias anything, which would reload the data pointers
+// of the vectors after every store.)
 void kick(const Model& m, State& s, double half_dt) {
-  for (int k = 0; k < m.node_count(); ++k) {
-    s.velocity[k] += (half_dt * m.node_inv_mass[k]) * s.force[k];
-    s.angular_momentum[k] += half_dt * s.torque[k];
-    s.angular_velocity[k] = angular_velocity_from_momentum(m, s, k, s.angular_momentum[k]);
+  const int n = m.node_count();
+  const double* inv_mass = m.node_inv_mass.data();
+  const double* inv_axial = m.node_inv_inertia_axial.data();
+  const double* inv_transverse = m.node_inv_inertia_transverse.data();
+  const Quat* orientation = s.orientation.data();
+  const Vec3* force = s.force.data();
+  const Vec3* torque = s.torque.data();
+  Vec3* velocity = s.velocity.data();
+  Vec3* momentum = s.angular_momentum.data();
+  Vec3* spin = s.angular_velocity.data();
+  for (int k = 0; k < n; ++k) {
+    velocity[k] += (half_dt * inv_mass[k]) * force[k];
+    momentum[k] += half_dt * torque[k];
+    spin[k] = angular_velocity_of(orientation[k], inv_axial[k], inv_transverse[k], momentum[k]);
   }
 }
 
@@ -361,15 +342,21 @@ void drift(const Model& m, State& s, double dt) {
       s.body_orientation[i] = q;
     }
   }
-  for (int k = 0; k < m.node_count(); ++k) {
-    const Vec3 dx = dt * s.velocity[k];
-    s.position[k] += dx;
-    mass_weighted_displacement += m.node_mass[k] * dx;
+  const int n = m.node_count();
+  const double* mass = m.node_mass.data();
+  const Vec3* velocity = s.velocity.data();
+  const Vec3* spin = s.angular_velocity.data();
+  Vec3* position = s.position.data();
+  Quat* orientation = s.orientation.data();
+  for (int k = 0; k < n; ++k) {
+    const Vec3 dx = dt * velocity[k];
+    position[k] += dx;
+    mass_weighted_displacement += mass[k] * dx;
     // Renormalise by one Newton step of 1/sqrt(n) about 1: the norm is 1 to round-off already,
     // so this is exact to (n - 1)^2 and needs no square root.
-    Quat q = exp_rotation(dt * s.angular_velocity[k]) * s.orientation[k];
+    Quat q = exp_rotation(dt * spin[k]) * orientation[k];
     q.coeffs() *= 0.5 * (3.0 - q.squaredNorm());
-    s.orientation[k] = q;
+    orientation[k] = q;
   }
   s.energy.work_gravity += m.gravity.dot(mass_weighted_displacement);
 }

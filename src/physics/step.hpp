@@ -45,14 +45,17 @@ inline Vec3 body_axis(const Quat& q) {
   return Vec3(1.0 - 2.0 * (y * y + z * z), 2.0 * (x * y + w * z), 2.0 * (x * z - w * y));
 }
 
-// w = R I^-1 R^T L for node n, with I axisymmetric about the body axis a:
-// R I^-1 R^T = (1/I_t) 1 + (1/I_a - 1/I_t) a a^T.
+// w = R I^-1 R^T L for a node of orientation q and inverse inertias inv_a (axial) and inv_t
+// (transverse), I axisymmetric about the body axis a: R I^-1 R^T = inv_t 1 + (inv_a - inv_t) a a^T.
+inline Vec3 angular_velocity_of(const Quat& q, double inv_a, double inv_t,
+                                const Vec3& angular_momentum) {
+  const Vec3 a = body_axis(q);
+  return inv_t * angular_momentum + ((inv_a - inv_t) * a.dot(angular_momentum)) * a;
+}
 inline Vec3 angular_velocity_from_momentum(const Model& m, const State& s, NodeIndex n,
                                            const Vec3& angular_momentum) {
-  const Vec3 a = body_axis(s.orientation[n]);
-  const double inv_t = m.node_inv_inertia_transverse[n];
-  const double inv_a = m.node_inv_inertia_axial[n];
-  return inv_t * angular_momentum + ((inv_a - inv_t) * a.dot(angular_momentum)) * a;
+  return angular_velocity_of(s.orientation[n], m.node_inv_inertia_axial[n],
+                             m.node_inv_inertia_transverse[n], angular_momentum);
 }
 inline Vec3 angular_momentum_from_velocity(const Model& m, const State& s, NodeIndex n,
                                            const Vec3& angular_velocity) {
