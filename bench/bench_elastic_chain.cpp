@@ -7,13 +7,13 @@
 // plasticity, failure, damping, outputs). items_per_second is bonds per second.
 //
 // After the benchmarks, the binary prints the ratio chain / bare for N = 1000, measured
-// interleaved (the best of many short rounds of each), so that it holds on a loaded machine,
-// and the StepProfile of a run of the chain.
+// interleaved (the best thread CPU time of many short rounds of each), so that it holds on a
+// loaded machine, and the StepProfile of a run of the chain.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cstdio>
+#include <ctime>
 #include <vector>
 
 #include "physics/bond.hpp"
@@ -116,13 +116,19 @@ void BM_BondArithmetic(benchmark::State& bench) {
 BENCHMARK(BM_ElasticChain)->Arg(10)->Arg(100)->Arg(1000)->Arg(10000)->Arg(100000);
 BENCHMARK(BM_BondArithmetic)->Arg(1000);
 
-// Best time [s] of one call of `run`, over `rounds` rounds of `calls` calls.
+// The CPU time of this thread [s]: what the other work on a loaded machine takes is left out.
+double thread_seconds() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
+// The smaller of `best` and the CPU time [s] of one call of `run`, averaged over `calls` calls.
 template <class Run>
 double best_time(int calls, Run&& run, double best) {
-  const auto start = std::chrono::steady_clock::now();
+  const double start = thread_seconds();
   for (int k = 0; k < calls; ++k) run();
-  const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  return std::min(best, t / calls);
+  return std::min(best, (thread_seconds() - start) / calls);
 }
 
 void print_ratio_and_profile() {
@@ -141,7 +147,7 @@ void print_ratio_and_profile() {
     }, bare);
   }
   const double chain_rate = nodes / chain, bare_rate = model.bond_count() / bare;
-  std::printf("\nN = %d, best of 200 interleaved rounds of 20 calls:\n", nodes);
+  std::printf("\nN = %d, best CPU time of 200 interleaved rounds of 20 calls:\n", nodes);
   std::printf("  chain %.2f M node-steps/s, bare bond arithmetic %.2f M bonds/s, chain/bare %.3f\n",
               chain_rate * 1e-6, bare_rate * 1e-6, chain_rate / bare_rate);
 

@@ -1,6 +1,9 @@
 #include "physics/bond.hpp"
 
 #include <cmath>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 namespace stemdem {
 
@@ -10,6 +13,117 @@ Vec3 rotation_vector_large(double w, const Vec3& v) {
 }
 
 namespace {
+
+// --- Arithmetic over lanes -------------------------------------------------------------------
+//
+// The bond arithmetic is written once for a lane type T: double (one bond) or Lanes (two bonds,
+// one in each lane of a 128-bit register; GCC/Clang vector extension). IEEE arithmetic is exact
+// lane by lane and nothing here may fuse or reassociate (no -ffast-math, no FMA contraction
+// without -mfma), so two bonds at once give the bits of one at a time.
+// Every composite operation below (quaternion product, rotation matrix, products with it, dot,
+// cross) is evaluated in the order Eigen 3.4 evaluates the same expression, so that the results
+// are those of the Eigen formulation of the bond (tests/test_bond.cpp keeps it and compares bit
+// for bit).
+using Lanes = double __attribute__((vector_size(16)));
+
+// The bond is one piece of straight-line code only if all of it is inlined: GCC otherwise keeps
+// the larger helpers out of line and passes their results through memory.
+#define STEMDEM_BOND_INLINE [[gnu::always_inline]] inline
+#define STEMDEM_BOND_ALWAYS __attribute__((always_inline))
+
+inline double square_root(double x) { return std::sqrt(x); }
+inline Lanes square_root(Lanes x) {
+#if defined(__SSE2__)
+  return _mm_sqrt_pd(x);
+#else
+  return Lanes{std::sqrt(x[0]), std::sqrt(x[1])};
+#endif
+}
+// -1 where x < 0, else 1 (lane by lane).
+inline double sign_below_zero(double x) { return x < 0.0 ? -1.0 : 1.0; }
+inline Lanes sign_below_zero(Lanes x) { return x < 0.0 ? Lanes{-1.0, -1.0} : Lanes{1.0, 1.0}; }
+inline bool all_lanes(bool c) { return c; }
+template <class Mask>
+inline bool all_lanes(Mask c) {
+  return c[0] != 0 && c[1] != 0;
+}
+
+template <class T>
+struct V3 {
+  T x, y, z;
+};
+template <class T>
+struct Q4 {
+  T x, y, z, w;
+};
+template <class T>
+struct M3 {
+  T m00, m01, m02, m10, m11, m12, m20, m21, m22;  // m<row><column>
+};
+
+template <class T>
+STEMDEM_BOND_INLINE V3<T> operator-(const V3<T>& a, const V3<T>& b) {
+  return {a.x - b.x, a.y - b.y, a.z - b.z};
+}
+template <class T>
+STEMDEM_BOND_INLINE V3<T> operator+(const V3<T>& a, const V3<T>& b) {
+  return {a.x + b.x, a.y + b.y, a.z + b.z};
+}
+template <class T, class S>
+STEMDEM_BOND_INLINE V3<T> scaled(S c, const V3<T>& a) {
+  return {c * a.x, c * a.y, c * a.z};
+}
+// Eigen: (a0 b0 + a1 b1) + a2 b2.
+template <class T>
+STEMDEM_BOND_INLINE T dot(const V3<T>& a, const V3<T>& b) {
+  return (a.x * b.x + a.y * b.y) + a.z * b.z;
+}
+template <class T>
+STEMDEM_BOND_INLINE V3<T> cross(const V3<T>& a, const V3<T>& b) {
+  return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
+}
+// a b, as Eigen's SSE2 product of double quaternions groups it.
+template <class T>
+STEMDEM_BOND_INLINE Q4<T> product(const Q4<T>& a, const Q4<T>& b) {
+  return {(a.w * b.x + a.y * b.z) - (a.z * b.y - a.x * b.w),
+          (a.w * b.y + a.y * b.w) + (a.z * b.x - a.x * b.z),
+          (a.w * b.z - a.y * b.x) + (a.z * b.w + a.x * b.y),
+          (a.w * b.w - a.y * b.y) - (a.z * b.z + a.x * b.x)};
+}
+// Eigen's QuaternionBase::toRotationMatrix.
+template <class T>
+STEMDEM_BOND_INLINE M3<T> rotation_matrix(const Q4<T>& q) {
+  const T tx = 2.0 * q.x, ty = 2.0 * q.y, tz = 2.0 * q.z;
+  const T twx = tx * q.w, twy = ty * q.w, twz = tz * q.w;
+  const T txx = tx * q.x, txy = ty * q.x, txz = tz * q.x;
+  const T tyy = ty * q.y, tyz = tz * q.y, tzz = tz * q.z;
+  return {1.0 - (tyy + tzz), txy - twz, txz + twy,
+          txy + twz, 1.0 - (txx + tzz), tyz - twx,
+          txz - twy, tyz + twx, 1.0 - (txx + tyy)};
+}
+// R^T v: every row (a0 b0 + a1 b1) + a2 b2.
+template <class T>
+STEMDEM_BOND_INLINE V3<T> transpose_times(const M3<T>& r, const V3<T>& v) {
+  return {(r.m00 * v.x + r.m10 * v.y) + r.m20 * v.z, (r.m01 * v.x + r.m11 * v.y) + r.m21 * v.z,
+          (r.m02 * v.x + r.m12 * v.y) + r.m22 * v.z};
+}
+// R v: Eigen takes rows 0 and 1 as a packet, (a0 b0 + a1 b1) + a2 b2, and row 2 alone,
+// a0 b0 + (a1 b1 + a2 b2).
+template <class T>
+STEMDEM_BOND_INLINE V3<T> times(const M3<T>& r, const V3<T>& v) {
+  return {(r.m00 * v.x + r.m01 * v.y) + r.m02 * v.z, (r.m10 * v.x + r.m11 * v.y) + r.m12 * v.z,
+          r.m20 * v.x + (r.m21 * v.y + r.m22 * v.z)};
+}
+
+// One bond's value of lane k (k = 0 for T = double).
+inline double lane(double x, int) { return x; }
+inline double lane(Lanes x, int k) { return x[k]; }
+template <class T>
+STEMDEM_BOND_INLINE Vec3 lane(const V3<T>& v, int k) {
+  return Vec3(lane(v.x, k), lane(v.y, k), lane(v.z, k));
+}
+
+// --- Loading bonds into lanes ----------------------------------------------------------------
 
 // The node arrays a bond reads, as plain pointers: a store through Eigen's packets may alias
 // anything, so State's vectors would have their data pointers reloaded after every store.
@@ -25,41 +139,182 @@ struct Nodes {
         time(st.time) {}
 };
 
+// One bond (T = double) or two (T = Lanes): their values, lane by lane.
+template <class T>
+struct Bonds;
+template <>
+struct Bonds<double> {
+  const BondParams* params[1];
+  const BondState* states[1];
+  template <class Get>
+  double operator()(Get&& get) const {
+    return get(*params[0], *states[0]);
+  }
+};
+template <>
+struct Bonds<Lanes> {
+  const BondParams* params[2];
+  const BondState* states[2];
+  template <class Get>
+  Lanes operator()(Get&& get) const {
+    return Lanes{get(*params[0], *states[0]), get(*params[1], *states[1])};
+  }
+};
+
+template <class T>
+STEMDEM_BOND_INLINE T param(const Bonds<T>& bonds, double BondParams::*field) {
+  return bonds([field](const BondParams& b, const BondState&) { return b.*field; });
+}
+// The values of `array` at node i (at_i) or node j of the bonds.
+template <class T>
+STEMDEM_BOND_INLINE V3<T> at_node(const Bonds<T>& bonds, const Vec3* array, bool at_i) {
+  auto node = [at_i](const BondParams& b) { return at_i ? b.node_i : b.node_j; };
+  return {bonds([&](const BondParams& b, const BondState&) { return array[node(b)].x(); }),
+          bonds([&](const BondParams& b, const BondState&) { return array[node(b)].y(); }),
+          bonds([&](const BondParams& b, const BondState&) { return array[node(b)].z(); })};
+}
+template <class T>
+STEMDEM_BOND_INLINE Q4<T> at_node(const Bonds<T>& bonds, const Quat* array, bool at_i) {
+  auto node = [at_i](const BondParams& b) { return at_i ? b.node_i : b.node_j; };
+  return {bonds([&](const BondParams& b, const BondState&) { return array[node(b)].x(); }),
+          bonds([&](const BondParams& b, const BondState&) { return array[node(b)].y(); }),
+          bonds([&](const BondParams& b, const BondState&) { return array[node(b)].z(); }),
+          bonds([&](const BondParams& b, const BondState&) { return array[node(b)].w(); })};
+}
+
+// --- The bond --------------------------------------------------------------------------------
+
+// What depends on the two node orientations alone: the mid frame and the relative rotation.
+template <class T>
+struct Frame {
+  M3<T> r_m;         // R_m, bond frame -> world
+  V3<T> theta;       // [rad] log(q_i^-1 q_j) by the series of rotation_vector (bond.hpp)
+  T w;               // scalar part of q_i^-1 q_j (made >= 0) and its vector part, for the
+  V3<T> v;           // exact form where the series does not hold
+  bool series_holds;  // in every lane
+};
+
+template <class T>
+STEMDEM_BOND_INLINE Frame<T> frame_of(const Q4<T>& qi, const Q4<T>& qj) {
+  Q4<T> q = product(Q4<T>{-qi.x, -qi.y, -qi.z, qi.w}, qj);  // q_i^-1 q_j
+  const T sign = sign_below_zero(q.w);                        // q and -q: the same rotation
+  q = {sign * q.x, sign * q.y, sign * q.z, sign * q.w};
+  // Half rotation: (1 + w, v) normalised; for a unit q its norm is sqrt(2 (1 + w)).
+  const T one_plus_w = 1.0 + q.w;
+  const T inv_norm = 1.0 / square_root(2.0 * one_plus_w);
+  const Q4<T> half{inv_norm * q.x, inv_norm * q.y, inv_norm * q.z, inv_norm * one_plus_w};
+  Frame<T> f;
+  f.r_m = rotation_matrix(product(qi, half));
+  // rotation_vector (bond.hpp), the series: angle / |v| = (2 / w) atan(t) / t, t = |v| / w.
+  f.w = q.w;
+  f.v = {q.x, q.y, q.z};
+  const T s2 = dot(f.v, f.v);
+  f.series_holds = all_lanes(s2 < 0.0025 * q.w * q.w);
+  const T inv_w = 1.0 / q.w;
+  const T t2 = s2 * inv_w * inv_w;
+  const T factor =
+      (2.0 * inv_w) *
+      (1.0 - t2 * (1.0 / 3.0 - t2 * (1.0 / 5.0 - t2 * (1.0 / 7.0 - t2 * (1.0 / 9.0)))));
+  f.theta = scaled(factor, f.v);
+  return f;
+}
+
+// The forces and moments of a bond in its frame, back in the world, with its stored energies.
+template <class T>
+struct Forces {
+  V3<T> d;                  // [m] x_j - x_i
+  T u_x;                    // [m] axial extension
+  V3<T> f_local, m_local;   // [N], [N·m] bond frame, elastic + viscous
+  V3<T> f_world, m_world;   // [N], [N·m]
+  V3<T> arm_torque;         // [N·m] (d/2) x f_world
+  T normal, shear, twist;   // [J] stored
+  T damping;                // [J] viscous dissipation over dt
+};
+
+// moment_y, moment_z: [N·m] the bending moment, bond frame.
+template <class T, bool kDamped>
+STEMDEM_BOND_INLINE Forces<T> forces_of(const Bonds<T>& bonds, const Nodes& st,
+                                        const Frame<T>& frame, T moment_y, T moment_z, double dt) {
+  Forces<T> f;
+  const M3<T>& r_m = frame.r_m;
+  f.d = at_node(bonds, st.position, false) - at_node(bonds, st.position, true);
+  const V3<T> d_local = transpose_times(r_m, f.d);
+  const T k_normal = param(bonds, &BondParams::k_normal);
+  const T k_shear = param(bonds, &BondParams::k_shear);
+  const T k_twist = param(bonds, &BondParams::k_twist);
+  f.u_x = d_local.x - param(bonds, &BondParams::rest_length);
+  f.f_local = {k_normal * f.u_x, k_shear * d_local.y, k_shear * d_local.z};
+  f.normal = 0.5 * k_normal * f.u_x * f.u_x;
+  f.shear = 0.5 * k_shear * (d_local.y * d_local.y + d_local.z * d_local.z);
+  const T twist = k_twist * frame.theta.x;
+  f.twist = 0.5 * twist * frame.theta.x;
+  f.m_local = {twist, moment_y, moment_z};
+  f.damping = T{};
+  if constexpr (kDamped) {
+    // Rates in the bond frame: the frame turns with the mean spin of the two nodes.
+    const V3<T> wi = at_node(bonds, st.angular_velocity, true);
+    const V3<T> wj = at_node(bonds, st.angular_velocity, false);
+    const V3<T> w_mean = scaled(0.5, wi + wj);
+    const V3<T> vi = at_node(bonds, st.velocity, true);
+    const V3<T> vj = at_node(bonds, st.velocity, false);
+    const V3<T> v_rel = (vj - vi) - cross(w_mean, f.d);
+    const V3<T> v_local = transpose_times(r_m, v_rel);
+    const V3<T> w_local = transpose_times(r_m, wj - wi);
+    const T c_shear = param(bonds, &BondParams::c_shear);
+    const T c_bending = param(bonds, &BondParams::c_bending);
+    const V3<T> fd{param(bonds, &BondParams::c_normal) * v_local.x, c_shear * v_local.y,
+                   c_shear * v_local.z};
+    const V3<T> md{param(bonds, &BondParams::c_twist) * w_local.x, c_bending * w_local.y,
+                   c_bending * w_local.z};
+    f.f_local = f.f_local + fd;
+    f.m_local = f.m_local + md;
+    f.damping = (dot(fd, v_local) + dot(md, w_local)) * dt;
+  }
+  f.f_world = times(r_m, f.f_local);
+  f.m_world = times(r_m, f.m_local);
+  f.arm_torque = scaled(0.5, cross(f.d, f.f_world));
+  return f;
+}
+
+// Lane k of the forces onto the two nodes of its bond b, and the outputs into its state.
+template <class T>
+STEMDEM_BOND_INLINE void apply(const Forces<T>& f, int k, const BondParams& b, BondState& s,
+                               Vec3* force, Vec3* torque) {
+  s.normal_force = lane(f.f_local.x, k);
+  s.shear_force = Vec2(lane(f.f_local.y, k), lane(f.f_local.z, k));
+  s.twist_moment = lane(f.m_local.x, k);
+  s.axial_strain = lane(f.u_x, k) / b.rest_length;
+  const Vec3 f_world = lane(f.f_world, k);
+  const Vec3 m_world = lane(f.m_world, k);
+  const Vec3 arm_torque = lane(f.arm_torque, k);
+  force[b.node_i] += f_world;
+  force[b.node_j] -= f_world;
+  torque[b.node_i] += arm_torque + m_world;
+  torque[b.node_j] += arm_torque - m_world;
+}
+
+// One bond, every case: broken, beyond the series, plastic, failing.
 template <bool kDamped>
-inline BondEnergy evaluate(const BondParams& b, BondState& s, const Nodes& st, Vec3* force,
-                           Vec3* torque, double dt) {
+STEMDEM_BOND_INLINE BondEnergy evaluate(const BondParams& b, BondState& s, const Nodes& st,
+                                        Vec3* force, Vec3* torque, double dt) {
   BondEnergy e;
   if (s.bending.broken) return e;
-  const NodeIndex i = b.node_i;
-  const NodeIndex j = b.node_j;
-  const Quat& qi = st.orientation[i];
-  Quat q_rel = qi.conjugate() * st.orientation[j];
-  if (q_rel.w() < 0.0) q_rel.coeffs() = -q_rel.coeffs();
-  // Half rotation: (1 + w, v) normalised; for a unit q_rel its norm is sqrt(2 (1 + w)).
-  const double inv_norm = 1.0 / std::sqrt(2.0 * (1.0 + q_rel.w()));
-  const Quat half(inv_norm * (1.0 + q_rel.w()), inv_norm * q_rel.x(), inv_norm * q_rel.y(),
-                  inv_norm * q_rel.z());
-  const Mat3 r_m = (qi * half).toRotationMatrix();
-
-  const Vec3 theta = rotation_vector(q_rel);
-  const Vec3 d = st.position[j] - st.position[i];
-  const Vec3 d_local = r_m.transpose() * d;
-  const double u_x = d_local.x() - b.rest_length;
-
-  Vec3 f_local(b.k_normal * u_x, b.k_shear * d_local.y(), b.k_shear * d_local.z());
-  e.normal = 0.5 * b.k_normal * u_x * u_x;
-  e.shear = 0.5 * b.k_shear * (d_local.y() * d_local.y() + d_local.z() * d_local.z());
-  double twist = b.k_twist * theta.x();
-  e.twist = 0.5 * twist * theta.x();
-
-  const Vec2 theta_b(theta.y(), theta.z());
+  const Bonds<double> bond{{&b}, {&s}};
+  Frame<double> frame =
+      frame_of(at_node(bond, st.orientation, true), at_node(bond, st.orientation, false));
+  if (!frame.series_holds) {
+    const Vec3 theta = rotation_vector_large(frame.w, Vec3(frame.v.x, frame.v.y, frame.v.z));
+    frame.theta = {theta.x(), theta.y(), theta.z()};
+  }
+  const Vec2 theta_b(frame.theta.y, frame.theta.z);
   const BendingIncrement inc = update_bending(b.bending, s.bending, theta_b - s.theta_bending);
   s.theta_bending = theta_b;
+  const Forces<double> f = forces_of<double, kDamped>(bond, st, frame, s.bending.moment.x(),
+                                                      s.bending.moment.y(), dt);
   e.plastic = inc.plastic_work;
   if (inc.just_broke) {
     // Everything the bond stored goes: bending, and the normal, shear and twist energy too.
-    e.released = inc.released_energy + e.normal + e.shear + e.twist;
-    e.normal = e.shear = e.twist = 0.0;
+    e.released = inc.released_energy + f.normal + f.shear + f.twist;
     e.just_broke = true;
     s.broken_time = st.time;
     s.normal_force = 0.0;
@@ -67,34 +322,54 @@ inline BondEnergy evaluate(const BondParams& b, BondState& s, const Nodes& st, V
     s.twist_moment = 0.0;
     return e;  // carries nothing from now on
   }
+  e.normal = f.normal;
+  e.shear = f.shear;
+  e.twist = f.twist;
   e.bending = bending_energy(b.bending, s.bending);
-  Vec3 m_local(twist, s.bending.moment.x(), s.bending.moment.y());
-
-  if constexpr (kDamped) {
-    // Rates in the bond frame: the frame turns with the mean spin of the two nodes.
-    const Vec3 w_mean = 0.5 * (st.angular_velocity[i] + st.angular_velocity[j]);
-    const Vec3 v_local = r_m.transpose() * (st.velocity[j] - st.velocity[i] - w_mean.cross(d));
-    const Vec3 w_local = r_m.transpose() * (st.angular_velocity[j] - st.angular_velocity[i]);
-    const Vec3 fd(b.c_normal * v_local.x(), b.c_shear * v_local.y(), b.c_shear * v_local.z());
-    const Vec3 md(b.c_twist * w_local.x(), b.c_bending * w_local.y(), b.c_bending * w_local.z());
-    f_local += fd;
-    m_local += md;
-    e.damping = (fd.dot(v_local) + md.dot(w_local)) * dt;
-  }
-
-  s.normal_force = f_local.x();
-  s.shear_force = Vec2(f_local.y(), f_local.z());
-  s.twist_moment = m_local.x();
-  s.axial_strain = u_x / b.rest_length;
-
-  const Vec3 f_world = r_m * f_local;
-  const Vec3 m_world = r_m * m_local;
-  const Vec3 arm_torque = 0.5 * d.cross(f_world);
-  force[i] += f_world;
-  force[j] -= f_world;
-  torque[i] += arm_torque + m_world;
-  torque[j] += arm_torque - m_world;
+  e.damping = f.damping;
+  apply(f, 0, b, s, force, torque);
   return e;
+}
+
+// Bonds b[0] and b[1] at once when both are in the common case: intact, within the series, and
+// elastic (the trial moment inside the envelope: update_bending's fast path, lane by lane).
+// Otherwise returns false, having changed nothing.
+template <bool kDamped>
+STEMDEM_BOND_INLINE bool evaluate_two(const BondParams* b, BondState* s, const Nodes& st,
+                                      Vec3* force, Vec3* torque, double dt, BondEnergy* e) {
+  if (s[0].bending.broken || s[1].bending.broken) return false;
+  const Bonds<Lanes> bonds{{&b[0], &b[1]}, {&s[0], &s[1]}};
+  const Frame<Lanes> frame =
+      frame_of(at_node(bonds, st.orientation, true), at_node(bonds, st.orientation, false));
+  if (!frame.series_holds) return false;
+  const Lanes k = bonds([](const BondParams& p, const BondState& q) {
+    return current_stiffness(p.bending, q.bending);
+  });
+  auto state = [&bonds](auto get) {
+    return bonds([&get](const BondParams&, const BondState& q) { return get(q); });
+  };
+  const Lanes moment_y = state([](const BondState& q) { return q.bending.moment.x(); });
+  const Lanes moment_z = state([](const BondState& q) { return q.bending.moment.y(); });
+  const Lanes last_y = state([](const BondState& q) { return q.theta_bending.x(); });
+  const Lanes last_z = state([](const BondState& q) { return q.theta_bending.y(); });
+  const Lanes envelope = state([](const BondState& q) { return q.bending.envelope; });
+  const Lanes trial_y = moment_y + k * (frame.theta.y - last_y);
+  const Lanes trial_z = moment_z + k * (frame.theta.z - last_z);
+  if (!all_lanes(trial_y * trial_y + trial_z * trial_z <= envelope * envelope)) return false;
+
+  const Forces<Lanes> f = forces_of<Lanes, kDamped>(bonds, st, frame, trial_y, trial_z, dt);
+  const Lanes bending = 0.5 * (trial_y * trial_y + trial_z * trial_z) / k;  // bending_energy
+  for (int k_lane = 0; k_lane < 2; ++k_lane) {
+    s[k_lane].bending.moment = Vec2(trial_y[k_lane], trial_z[k_lane]);
+    s[k_lane].theta_bending = Vec2(frame.theta.y[k_lane], frame.theta.z[k_lane]);
+    e[k_lane].normal = f.normal[k_lane];
+    e[k_lane].shear = f.shear[k_lane];
+    e[k_lane].twist = f.twist[k_lane];
+    e[k_lane].bending = bending[k_lane];
+    e[k_lane].damping = f.damping[k_lane];
+    apply(f, k_lane, b[k_lane], s[k_lane], force, torque);
+  }
+  return true;
 }
 
 }  // namespace
@@ -119,8 +394,7 @@ void evaluate_all(const Model& m, State& s, double dt_work) {
   const BondParams* params = m.bonds.data();
   BondState* states = s.bonds.data();
   const int count = m.bond_count();
-  for (int b = 0; b < count; ++b) {
-    const BondEnergy be = evaluate<kDamped>(params[b], states[b], nodes, force, torque, dt_bond);
+  auto account = [&](int b, const BondEnergy& be) STEMDEM_BOND_ALWAYS {
     e_normal += be.normal;
     e_shear += be.shear;
     e_twist += be.twist;
@@ -139,7 +413,19 @@ void evaluate_all(const Model& m, State& s, double dt_work) {
       ev.moment = bp.bending.m_rupt;
       s.failures.push_back(ev);
     }
+  };
+  int b = 0;
+  for (; b + 1 < count; b += 2) {
+    BondEnergy pair[2];
+    if (evaluate_two<kDamped>(params + b, states + b, nodes, force, torque, dt_bond, pair)) {
+      account(b, pair[0]);
+      account(b + 1, pair[1]);
+    } else {
+      for (const int one : {b, b + 1})
+        account(one, evaluate<kDamped>(params[one], states[one], nodes, force, torque, dt_bond));
+    }
   }
+  if (b < count) account(b, evaluate<kDamped>(params[b], states[b], nodes, force, torque, dt_bond));
   e.elastic_normal = e_normal;
   e.elastic_shear = e_shear;
   e.elastic_twist = e_twist;
