@@ -17,6 +17,7 @@ stemdem_test(test_trilinear)
 stemdem_test(test_bond)
 stemdem_test(test_model)
 stemdem_test(test_step)
+stemdem_test(test_step_profile)
 stemdem_test(test_timestep)
 stemdem_test(test_validation)
 # Command line, examples, compile, outputs and runner

@@ -1,17 +1,21 @@
 // The integrator against exact answers: free flight under gravity, free rotation, prescribed
-// motions followed exactly, reactions of a static cantilever.
+// motions followed exactly, reactions of a static cantilever; a step allocates nothing.
 #include "physics/step.hpp"
 
 #include <gtest/gtest.h>
 
 #include "physics_fixtures.hpp"
+#include "test_support.hpp"
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <cstdlib>
 #include <new>
 
 #include "physics/timestep.hpp"
+#include "scenario/compile.hpp"
+#include "scenario/parse.hpp"
 
 // Counts heap allocations of this test binary, to check that a step allocates nothing. (GCC
 // cannot see that this operator new and these deletes pair malloc with free.)
@@ -159,6 +163,30 @@ TEST(Step, AllocatesNothing) {
   for (int k = 0; k < 100; ++k) step(m, s);
   EXPECT_FALSE(s.failures.empty()) << "the drive should have broken a bond on the way";
   EXPECT_EQ(g_allocations.load() - before, 0);
+}
+
+TEST(Step, AllocatesNothingThroughContactWithRigidBodies) {
+  // The drop weight on its two supports (contacts with a free body and kinematic ones, through
+  // the impact and the rebound) and the press (a moving kinematic nose), 20 000 steps of each.
+  // The first pass grows the contact arrays to what the run needs; the State is then set back to
+  // its start by copy assignment, which keeps the capacities, and the second pass, the same run,
+  // is counted.
+  for (const char* example : {"drop_weight_impact.toml", "press_three_point.toml"}) {
+    SCOPED_TRACE(example);
+    const CompiledScenario sc = compile(parse_scenario_file(test::example_path(example).string()));
+    const std::int64_t steps = std::min<std::int64_t>(sc.step_count, 20000);
+    State s = sc.initial_state;
+    std::size_t most_contacts = 0;
+    for (std::int64_t k = 0; k < steps; ++k) {
+      step(sc.model, s);
+      most_contacts = std::max(most_contacts, s.contacts.active.size());
+    }
+    ASSERT_GT(most_contacts, 2u) << "the run should be in contact";
+    s = sc.initial_state;
+    const long before = g_allocations.load();
+    for (std::int64_t k = 0; k < steps; ++k) step(sc.model, s);
+    EXPECT_EQ(g_allocations.load() - before, 0) << "over " << steps << " steps";
+  }
 }
 
 }  // namespace
