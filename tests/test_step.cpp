@@ -11,7 +11,9 @@
 #include <atomic>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <new>
+#include <random>
 
 #include "physics/timestep.hpp"
 #include "scenario/compile.hpp"
@@ -102,6 +104,38 @@ TEST(Step, PrescribedDisplacementIsFollowedExactly) {
   while (s.time < 3e-3) {
     step(m, s);
     ASSERT_NEAR(s.position[2].z(), pm.displacement(s.time), 1e-15);
+  }
+}
+
+TEST(Step, EachNodeDriftsAsIfAlone) {
+  // The drift takes nodes two at a time where it can (one per lane of a register); what a node
+  // becomes must not depend on its neighbour. In one of two otherwise equal states every node
+  // 4k + 1 spins too fast for the series of exp(w dt), so that its pair with node 4k drifts one
+  // node at a time: node 4k, and every node that is not spun, drift to the same bits in both.
+  Model m = stem(200);
+  m.gravity = Vec3::Zero();
+  State slow = make_initial_state(m);
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int n = 0; n < m.node_count(); ++n) {
+    slow.orientation[n] = Quat(u(rng), u(rng), u(rng), u(rng)).normalized();
+    slow.velocity[n] = Vec3(u(rng), u(rng), u(rng));
+    slow.angular_velocity[n] = 50.0 * Vec3(u(rng), u(rng), u(rng));  // [rad/s]
+  }
+  State fast = slow;
+  for (int n = 1; n < m.node_count(); n += 4) fast.angular_velocity[n] *= 1e3;
+  ASSERT_GT(fast.angular_velocity[1].norm() * m.time_step, 1e-4);
+  // The same start: the velocities give the momenta; the forces, of the positions alone (no
+  // damping), are the same in both.
+  initialize_dynamics(m, slow);
+  initialize_dynamics(m, fast);
+  step(m, slow);
+  step(m, fast);
+  auto same = [](const auto& a, const auto& b) { return std::memcmp(&a, &b, sizeof a) == 0; };
+  for (int n = 0; n < m.node_count(); ++n) {
+    if (n % 4 == 1) continue;
+    EXPECT_TRUE(same(slow.position[n], fast.position[n])) << "node " << n;
+    EXPECT_TRUE(same(slow.orientation[n], fast.orientation[n])) << "node " << n;
   }
 }
 

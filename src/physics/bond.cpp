@@ -1,9 +1,8 @@
 #include "physics/bond.hpp"
 
 #include <cmath>
-#if defined(__SSE2__)
-#include <emmintrin.h>
-#endif
+
+#include "physics/lanes.hpp"
 
 namespace stemdem {
 
@@ -14,114 +13,7 @@ Vec3 rotation_vector_large(double w, const Vec3& v) {
 
 namespace {
 
-// --- Arithmetic over lanes -------------------------------------------------------------------
-//
-// The bond arithmetic is written once for a lane type T: double (one bond) or Lanes (two bonds,
-// one in each lane of a 128-bit register; GCC/Clang vector extension). IEEE arithmetic is exact
-// lane by lane and nothing here may fuse or reassociate (no -ffast-math, no FMA contraction
-// without -mfma), so two bonds at once give the bits of one at a time.
-// Every composite operation below (quaternion product, rotation matrix, products with it, dot,
-// cross) is evaluated in the order Eigen 3.4 evaluates the same expression, so that the results
-// are those of the Eigen formulation of the bond (tests/test_bond.cpp keeps it and compares bit
-// for bit).
-using Lanes = double __attribute__((vector_size(16)));
-
-// The bond is one piece of straight-line code only if all of it is inlined: GCC otherwise keeps
-// the larger helpers out of line and passes their results through memory.
-#define STEMDEM_BOND_INLINE [[gnu::always_inline]] inline
-#define STEMDEM_BOND_ALWAYS __attribute__((always_inline))
-
-inline double square_root(double x) { return std::sqrt(x); }
-inline Lanes square_root(Lanes x) {
-#if defined(__SSE2__)
-  return _mm_sqrt_pd(x);
-#else
-  return Lanes{std::sqrt(x[0]), std::sqrt(x[1])};
-#endif
-}
-// -1 where x < 0, else 1 (lane by lane).
-inline double sign_below_zero(double x) { return x < 0.0 ? -1.0 : 1.0; }
-inline Lanes sign_below_zero(Lanes x) { return x < 0.0 ? Lanes{-1.0, -1.0} : Lanes{1.0, 1.0}; }
-inline bool all_lanes(bool c) { return c; }
-template <class Mask>
-inline bool all_lanes(Mask c) {
-  return c[0] != 0 && c[1] != 0;
-}
-
-template <class T>
-struct V3 {
-  T x, y, z;
-};
-template <class T>
-struct Q4 {
-  T x, y, z, w;
-};
-template <class T>
-struct M3 {
-  T m00, m01, m02, m10, m11, m12, m20, m21, m22;  // m<row><column>
-};
-
-template <class T>
-STEMDEM_BOND_INLINE V3<T> operator-(const V3<T>& a, const V3<T>& b) {
-  return {a.x - b.x, a.y - b.y, a.z - b.z};
-}
-template <class T>
-STEMDEM_BOND_INLINE V3<T> operator+(const V3<T>& a, const V3<T>& b) {
-  return {a.x + b.x, a.y + b.y, a.z + b.z};
-}
-template <class T, class S>
-STEMDEM_BOND_INLINE V3<T> scaled(S c, const V3<T>& a) {
-  return {c * a.x, c * a.y, c * a.z};
-}
-// Eigen: (a0 b0 + a1 b1) + a2 b2.
-template <class T>
-STEMDEM_BOND_INLINE T dot(const V3<T>& a, const V3<T>& b) {
-  return (a.x * b.x + a.y * b.y) + a.z * b.z;
-}
-template <class T>
-STEMDEM_BOND_INLINE V3<T> cross(const V3<T>& a, const V3<T>& b) {
-  return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
-}
-// a b, as Eigen's SSE2 product of double quaternions groups it.
-template <class T>
-STEMDEM_BOND_INLINE Q4<T> product(const Q4<T>& a, const Q4<T>& b) {
-  return {(a.w * b.x + a.y * b.z) - (a.z * b.y - a.x * b.w),
-          (a.w * b.y + a.y * b.w) + (a.z * b.x - a.x * b.z),
-          (a.w * b.z - a.y * b.x) + (a.z * b.w + a.x * b.y),
-          (a.w * b.w - a.y * b.y) - (a.z * b.z + a.x * b.x)};
-}
-// Eigen's QuaternionBase::toRotationMatrix.
-template <class T>
-STEMDEM_BOND_INLINE M3<T> rotation_matrix(const Q4<T>& q) {
-  const T tx = 2.0 * q.x, ty = 2.0 * q.y, tz = 2.0 * q.z;
-  const T twx = tx * q.w, twy = ty * q.w, twz = tz * q.w;
-  const T txx = tx * q.x, txy = ty * q.x, txz = tz * q.x;
-  const T tyy = ty * q.y, tyz = tz * q.y, tzz = tz * q.z;
-  return {1.0 - (tyy + tzz), txy - twz, txz + twy,
-          txy + twz, 1.0 - (txx + tzz), tyz - twx,
-          txz - twy, tyz + twx, 1.0 - (txx + tyy)};
-}
-// R^T v: every row (a0 b0 + a1 b1) + a2 b2.
-template <class T>
-STEMDEM_BOND_INLINE V3<T> transpose_times(const M3<T>& r, const V3<T>& v) {
-  return {(r.m00 * v.x + r.m10 * v.y) + r.m20 * v.z, (r.m01 * v.x + r.m11 * v.y) + r.m21 * v.z,
-          (r.m02 * v.x + r.m12 * v.y) + r.m22 * v.z};
-}
-// R v: Eigen takes rows 0 and 1 as a packet, (a0 b0 + a1 b1) + a2 b2, and row 2 alone,
-// a0 b0 + (a1 b1 + a2 b2).
-template <class T>
-STEMDEM_BOND_INLINE V3<T> times(const M3<T>& r, const V3<T>& v) {
-  return {(r.m00 * v.x + r.m01 * v.y) + r.m02 * v.z, (r.m10 * v.x + r.m11 * v.y) + r.m12 * v.z,
-          r.m20 * v.x + (r.m21 * v.y + r.m22 * v.z)};
-}
-
-// One bond's value of lane k (k = 0 for T = double).
-inline double lane(double x, int) { return x; }
-inline double lane(Lanes x, int k) { return x[k]; }
-template <class T>
-STEMDEM_BOND_INLINE Vec3 lane(const V3<T>& v, int k) {
-  return Vec3(lane(v.x, k), lane(v.y, k), lane(v.z, k));
-}
+using namespace lanes;
 
 // --- Loading bonds into lanes ----------------------------------------------------------------
 
@@ -162,19 +54,19 @@ struct Bonds<Lanes> {
 };
 
 template <class T>
-STEMDEM_BOND_INLINE T param(const Bonds<T>& bonds, double BondParams::*field) {
+STEMDEM_LANES_INLINE T param(const Bonds<T>& bonds, double BondParams::*field) {
   return bonds([field](const BondParams& b, const BondState&) { return b.*field; });
 }
 // The values of `array` at node i (at_i) or node j of the bonds.
 template <class T>
-STEMDEM_BOND_INLINE V3<T> at_node(const Bonds<T>& bonds, const Vec3* array, bool at_i) {
+STEMDEM_LANES_INLINE V3<T> at_node(const Bonds<T>& bonds, const Vec3* array, bool at_i) {
   auto node = [at_i](const BondParams& b) { return at_i ? b.node_i : b.node_j; };
   return {bonds([&](const BondParams& b, const BondState&) { return array[node(b)].x(); }),
           bonds([&](const BondParams& b, const BondState&) { return array[node(b)].y(); }),
           bonds([&](const BondParams& b, const BondState&) { return array[node(b)].z(); })};
 }
 template <class T>
-STEMDEM_BOND_INLINE Q4<T> at_node(const Bonds<T>& bonds, const Quat* array, bool at_i) {
+STEMDEM_LANES_INLINE Q4<T> at_node(const Bonds<T>& bonds, const Quat* array, bool at_i) {
   auto node = [at_i](const BondParams& b) { return at_i ? b.node_i : b.node_j; };
   return {bonds([&](const BondParams& b, const BondState&) { return array[node(b)].x(); }),
           bonds([&](const BondParams& b, const BondState&) { return array[node(b)].y(); }),
@@ -195,7 +87,7 @@ struct Frame {
 };
 
 template <class T>
-STEMDEM_BOND_INLINE Frame<T> frame_of(const Q4<T>& qi, const Q4<T>& qj) {
+STEMDEM_LANES_INLINE Frame<T> frame_of(const Q4<T>& qi, const Q4<T>& qj) {
   Q4<T> q = product(Q4<T>{-qi.x, -qi.y, -qi.z, qi.w}, qj);  // q_i^-1 q_j
   const T sign = sign_below_zero(q.w);                        // q and -q: the same rotation
   q = {sign * q.x, sign * q.y, sign * q.z, sign * q.w};
@@ -233,7 +125,7 @@ struct Forces {
 
 // moment_y, moment_z: [N·m] the bending moment, bond frame.
 template <class T, bool kDamped>
-STEMDEM_BOND_INLINE Forces<T> forces_of(const Bonds<T>& bonds, const Nodes& st,
+STEMDEM_LANES_INLINE Forces<T> forces_of(const Bonds<T>& bonds, const Nodes& st,
                                         const Frame<T>& frame, T moment_y, T moment_z, double dt) {
   Forces<T> f;
   const M3<T>& r_m = frame.r_m;
@@ -278,7 +170,7 @@ STEMDEM_BOND_INLINE Forces<T> forces_of(const Bonds<T>& bonds, const Nodes& st,
 
 // Lane k of the forces onto the two nodes of its bond b, and the outputs into its state.
 template <class T>
-STEMDEM_BOND_INLINE void apply(const Forces<T>& f, int k, const BondParams& b, BondState& s,
+STEMDEM_LANES_INLINE void apply(const Forces<T>& f, int k, const BondParams& b, BondState& s,
                                Vec3* force, Vec3* torque) {
   s.normal_force = lane(f.f_local.x, k);
   s.shear_force = Vec2(lane(f.f_local.y, k), lane(f.f_local.z, k));
@@ -295,7 +187,7 @@ STEMDEM_BOND_INLINE void apply(const Forces<T>& f, int k, const BondParams& b, B
 
 // One bond, every case: broken, beyond the series, plastic, failing.
 template <bool kDamped>
-STEMDEM_BOND_INLINE BondEnergy evaluate(const BondParams& b, BondState& s, const Nodes& st,
+STEMDEM_LANES_INLINE BondEnergy evaluate(const BondParams& b, BondState& s, const Nodes& st,
                                         Vec3* force, Vec3* torque, double dt) {
   BondEnergy e;
   if (s.bending.broken) return e;
@@ -335,7 +227,7 @@ STEMDEM_BOND_INLINE BondEnergy evaluate(const BondParams& b, BondState& s, const
 // elastic (the trial moment inside the envelope: update_bending's fast path, lane by lane).
 // Otherwise returns false, having changed nothing.
 template <bool kDamped>
-STEMDEM_BOND_INLINE bool evaluate_two(const BondParams* b, BondState* s, const Nodes& st,
+STEMDEM_LANES_INLINE bool evaluate_two(const BondParams* b, BondState* s, const Nodes& st,
                                       Vec3* force, Vec3* torque, double dt, BondEnergy* e) {
   if (s[0].bending.broken || s[1].bending.broken) return false;
   const Bonds<Lanes> bonds{{&b[0], &b[1]}, {&s[0], &s[1]}};
@@ -394,7 +286,7 @@ void evaluate_all(const Model& m, State& s, double dt_work) {
   const BondParams* params = m.bonds.data();
   BondState* states = s.bonds.data();
   const int count = m.bond_count();
-  auto account = [&](int b, const BondEnergy& be) STEMDEM_BOND_ALWAYS {
+  auto account = [&](int b, const BondEnergy& be) __attribute__((always_inline)) {
     e_normal += be.normal;
     e_shear += be.shear;
     e_twist += be.twist;

@@ -6,6 +6,7 @@
 
 #include "physics/bond.hpp"
 #include "physics/contact.hpp"
+#include "physics/lanes.hpp"
 
 namespace stemdem {
 
@@ -326,8 +327,47 @@ void kick(const Model& m, State& s, double half_dt) {
   }
 }
 
-// Stage drift: positions and orientations over the step (bodies, then nodes), and the work of
-// gravity on the displacement.
+// Drift of node k, and its share of the work of gravity.
+inline void drift_node(int k, double dt, const double* mass, const Vec3* velocity, const Vec3* spin,
+                       Vec3* position, Quat* orientation, Vec3& mass_weighted_displacement) {
+  const Vec3 dx = dt * velocity[k];
+  position[k] += dx;
+  mass_weighted_displacement += mass[k] * dx;
+  // Renormalise by one Newton step of 1/sqrt(n) about 1: the norm is 1 to round-off already,
+  // so this is exact to (n - 1)^2 and needs no square root.
+  Quat q = exp_rotation(dt * spin[k]) * orientation[k];
+  q.coeffs() *= 0.5 * (3.0 - q.squaredNorm());
+  orientation[k] = q;
+}
+
+// Drift of nodes k and k + 1 at once, one per lane, with the operations of drift_node, when both
+// turn by little enough for the series of exp_rotation; otherwise false, having changed nothing.
+[[gnu::always_inline]] inline bool drift_two_nodes(int k, double dt, const double* mass,
+                                                   const Vec3* velocity, const Vec3* spin,
+                                                   Vec3* position, Quat* orientation,
+                                                   Vec3& mass_weighted_displacement) {
+  using namespace lanes;
+  const V3<Lanes> phi = scaled(dt, lanes_of(spin[k], spin[k + 1]));
+  const Lanes a2 = dot(phi, phi);
+  if (!all_lanes(a2 < 1e-8)) return false;
+  const Lanes c = 1.0 - a2 / 8.0 + a2 * a2 / 384.0;             // exp_rotation's series
+  const Lanes s_over_a = 0.5 - a2 / 48.0 + a2 * a2 / 3840.0;
+  Q4<Lanes> q = product(Q4<Lanes>{s_over_a * phi.x, s_over_a * phi.y, s_over_a * phi.z, c},
+                        lanes_of(orientation[k], orientation[k + 1]));
+  const Lanes renormalise = 0.5 * (3.0 - squared_norm(q));
+  q = {q.x * renormalise, q.y * renormalise, q.z * renormalise, q.w * renormalise};
+  const V3<Lanes> dx = scaled(dt, lanes_of(velocity[k], velocity[k + 1]));
+  for (int l = 0; l < 2; ++l) {
+    const Vec3 dx_l = lane(dx, l);
+    position[k + l] += dx_l;
+    mass_weighted_displacement += mass[k + l] * dx_l;
+    orientation[k + l] = lane(q, l);
+  }
+  return true;
+}
+
+// Stage drift: positions and orientations over the step (bodies, then nodes, two at a time), and
+// the work of gravity on the displacement.
 void drift(const Model& m, State& s, double dt) {
   Vec3 mass_weighted_displacement = Vec3::Zero();
   for (int k = 0; k < m.body_count(); ++k) {
@@ -348,16 +388,14 @@ void drift(const Model& m, State& s, double dt) {
   const Vec3* spin = s.angular_velocity.data();
   Vec3* position = s.position.data();
   Quat* orientation = s.orientation.data();
-  for (int k = 0; k < n; ++k) {
-    const Vec3 dx = dt * velocity[k];
-    position[k] += dx;
-    mass_weighted_displacement += mass[k] * dx;
-    // Renormalise by one Newton step of 1/sqrt(n) about 1: the norm is 1 to round-off already,
-    // so this is exact to (n - 1)^2 and needs no square root.
-    Quat q = exp_rotation(dt * spin[k]) * orientation[k];
-    q.coeffs() *= 0.5 * (3.0 - q.squaredNorm());
-    orientation[k] = q;
+  Vec3& sum = mass_weighted_displacement;
+  int k = 0;
+  for (; k + 1 < n; k += 2) {
+    if (drift_two_nodes(k, dt, mass, velocity, spin, position, orientation, sum)) continue;
+    drift_node(k, dt, mass, velocity, spin, position, orientation, sum);
+    drift_node(k + 1, dt, mass, velocity, spin, position, orientation, sum);
   }
+  if (k < n) drift_node(k, dt, mass, velocity, spin, position, orientation, sum);
   s.energy.work_gravity += m.gravity.dot(mass_weighted_displacement);
 }
 
