@@ -306,10 +306,12 @@ void kinetic_energy(const Model& m, State& s) {
   s.energy.kinetic_bodies = kb;
 }
 
-// Stage kick: half kick of every node, then the angular velocity that goes with the new momentum.
+// Stage kick: half kick of every node, then the angular velocity that goes with the new momentum;
+// two nodes at a time, one per lane, with the operations of angular_velocity_of (step.hpp).
 // (Plain pointers: Eigen's packet stores may alias anything, which would reload the data pointers
 // of the vectors after every store.)
 void kick(const Model& m, State& s, double half_dt) {
+  using namespace lanes;
   const int n = m.node_count();
   const double* inv_mass = m.node_inv_mass.data();
   const double* inv_axial = m.node_inv_inertia_axial.data();
@@ -320,7 +322,26 @@ void kick(const Model& m, State& s, double half_dt) {
   Vec3* velocity = s.velocity.data();
   Vec3* momentum = s.angular_momentum.data();
   Vec3* spin = s.angular_velocity.data();
-  for (int k = 0; k < n; ++k) {
+  int k = 0;
+  for (; k + 1 < n; k += 2) {
+    const Lanes c = half_dt * Lanes{inv_mass[k], inv_mass[k + 1]};
+    const V3<Lanes> v = lanes_of(velocity[k], velocity[k + 1]) +
+                        scaled(c, lanes_of(force[k], force[k + 1]));
+    const V3<Lanes> l = lanes_of(momentum[k], momentum[k + 1]) +
+                        scaled(half_dt, lanes_of(torque[k], torque[k + 1]));
+    const Q4<Lanes> q = lanes_of(orientation[k], orientation[k + 1]);
+    const V3<Lanes> a{1.0 - 2.0 * (q.y * q.y + q.z * q.z), 2.0 * (q.x * q.y + q.w * q.z),
+                      2.0 * (q.x * q.z - q.w * q.y)};  // body_axis
+    const Lanes inv_t{inv_transverse[k], inv_transverse[k + 1]};
+    const Lanes inv_a{inv_axial[k], inv_axial[k + 1]};
+    const V3<Lanes> w = scaled(inv_t, l) + scaled((inv_a - inv_t) * dot(a, l), a);
+    for (int j = 0; j < 2; ++j) {
+      velocity[k + j] = lane(v, j);
+      momentum[k + j] = lane(l, j);
+      spin[k + j] = lane(w, j);
+    }
+  }
+  for (; k < n; ++k) {
     velocity[k] += (half_dt * inv_mass[k]) * force[k];
     momentum[k] += half_dt * torque[k];
     spin[k] = angular_velocity_of(orientation[k], inv_axial[k], inv_transverse[k], momentum[k]);
