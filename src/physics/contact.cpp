@@ -285,12 +285,16 @@ void broad_phase(const Model& m, State& s) {
     }
     cs.boxes[j] = key;
   }
+  // The sweep. (Plain pointer and count: a push_back could change any vector for all the compiler
+  // knows, and the count of boxes would be recomputed, a division, at every test.)
   scratch.candidates.clear();
-  for (std::size_t i = 0; i < cs.boxes.size(); ++i) {
-    const ColliderBox& a = cs.boxes[i];
+  const ColliderBox* sorted = cs.boxes.data();
+  const std::size_t count = cs.boxes.size();
+  for (std::size_t i = 0; i < count; ++i) {
+    const ColliderBox& a = sorted[i];
     if (!std::isfinite(a.lower.x())) break;  // inactive ones are sorted last
-    for (std::size_t j = i + 1; j < cs.boxes.size(); ++j) {
-      const ColliderBox& b = cs.boxes[j];
+    for (std::size_t j = i + 1; j < count; ++j) {
+      const ColliderBox& b = sorted[j];
       if (b.lower.x() > a.upper.x()) break;
       if (b.lower.y() > a.upper.y() || a.lower.y() > b.upper.y() || b.lower.z() > a.upper.z() ||
           a.lower.z() > b.upper.z())
