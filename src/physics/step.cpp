@@ -36,8 +36,8 @@ inline Vec3 kinematic_velocity(const Model& m, const BodyParams& b, double t0, d
           kinematic_displacement(b, m.body_velocity_histories, t0)) / (t1 - t0);
 }
 
-// Half kick of the rigid bodies: free ones from their forces (blocked DOFs stay at rest),
-// kinematic ones take the velocity of the interval [t0, t1].
+// Stage kick_bodies: half kick of the rigid bodies: free ones from their forces (blocked DOFs
+// stay at rest), kinematic ones take the velocity of the interval [t0, t1].
 void kick_bodies(const Model& m, State& s, double half_dt, double t0, double t1) {
   for (int k = 0; k < m.body_count(); ++k) {
     const BodyParams& b = m.bodies[static_cast<std::size_t>(k)];
