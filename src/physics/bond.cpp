@@ -13,6 +13,9 @@ Vec3 rotation_vector_large(double w, const Vec3& v) {
 
 namespace {
 
+// The bond arithmetic is written once over a lane type (lanes.hpp): T = double for one bond,
+// T = Lanes for two at once. evaluate_all takes bonds in pairs and falls back to one at a time
+// for a pair outside the common case; the results are the same bits either way.
 using namespace lanes;
 
 // --- Loading bonds into lanes ----------------------------------------------------------------
