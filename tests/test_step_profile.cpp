@@ -7,9 +7,11 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
-#include <regex>
+#include <map>
+#include <set>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "io/checkpoint.hpp"
 #include "physics/step.hpp"
@@ -24,6 +26,18 @@ using ::testing::HasSubstr;
 
 CompiledScenario example(const char* name) {
   return compile(parse_scenario_file(test::example_path(name).string()));
+}
+
+// The lines of `text` split into words.
+std::vector<std::vector<std::string>> words_of_lines(const std::string& text) {
+  std::vector<std::vector<std::string>> lines;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) {
+    std::istringstream words(line);
+    lines.emplace_back();
+    for (std::string w; words >> w;) lines.back().push_back(w);
+  }
+  return lines;
 }
 
 std::string source(const std::string& path) {
@@ -83,29 +97,32 @@ TEST(StepProfile, TableHasAStagePerLineWithItsShareOfTheStep) {
   p[Stage::bonds] = {1.5, 4};
   p[Stage::kick] = {0.25, 8};
   const std::string table = format_profile(p);
-  EXPECT_THAT(table, HasSubstr("stage"));
   EXPECT_THAT(table, HasSubstr("% of step"));
-  // bonds: 1.5 s of 2 s is 75 %, 375000 us per call; kick 12.5 %, 31250 us per call.
-  EXPECT_TRUE(std::regex_search(table, std::regex(R"(\nbonds +1\.500000 +75\.0 +375000\.000\n)")))
-      << table;
-  EXPECT_TRUE(std::regex_search(table, std::regex(R"(\nkick +0\.250000 +12\.5 +31250\.000\n)")))
-      << table;
-  EXPECT_TRUE(std::regex_search(table, std::regex(R"(\nstep +2\.000000 +100\.0 +500000\.000\n)")))
-      << table;
+  // name -> seconds, % of step, us per call
+  std::map<std::string, std::vector<std::string>> rows;
+  for (const std::vector<std::string>& words : words_of_lines(table))
+    if (!words.empty()) rows[words.front()] = std::vector<std::string>(words.begin() + 1, words.end());
+  ASSERT_TRUE(rows.count("stage")) << table;
+  // bonds: 1.5 s of 2 s is 75 %, 1.5 s / 4 calls = 375000 us; kick 12.5 %, 31250 us per call.
+  EXPECT_EQ(rows["bonds"], (std::vector<std::string>{"1.500000", "75.0", "375000.000"})) << table;
+  EXPECT_EQ(rows["kick"], (std::vector<std::string>{"0.250000", "12.5", "31250.000"})) << table;
+  EXPECT_EQ(rows["step"], (std::vector<std::string>{"2.000000", "100.0", "500000.000"})) << table;
   EXPECT_THAT(table, HasSubstr("(between stages)"));
-  EXPECT_THAT(table, ::testing::Not(HasSubstr("drift"))) << "a stage that did not run";
+  EXPECT_FALSE(rows.count("drift")) << "a stage that did not run";
 }
 
 TEST(StepProfile, StageNamesAreTheFunctionsAndTheListOfStepHpp) {
   const std::string header = source("src/physics/step.hpp");
   const std::string functions = source("src/physics/step.cpp") + source("src/physics/contact.hpp");
   // The list: the comment lines "//   name   what it does" before the first #include.
-  const std::string comment = header.substr(0, header.find("#include"));
+  std::set<std::string> listed;
+  for (const std::vector<std::string>& words :
+       words_of_lines(header.substr(0, header.find("#include"))))
+    if (words.size() >= 2 && words[0] == "//") listed.insert(words[1]);
   for (const std::string_view name : kStageNames) {
     const std::string n(name);
-    EXPECT_TRUE(std::regex_search(comment, std::regex("\n// +" + n + " ")))
-        << n << " is not in the stage list of step.hpp";
-    EXPECT_TRUE(std::regex_search(functions, std::regex("\nvoid " + n + "\\(")))
+    EXPECT_TRUE(listed.count(n)) << n << " is not in the stage list of step.hpp";
+    EXPECT_NE(functions.find("\nvoid " + n + "("), std::string::npos)
         << n << " is not a function of step.cpp or contact.hpp";
   }
 }

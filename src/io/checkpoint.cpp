@@ -42,8 +42,8 @@ static_assert(sizeof(ContactSet) == 2 * 24,
               "ContactSet changed: update write_binary/read_binary(ContactSet) in "
               "src/io/checkpoint.cpp, bump kCheckpointFormatVersion, then this size");
 // State::workspace is not stored: a step writes it before it reads it (physics/state.hpp).
-static_assert(sizeof(State) ==
-                  16 + 20 * 24 + sizeof(ContactSet) + sizeof(EnergyLedger) + 8 + sizeof(StepWorkspace),
+static_assert(sizeof(State) == 16 + 20 * 24 + sizeof(ContactSet) + sizeof(EnergyLedger) + 8 +
+                                   sizeof(StepWorkspace),
               "State changed: update write_binary/read_binary(State) in src/io/checkpoint.cpp, "
               "bump kCheckpointFormatVersion, then this size");
 static_assert(sizeof(HistoryTable) == 3 * 24,
