@@ -1,17 +1,23 @@
 // The integrator against exact answers: free flight under gravity, free rotation, prescribed
-// motions followed exactly, reactions of a static cantilever.
+// motions followed exactly, reactions of a static cantilever; a step allocates nothing.
 #include "physics/step.hpp"
 
 #include <gtest/gtest.h>
 
 #include "physics_fixtures.hpp"
+#include "test_support.hpp"
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <new>
+#include <random>
 
 #include "physics/timestep.hpp"
+#include "scenario/compile.hpp"
+#include "scenario/parse.hpp"
 
 // Counts heap allocations of this test binary, to check that a step allocates nothing. (GCC
 // cannot see that this operator new and these deletes pair malloc with free.)
@@ -101,6 +107,38 @@ TEST(Step, PrescribedDisplacementIsFollowedExactly) {
   }
 }
 
+TEST(Step, EachNodeDriftsAsIfAlone) {
+  // The drift takes nodes two at a time where it can (one per lane of a register); what a node
+  // becomes must not depend on its neighbour. In one of two otherwise equal states every node
+  // 4k + 1 spins too fast for the series of exp(w dt), so that its pair with node 4k drifts one
+  // node at a time: node 4k, and every node that is not spun, drift to the same bits in both.
+  Model m = stem(200);
+  m.gravity = Vec3::Zero();
+  State slow = make_initial_state(m);
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int n = 0; n < m.node_count(); ++n) {
+    slow.orientation[n] = Quat(u(rng), u(rng), u(rng), u(rng)).normalized();
+    slow.velocity[n] = Vec3(u(rng), u(rng), u(rng));
+    slow.angular_velocity[n] = 50.0 * Vec3(u(rng), u(rng), u(rng));  // [rad/s]
+  }
+  State fast = slow;
+  for (int n = 1; n < m.node_count(); n += 4) fast.angular_velocity[n] *= 1e3;
+  ASSERT_GT(fast.angular_velocity[1].norm() * m.time_step, 1e-4);
+  // The same start: the velocities give the momenta; the forces, of the positions alone (no
+  // damping), are the same in both.
+  initialize_dynamics(m, slow);
+  initialize_dynamics(m, fast);
+  step(m, slow);
+  step(m, fast);
+  auto same = [](const auto& a, const auto& b) { return std::memcmp(&a, &b, sizeof a) == 0; };
+  for (int n = 0; n < m.node_count(); ++n) {
+    if (n % 4 == 1) continue;
+    EXPECT_TRUE(same(slow.position[n], fast.position[n])) << "node " << n;
+    EXPECT_TRUE(same(slow.orientation[n], fast.orientation[n])) << "node " << n;
+  }
+}
+
 TEST(Step, BlockedDofsStayPutAndReactionsBalanceTheLoad) {
   Model m = stem(10);
   m.gravity = Vec3::Zero();
@@ -159,6 +197,30 @@ TEST(Step, AllocatesNothing) {
   for (int k = 0; k < 100; ++k) step(m, s);
   EXPECT_FALSE(s.failures.empty()) << "the drive should have broken a bond on the way";
   EXPECT_EQ(g_allocations.load() - before, 0);
+}
+
+TEST(Step, AllocatesNothingThroughContactWithRigidBodies) {
+  // The drop weight on its two supports (contacts with a free body and kinematic ones, through
+  // the impact and the rebound) and the press (a moving kinematic nose), 20 000 steps of each.
+  // The first pass grows the contact arrays to what the run needs; the State is then set back to
+  // its start by copy assignment, which keeps the capacities, and the second pass, the same run,
+  // is counted.
+  for (const char* example : {"drop_weight_impact.toml", "press_three_point.toml"}) {
+    SCOPED_TRACE(example);
+    const CompiledScenario sc = compile(parse_scenario_file(test::example_path(example).string()));
+    const std::int64_t steps = std::min<std::int64_t>(sc.step_count, 20000);
+    State s = sc.initial_state;
+    std::size_t most_contacts = 0;
+    for (std::int64_t k = 0; k < steps; ++k) {
+      step(sc.model, s);
+      most_contacts = std::max(most_contacts, s.contacts.active.size());
+    }
+    ASSERT_GT(most_contacts, 2u) << "the run should be in contact";
+    s = sc.initial_state;
+    const long before = g_allocations.load();
+    for (std::int64_t k = 0; k < steps; ++k) step(sc.model, s);
+    EXPECT_EQ(g_allocations.load() - before, 0) << "over " << steps << " steps";
+  }
 }
 
 }  // namespace

@@ -153,7 +153,6 @@ void check_snapshot_fits(const CompiledScenario& sc, const RunSnapshot& snapshot
   check("bonds", a.bonds.size(), b.bonds.size());
   check("point loads", a.load_force.size(), b.load_force.size());
   check("constrained nodes", a.reaction_force.size(), b.reaction_force.size());
-  check("local damping forces", a.local_damping_force.size(), b.local_damping_force.size());
   check("bodies", a.body_position.size(), b.body_position.size());
   for (const std::vector<Vec3>* v :
        {&a.velocity, &a.angular_momentum, &a.angular_velocity, &a.force, &a.torque})

@@ -16,8 +16,10 @@ static_assert(sizeof(BondEvent) == 56, "BondEvent changed: update its describe()
 static_assert(sizeof(ContactMemory) == 48, "ContactMemory changed: update its describe()");
 static_assert(sizeof(Contact) == 152, "Contact changed: update its describe()");
 static_assert(sizeof(ColliderBox) == 56, "ColliderBox changed: update its describe()");
-static_assert(sizeof(ContactSet) == 5 * 24, "ContactSet changed: update its describe()");
-static_assert(sizeof(State) == 16 + 24 * 24 + sizeof(ContactSet) + sizeof(EnergyLedger) + 8,
+static_assert(sizeof(ContactSet) == 2 * 24, "ContactSet changed: update its describe()");
+// State::workspace is not described: a step writes it before it reads it (physics/state.hpp).
+static_assert(sizeof(State) == 16 + 21 * 24 + sizeof(ContactSet) + sizeof(EnergyLedger) + 8 +
+                                   sizeof(StepWorkspace),
               "State changed: update its describe()");
 
 template <class Ar>
@@ -56,20 +58,19 @@ void describe(Ar& ar, ColliderBox& v) {
   ar(v.id, v.lower, v.upper);
 }
 
-// The scratch arrays too: their contents (the order of the boxes) carry over between steps.
+// The boxes too: their order carries over between steps (physics/contact_state.hpp).
 template <class Ar>
 void describe(Ar& ar, ContactSet& v) {
-  ar(v.active, v.next, v.boxes, v.candidates, v.node_is_free);
+  ar(v.active, v.boxes);
 }
 
 template <class Ar>
 void describe(Ar& ar, State& v) {
   ar(v.time, v.step, v.position, v.orientation, v.velocity, v.angular_momentum,
-     v.angular_velocity, v.force, v.torque, v.local_damping_force, v.local_damping_torque,
-     v.load_force, v.load_moment, v.reaction_force, v.reaction_torque, v.bonds, v.failures,
-     v.yields, v.body_position, v.body_orientation, v.body_velocity, v.body_angular_velocity,
-     v.body_force, v.body_torque, v.body_contact_force, v.body_previous_contact_force, v.contacts,
-     v.energy, v.initial_energy);
+     v.angular_velocity, v.force, v.torque, v.load_force, v.load_moment, v.reaction_force,
+     v.reaction_torque, v.bonds, v.failures, v.yields, v.body_position, v.body_orientation,
+     v.body_velocity, v.body_angular_velocity, v.body_force, v.body_torque, v.body_contact_force,
+     v.contacts, v.energy, v.initial_energy);
   if constexpr (Ar::loading) {  // as make_initial_state: a step appends without allocating
     v.failures.reserve(v.bonds.size());
     v.yields.reserve(v.bonds.size());
