@@ -107,6 +107,7 @@ struct RunCommand {
   std::string out_dir;
   std::string resume_dir;   // "" unless --resume DIR
   bool quiet = false;
+  bool profile = false;     // --profile: the wall time of each stage of the step
   bool checkpoint_interval_given = false;
   double checkpoint_interval = 0.0;  // [s] --checkpoint-interval
   std::string command_line;
@@ -145,10 +146,12 @@ int command_run(const RunCommand& cmd) {
   const double wall_before = checkpoint ? checkpoint->snapshot.runner.wall_seconds : 0.0;
 
   auto bar_drawn = std::make_shared<bool>(false);
+  StepProfile profile;
   install_stop_handlers();
   FolderRunResult outcome;
   try {
-    outcome = folder.run(progress_printer(quiet, bar_drawn), &g_stop_signal);
+    outcome = folder.run(progress_printer(quiet, bar_drawn), &g_stop_signal,
+                         cmd.profile ? &profile : nullptr);
   } catch (const std::exception&) {
     if (*bar_drawn) fmt::print(stderr, "\n");
     throw;
@@ -188,6 +191,8 @@ int command_run(const RunCommand& cmd) {
       fmt::print("  ParaView: {} frames in {} (open the .pvd files in ParaView)\n",
                  r.paraview_frames, fmt::join(r.paraview_collections, ", "));
   }
+  if (cmd.profile)  // asked for: printed even with --quiet
+    fmt::print("  step profile ({} steps):\n{}", profile.step.calls, format_profile(profile));
   std::fflush(stdout);
   if (r.interrupted) {
     const int sig = static_cast<int>(g_stop_signal);
@@ -397,6 +402,8 @@ int main(int argc, char** argv) {
       run_cmd->add_option("--out,-o", out_dir, "Output folder for summary.json, history.csv, bonds.csv")
           ->capture_default_str();
   run_cmd->add_flag("--quiet,-q", quiet, "Print nothing but errors");
+  run_cmd->add_flag("--profile", run_args.profile,
+                    "Print the wall time of each stage of the step (gravity, bonds, contacts, ...)");
   CLI::Option* interval_option = run_cmd->add_option(
       "--checkpoint-interval", run_args.checkpoint_interval,
       "Simulated time [s] between checkpoints (DIR/checkpoint.bin); overrides [output] "

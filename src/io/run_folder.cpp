@@ -51,7 +51,8 @@ std::string FolderRun::checkpoint_path() const {
 }
 
 FolderRunResult FolderRun::run(std::function<void(const Progress&)> on_progress,
-                               const volatile std::sig_atomic_t* stop_requested) {
+                               const volatile std::sig_atomic_t* stop_requested,
+                               StepProfile* profile) {
   const std::string& dir = request_.dir;
   const std::string checkpoint_file = checkpoint_path();
   // The run folder: the scenario used, the manifest, no checkpoint of an earlier run.
@@ -83,6 +84,7 @@ FolderRunResult FolderRun::run(std::function<void(const Progress&)> on_progress,
     write_checkpoint(checkpoint_file, snapshot, text_, file_, interval);
   };
   options.stop_requested = stop_requested;
+  options.profile = profile;
   FolderRunResult out;
   try {
     // [output] vtk_interval: the ParaView series in DIR/paraview.

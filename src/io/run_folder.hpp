@@ -48,7 +48,8 @@ class FolderRun {
   std::string checkpoint_path() const;
   // Runs into the folder. on_progress and stop_requested as in RunOptions. Once only.
   FolderRunResult run(std::function<void(const Progress&)> on_progress = {},
-                      const volatile std::sig_atomic_t* stop_requested = nullptr);
+                      const volatile std::sig_atomic_t* stop_requested = nullptr,
+                      StepProfile* profile = nullptr);
 
  private:
   FolderRunRequest request_;

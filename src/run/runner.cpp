@@ -217,7 +217,7 @@ RunResult run(const CompiledScenario& sc, RunSnapshot from, const RunOptions& op
   for (Recorder* r : recorders) r->on_start(s, resumed);
 
   while (s.step < p.end_step) {
-    step(m, s);
+    step(m, s, options.profile);
     if (s.failures.size() != p.failures_seen) {
       if (p.failures_seen == 0 && sc.stop_after_failure) {
         const auto extra = static_cast<std::int64_t>(std::ceil(*sc.stop_after_failure / m.time_step));

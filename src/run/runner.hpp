@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "physics/state.hpp"
+#include "physics/step_profile.hpp"
 #include "run/recorder.hpp"
 #include "run/results.hpp"
 #include "scenario/compile.hpp"
@@ -42,6 +43,8 @@ struct RunOptions {
   // yield, body impacts) and before checkpointing and progress: e.g. the ParaView series of io.
   // Owned by the caller, alive for the call.
   std::vector<Recorder*> recorders;
+  // Per-stage wall times of the steps are added to it (physics/step_profile.hpp); null: none.
+  StepProfile* profile = nullptr;
 };
 
 // Throws SimulationError if the run becomes unstable (NaN, or energy appearing from nowhere).
