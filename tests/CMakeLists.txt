@@ -13,6 +13,7 @@ endfunction()
 
 stemdem_test(test_piecewise_linear)
 stemdem_test(test_archive)
+stemdem_test(test_energy_terms)
 stemdem_test(test_history_table)
 stemdem_test(test_recorders)
 stemdem_test(test_run_folder)
