@@ -1364,14 +1364,18 @@ std::vector<BadInput> bad_cases() {
 
 class BadScenario : public ::testing::TestWithParam<BadInput> {};
 
-TEST_P(BadScenario, ReportsFileLineKeyAndValue) {
-  const BadInput& c = GetParam();
-  const InputError e = parse_error(c.toml);
+// The error of a bad case: at bad.toml and the case's line, with every expected part.
+void expect_error_of_case(const InputError& e, const BadInput& c) {
   const std::string message = e.what();
   EXPECT_EQ(e.where().file, "bad.toml");
   EXPECT_EQ(e.where().line, c.line) << message;
   EXPECT_THAT(message, StartsWith("bad.toml:" + std::to_string(c.line) + ":"));
   for (const auto& part : c.expected) EXPECT_THAT(message, HasSubstr(part));
+}
+
+TEST_P(BadScenario, ReportsFileLineKeyAndValue) {
+  const BadInput& c = GetParam();
+  expect_error_of_case(parse_error(c.toml), c);
 }
 
 INSTANTIATE_TEST_SUITE_P(Parse, BadScenario, ::testing::ValuesIn(bad_cases()),
@@ -1660,11 +1664,7 @@ TEST_P(BrokenRule, ParsesThenCompileReportsFileLineKeyAndValue) {
     compile(spec);
     ADD_FAILURE() << "no InputError for:\n" << c.toml;
   } catch (const InputError& e) {
-    const std::string message = e.what();
-    EXPECT_EQ(e.where().file, "bad.toml");
-    EXPECT_EQ(e.where().line, c.line) << message;
-    EXPECT_THAT(message, StartsWith("bad.toml:" + std::to_string(c.line) + ":"));
-    for (const auto& part : c.expected) EXPECT_THAT(message, HasSubstr(part));
+    expect_error_of_case(e, c);
   }
 }
 
