@@ -1,0 +1,48 @@
+#pragma once
+// Mass properties of a rigid clump: the union of overlapping spheres at a uniform density.
+//
+// Spheres that do not overlap: exact, each sphere m_k = rho 4/3 pi r_k^3, I_k = 2/5 m_k r_k^2 about
+// its centre, moved to the common centre of mass by the parallel-axis theorem (Steiner).
+// Overlapping spheres: a deterministic midpoint-rule integration over a voxel grid covering the
+// union's bounding box, fine enough that a single sphere's tensor is within 1e-3 of 2/5 m r^2
+// (the grid is refined until the union's volume is stable; its resolution is returned).
+// Principal axes: Eigen's SelfAdjointEigenSolver on the tensor about the centre, eigenvalues in
+// ascending order, axes as a right-handed rotation.
+#include <vector>
+
+#include "core/types.hpp"
+
+namespace stemdem {
+
+struct ClumpSphere {
+  Vec3 centre = Vec3::Zero();  // [m]
+  double radius = 0.0;         // [m] > 0
+};
+
+struct ClumpMassProperties {
+  double volume = 0.0;                      // [m^3] of the union
+  double mass = 0.0;                        // [kg]
+  Vec3 centre = Vec3::Zero();               // [m] centre of mass, in the frame of the input
+  Mat3 inertia = Mat3::Zero();              // [kg·m^2] about the centre, input frame axes
+  Vec3 principal_moments = Vec3::Zero();    // [kg·m^2] ascending
+  // Columns: the principal axes in the input frame (right-handed): a vector in the principal
+  // frame p maps to principal_axes * p in the input frame.
+  Mat3 principal_axes = Mat3::Identity();
+  bool exact = false;                       // true: no overlap, closed forms
+  int voxels_per_axis = 0;                  // grid resolution used (0 when exact)
+};
+
+// Mass properties of the union at `density` [kg/m^3] > 0. Throws std::invalid_argument for an
+// empty list or a radius <= 0 (the scenario checks these first, with a key and a file).
+ClumpMassProperties clump_mass_properties(const std::vector<ClumpSphere>& spheres, double density);
+
+// Preset rock shapes, spheres in a frame centred at the origin with the block's axes along x, y, z:
+//   elongated: an ellipsoid of semi-axes a >= b >= c approximated by a row of overlapping spheres
+//              along x whose radii follow the ellipsoid's section;
+//   platy:     a flat block, a layer of overlapping spheres in x-y;
+//   box:       a rectangular block of half-sides a, b, c, filled by overlapping spheres on a grid.
+// The union lies within the given semi-axes / half-sides and touches them.
+enum class ClumpPreset { Elongated, Platy, Box };
+std::vector<ClumpSphere> clump_preset(ClumpPreset preset, const Vec3& semi_axes);
+
+}  // namespace stemdem
