@@ -40,6 +40,24 @@ std::string history_csv(const HistoryTable& t) {
   return out;
 }
 
+std::string trajectory_csv(const std::vector<RockTrajectory>& rocks) {
+  std::string out =
+      "time [s],body,x [m],y [m],z [m],vx [m/s],vy [m/s],vz [m/s],speed [m/s],wx [rad/s],"
+      "wy [rad/s],wz [rad/s],kinetic_translation [J],kinetic_rotation [J],contacts [-]\n";
+  // Row by row in time, the rocks of a row in model order: one file a plot tool filters by body.
+  const std::size_t rows = rocks.empty() ? 0 : rocks.front().time.size();
+  for (std::size_t r = 0; r < rows; ++r)
+    for (const RockTrajectory& t : rocks) {
+      const Vec3& x = t.position[r];
+      const Vec3& v = t.velocity[r];
+      const Vec3& w = t.angular_velocity[r];
+      out += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", t.time[r], t.name, x.x(),
+                         x.y(), x.z(), v.x(), v.y(), v.z(), v.norm(), w.x(), w.y(), w.z(),
+                         t.kinetic_translation[r], t.kinetic_rotation[r], t.contacts[r]);
+    }
+  return out;
+}
+
 std::string bonds_csv(const CompiledScenario& sc, const State& s) {
   const Model& m = sc.model;
   std::string out =
@@ -246,6 +264,7 @@ std::vector<std::string> write_run_outputs(const std::string& dir, const Compile
   write("bonds.csv", bonds_csv(sc, r.final_state));
   write("bond_history.csv", history_csv(r.bond_history));
   if (!r.positions_at_peak.empty()) write("shape_at_peak.csv", shape_csv(sc.model, r.positions_at_peak));
+  if (!r.trajectories.empty()) write("trajectory.csv", trajectory_csv(r.trajectories));
   write("summary.json", summary_json(sc, r).dump(2) + "\n");  // last: the run's outputs are complete
   return written;
 }

@@ -1,6 +1,6 @@
 #pragma once
 // The files of a run directory: summary.json, history.csv, bonds.csv, bond_history.csv,
-// shape_at_peak.csv.
+// shape_at_peak.csv, trajectory.csv.
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -12,6 +12,9 @@ namespace stemdem {
 
 // history.csv: header "name [unit]", one row per sample.
 std::string history_csv(const HistoryTable& table);
+// trajectory.csv: time, body name, position, velocity, speed, angular velocity, kinetic
+// energies and contact count of every rock at the history rows.
+std::string trajectory_csv(const std::vector<RockTrajectory>& rocks);
 // bonds.csv: the final state of every bond.
 std::string bonds_csv(const CompiledScenario& scenario, const State& state);
 // shape_at_peak.csv: stem, node (in the stem), initial and current position [m] of every node.
@@ -29,7 +32,8 @@ nlohmann::json energy_json(const State& state);
 nlohmann::json resolved_inputs_json(const CompiledScenario& scenario);
 
 // Creates dir if needed and writes the files atomically: history.csv, bonds.csv, bond_history.csv
-// (RunResult::bond_history), when there is a peak shape_at_peak.csv, and last summary.json.
+// (RunResult::bond_history), when there is a peak shape_at_peak.csv, when there are rocks
+// trajectory.csv, and last summary.json.
 // Returns the names of the files written, in that order.
 std::vector<std::string> write_run_outputs(const std::string& dir, const CompiledScenario& scenario,
                        const RunResult& result);

@@ -148,6 +148,16 @@ VtpPiece body_piece(const Model& m, const State& s, double plane_size) {
         vert_rows.add(b, bp, f);
         break;
       }
+      case BodyShape::Clump: {  // every sphere, a vertex of its radius (Glyph: Sphere, Scale by radius)
+        for (std::int32_t k = 0; k < bp.sphere_count; ++k) {
+          const auto i = static_cast<std::size_t>(bp.first_sphere + k);
+          p.verts.add({add_point(x + s.body_orientation[b] * m.body_sphere_offset[i],
+                                 m.body_sphere_radius[i], b)});
+          vert_rows.add(b, bp, f);
+        }
+        break;
+      }
+      case BodyShape::Terrain: break;  // written once, paraview/terrain.vtp (terrain_piece)
       case BodyShape::Plane: {
         const Vec3& n = bp.axis;
         const Vec3 centre = m.node_initial_position.empty()
@@ -203,6 +213,28 @@ VtpPiece body_piece(const Model& m, const State& s, double plane_size) {
   p.cell_data.push_back({"free", 1, joined(std::move(vert_rows.free), poly_rows.free)});
   p.cell_data.push_back(
       {"contact_force", 3, joined(std::move(vert_rows.contact_force), poly_rows.contact_force)});
+  return p;
+}
+
+VtpPiece terrain_piece(const HeightGrid& grid) {
+  VtpPiece p;
+  std::vector<double> height;
+  for (int j = 0; j < grid.rows; ++j)
+    for (int i = 0; i < grid.columns; ++i) {
+      const double z = grid.height_of(i, j);
+      p.points.push_back(Vec3(grid.x0 + i * grid.spacing, grid.y0 + j * grid.spacing,
+                              std::isnan(z) ? 0.0 : z));
+      height.push_back(std::isnan(z) ? 0.0 : z);
+    }
+  auto id = [&](int i, int j) { return static_cast<std::int64_t>(j) * grid.columns + i; };
+  Vec3 a, b, c;
+  for (std::int32_t t = 0; t < grid.triangle_count(); ++t) {
+    if (!triangle_corners(grid, t, a, b, c)) continue;  // a hole of the grid
+    const int cell = t / 2, i = cell % grid.cell_columns(), j = cell / grid.cell_columns();
+    if (t % 2 == 0) p.polys.add({id(i, j), id(i + 1, j), id(i + 1, j + 1)});
+    else p.polys.add({id(i, j), id(i + 1, j + 1), id(i, j + 1)});
+  }
+  p.point_data.push_back({"height", 1, std::move(height)});
   return p;
 }
 
@@ -474,6 +506,12 @@ VtkSeries::VtkSeries(const std::string& output_dir, double interval, VtkFormat f
       series.entries.push_back({t, series.frame_file(series.entries.size())});
     remove_frames(series, series.entries.size());
   }
+  // The terrain does not move: one file, written at every start (it is the grid's surface).
+  for (const HeightGrid& grid : model.terrains) {
+    write_file_atomically((std::filesystem::path(folder_) / "terrain.vtp").string(),
+                          vtp_document(terrain_piece(grid), 0.0, format_));
+    has_terrain_ = true;
+  }
   if (frame_times_.empty()) {
     write(model, initial);
   } else {
@@ -485,6 +523,7 @@ VtkSeries::VtkSeries(const std::string& output_dir, double interval, VtkFormat f
 std::vector<std::string> VtkSeries::collections() const {
   std::vector<std::string> out;
   for (const Series& series : series_) out.push_back("paraview/" + series.kind() + ".pvd");
+  if (has_terrain_) out.push_back("paraview/terrain.vtp");
   return out;
 }
 

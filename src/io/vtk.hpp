@@ -82,6 +82,8 @@ double plane_display_size(const Model& model);
 // (force·normal), tangential_force [N] (magnitude), overlap [m], collider_a, collider_b (ids as in
 // physics/contact_state.hpp: segments [0, B), nodes B + node, bodies B + N + body).
 VtpPiece contact_piece(const Model& model, const State& state);
+// The surface of a terrain: its grid's vertices and triangles (holes left out), point data height.
+VtpPiece terrain_piece(const HeightGrid& grid);
 
 // A PolyData document of the pieces; `time` [s] is stored as the TimeValue field.
 std::string vtp_document(std::span<const VtpPiece> pieces, double time, VtkFormat format);
@@ -155,6 +157,7 @@ class VtkSeries {
   double interval_;
   VtkFormat format_;
   double plane_size_;  // [m]
+  bool has_terrain_ = false;  // paraview/terrain.vtp written
   double next_time_;
   double last_time_ = -1.0;  // time of the last frame written
   std::vector<Series> series_;  // stems, then bodies and contacts when the model has them

@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <array>
 #include <limits>
+#include <numbers>
 
 #include "physics/contact_geometry.hpp"
 
@@ -20,8 +22,23 @@ struct Capsule {
 };
 
 ColliderId node_id(const Model& m, NodeIndex n) { return static_cast<ColliderId>(m.bond_count() + n); }
+// The first (for most bodies the only) collider of a body.
 ColliderId body_id(const Model& m, int body) {
-  return static_cast<ColliderId>(m.bond_count() + m.node_count() + body);
+  return static_cast<ColliderId>(m.bond_count() + m.node_count() +
+                                 m.body_first_collider[static_cast<std::size_t>(body)]);
+}
+
+// Centre [m] of sphere `piece` of a clump (or the centre of any other body) in the world.
+Vec3 piece_centre(const Model& m, const State& s, std::size_t body, std::int32_t piece) {
+  const BodyParams& b = m.bodies[body];
+  if (b.shape != BodyShape::Clump) return s.body_position[body];
+  return s.body_position[body] +
+         s.body_orientation[body] * m.body_sphere_offset[static_cast<std::size_t>(b.first_sphere + piece)];
+}
+double piece_radius(const Model& m, std::size_t body, std::int32_t piece) {
+  const BodyParams& b = m.bodies[body];
+  if (b.shape != BodyShape::Clump) return b.radius;
+  return m.body_sphere_radius[static_cast<std::size_t>(b.first_sphere + piece)];
 }
 
 std::uint64_t key_of(ColliderId a, ColliderId b) {
@@ -43,11 +60,16 @@ Capsule capsule_of(const Model& m, const State& s, ColliderId id) {
               m.stem_contact_material[static_cast<std::size_t>(m.node_stem[ref.index])]};
     }
     case ColliderKind::Body: {
-      const BodyParams& b = m.bodies[static_cast<std::size_t>(ref.index)];
-      const Vec3& x = s.body_position[static_cast<std::size_t>(ref.index)];
+      const auto k = static_cast<std::size_t>(ref.index);
+      const BodyParams& b = m.bodies[k];
+      const Vec3& x = s.body_position[k];
       if (b.shape == BodyShape::Cylinder) {
         const Vec3 half = 0.5 * b.length * b.axis;
         return {x - half, x + half, b.radius, b.material};
+      }
+      if (b.shape == BodyShape::Clump) {
+        const Vec3 c = piece_centre(m, s, k, ref.piece);
+        return {c, c, piece_radius(m, k, ref.piece), b.material};
       }
       return {x, x, b.radius, b.material};
     }
@@ -59,6 +81,7 @@ Capsule capsule_of(const Model& m, const State& s, ColliderId id) {
 struct PointDynamics {
   Vec3 velocity;
   double inverse_mass;
+  Vec3 angular_velocity;  // [rad/s] (rolling resistance)
 };
 
 PointDynamics dynamics_at(const Model& m, const State& s, ColliderId id, double t, const Vec3& point) {
@@ -70,19 +93,19 @@ PointDynamics dynamics_at(const Model& m, const State& s, ColliderId id, double 
       const Vec3 axis_point = (1.0 - t) * s.position[i] + t * s.position[j];
       const Vec3 w = (1.0 - t) * s.angular_velocity[i] + t * s.angular_velocity[j];
       const Vec3 v = (1.0 - t) * s.velocity[i] + t * s.velocity[j] + w.cross(point - axis_point);
-      return {v, (1.0 - t) * (1.0 - t) * m.node_inv_mass[i] + t * t * m.node_inv_mass[j]};
+      return {v, (1.0 - t) * (1.0 - t) * m.node_inv_mass[i] + t * t * m.node_inv_mass[j], w};
     }
     case ColliderKind::Node:
       return {s.velocity[ref.index] + s.angular_velocity[ref.index].cross(point - s.position[ref.index]),
-              m.node_inv_mass[ref.index]};
+              m.node_inv_mass[ref.index], s.angular_velocity[ref.index]};
     case ColliderKind::Body: {
       const auto k = static_cast<std::size_t>(ref.index);
       const BodyParams& b = m.bodies[k];
       const Vec3 v = s.body_velocity[k] + s.body_angular_velocity[k].cross(point - s.body_position[k]);
-      return {v, b.free ? 1.0 / b.mass : 0.0};
+      return {v, b.free ? 1.0 / b.mass : 0.0, s.body_angular_velocity[k]};
     }
   }
-  return {Vec3::Zero(), 0.0};
+  return {Vec3::Zero(), 0.0, Vec3::Zero()};
 }
 
 // Adds force F applied at `point` (axis parameter t) to collider `id`.
@@ -114,14 +137,31 @@ void apply_force(const Model& m, State& s, ColliderId id, double t, const Vec3& 
   }
 }
 
+// Adds a pure torque [N·m] to collider `id` (shared by a segment's nodes as a force would be).
+void apply_torque(const Model& m, State& s, ColliderId id, double t, const Vec3& torque) {
+  const ColliderRef ref = collider_ref(m, id);
+  switch (ref.kind) {
+    case ColliderKind::Segment: {
+      const BondParams& b = m.bonds[static_cast<std::size_t>(ref.index)];
+      s.torque[b.node_i] += (1.0 - t) * torque;
+      s.torque[b.node_j] += t * torque;
+      return;
+    }
+    case ColliderKind::Node: s.torque[ref.index] += torque; return;
+    case ColliderKind::Body: s.body_torque[static_cast<std::size_t>(ref.index)] += torque; return;
+  }
+}
+
 bool is_kinematic_body(const Model& m, ColliderId id) {
   const ColliderRef ref = collider_ref(m, id);
   return ref.kind == ColliderKind::Body && !m.bodies[static_cast<std::size_t>(ref.index)].free;
 }
 
-// Two segments of one stem with only live bonds between them are one piece: no contact.
+// Two segments of one stem with only live bonds between them are one piece: no contact; nor
+// between two spheres of one clump.
 bool same_piece(const Model& m, const State& s, ColliderId a, ColliderId b) {
   const ColliderRef ra = collider_ref(m, a), rb = collider_ref(m, b);
+  if (ra.kind == ColliderKind::Body && rb.kind == ColliderKind::Body) return ra.index == rb.index;
   if (ra.kind != ColliderKind::Segment || rb.kind != ColliderKind::Segment) return false;
   const NodeIndex na = m.bonds[static_cast<std::size_t>(ra.index)].node_i;
   const NodeIndex nb = m.bonds[static_cast<std::size_t>(rb.index)].node_i;
@@ -169,8 +209,11 @@ bool touch_capsules(const Capsule& a, const Capsule& b, Touch& out) {
 
 // The contact of a and b found by the narrow phase or a plane: its law with the memory of the
 // step before, its force on both, its energies; appended to the new contact set.
+// key: the contact's key (default: that of the pair a, b); inherited: the memory to start from
+// when the key is new (default: none, a fresh contact).
 void resolve(const Model& m, State& s, ColliderId a, ColliderId b, const Touch& touch,
-             std::int32_t law_index, double dt_work) {
+             std::int32_t law_index, double dt_work, std::uint64_t key = 0,
+             const ContactMemory* inherited = nullptr) {
   const PointDynamics da = dynamics_at(m, s, a, touch.t_a, touch.point);
   const PointDynamics db = dynamics_at(m, s, b, touch.t_b, touch.point);
   const double inverse_mass = da.inverse_mass + db.inverse_mass;
@@ -179,26 +222,39 @@ void resolve(const Model& m, State& s, ColliderId a, ColliderId b, const Touch& 
   ContactScratch& scratch = s.workspace.contacts;
   EnergyLedger& e = s.energy;
   Contact c;
-  c.key = key_of(a, b);
+  c.key = key != 0 ? key : key_of(a, b);
   c.a = a;
   c.b = b;
   const auto it = std::lower_bound(active.begin(), active.end(), c.key,
                                    [](const Contact& x, std::uint64_t k) { return x.key < k; });
-  c.memory = (it != active.end() && it->key == c.key) ? it->memory : ContactMemory{};
+  c.memory = (it != active.end() && it->key == c.key)
+                 ? it->memory
+                 : (inherited != nullptr ? *inherited : ContactMemory{});
   c.point = touch.point;
   c.normal = touch.normal;
   c.overlap = touch.overlap;
+  const ContactLaw& law = m.contact_laws[static_cast<std::size_t>(law_index)];
   const ContactResult r =
-      evaluate_contact(m.contact_laws[static_cast<std::size_t>(law_index)], c.memory, touch.overlap,
+      evaluate_contact(law, c.memory, touch.overlap,
                        touch.normal, da.velocity - db.velocity, 1.0 / inverse_mass, touch.r_eff,
                        m.time_step);
   c.force = r.force;
   c.stored = r.stored;
-  scratch.stored += r.stored;
+  double friction = r.friction;
+  if (law.rolling_resistance > 0.0) {
+    const RollingResult roll =
+        evaluate_rolling(law, c.memory, touch.normal, da.angular_velocity - db.angular_velocity,
+                         r.normal_force, touch.overlap, touch.r_eff, m.time_step);
+    c.stored += roll.stored;
+    friction += roll.dissipated;
+    apply_torque(m, s, a, touch.t_a, roll.torque);
+    apply_torque(m, s, b, touch.t_b, -roll.torque);
+  }
+  scratch.stored += c.stored;
   if (dt_work > 0.0) {
     e.contact_damping += r.damping;
     e.contact_plastic += r.plastic;
-    e.friction += r.friction;
+    e.friction += friction;
   }
   apply_force(m, s, a, touch.t_a, touch.point, r.force);
   apply_force(m, s, b, touch.t_b, touch.point, -r.force);
@@ -210,9 +266,12 @@ void resolve(const Model& m, State& s, ColliderId a, ColliderId b, const Touch& 
 ColliderRef collider_ref(const Model& m, ColliderId id) {
   const auto b = static_cast<ColliderId>(m.bond_count());
   const auto n = static_cast<ColliderId>(m.node_count());
-  if (id < b) return {ColliderKind::Segment, static_cast<std::int32_t>(id)};
-  if (id < b + n) return {ColliderKind::Node, static_cast<std::int32_t>(id - b)};
-  return {ColliderKind::Body, static_cast<std::int32_t>(id - b - n)};
+  if (id < b) return {ColliderKind::Segment, static_cast<std::int32_t>(id), 0};
+  if (id < b + n) return {ColliderKind::Node, static_cast<std::int32_t>(id - b), 0};
+  const std::size_t collider = id - b - n;
+  const std::int32_t body = m.collider_body[collider];
+  return {ColliderKind::Body, body,
+          static_cast<std::int32_t>(collider) - m.body_first_collider[static_cast<std::size_t>(body)]};
 }
 
 double contact_omega_squared(const Model& m) {
@@ -222,8 +281,10 @@ double contact_omega_squared(const Model& m) {
   for (double r : m.node_radius) smallest_radius = std::min(smallest_radius, r);
   for (const BodyParams& b : m.bodies) {
     if (b.free) lightest_body = std::min(lightest_body, b.mass);
-    if (b.shape != BodyShape::Plane) smallest_radius = std::min(smallest_radius, b.radius);
+    if (b.shape != BodyShape::Plane && b.shape != BodyShape::Terrain && b.shape != BodyShape::Clump)
+      smallest_radius = std::min(smallest_radius, b.radius);
   }
+  for (double r : m.body_sphere_radius) smallest_radius = std::min(smallest_radius, r);
   const double lightest = std::min(lightest_node, lightest_body);
   if (!std::isfinite(lightest)) return 0.0;
   double worst = 0.0;
@@ -253,7 +314,7 @@ void broad_phase(const Model& m, State& s) {
 
   // Boxes: every potential capsule collider keeps its slot; inactive ones get an empty box far
   // away, so the order (nearly sorted from the last step) survives.
-  const std::size_t total = static_cast<std::size_t>(bonds + nodes + m.body_count());
+  const std::size_t total = static_cast<std::size_t>(bonds + nodes + m.body_collider_count());
   if (cs.boxes.size() != total) {
     cs.boxes.clear();
     for (std::size_t id = 0; id < total; ++id)
@@ -264,7 +325,10 @@ void broad_phase(const Model& m, State& s) {
     bool active = true;
     if (ref.kind == ColliderKind::Segment) active = !s.bonds[static_cast<std::size_t>(ref.index)].bending.broken;
     if (ref.kind == ColliderKind::Node) active = scratch.node_is_free[static_cast<std::size_t>(ref.index)] != 0;
-    if (ref.kind == ColliderKind::Body) active = m.bodies[static_cast<std::size_t>(ref.index)].shape != BodyShape::Plane;
+    if (ref.kind == ColliderKind::Body) {
+      const BodyShape shape = m.bodies[static_cast<std::size_t>(ref.index)].shape;
+      active = shape != BodyShape::Plane && shape != BodyShape::Terrain;
+    }
     if (!active) {
       box.lower = Vec3::Constant(kInf);
       box.upper = Vec3::Constant(kInf);
@@ -347,11 +411,165 @@ void planes(const Model& m, State& s, double dt_work) {
       against_plane(node_id(m, n), s.position[n], m.node_radius[n],
                     m.stem_contact_material[static_cast<std::size_t>(m.node_stem[n])]);
     for (int k = 0; k < m.body_count(); ++k) {
-      const BodyParams& b = m.bodies[static_cast<std::size_t>(k)];
-      if (b.shape == BodyShape::Sphere && b.free)
-        against_plane(body_id(m, k), s.body_position[static_cast<std::size_t>(k)], b.radius, b.material);
+      const auto i = static_cast<std::size_t>(k);
+      const BodyParams& b = m.bodies[i];
+      if (!b.free || (b.shape != BodyShape::Sphere && b.shape != BodyShape::Clump)) continue;
+      for (std::int32_t piece = 0; piece < std::max<std::int32_t>(1, b.sphere_count); ++piece)
+        against_plane(body_id(m, k) + static_cast<ColliderId>(piece), piece_centre(m, s, i, piece),
+                      piece_radius(m, i, piece), b.material);
     }
   }
+}
+
+namespace {
+
+// Terrain contacts: a key of its own kind, (collider << 32) | kTerrainKeyBit | triangle, so that the
+// contacts of one collider with the terrain are one range of the sorted set.
+constexpr std::uint32_t kTerrainKeyBit = 0x80000000u;
+std::uint64_t terrain_key(ColliderId collider, std::int32_t triangle) {
+  return (static_cast<std::uint64_t>(collider) << 32) | kTerrainKeyBit |
+         static_cast<std::uint32_t>(triangle);
+}
+
+// Face contacts of one collider whose normals are closer than this are one patch of the terrain:
+// one contact, the deepest (a rock on a finely gridded slope is then pushed by one spring, not one
+// per triangle it covers).
+const double kPatchCosine = std::cos(15.0 * std::numbers::pi / 180.0);
+// At most this many patches per collider (a sphere in the bottom of a gully touches two or three).
+constexpr int kMaxPatches = 8;
+
+struct TerrainTouch {
+  Touch touch;
+  std::int32_t triangle;
+};
+
+// The contacts of a sphere (centre, radius) with the terrain: one per patch of face contacts
+// (the sphere's centre projects inside the triangle along its normal, at a height in (-r, r)
+// above it); without any face contact, the deepest edge or vertex contact (a convex ridge or a
+// peak), so that a sphere rolling over a flat or smooth grid feels no bumps at the triangles'
+// edges. Returns how many were written to `out`, deepest first.
+int terrain_touches(const HeightGrid& grid, const Vec3& centre, double radius,
+                    std::array<TerrainTouch, kMaxPatches>& out) {
+  const Vec3 reach = Vec3::Constant(radius);
+  const CellRange cells = cells_under(grid, centre - reach, centre + reach);
+  int count = 0;
+  TerrainTouch edge{};
+  bool has_edge = false;
+  for (int j = cells.j_lo; j <= cells.j_hi; ++j)
+    for (int i = cells.i_lo; i <= cells.i_hi; ++i)
+      for (int half = 0; half < 2; ++half) {
+        const std::int32_t triangle = 2 * (j * grid.cell_columns() + i) + half;
+        Vec3 a, b, c;
+        if (!triangle_corners(grid, triangle, a, b, c)) continue;
+        const Vec3 up = (b - a).cross(c - a).normalized();
+        const double height = (centre - a).dot(up);
+        if (height >= radius || height <= -radius) continue;
+        const TrianglePoint closest = closest_on_triangle(centre, a, b, c);
+        TerrainTouch t;
+        t.triangle = triangle;
+        t.touch.t_a = t.touch.t_b = 0.0;
+        t.touch.r_eff = radius;
+        if (closest.feature == TriangleFeature::Face) {
+          t.touch.overlap = radius - height;
+          t.touch.normal = up;
+        } else {
+          if (height <= 0.0) continue;
+          const Vec3 d = centre - closest.point;
+          const double distance = d.norm();
+          if (distance >= radius || distance <= 0.0) continue;
+          t.touch.overlap = radius - distance;
+          t.touch.normal = d / distance;
+          t.touch.point = centre - t.touch.normal * (radius - 0.5 * t.touch.overlap);
+          if (!has_edge || t.touch.overlap > edge.touch.overlap) edge = t;
+          has_edge = true;
+          continue;
+        }
+        t.touch.point = centre - t.touch.normal * (radius - 0.5 * t.touch.overlap);
+        // Into the patches: a deeper contact takes the place of its patch's (cells are visited in
+        // a fixed order, so ties keep the first triangle).
+        int patch = 0;
+        while (patch < count && out[static_cast<std::size_t>(patch)].touch.normal.dot(t.touch.normal) < kPatchCosine)
+          ++patch;
+        if (patch < count) {
+          if (t.touch.overlap > out[static_cast<std::size_t>(patch)].touch.overlap)
+            out[static_cast<std::size_t>(patch)] = t;
+        } else if (count < kMaxPatches) {
+          out[static_cast<std::size_t>(count++)] = t;
+        }
+      }
+  if (count == 0 && has_edge) out[static_cast<std::size_t>(count++)] = edge;
+  std::sort(out.begin(), out.begin() + count, [](const TerrainTouch& x, const TerrainTouch& y) {
+    return x.touch.overlap != y.touch.overlap ? x.touch.overlap > y.touch.overlap : x.triangle < y.triangle;
+  });
+  return count;
+}
+
+}  // namespace
+
+void terrain(const Model& m, State& s, double dt_work) {
+  ContactScratch& scratch = s.workspace.contacts;
+  scratch.inherited.clear();
+  for (int p = 0; p < m.body_count(); ++p) {
+    const BodyParams& ground = m.bodies[static_cast<std::size_t>(p)];
+    if (ground.shape != BodyShape::Terrain) continue;
+    const HeightGrid& grid = m.terrains[static_cast<std::size_t>(ground.terrain)];
+    const ColliderId ground_collider = body_id(m, p);
+    auto against_terrain = [&](ColliderId id, const Vec3& centre, double radius, std::int32_t material) {
+      const std::int32_t law = m.law_between(material, ground.material);
+      if (law < 0) return;
+      std::array<TerrainTouch, kMaxPatches> touches;
+      const int count = terrain_touches(grid, centre, radius, touches);
+      if (count == 0) return;
+      // A contact that moves onto the next triangle of its patch keeps its memory (its tangential
+      // and rolling springs): a new key takes over the nearest old contact of this collider that
+      // did not continue itself.
+      const std::vector<Contact>& active = s.contacts.active;
+      const auto first = std::lower_bound(active.begin(), active.end(), terrain_key(id, 0),
+                                          [](const Contact& x, std::uint64_t k) { return x.key < k; });
+      auto last = first;
+      while (last != active.end() && (last->key >> 32) == id) ++last;
+      std::array<bool, kMaxPatches> taken{};
+      for (int k = 0; k < count; ++k) {
+        const std::uint64_t key = terrain_key(id, touches[static_cast<std::size_t>(k)].triangle);
+        for (auto it = first; it != last; ++it)
+          if (it->key == key && it - first < kMaxPatches) taken[static_cast<std::size_t>(it - first)] = true;
+      }
+      for (int k = 0; k < count; ++k) {
+        const TerrainTouch& t = touches[static_cast<std::size_t>(k)];
+        const std::uint64_t key = terrain_key(id, t.triangle);
+        const Contact* inherit = nullptr;
+        bool continues = false;
+        for (auto it = first; it != last; ++it) continues = continues || it->key == key;
+        if (!continues) {
+          double best = kPatchCosine;
+          for (auto it = first; it != last && it - first < kMaxPatches; ++it) {
+            const auto slot = static_cast<std::size_t>(it - first);
+            if (taken[slot] || it->normal.dot(t.touch.normal) < best) continue;
+            best = it->normal.dot(t.touch.normal);
+            inherit = &*it;
+          }
+          if (inherit != nullptr) {
+            taken[static_cast<std::size_t>(inherit - &*first)] = true;
+            scratch.inherited.push_back(inherit->key);
+          }
+        }
+        resolve(m, s, id, ground_collider, t.touch, law, dt_work, key,
+                inherit != nullptr ? &inherit->memory : nullptr);
+      }
+    };
+    for (NodeIndex n = 0; n < m.node_count(); ++n)
+      against_terrain(node_id(m, n), s.position[n], m.node_radius[n],
+                      m.stem_contact_material[static_cast<std::size_t>(m.node_stem[n])]);
+    for (int k = 0; k < m.body_count(); ++k) {
+      const auto i = static_cast<std::size_t>(k);
+      const BodyParams& b = m.bodies[i];
+      if (!b.free || (b.shape != BodyShape::Sphere && b.shape != BodyShape::Clump)) continue;
+      for (std::int32_t piece = 0; piece < std::max<std::int32_t>(1, b.sphere_count); ++piece)
+        against_terrain(body_id(m, k) + static_cast<ColliderId>(piece), piece_centre(m, s, i, piece),
+                        piece_radius(m, i, piece), b.material);
+    }
+  }
+  std::sort(scratch.inherited.begin(), scratch.inherited.end());
 }
 
 void release(State& s, double dt_work) {
@@ -364,9 +582,14 @@ void release(State& s, double dt_work) {
     std::size_t j = 0;
     for (const Contact& old : cs.active) {
       while (j < scratch.next.size() && scratch.next[j].key < old.key) ++j;
-      if (j >= scratch.next.size() || scratch.next[j].key != old.key) e.friction += old.stored;
+      if (j >= scratch.next.size() || scratch.next[j].key != old.key) {
+        // An ended terrain contact whose springs a new one took over gives up nothing.
+        if (std::binary_search(scratch.inherited.begin(), scratch.inherited.end(), old.key)) continue;
+        e.friction += old.stored;
+      }
     }
   }
+  scratch.inherited.clear();
   std::swap(cs.active, scratch.next);
   e.contact_elastic = scratch.stored;
 }

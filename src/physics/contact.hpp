@@ -3,7 +3,8 @@
 //
 // Colliders: every live stem segment is a capsule (its axis between its two nodes, the segment
 // radius); a stem node whose bonds are all broken is a sphere; sphere and cylinder bodies are
-// capsules too (a sphere's axis is a point); planes are half-spaces. A stem node touches planes as
+// capsules too (a sphere's axis is a point), and so is each sphere of a clump (the spheres of one
+// clump never touch each other); planes are half-spaces; terrains are height grids. A stem node touches planes as
 // a sphere of the node radius (the deepest point of a capsule on a plane is an end).
 // Broad phase: sort and sweep of the colliders' boxes along x (insertion sort, nearly sorted from
 // step to step: linear in the number of colliders) and a pass of nodes and spheres over planes.
@@ -28,6 +29,9 @@ void broad_phase(const Model& model, State& state);
 void narrow_phase(const Model& model, State& state, double dt_work);
 // planes: every stem node (a sphere of the node radius) and sphere body against every plane.
 void planes(const Model& model, State& state, double dt_work);
+// terrain: every stem node (a sphere of the node radius, as on planes) and every sphere of a free
+// body against the triangles of the terrain cells under it: one contact per patch (contact.cpp).
+void terrain(const Model& model, State& state, double dt_work);
 // release: contacts that ended give up what their springs still held; the new set becomes
 // State::contacts.active and its stored energy the ledger's contact_elastic.
 void release(State& state, double dt_work);
@@ -37,6 +41,7 @@ enum class ColliderKind : std::uint8_t { Segment, Node, Body };
 struct ColliderRef {
   ColliderKind kind;
   std::int32_t index;  // bond, node or body index
+  std::int32_t piece;  // body: which of its colliders (a clump's sphere), else 0
 };
 ColliderRef collider_ref(const Model& model, ColliderId id);
 

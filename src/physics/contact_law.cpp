@@ -88,4 +88,33 @@ ContactResult evaluate_contact(const ContactLaw& law, ContactMemory& mem, double
   return out;
 }
 
+RollingResult evaluate_rolling(const ContactLaw& law, ContactMemory& mem, const Vec3& n,
+                               const Vec3& rel_angular_velocity, double normal_force,
+                               double overlap, double r_eff, double dt) {
+  RollingResult out;
+  const double mu_r = law.rolling_resistance;
+  const double k_r = 2.25 * normal_stiffness(law, overlap, r_eff) * mu_r * mu_r * r_eff * r_eff;
+  if (!(k_r > 0.0)) {
+    mem.rolling_torque.setZero();
+    return out;
+  }
+  Vec3 m = mem.rolling_torque;
+  const double before = m.norm();
+  m -= m.dot(n) * n;
+  const double after = m.norm();
+  if (after > 0.0) m *= before / after;
+  const Vec3 rolling = rel_angular_velocity - rel_angular_velocity.dot(n) * n;
+  m -= k_r * dt * rolling;
+  const double limit = mu_r * r_eff * std::max(normal_force, 0.0);
+  const double magnitude = m.norm();
+  if (magnitude > limit) {
+    out.dissipated = (magnitude - limit) * limit / k_r;
+    m *= magnitude > 0.0 ? limit / magnitude : 0.0;
+  }
+  mem.rolling_torque = m;
+  out.torque = m;
+  out.stored = 0.5 * m.squaredNorm() / k_r;
+  return out;
+}
+
 }  // namespace stemdem

@@ -14,7 +14,12 @@
 // Tangential part: an incremental spring k_t = ratio * k_n (k_n the current normal stiffness),
 // F_t += -k_t v_t dt, its stored vector turned into the current tangent plane each step, capped at
 // mu F_n (Coulomb); slip dissipates (|F_t,trial| - mu F_n) mu F_n / k_t.
-// Energies: stored (normal spring + tangential spring), dissipated by the dashpot (c delta'^2 dt),
+// Rolling part (rock on the ground; Ai, Chen, Rotter & Ooi 2011, Powder Technology 206:269, the
+// elastic-plastic spring model without its viscous term): a spring k_r = 2.25 k_n mu_r^2 R*^2 on the
+// relative rolling rotation (the relative angular velocity without its twist about n, times dt),
+// M_r += -k_r w_roll dt, turned into the current tangent plane each step, capped at mu_r R* F_n;
+// slip dissipates like friction, (|M_trial| - cap) cap / k_r. mu_r = 0: no rolling resistance.
+// Energies: stored (normal spring + tangential spring + rolling spring), dissipated by the dashpot (c delta'^2 dt),
 // by plastic indentation (work of the elastic force minus the change of stored energy), by
 // friction. All forces are on body A, with the normal n pointing from B to A.
 #include <cstdint>
@@ -33,6 +38,7 @@ struct ContactLaw {
   double restitution = 1.0;          // linear, hertz: e in (0, 1]
   double friction = 0.0;             // Coulomb mu >= 0
   double tangential_ratio = 0.5;     // k_t / k_n
+  double rolling_resistance = 0.0;   // mu_r >= 0 [-]
 };
 
 // What a contact carries from one step to the next.
@@ -41,6 +47,7 @@ struct ContactMemory {
   double max_overlap = 0.0;              // [m] hysteretic: deepest overlap so far
   double elastic_normal_force = 0.0;     // [N] last elastic normal force (plastic work)
   double overlap = 0.0;                  // [m] last overlap
+  Vec3 rolling_torque = Vec3::Zero();    // [N·m] on A, in the tangent plane
 };
 
 struct ContactResult {
@@ -59,6 +66,19 @@ double damping_ratio_for_restitution(double restitution);
 ContactResult evaluate_contact(const ContactLaw& law, ContactMemory& memory, double overlap,
                                const Vec3& normal, const Vec3& rel_velocity, double m_eff,
                                double r_eff, double dt);
+
+struct RollingResult {
+  Vec3 torque = Vec3::Zero();  // [N·m] on A; B takes -torque
+  double stored = 0.0;         // [J] in the rolling spring
+  double dissipated = 0.0;     // [J] by rolling slip in this step
+};
+
+// The rolling part, after evaluate_contact: rel_angular_velocity is A's angular velocity minus
+// B's [rad/s]; normal_force the normal part evaluate_contact found [N]; overlap [m] for the
+// normal stiffness.
+RollingResult evaluate_rolling(const ContactLaw& law, ContactMemory& memory, const Vec3& normal,
+                               const Vec3& rel_angular_velocity, double normal_force,
+                               double overlap, double r_eff, double dt);
 
 // Normal stiffness dF/d(delta) at an overlap (for the time step and the tangential spring).
 double normal_stiffness(const ContactLaw& law, double overlap, double r_eff);

@@ -47,6 +47,7 @@ struct ContactScratch {
   std::vector<Contact> next;        // built during detection, swapped with ContactSet::active
   std::vector<std::uint64_t> candidates;   // pairs of the broad phase
   std::vector<std::uint8_t> node_is_free;  // stem node with no live bond: a collider of its own
+  std::vector<std::uint64_t> inherited;    // keys of ended terrain contacts whose memory went on
   double stored = 0.0;  // [J] running sum of the elastic energy of the contacts found this step
 };
 

@@ -1,5 +1,6 @@
 #include "physics/model.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -37,6 +38,23 @@ BondParams make_bond_params(const StemMaterial& m, double radius, double rest_le
   b.bending.m_elast = m.elastic_limit * second_moment / radius;
   b.bending.m_rupt = m.modulus_of_rupture * second_moment / radius;
   return b;
+}
+
+int append_body(Model& m, BodyParams params, const Vec3& position, const Quat& orientation,
+                const std::vector<ClumpSphere>& spheres) {
+  const int index = m.body_count();
+  params.first_sphere = static_cast<std::int32_t>(m.body_sphere_offset.size());
+  params.sphere_count = params.shape == BodyShape::Clump ? static_cast<std::int32_t>(spheres.size()) : 0;
+  for (std::int32_t k = 0; k < params.sphere_count; ++k) {
+    m.body_sphere_offset.push_back(spheres[static_cast<std::size_t>(k)].centre);
+    m.body_sphere_radius.push_back(spheres[static_cast<std::size_t>(k)].radius);
+  }
+  m.body_first_collider.push_back(m.body_collider_count());
+  for (int k = 0; k < std::max<std::int32_t>(1, params.sphere_count); ++k) m.collider_body.push_back(index);
+  m.bodies.push_back(std::move(params));
+  m.body_initial_position.push_back(position);
+  m.body_initial_orientation.push_back(orientation);
+  return index;
 }
 
 StemIndex append_stem(Model& model, const std::string& name, const StemGeometry& g,

@@ -9,7 +9,9 @@
 #include "core/piecewise_linear.hpp"
 #include "core/types.hpp"
 #include "physics/body.hpp"
+#include "physics/clump.hpp"
 #include "physics/contact_law.hpp"
+#include "physics/terrain.hpp"
 #include "physics/trilinear.hpp"
 
 namespace stemdem {
@@ -111,7 +113,11 @@ struct Model {
 
   // Rigid bodies and contacts.
   std::vector<BodyParams> bodies;
-  std::vector<Vec3> body_initial_position;            // [m]
+  std::vector<Vec3> body_initial_position;            // [m] centre (of mass, for a free body)
+  std::vector<Quat> body_initial_orientation;         // body (principal) frame -> world
+  std::vector<Vec3> body_sphere_offset;               // [m] clump spheres' centres, body frame
+  std::vector<double> body_sphere_radius;             // [m]
+  std::vector<HeightGrid> terrains;                   // of the terrain bodies, world frame
   std::vector<PiecewiseLinear> body_velocity_histories;  // [m/s] of kinematic bodies
   std::vector<std::string> contact_materials;          // index = contact material id
   std::vector<std::int32_t> stem_contact_material;     // per stem
@@ -120,6 +126,11 @@ struct Model {
   double contact_margin = 0.0;                         // [m] added to boxes (none needed: dt small)
 
   int body_count() const { return static_cast<int>(bodies.size()); }
+  // Contact colliders of the bodies: one per body, but one per sphere of a clump; collider k of
+  // body b is body_first_collider[b] + k (body_collider_count() in all).
+  std::vector<std::int32_t> body_first_collider;
+  std::vector<std::int32_t> collider_body;  // the inverse: body of each body collider
+  int body_collider_count() const { return static_cast<int>(collider_body.size()); }
   // Law index between two contact materials, -1 when they do not touch.
   std::int32_t law_between(std::int32_t a, std::int32_t b) const {
     if (contact_laws.empty()) return -1;
@@ -140,6 +151,12 @@ struct Model {
 // Node frames: body x along the axis, body z as close to world Z as the axis allows.
 StemIndex append_stem(Model& model, const std::string& name, const StemGeometry& geometry,
                       const StemMaterial& material);
+
+// Adds a rigid body at `position` (its centre of mass when it is free) turned by `orientation`
+// (body frame -> world) with its colliders; a clump's `spheres` are in the body frame. Returns its
+// index. params.first_sphere and sphere_count are set here.
+int append_body(Model& model, BodyParams params, const Vec3& position, const Quat& orientation,
+                const std::vector<ClumpSphere>& spheres = {});
 
 // Stiffnesses and strengths of a segment of radius r and length l0 (the viscous coefficients
 // need the node masses and are set by append_stem).

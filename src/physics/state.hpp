@@ -117,7 +117,8 @@ struct State {
   std::vector<Vec3> body_position;          // [m]
   std::vector<Quat> body_orientation;
   std::vector<Vec3> body_velocity;          // [m/s]
-  std::vector<Vec3> body_angular_velocity;  // [rad/s]
+  std::vector<Vec3> body_angular_velocity;  // [rad/s] world
+  std::vector<Vec3> body_angular_momentum;  // [kg·m^2/s] world, about the centre (turning bodies)
   std::vector<Vec3> body_force;             // [N] contact forces (+ gravity for free bodies)
   std::vector<Vec3> body_torque;            // [N·m]
   std::vector<Vec3> body_contact_force;     // [N] contact forces alone, on each body

@@ -13,12 +13,12 @@ namespace stemdem {
 static_assert(sizeof(BendingState) == 48, "BendingState changed: update its describe()");
 static_assert(sizeof(BondState) == 128, "BondState changed: update its describe()");
 static_assert(sizeof(BondEvent) == 56, "BondEvent changed: update its describe()");
-static_assert(sizeof(ContactMemory) == 48, "ContactMemory changed: update its describe()");
-static_assert(sizeof(Contact) == 152, "Contact changed: update its describe()");
+static_assert(sizeof(ContactMemory) == 72, "ContactMemory changed: update its describe()");
+static_assert(sizeof(Contact) == 176, "Contact changed: update its describe()");
 static_assert(sizeof(ColliderBox) == 56, "ColliderBox changed: update its describe()");
 static_assert(sizeof(ContactSet) == 2 * 24, "ContactSet changed: update its describe()");
 // State::workspace is not described: a step writes it before it reads it (physics/state.hpp).
-static_assert(sizeof(State) == 16 + 21 * 24 + sizeof(ContactSet) + sizeof(EnergyLedger) + 8 +
+static_assert(sizeof(State) == 16 + 22 * 24 + sizeof(ContactSet) + sizeof(EnergyLedger) + 8 +
                                    sizeof(StepWorkspace),
               "State changed: update its describe()");
 
@@ -45,7 +45,7 @@ void describe(Ar& ar, EnergyLedger& v) {
 
 template <class Ar>
 void describe(Ar& ar, ContactMemory& v) {
-  ar(v.tangential_force, v.max_overlap, v.elastic_normal_force, v.overlap);
+  ar(v.tangential_force, v.max_overlap, v.elastic_normal_force, v.overlap, v.rolling_torque);
 }
 
 template <class Ar>
@@ -69,7 +69,7 @@ void describe(Ar& ar, State& v) {
   ar(v.time, v.step, v.position, v.orientation, v.velocity, v.angular_momentum,
      v.angular_velocity, v.force, v.torque, v.load_force, v.load_moment, v.reaction_force,
      v.reaction_torque, v.bonds, v.failures, v.yields, v.body_position, v.body_orientation,
-     v.body_velocity, v.body_angular_velocity, v.body_force, v.body_torque, v.body_contact_force,
+     v.body_velocity, v.body_angular_velocity, v.body_angular_momentum, v.body_force, v.body_torque, v.body_contact_force,
      v.contacts, v.energy, v.initial_energy);
   if constexpr (Ar::loading) {  // as make_initial_state: a step appends without allocating
     v.failures.reserve(v.bonds.size());

@@ -36,8 +36,14 @@ inline Vec3 kinematic_velocity(const Model& m, const BodyParams& b, double t0, d
           kinematic_displacement(b, m.body_velocity_histories, t0)) / (t1 - t0);
 }
 
-// Stage kick_bodies: half kick of the rigid bodies: free ones from their forces (blocked DOFs
-// stay at rest), kinematic ones take the velocity of the interval [t0, t1].
+// omega = R diag(1/I) R^T L [rad/s] of a turning body (orientation q: principal frame -> world).
+inline Vec3 body_spin(const BodyParams& b, const Quat& q, const Vec3& angular_momentum) {
+  const Vec3 body_frame = q.conjugate() * angular_momentum;
+  return q * body_frame.cwiseQuotient(b.inertia);
+}
+
+// Stage kick_bodies: half kick of the rigid bodies: free ones from their forces and torques
+// (blocked DOFs stay at rest), kinematic ones take the velocity of the interval [t0, t1].
 void kick_bodies(const Model& m, State& s, double half_dt, double t0, double t1) {
   for (int k = 0; k < m.body_count(); ++k) {
     const BodyParams& b = m.bodies[static_cast<std::size_t>(k)];
@@ -47,12 +53,47 @@ void kick_bodies(const Model& m, State& s, double half_dt, double t0, double t1)
       continue;
     }
     s.body_velocity[i] += (half_dt / b.mass) * s.body_force[i];
-    if (b.inertia > 0.0) s.body_angular_velocity[i] += (half_dt / b.inertia) * s.body_torque[i];
-    for (int d = 0; d < 3; ++d) {
+    for (int d = 0; d < 3; ++d)
       if (b.fixed_mask & (1u << d)) s.body_velocity[i](d) = 0.0;
-      if (b.fixed_mask & (1u << (3 + d))) s.body_angular_velocity[i](d) = 0.0;
-    }
+    if (!b.rotates()) continue;
+    Vec3& momentum = s.body_angular_momentum[i];
+    momentum += half_dt * s.body_torque[i];
+    // Blocked rotations (spheres only, whose inertia is isotropic: L and omega are parallel).
+    for (int d = 0; d < 3; ++d)
+      if (b.fixed_mask & (1u << (3 + d))) momentum(d) = 0.0;
+    s.body_angular_velocity[i] = body_spin(b, s.body_orientation[i], momentum);
   }
+}
+
+// Free rotation of a rigid body over dt with its angular momentum L (world) held: the splitting
+// of the kinetic energy sum_k pi_k^2 / (2 I_k) into its three principal terms, each a rotation
+// about one principal axis that is solved exactly, composed symmetrically x(dt/2) y(dt/2) z(dt)
+// y(dt/2) x(dt/2) (Dullweber, Leimkuhler & McLachlan 1997, J. Chem. Phys. 107:5840). It is
+// symplectic and time-reversible: |L| is kept to round-off, the energy error stays bounded, and
+// the intermediate-axis instability is reproduced.
+inline Quat rotate_free_body(const BodyParams& b, const Quat& orientation, const Vec3& momentum,
+                             double dt) {
+  Quat q = orientation;
+  Vec3 pi = q.conjugate() * momentum;  // body frame
+  auto about = [&](int axis, double tau) {
+    const double angle = tau * pi(axis) / b.inertia(axis);
+    const double c = std::cos(angle), sn = std::sin(angle);
+    const int u = (axis + 1) % 3, v = (axis + 2) % 3;
+    // The body turns by +angle about its axis, so its momentum turns by -angle in the body frame.
+    const double pu = c * pi(u) + sn * pi(v), pv = -sn * pi(u) + c * pi(v);
+    pi(u) = pu;
+    pi(v) = pv;
+    Vec3 half_axis = Vec3::Zero();
+    half_axis(axis) = std::sin(0.5 * angle);
+    q = q * Quat(std::cos(0.5 * angle), half_axis.x(), half_axis.y(), half_axis.z());
+  };
+  about(0, 0.5 * dt);
+  about(1, 0.5 * dt);
+  about(2, dt);
+  about(1, 0.5 * dt);
+  about(0, 0.5 * dt);
+  q.normalize();
+  return q;
 }
 
 // World inverse inertia A = R I^-1 R^T of an axisymmetric body: inv_t 1 + (inv_a - inv_t) a a^T.
@@ -181,6 +222,7 @@ void contacts(const Model& m, State& s, double dt_work, Clock& clock) {
     clock(Stage::broad_phase, [&] { broad_phase(m, s); });
     clock(Stage::narrow_phase, [&] { narrow_phase(m, s, dt_work); });
     clock(Stage::planes, [&] { planes(m, s, dt_work); });
+    if (!m.terrains.empty()) clock(Stage::terrain, [&] { terrain(m, s, dt_work); });
     clock(Stage::release, [&] { release(s, dt_work); });
   }
   clock(Stage::kinematic_body_work, [&] { kinematic_body_work(m, s, dt_work); });
@@ -298,8 +340,8 @@ void kinetic_energy(const Model& m, State& s) {
     const BodyParams& b = m.bodies[static_cast<std::size_t>(k)];
     if (!b.free) continue;
     const auto i = static_cast<std::size_t>(k);
-    kb += 0.5 * b.mass * s.body_velocity[i].squaredNorm() +
-          0.5 * b.inertia * s.body_angular_velocity[i].squaredNorm();
+    kb += 0.5 * b.mass * s.body_velocity[i].squaredNorm();
+    if (b.rotates()) kb += 0.5 * s.body_angular_velocity[i].dot(s.body_angular_momentum[i]);
   }
   s.energy.kinetic_translation = kt;
   s.energy.kinetic_rotation = kr;
@@ -398,9 +440,10 @@ void drift(const Model& m, State& s, double dt) {
     const BodyParams& b = m.bodies[i];
     if (b.free) {
       mass_weighted_displacement += b.mass * dx;
-      Quat q = exp_rotation(dt * s.body_angular_velocity[i]) * s.body_orientation[i];
-      q.coeffs() *= 0.5 * (3.0 - q.squaredNorm());
-      s.body_orientation[i] = q;
+      if (b.rotates()) {
+        s.body_orientation[i] = rotate_free_body(b, s.body_orientation[i], s.body_angular_momentum[i], dt);
+        s.body_angular_velocity[i] = body_spin(b, s.body_orientation[i], s.body_angular_momentum[i]);
+      }
     }
   }
   const int n = m.node_count();
@@ -443,9 +486,10 @@ State make_initial_state(const Model& m) {
   s.yields.reserve(m.bonds.size());
   const auto nb = m.bodies.size();
   s.body_position = m.body_initial_position;
-  s.body_orientation.assign(nb, Quat::Identity());
+  s.body_orientation = m.body_initial_orientation;
   s.body_velocity.assign(nb, Vec3::Zero());
   s.body_angular_velocity.assign(nb, Vec3::Zero());
+  s.body_angular_momentum.assign(nb, Vec3::Zero());
   s.body_force.assign(nb, Vec3::Zero());
   s.body_torque.assign(nb, Vec3::Zero());
   s.body_contact_force.assign(nb, Vec3::Zero());
@@ -499,6 +543,13 @@ void run_stages(const Model& m, State& s, Clock& clock) {
 void initialize_dynamics(const Model& m, State& s) {
   for (int k = 0; k < m.node_count(); ++k)
     s.angular_momentum[k] = angular_momentum_from_velocity(m, s, k, s.angular_velocity[k]);
+  for (int k = 0; k < m.body_count(); ++k) {
+    const auto i = static_cast<std::size_t>(k);
+    const BodyParams& b = m.bodies[i];
+    if (!b.rotates()) continue;
+    const Quat& q = s.body_orientation[i];  // L = R I R^T omega
+    s.body_angular_momentum[i] = q * (b.inertia.cwiseProduct(q.conjugate() * s.body_angular_velocity[i]));
+  }
   if (m.time_step > 0.0) {
     constrain_at_time(m, s, m.time_step);
     for (int k = 0; k < m.body_count(); ++k) {

@@ -3,9 +3,11 @@
 // is a function of that name (step.cpp; the contact stages in contact.hpp) and a line of the
 // StepProfile (step_profile.hpp):
 //   kick                 v += dt/2 F/m, L += dt/2 T, w = R I^-1 R^T L (every node)
-//   kick_bodies          the same for free rigid bodies; kinematic ones take their velocity
+//   kick_bodies          the same for free rigid bodies (full inertia tensor); kinematic ones
+//                        take their velocity
 //   constrain_for_drift  constrained DOFs at their prescribed velocity over [t, t + dt]
-//   drift                x += dt v; q = exp(w dt) q; work of gravity
+//   drift                x += dt v; q = exp(w dt) q (rigid bodies: the free-rotation splitting);
+//                        work of gravity
 //   compute_forces       at the new positions, with the half-step velocities:
 //     gravity              weights of the nodes and free bodies; torques from zero
 //     bonds                normal, shear, twist, trilinear bending (bond.hpp); failures
@@ -13,6 +15,7 @@
 //       broad_phase          sort and sweep of the colliders' boxes: candidate pairs
 //       narrow_phase         the candidates that touch: contact laws, forces
 //       planes               nodes and spheres against planes
+//       terrain              nodes and spheres against height-grid terrains (when there is one)
 //       release              contacts that ended give up their springs; the new set
 //       kinematic_body_work  work of the kinematic bodies on what they touch
 //     point_loads          loads of the current time and their work

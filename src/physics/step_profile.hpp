@@ -20,6 +20,7 @@ namespace stemdem {
   X(broad_phase)               \
   X(narrow_phase)              \
   X(planes)                    \
+  X(terrain)                   \
   X(release)                   \
   X(kinematic_body_work)       \
   X(point_loads)               \

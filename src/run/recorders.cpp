@@ -10,6 +10,24 @@
 
 namespace stemdem {
 
+double body_kinetic_translation(const Model& m, const State& s, std::size_t b) {
+  return 0.5 * m.bodies[b].mass * s.body_velocity[b].squaredNorm();
+}
+
+double body_kinetic_rotation(const Model& m, const State& s, std::size_t b) {
+  if (!m.bodies[b].rotates()) return 0.0;
+  return 0.5 * s.body_angular_velocity[b].dot(s.body_angular_momentum[b]);
+}
+
+int body_contact_count(const Model& m, const State& s, std::size_t b) {
+  const auto first = static_cast<ColliderId>(m.bond_count() + m.node_count() + m.body_first_collider[b]);
+  const auto count = static_cast<ColliderId>(std::max<std::int32_t>(1, m.bodies[b].sphere_count));
+  int n = 0;
+  for (const Contact& c : s.contacts.active)
+    if ((c.a >= first && c.a < first + count) || (c.b >= first && c.b < first + count)) ++n;
+  return n;
+}
+
 NodeIndex node_under_body(const Model& m, std::size_t b) {
   const Vec3& start = m.body_initial_position[b];
   NodeIndex nearest = 0;
@@ -71,6 +89,15 @@ HistoryRecorder::HistoryRecorder(const CompiledScenario& sc) : sc_(sc) {
       for (const char* axis : {"x", "y", "z"})
         add_column(fmt::format("body_{}_{}_{}", b.name, what, axis),
                    what[0] == 'f' ? "N" : (what[0] == 'd' ? "m" : "m/s"));
+  // Every rock (a free body that turns): its spin, kinetic energies and contact count.
+  for (const BodyParams& b : m.bodies) {
+    if (!b.rotates()) continue;
+    for (const char* axis : {"x", "y", "z"})
+      add_column(fmt::format("body_{}_angular_velocity_{}", b.name, axis), "rad/s");
+    add_column(fmt::format("body_{}_kinetic_translation", b.name), "J");
+    add_column(fmt::format("body_{}_kinetic_rotation", b.name), "J");
+    add_column(fmt::format("body_{}_contacts", b.name), "-");
+  }
   // Under every free body: the stem's deflection at the impact point (the node nearest to the
   // body's start), along gravity.
   for (const BodyParams& b : m.bodies)
@@ -99,6 +126,13 @@ void HistoryRecorder::record(const State& s) {
     const Vec3 displacement = s.body_position[b] - sc_.model.body_initial_position[b];
     for (const Vec3* v : {&s.body_contact_force[b], &displacement, &s.body_velocity[b]})
       for (int d = 0; d < 3; ++d) push((*v)(d));
+  }
+  for (std::size_t b = 0; b < s.body_position.size(); ++b) {
+    if (!sc_.model.bodies[b].rotates()) continue;
+    for (int d = 0; d < 3; ++d) push(s.body_angular_velocity[b](d));
+    push(body_kinetic_translation(sc_.model, s, b));
+    push(body_kinetic_rotation(sc_.model, s, b));
+    push(static_cast<double>(body_contact_count(sc_.model, s, b)));
   }
   for (NodeIndex n : nodes_under_free_bodies_) push(deflection_along_gravity(sc_.model, s, n));
   push(energy_balance_error(s));
@@ -242,13 +276,54 @@ void BodyImpactRecorder::finish(RunResult& r) {
     out.contact_end = t.end;
     out.contact_duration = t.start >= 0.0 ? t.end - t.start : 0.0;
     out.max_stem_deflection_under = t.max_deflection;
-    out.kinetic_energy_initial = 0.5 * body.mass * out.impact_velocity.squaredNorm();
-    out.kinetic_energy_final = 0.5 * body.mass * out.final_velocity.squaredNorm();
+    out.kinetic_energy_initial = body_kinetic_translation(m, sc_.initial_state, b) +
+                                 body_kinetic_rotation(m, sc_.initial_state, b);
+    out.kinetic_energy_final = body_kinetic_translation(m, r.final_state, b) +
+                               body_kinetic_rotation(m, r.final_state, b);
     const double gravity_work =
         body.mass * m.gravity.dot(r.final_state.body_position[b] - m.body_initial_position[b]);
     out.energy_transferred = out.kinetic_energy_initial - out.kinetic_energy_final + gravity_work;
     r.bodies.push_back(std::move(out));
   }
 }
+
+// --- TrajectoryRecorder --------------------------------------------------------------------------
+
+TrajectoryRecorder::TrajectoryRecorder(const CompiledScenario& sc) : sc_(sc) {
+  for (std::size_t b = 0; b < sc.model.bodies.size(); ++b) {
+    if (!sc.model.bodies[b].rotates()) continue;
+    RockTrajectory t;
+    t.body = static_cast<int>(b);
+    t.name = sc.model.bodies[b].name;
+    tracks_.push_back(std::move(t));
+  }
+}
+
+void TrajectoryRecorder::record(const State& s) {
+  for (RockTrajectory& t : tracks_) {
+    const auto b = static_cast<std::size_t>(t.body);
+    t.time.push_back(s.time);
+    t.position.push_back(s.body_position[b]);
+    t.velocity.push_back(s.body_velocity[b]);
+    t.angular_velocity.push_back(s.body_angular_velocity[b]);
+    t.kinetic_translation.push_back(body_kinetic_translation(sc_.model, s, b));
+    t.kinetic_rotation.push_back(body_kinetic_rotation(sc_.model, s, b));
+    t.contacts.push_back(body_contact_count(sc_.model, s, b));
+  }
+}
+
+void TrajectoryRecorder::on_start(const State& s, bool resumed) {
+  if (!resumed) record(s);
+}
+
+void TrajectoryRecorder::on_step(const StepView& v) {
+  if (v.sample) record(v.state);
+}
+
+void TrajectoryRecorder::on_end(const State& s, bool interrupted) {
+  if (interrupted && !tracks_.empty() && tracks_.front().time.back() < s.time) record(s);
+}
+
+void TrajectoryRecorder::finish(RunResult& r) { r.trajectories = tracks_; }
 
 }  // namespace stemdem

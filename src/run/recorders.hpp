@@ -105,6 +105,34 @@ class BodyImpactRecorder final : public SavedRecorder<BodyImpactRecorder> {
   std::vector<Track> tracks_;
 };
 
+// The trajectory of every rock (a free body that turns), at the history rows.
+class TrajectoryRecorder final : public SavedRecorder<TrajectoryRecorder> {
+ public:
+  explicit TrajectoryRecorder(const CompiledScenario& scenario);
+  std::string name() const override { return "trajectories"; }
+  template <class Ar>
+  void describe_saved(Ar& ar) {
+    for (RockTrajectory& t : tracks_)
+      ar(t.time, t.position, t.velocity, t.angular_velocity, t.kinetic_translation,
+         t.kinetic_rotation, t.contacts);
+  }
+  void on_start(const State& state, bool resumed) override;
+  void on_step(const StepView& view) override;
+  void on_end(const State& state, bool interrupted) override;
+  void finish(RunResult& result) override;
+
+ private:
+  void record(const State& state);
+  const CompiledScenario& sc_;
+  std::vector<RockTrajectory> tracks_;
+};
+
+// Kinetic energies [J] of translation and rotation of free body b.
+double body_kinetic_translation(const Model& model, const State& state, std::size_t body);
+double body_kinetic_rotation(const Model& model, const State& state, std::size_t body);
+// How many active contacts involve one of body b's colliders.
+int body_contact_count(const Model& model, const State& state, std::size_t body);
+
 // The stem node nearest to where body b started: the impact point, found once per run.
 NodeIndex node_under_body(const Model& model, std::size_t body);
 // Displacement of a node along gravity (or -z without gravity): the stem's deflection there.

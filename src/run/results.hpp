@@ -36,12 +36,26 @@ struct BodyImpact {
   double energy_transferred = 0.0;  // [J] what it gave to what it hit: kinetic energy lost plus gravity's work
 };
 
+// The path of a rock (a free body that turns: a sphere or a clump) at the history rows.
+struct RockTrajectory {
+  int body = 0;  // index in Model::bodies
+  std::string name;
+  std::vector<double> time;              // [s]
+  std::vector<Vec3> position;            // [m] centre of mass
+  std::vector<Vec3> velocity;            // [m/s]
+  std::vector<Vec3> angular_velocity;    // [rad/s] world
+  std::vector<double> kinetic_translation;  // [J]
+  std::vector<double> kinetic_rotation;     // [J]
+  std::vector<int> contacts;             // contacts on it then
+};
+
 struct RunResult {
   State final_state;           // failures and yields: final_state.failures, final_state.yields
   HistoryTable history;        // history.csv
   HistoryTable bond_history;   // bond_history.csv: time, M_k, theta_k (run/bond_history.hpp)
   SampledCurves curves;        // the probe curve at the history rows
   std::vector<BodyImpact> bodies;  // every free body, in model order
+  std::vector<RockTrajectory> trajectories;  // every rock, in model order (trajectory.csv)
   std::int64_t steps = 0;
   std::int64_t start_step = 0;  // the step it started from (> 0: a resumed run)
   double wall_seconds = 0.0;    // [s] the whole run, earlier parts of a resumed run included

@@ -169,7 +169,8 @@ RunResult run(const CompiledScenario& sc, RunSnapshot from, const RunOptions& op
   BondSampleRecorder bond_samples(m);
   ProbeRecorder probe(sc);
   BodyImpactRecorder impacts(sc);
-  std::vector<Recorder*> recorders = {&history, &probe, &bond_samples, &impacts};
+  TrajectoryRecorder trajectories(sc);
+  std::vector<Recorder*> recorders = {&history, &probe, &bond_samples, &impacts, &trajectories};
   recorders.insert(recorders.end(), options.recorders.begin(), options.recorders.end());
   // Saving: the state, the runner's variables and every recorder's part, as they are now.
   auto save = [&] {

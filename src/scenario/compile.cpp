@@ -2,11 +2,13 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
 
 #include "physics/step.hpp"
+#include "scenario/esri_grid.hpp"
 #include "scenario/keys.hpp"
 #include "scenario/rules.hpp"
 #include "scenario/toml_reader.hpp"
@@ -112,6 +114,7 @@ ContactLaw resolve_law(const ContactLawSpec& s) {
   law.restitution = s.restitution;
   law.friction = s.friction;
   law.tangential_ratio = s.tangential_ratio;
+  law.rolling_resistance = s.rolling_resistance.value_or(0.0);
   switch (s.law) {
     case NormalLawSpec::Linear:
       law.normal = NormalLaw::Linear;
@@ -131,6 +134,52 @@ ContactLaw resolve_law(const ContactLawSpec& s) {
   return law;
 }
 
+void add_velocity_histories(Model& m, const BodySpec& s, BodyParams& b) {
+  const std::optional<HistorySpec>* histories[3] = {&s.velocity_x, &s.velocity_y, &s.velocity_z};
+  for (int d = 0; d < 3; ++d)
+    if (*histories[d]) {
+      b.velocity_history[d] = static_cast<std::int32_t>(m.body_velocity_histories.size());
+      m.body_velocity_histories.push_back(to_function(**histories[d]));
+    }
+}
+
+// A clump: its spheres (given, or of its preset), turned by the user's rotation; a free one is
+// placed at its centre of mass with its principal axes as body frame (physics/clump.hpp).
+void add_clump(Model& m, const BodySpec& s, BodyParams& b) {
+  std::vector<ClumpSphere> spheres = s.preset ? clump_preset(*s.preset, *s.semi_axes) : s.spheres;
+  const Quat user = s.rotation_axis
+                        ? Quat(Eigen::AngleAxisd(s.rotation_angle * std::numbers::pi / 180.0,
+                                                 s.rotation_axis->normalized()))
+                        : Quat::Identity();
+  Vec3 position = s.position;
+  Quat orientation = user;
+  if (b.free) {
+    const ClumpMassProperties props = clump_mass_properties(spheres, s.density ? *s.density : 1.0);
+    b.mass = s.mass ? *s.mass : props.mass;
+    const double scale = b.mass / props.mass;  // a given mass rescales the density
+    b.inertia = scale * props.principal_moments;
+    for (ClumpSphere& sphere : spheres)
+      sphere.centre = props.principal_axes.transpose() * (sphere.centre - props.centre);
+    position = s.position + user * props.centre;
+    orientation = (user * Quat(props.principal_axes)).normalized();
+    for (Dof d : s.fixed) b.fixed_mask |= static_cast<std::uint8_t>(1u << static_cast<int>(d));
+  }
+  b.radius = 0.0;
+  for (const ClumpSphere& sphere : spheres) b.radius = std::max(b.radius, sphere.centre.norm() + sphere.radius);
+  add_velocity_histories(m, s, b);
+  append_body(m, b, position, orientation, spheres);
+}
+
+// The terrain's grid, read from its file and moved by the body's position.
+HeightGrid terrain_grid(const BodySpec& s, std::size_t index) {
+  HeightGrid grid = read_esri_grid(s.grid_path);
+  (void)index;
+  grid.x0 += s.position.x();
+  grid.y0 += s.position.y();
+  for (double& h : grid.height) h += s.position.z();
+  return grid;
+}
+
 void add_bodies_and_laws(const ScenarioSpec& spec, Model& m) {
   for (std::size_t k = 0; k < spec.stems.size(); ++k)
     m.stem_contact_material.push_back(contact_material(m, spec.stems[k].material));
@@ -143,6 +192,19 @@ void add_bodies_and_laws(const ScenarioSpec& spec, Model& m) {
       case BodyShapeSpec::Sphere: b.shape = BodyShape::Sphere; break;
       case BodyShapeSpec::Plane: b.shape = BodyShape::Plane; break;
       case BodyShapeSpec::Cylinder: b.shape = BodyShape::Cylinder; break;
+      case BodyShapeSpec::Clump: b.shape = BodyShape::Clump; break;
+      case BodyShapeSpec::Terrain: b.shape = BodyShape::Terrain; break;
+    }
+    b.free = s.motion == BodyMotionSpec::Free;
+    if (b.shape == BodyShape::Clump) {
+      add_clump(m, s, b);
+      continue;
+    }
+    if (b.shape == BodyShape::Terrain) {
+      b.terrain = static_cast<std::int32_t>(m.terrains.size());
+      m.terrains.push_back(terrain_grid(s, k));
+      append_body(m, b, s.position, Quat::Identity());
+      continue;
     }
     if (b.shape != BodyShape::Plane) b.radius = *s.radius;
     if (b.shape == BodyShape::Plane) b.axis = s.normal->normalized();
@@ -150,25 +212,18 @@ void add_bodies_and_laws(const ScenarioSpec& spec, Model& m) {
       b.axis = s.axis->normalized();
       b.length = *s.length;
     }
-    b.free = s.motion == BodyMotionSpec::Free;
     if (b.free) {
       const double volume = b.shape == BodyShape::Sphere
                                 ? 4.0 / 3.0 * std::numbers::pi * std::pow(b.radius, 3)
                                 : std::numbers::pi * b.radius * b.radius * b.length;
       b.mass = s.mass ? *s.mass : *s.density * volume;
       // A sphere turns (2/5 m R^2); a free cylinder only translates (a guided drop weight).
-      b.inertia = b.shape == BodyShape::Sphere ? 0.4 * b.mass * b.radius * b.radius : 0.0;
+      if (b.shape == BodyShape::Sphere) b.inertia = Vec3::Constant(0.4 * b.mass * b.radius * b.radius);
       for (Dof d : s.fixed) b.fixed_mask |= static_cast<std::uint8_t>(1u << static_cast<int>(d));
       if (b.shape == BodyShape::Cylinder) b.fixed_mask |= 0b111000;
     }
-    const std::optional<HistorySpec>* histories[3] = {&s.velocity_x, &s.velocity_y, &s.velocity_z};
-    for (int d = 0; d < 3; ++d)
-      if (*histories[d]) {
-        b.velocity_history[d] = static_cast<std::int32_t>(m.body_velocity_histories.size());
-        m.body_velocity_histories.push_back(to_function(**histories[d]));
-      }
-    m.bodies.push_back(b);
-    m.body_initial_position.push_back(s.position);
+    add_velocity_histories(m, s, b);
+    append_body(m, b, s.position, Quat::Identity());
   }
   const std::size_t count = m.contact_materials.size();
   m.contact_law_of_pair.assign(count * count, -1);
@@ -184,6 +239,59 @@ void add_bodies_and_laws(const ScenarioSpec& spec, Model& m) {
     m.contact_laws.push_back(resolve_law(s));
     m.contact_law_of_pair[static_cast<std::size_t>(a) * count + static_cast<std::size_t>(b)] = index;
     m.contact_law_of_pair[static_cast<std::size_t>(b) * count + static_cast<std::size_t>(a)] = index;
+  }
+}
+
+// Nothing may start below the terrain or over a hole of its grid: every free body's spheres and
+// every stem node inside the grid's extent has its centre above the surface there.
+void check_terrain_placement(const ScenarioSpec& spec, const Model& m) {
+  for (std::size_t t = 0; t < m.bodies.size(); ++t) {
+    if (m.bodies[t].shape != BodyShape::Terrain) continue;
+    const HeightGrid& grid = m.terrains[static_cast<std::size_t>(m.bodies[t].terrain)];
+    const BodySpec& ground = spec.bodies[t];
+    auto check = [&](const Vec3& centre, double radius, const SourceLocation& where,
+                     const std::string& path, const std::string& what, std::string_view key = "position") {
+      if (centre.x() < grid.x0 || centre.x() > grid.x_max() || centre.y() < grid.y0 || centre.y() > grid.y_max())
+        return;
+      if (has_missing_data_near(grid, centre.x(), centre.y(), radius))
+        fail(where, path, key,
+             fmt::format("{} at ({}, {}) is over a cell of terrain {} without data (NODATA_value "
+                         "in {}): expected it over cells with heights",
+                         what, format_number(centre.x()), format_number(centre.y()),
+                         quote(ground.name), ground.grid));
+      const double ground_z = surface_height(grid, centre.x(), centre.y());
+      if (centre.z() < ground_z)
+        fail(where, path, key,
+             fmt::format("{} has its centre at z = {} m, below terrain {} (z = {} m there): "
+                         "expected it above the ground",
+                         what, format_number(centre.z()), quote(ground.name), format_number(ground_z)));
+    };
+    for (std::size_t k = 0; k < m.bodies.size(); ++k) {
+      const BodyParams& b = m.bodies[k];
+      if (!b.free || (b.shape != BodyShape::Sphere && b.shape != BodyShape::Clump)) continue;
+      const BodySpec& s = spec.bodies[k];
+      const SourceLocation& where = where_of(s.where, s.key_where, "position");
+      const std::string path = fmt::format("bodies[{}]", k);
+      if (b.shape == BodyShape::Sphere) {
+        check(m.body_initial_position[k], b.radius, where, path, fmt::format("body {}", quote(b.name)));
+        continue;
+      }
+      for (std::int32_t p = 0; p < b.sphere_count; ++p) {
+        const auto i = static_cast<std::size_t>(b.first_sphere + p);
+        check(m.body_initial_position[k] + m.body_initial_orientation[k] * m.body_sphere_offset[i],
+              m.body_sphere_radius[i], where, path, fmt::format("sphere {} of body {}", p, quote(b.name)));
+      }
+    }
+    for (const StemInfo& stem : m.stems) {
+      std::size_t k = 0;
+      while (k < spec.stems.size() && spec.stems[k].name != stem.name) ++k;
+      const StemSpec& s = spec.stems[k];
+      for (int n = 0; n < stem.node_count; ++n) {
+        const NodeIndex node = stem.first_node + n;
+        check(m.node_initial_position[node], m.node_radius[node], where_of(s.where, s.key_where, "start"),
+              fmt::format("stems[{}]", k), fmt::format("node {} of stem {}", n, quote(stem.name)), "start");
+      }
+    }
   }
 }
 
@@ -276,6 +384,7 @@ CompiledScenario compile(const ScenarioSpec& spec) {
   }
 
   add_bodies_and_laws(spec, m);
+  check_terrain_placement(spec, m);
 
   // Time step: automatic from the stability limit, or the user's, refused above the limit.
   out.stability = stability_limit(m);
@@ -320,7 +429,7 @@ CompiledScenario compile(const ScenarioSpec& spec) {
     if (b.drop_height && m.gravity.norm() > 0.0)
       v += std::sqrt(2.0 * m.gravity.norm() * *b.drop_height) * m.gravity.normalized();
     st.body_velocity[k] = v;
-    st.body_angular_velocity[k] = m.bodies[k].inertia > 0.0 ? b.angular_velocity : Vec3::Zero();
+    st.body_angular_velocity[k] = m.bodies[k].rotates() ? b.angular_velocity : Vec3::Zero();
   }
   initialize_dynamics(m, st);
 

@@ -53,6 +53,7 @@ using toml_reader::Range;
 inline constexpr Range kSegmentCount{.lo = 1.0, .hi = 1e7};
 
 constexpr bool free_body(const BodySpec& b) { return b.motion == BodyMotionSpec::Free; }
+constexpr bool clump(const BodySpec& b) { return b.shape == BodyShapeSpec::Clump; }
 
 }  // namespace keys
 
@@ -141,13 +142,20 @@ inline constexpr auto kInitialVelocityKeys = std::to_array<KeyRow<InitialVelocit
 inline constexpr auto kBodyKeys = std::to_array<KeyRow<BodySpec>>({
     {.name = "position", .member = &BodySpec::position, .unit = "m", .required = true},
     {.name = "radius", .member = &BodySpec::radius, .unit = "m", .range = keys::kPositive,
-     .applies = [](const BodySpec& b) { return b.shape != BodyShapeSpec::Plane; }},
+     .applies = [](const BodySpec& b) {
+       return b.shape == BodyShapeSpec::Sphere || b.shape == BodyShapeSpec::Cylinder;
+     }},
     {.name = "normal", .member = &BodySpec::normal, .nonzero = true,
      .applies = [](const BodySpec& b) { return b.shape == BodyShapeSpec::Plane; }},
     {.name = "axis", .member = &BodySpec::axis, .nonzero = true,
      .applies = [](const BodySpec& b) { return b.shape == BodyShapeSpec::Cylinder; }},
     {.name = "length", .member = &BodySpec::length, .unit = "m", .range = keys::kPositive,
      .applies = [](const BodySpec& b) { return b.shape == BodyShapeSpec::Cylinder; }},
+    {.name = "semi_axes", .member = &BodySpec::semi_axes, .unit = "m", .applies = keys::clump},
+    {.name = "rotation_axis", .member = &BodySpec::rotation_axis, .nonzero = true,
+     .applies = keys::clump},
+    {.name = "rotation_angle", .member = &BodySpec::rotation_angle, .unit = "deg",
+     .applies = keys::clump},
     {.name = "mass", .member = &BodySpec::mass, .unit = "kg", .range = keys::kPositive,
      .applies = keys::free_body},
     {.name = "density", .member = &BodySpec::density, .unit = "kg/m^3",
@@ -156,7 +164,9 @@ inline constexpr auto kBodyKeys = std::to_array<KeyRow<BodySpec>>({
      .applies = keys::free_body},
     // A free cylinder only translates.
     {.name = "angular_velocity", .member = &BodySpec::angular_velocity, .unit = "rad/s",
-     .applies = [](const BodySpec& b) { return keys::free_body(b) && b.shape == BodyShapeSpec::Sphere; }},
+     .applies = [](const BodySpec& b) {
+       return keys::free_body(b) && (b.shape == BodyShapeSpec::Sphere || keys::clump(b));
+     }},
     {.name = "drop_height", .member = &BodySpec::drop_height, .unit = "m",
      .range = keys::kNonNegative, .applies = keys::free_body},
     {.name = "fixed", .member = &BodySpec::fixed, .applies = keys::free_body},
@@ -186,6 +196,8 @@ inline constexpr auto kContactLawKeys = std::to_array<KeyRow<ContactLawSpec>>({
     {.name = "friction", .member = &ContactLawSpec::friction, .range = keys::kNonNegative},
     {.name = "tangential_ratio", .member = &ContactLawSpec::tangential_ratio,
      .range = keys::kClosedUnit},
+    {.name = "rolling_resistance", .member = &ContactLawSpec::rolling_resistance,
+     .range = keys::kNonNegative},
 });
 
 // [output]; and by hand: vtk_format, probe.

@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <climits>
+#include <filesystem>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -388,14 +389,19 @@ InitialVelocitySpec read_initial_velocity(const Table& t) {
 // whether the file says the motion (else it is the default, "fixed").
 std::string body_key_misplaced(const BodySpec& b, std::string_view key, bool motion_given) {
   const std::string_view shape = name_of(kBodyShapeNames, b.shape);
-  if (key == "radius") return fmt::format("for a {} ('radius' is only for a sphere or a cylinder)", shape);
+  if (key == "radius") {
+    return fmt::format("for a {} ('radius' is only for a sphere or a cylinder{})", shape,
+                       b.shape == BodyShapeSpec::Clump ? "; a clump is given by 'spheres' or 'preset'" : "");
+  }
+  if (key == "semi_axes" || key == "rotation_axis" || key == "rotation_angle")
+    return fmt::format("for a {} ('{}' is only for a clump)", shape, key);
   if (key == "normal") return fmt::format("for a {} ('normal' is only for a plane)", shape);
   if (key == "axis" || key == "length")
     return fmt::format("for a {} ('{}' is only for a cylinder)", shape, key);
   if (key == "angular_velocity" && b.motion == BodyMotionSpec::Free &&
       b.shape == BodyShapeSpec::Cylinder) {
     return "for a cylinder: a free cylinder only translates ('angular_velocity' is only for "
-           "\"free\" spheres)";
+           "\"free\" spheres and clumps)";
   }
   const std::string for_motion =
       fmt::format("for a \"{}\" body{}", name_of(kBodyMotionNames, b.motion),
@@ -413,7 +419,7 @@ std::string body_key_misplaced(const BodySpec& b, std::string_view key, bool mot
                            : "");
   }
   if (key == "angular_velocity")
-    return fmt::format("{}: 'angular_velocity' is only for \"free\" spheres", for_motion);
+    return fmt::format("{}: 'angular_velocity' is only for \"free\" spheres and clumps", for_motion);
   if (key == "fixed") {
     return fmt::format("{}: 'fixed' (blocked degrees of freedom) is only for \"free\" bodies",
                        for_motion);
@@ -423,8 +429,36 @@ std::string body_key_misplaced(const BodySpec& b, std::string_view key, bool mot
   return fmt::format("{}: '{}' is only for \"prescribed\" bodies", for_motion, key);
 }
 
+// A path written in a scenario file: relative ones are relative to that file's folder.
+std::string resolve_relative_path(const std::string& scenario_file, const std::string& path) {
+  const std::filesystem::path p(path);
+  if (p.is_absolute()) return path;
+  const std::filesystem::path folder = std::filesystem::path(scenario_file).parent_path();
+  return folder.empty() ? path : (folder / p).string();
+}
+
+// `spheres = [[x, y, z, r], ...]` of a clump [m].
+std::vector<ClumpSphere> read_clump_spheres(const Field& f) {
+  const std::string expected = "an array of spheres [x, y, z, radius] in m, such as [[0, 0, 0, 0.5], [0.6, 0, 0, 0.4]]";
+  const toml::array& list = read_array(f, expected);
+  if (list.empty()) f.fail(fmt::format("got an empty array, expected {}", expected));
+  std::vector<ClumpSphere> out;
+  for (std::size_t k = 0; k < list.size(); ++k) {
+    const Field sphere = f.element(k, list[k]);
+    const std::string one = "an array of 4 numbers [x, y, z, radius] in m";
+    const toml::array& values = read_array(sphere, one);
+    if (values.size() != 4)
+      sphere.fail(fmt::format("got {} numbers, expected {}", values.size(), one));
+    ClumpSphere s;
+    for (int d = 0; d < 3; ++d) s.centre(d) = read_number(sphere.element(static_cast<std::size_t>(d), values[static_cast<std::size_t>(d)]), toml_reader::kAnyNumber, "m");
+    s.radius = read_number(sphere.element(3, values[3]), toml_reader::kPositive, "m");
+    out.push_back(s);
+  }
+  return out;
+}
+
 BodySpec read_body(const Table& t) {
-  t.allow_only(allowed_keys(kBodyKeys, {"name", "shape", "material", "motion"}));
+  t.allow_only(allowed_keys(kBodyKeys, {"name", "shape", "material", "motion", "spheres", "preset", "grid"}));
   BodySpec b;
   b.where = t.where();
   b.name = read_name_key(t, "name", "a unique body name", "body name", b.key_where);
@@ -443,6 +477,24 @@ BodySpec read_body(const Table& t) {
     return body_key_misplaced(b, key, motion.has_value());
   });
   read_keys(t, kBodyKeys, b, &b.key_where);
+  const std::string_view shape_name = name_of(kBodyShapeNames, b.shape);
+  for (const char* key : {"spheres", "preset"}) {
+    const auto f = t.get(key);
+    if (!f) continue;
+    if (b.shape != BodyShapeSpec::Clump)
+      f->fail(fmt::format("for a {} ('{}' is only for a clump)", shape_name, key));
+    b.key_where.add(key, f->where());
+    if (key[0] == 's') b.spheres = read_clump_spheres(*f);
+    else b.preset = read_named(*f, kClumpPresetNames);
+  }
+  if (const auto f = t.get("grid")) {
+    if (b.shape != BodyShapeSpec::Terrain)
+      f->fail(fmt::format("for a {} ('grid' is only for a terrain)", shape_name));
+    b.key_where.add("grid", f->where());
+    b.grid = read_string(*f, "the path of an ESRI ASCII grid file (.asc)");
+    if (b.grid.empty()) f->fail("got an empty string, expected the path of an ESRI ASCII grid file (.asc)");
+    b.grid_path = resolve_relative_path(t.ctx().file, b.grid);
+  }
   return b;
 }
 

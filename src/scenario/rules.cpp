@@ -215,7 +215,9 @@ void check_body(const BodySpec& b, std::size_t index, const NameSet& stems, Name
   const std::string_view shape = name_of(kBodyShapeNames, b.shape);
   const bool plane = b.shape == BodyShapeSpec::Plane;
   const bool cylinder = b.shape == BodyShapeSpec::Cylinder;
-  if (!plane && !b.radius) {
+  const bool clump = b.shape == BodyShapeSpec::Clump;
+  const bool terrain = b.shape == BodyShapeSpec::Terrain;
+  if ((b.shape == BodyShapeSpec::Sphere || cylinder) && !b.radius) {
     fail(b.where, path, "radius",
          fmt::format("missing required key 'radius' [m] for a {}, expected a number > 0", shape));
   }
@@ -233,6 +235,41 @@ void check_body(const BodySpec& b, std::size_t index, const NameSet& stems, Name
     fail(b.where, path, "length",
          "missing required key 'length' [m] for a cylinder, expected a number > 0 (along the "
          "axis)");
+  }
+
+  if (clump) {
+    const char* hint = "a clump is given by its spheres ('spheres = [[x, y, z, r], ...]') or by a "
+                       "preset shape ('preset' with 'semi_axes')";
+    if (!b.spheres.empty() && b.preset) {
+      fail_both(b.where, path, {"spheres", "[...]", keys.find("spheres")},
+                {"preset", quote(std::string(name_of(kClumpPresetNames, *b.preset))), keys.find("preset")}, hint);
+    }
+    if (b.spheres.empty() && !b.preset)
+      fail(b.where, path, "spheres", fmt::format("missing required key 'spheres' or 'preset': {}", hint));
+    if (b.preset && !b.semi_axes)
+      fail(b.where, path, "semi_axes",
+           "missing required key 'semi_axes' [m] for a preset clump, expected 3 numbers > 0 (the "
+           "block's half-sizes along its x, y, z)");
+    if (b.semi_axes && !(b.semi_axes->minCoeff() > 0.0))
+      fail(where_of(b.where, keys, "semi_axes"), path, "semi_axes",
+           fmt::format("got {}, expected 3 numbers > 0 [m]", show_vec3(*b.semi_axes)));
+    if (b.motion == BodyMotionSpec::Free)
+      for (Dof d : b.fixed)
+        if (static_cast<int>(d) >= 3)
+          fail(where_of(b.where, keys, "fixed"), path, "fixed",
+               fmt::format("got \"{}\", expected only translations (\"x\", \"y\", \"z\") for a clump: "
+                           "its rotations are those of its full inertia tensor",
+                           kDofNames[static_cast<int>(d)]));
+  }
+  if (terrain) {
+    if (b.grid.empty())
+      fail(b.where, path, "grid",
+           "missing required key 'grid' for a terrain, expected the path of an ESRI ASCII grid "
+           "file (.asc), relative to the scenario file");
+    if (b.motion != BodyMotionSpec::Fixed)
+      fail(where_of(b.where, keys, "motion"), path, "motion",
+           fmt::format("got \"{}\", expected \"fixed\" for a terrain (the ground does not move)",
+                       name_of(kBodyMotionNames, b.motion)));
   }
 
   // The keys each motion needs.
@@ -370,9 +407,18 @@ void check_scenario_rules(const ScenarioSpec& spec) {
     contact_materials.add(spec.stems[k].material);
   }
   for (std::size_t k = 0; k < spec.motions.size(); ++k) check_motion(spec.motions[k], k);
+  const BodySpec* first_terrain = nullptr;
   for (std::size_t k = 0; k < spec.bodies.size(); ++k) {
-    check_body(spec.bodies[k], k, stems, bodies);
-    contact_materials.add(spec.bodies[k].material);
+    const BodySpec& b = spec.bodies[k];
+    check_body(b, k, stems, bodies);
+    contact_materials.add(b.material);
+    if (b.shape != BodyShapeSpec::Terrain) continue;
+    if (first_terrain != nullptr)
+      fail(where_of(b.where, b.key_where, "shape"), fmt::format("bodies[{}]", k), "shape",
+           fmt::format("got a second terrain, expected at most one per scenario (body {} is the "
+                       "terrain; merge the grids into one)",
+                       quote(first_terrain->name)));
+    first_terrain = &b;
   }
   LawPairs law_pairs;
   for (std::size_t k = 0; k < spec.contact_laws.size(); ++k)

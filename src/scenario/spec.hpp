@@ -15,6 +15,7 @@
 #include "core/error.hpp"
 #include "core/names.hpp"
 #include "core/types.hpp"
+#include "physics/clump.hpp"
 
 namespace stemdem {
 
@@ -151,17 +152,25 @@ struct SimulationSpec {
   KeyLocations key_where;
 };
 
-// [[bodies]]: a rigid body. Spheres (rock blocks, impactors) move freely under gravity and contact
-// forces, or are fixed, or follow a prescribed velocity; planes (ground, slopes) and cylinders
-// (test supports, press noses, drop-weight noses) are fixed or prescribed, or free (cylinders:
-// translation only, e.g. a guided drop weight).
-enum class BodyShapeSpec { Sphere, Plane, Cylinder };
+// [[bodies]]: a rigid body. Spheres and clumps of spheres (rock blocks, impactors) move freely
+// under gravity and contact forces (turning with their full inertia tensor), or are fixed, or
+// follow a prescribed velocity; planes (ground, slopes), terrains (an ESRI ASCII height grid) and
+// cylinders (test supports, press noses, drop-weight noses) are fixed or prescribed, or free
+// (cylinders: translation only, e.g. a guided drop weight).
+enum class BodyShapeSpec { Sphere, Plane, Cylinder, Clump, Terrain };
 enum class BodyMotionSpec { Free, Fixed, Prescribed };
 
-inline constexpr std::array<NamedValue<BodyShapeSpec>, 3> kBodyShapeNames{{
+inline constexpr std::array<NamedValue<BodyShapeSpec>, 5> kBodyShapeNames{{
     {BodyShapeSpec::Sphere, "sphere"},
     {BodyShapeSpec::Plane, "plane"},
     {BodyShapeSpec::Cylinder, "cylinder"},
+    {BodyShapeSpec::Clump, "clump"},
+    {BodyShapeSpec::Terrain, "terrain"},
+}};
+inline constexpr std::array<NamedValue<ClumpPreset>, 3> kClumpPresetNames{{
+    {ClumpPreset::Elongated, "elongated"},
+    {ClumpPreset::Platy, "platy"},
+    {ClumpPreset::Box, "box"},
 }};
 inline constexpr std::array<NamedValue<BodyMotionSpec>, 3> kBodyMotionNames{{
     {BodyMotionSpec::Free, "free"},
@@ -178,6 +187,18 @@ struct BodySpec {
   std::optional<Vec3> normal;          // plane: outward unit normal (non-zero, normalised)
   std::optional<Vec3> axis;            // cylinder: axis direction (non-zero, normalised)
   std::optional<double> length;        // [m] > 0, cylinder length along its axis
+  // Clump: its spheres `spheres = [[x, y, z, r], ...]` [m] in the clump's own frame, whose origin
+  // is `position`; or a `preset` shape with its `semi_axes` [m] (physics/clump.hpp). Turned from
+  // that frame by `rotation_angle` [deg] about `rotation_axis`.
+  std::vector<ClumpSphere> spheres;
+  std::optional<ClumpPreset> preset;
+  std::optional<Vec3> semi_axes;
+  std::optional<Vec3> rotation_axis;
+  double rotation_angle = 0.0;  // [deg]
+  // Terrain: an ESRI ASCII grid file, as written (relative to the scenario file's folder), and
+  // where it was found; `position` is added to its coordinates.
+  std::string grid;
+  std::string grid_path;
   // Mass of a free body: exactly one of mass [kg] > 0 or density [kg/m^3] > 0 (sphere:
   // 4/3 pi R^3 rho; cylinder: pi R^2 length rho).
   std::optional<double> mass;
@@ -212,6 +233,7 @@ struct ContactLawSpec {
   double restitution = 1.0;                   // linear, hertz: (0, 1]
   double friction = 0.0;                      // Coulomb mu >= 0
   double tangential_ratio = 0.5;              // k_t / k_n, in [0, 1]
+  std::optional<double> rolling_resistance;   // mu_r >= 0 (absent: 0): torque cap mu_r R* F_n
   SourceLocation where;
   KeyLocations key_where;
 };

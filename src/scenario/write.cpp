@@ -90,6 +90,14 @@ toml::table body(const BodySpec& b) {
                 {"material", b.material},
                 {"motion", name_of(kBodyMotionNames, b.motion)}};
   put_keys(t, kBodyKeys, b);
+  if (!b.spheres.empty()) {
+    toml::array spheres;
+    for (const ClumpSphere& s : b.spheres)
+      spheres.push_back(toml::array{s.centre.x(), s.centre.y(), s.centre.z(), s.radius});
+    t.insert("spheres", spheres);
+  }
+  if (b.preset) t.insert("preset", name_of(kClumpPresetNames, *b.preset));
+  if (!b.grid.empty()) t.insert("grid", b.grid);
   return t;
 }
 
