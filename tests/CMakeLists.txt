@@ -75,3 +75,6 @@ foreach(module core physics scenario run io validation calibration)
   add_executable(link_check_${module} link_check.cpp)
   target_link_libraries(link_check_${module} PRIVATE "$<LINK_LIBRARY:WHOLE_ARCHIVE,stemdem_${module}>" stemdem_flags)
 endforeach()
+# The height-grid terrain and the closest point on a triangle
+stemdem_test(test_terrain)
+stemdem_test(test_contact_geometry)

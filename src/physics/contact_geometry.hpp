@@ -5,6 +5,12 @@
 // Segment-segment closest points: the clamped solution of the 2x2 normal equations of
 // |p1 + s d1 - (p2 + t d2)|^2 (Ericson, Real-Time Collision Detection, 2005, section 5.1.9),
 // with the parallel case handled by fixing s.
+//
+// Point-triangle closest point: Ericson, section 5.1.5. With ab = b - a, ac = c - a, the point's
+// region among the seven Voronoi regions of the triangle (three vertices, three edges, the face)
+// follows from d1 = ab.ap, d2 = ac.ap, d3 = ab.bp, d4 = ac.bp, d5 = ab.cp, d6 = ac.cp and the
+// scaled barycentric coordinates va = d3 d6 - d5 d4, vb = d5 d2 - d1 d6, vc = d1 d4 - d3 d2 of
+// the point's projection on the triangle's plane.
 #include <algorithm>
 
 #include "core/types.hpp"
@@ -57,6 +63,45 @@ inline SegmentPair closest_between_segments(const Vec3& p1, const Vec3& q1, cons
 // Signed distance of p above the plane through `point` with unit `normal`.
 inline double plane_distance(const Vec3& p, const Vec3& point, const Vec3& normal) {
   return (p - point).dot(normal);
+}
+
+// Which part of a triangle its closest point to another point lies on (the Voronoi region of
+// that point). A point on a region's border gets the vertex before the edge, the edge before the
+// face.
+enum class TriangleFeature { Face, EdgeAB, EdgeBC, EdgeCA, VertexA, VertexB, VertexC };
+
+struct TrianglePoint {
+  Vec3 point = Vec3::Zero();  // [m]
+  TriangleFeature feature = TriangleFeature::Face;
+};
+
+// The point of triangle (a, b, c) closest to p. The triangle must not be degenerate (its corners
+// not on one line): the face's coordinates divide by twice its area squared.
+inline TrianglePoint closest_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b,
+                                         const Vec3& c) {
+  const Vec3 ab = b - a, ac = c - a;
+  const Vec3 ap = p - a;
+  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
+  if (d1 <= 0.0 && d2 <= 0.0) return {a, TriangleFeature::VertexA};
+  const Vec3 bp = p - b;
+  const double d3 = ab.dot(bp), d4 = ac.dot(bp);
+  if (d3 >= 0.0 && d4 <= d3) return {b, TriangleFeature::VertexB};
+  // On AB's side of the triangle, between the perpendiculars to AB through a and b.
+  const double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0)
+    return {a + (d1 / (d1 - d3)) * ab, TriangleFeature::EdgeAB};
+  const Vec3 cp = p - c;
+  const double d5 = ab.dot(cp), d6 = ac.dot(cp);
+  if (d6 >= 0.0 && d5 <= d6) return {c, TriangleFeature::VertexC};
+  const double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0)
+    return {a + (d2 / (d2 - d6)) * ac, TriangleFeature::EdgeCA};
+  // d4 - d3 = bc.bp and d5 - d6 = -bc.cp: between the perpendiculars to BC through b and c.
+  const double va = d3 * d6 - d5 * d4;
+  if (va <= 0.0 && d4 - d3 >= 0.0 && d5 - d6 >= 0.0)
+    return {b + ((d4 - d3) / ((d4 - d3) + (d5 - d6))) * (c - b), TriangleFeature::EdgeBC};
+  const double scale = 1.0 / (va + vb + vc);
+  return {a + (vb * scale) * ab + (vc * scale) * ac, TriangleFeature::Face};
 }
 
 }  // namespace stemdem
