@@ -78,3 +78,7 @@ endforeach()
 # The height-grid terrain and the closest point on a triangle
 stemdem_test(test_terrain)
 stemdem_test(test_contact_geometry)
+# The ESRI ASCII grid reader, and the example terrain as its generator writes it
+stemdem_test(test_esri_grid)
+add_test(NAME Examples.RockfallTerrainIsReproducible
+  COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/scripts/make_terrain.py --check)
