@@ -8,6 +8,7 @@
 // (the grid is refined until the union's volume is stable; its resolution is returned).
 // Principal axes: Eigen's SelfAdjointEigenSolver on the tensor about the centre, eigenvalues in
 // ascending order, axes as a right-handed rotation.
+// (The integration method and the presets' construction: the header comment of clump.cpp.)
 #include <vector>
 
 #include "core/types.hpp"
@@ -33,15 +34,33 @@ struct ClumpMassProperties {
 };
 
 // Mass properties of the union at `density` [kg/m^3] > 0. Throws std::invalid_argument for an
-// empty list or a radius <= 0 (the scenario checks these first, with a key and a file).
+// empty list or a radius <= 0 (the scenario checks these first, with a key and a file), and for a
+// density <= 0 or a value that is not finite.
 ClumpMassProperties clump_mass_properties(const std::vector<ClumpSphere>& spheres, double density);
+
+// The grid of the integration (rows along the bounding box's longest side, integrated exactly):
+// it starts at kClumpStartVoxels cells along the longer side of the cross-section and doubles
+// until two doublings in a row change the union's volume by less than kClumpVolumeTolerance
+// (relative), at most kClumpMaxVoxels cells.
+inline constexpr int kClumpStartVoxels = 32;
+inline constexpr int kClumpMaxVoxels = 512;
+inline constexpr double kClumpVolumeTolerance = 1e-4;
+
+// The same by the integration whether or not the spheres overlap (exact = false): the check of
+// the integration against the closed forms. Throws as clump_mass_properties does.
+ClumpMassProperties clump_mass_properties_integrated(const std::vector<ClumpSphere>& spheres,
+                                                     double density);
 
 // Preset rock shapes, spheres in a frame centred at the origin with the block's axes along x, y, z:
 //   elongated: an ellipsoid of semi-axes a >= b >= c approximated by a row of overlapping spheres
 //              along x whose radii follow the ellipsoid's section;
 //   platy:     a flat block, a layer of overlapping spheres in x-y;
 //   box:       a rectangular block of half-sides a, b, c, filled by overlapping spheres on a grid.
-// The union lies within the given semi-axes / half-sides and touches them.
+// The union lies within the given semi-axes / half-sides and touches them (elongated: a sphere
+// cannot be flattened, so the row is inscribed in the spheroid of semi-axes a, c, c: it touches
+// x = +-a and z = +-c, and reaches y = +-c only, short of b when b > c).
+// Throws std::invalid_argument for a semi-axis <= 0 (or not finite), for elongated unless
+// a >= b >= c, and for platy unless c <= a and c <= b.
 enum class ClumpPreset { Elongated, Platy, Box };
 std::vector<ClumpSphere> clump_preset(ClumpPreset preset, const Vec3& semi_axes);
 
