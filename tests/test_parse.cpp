@@ -1135,7 +1135,7 @@ std::vector<BadInput> bad_cases() {
           "name = \"\""),
       bad("BodyShapeSuggested", sphere_edit("shape = \"sphere\"", "shape = \"sphre\""),
           {"key 'bodies[0].shape'",
-           "got \"sphre\", expected one of \"sphere\", \"plane\", \"cylinder\"; did you mean "
+           "got \"sphre\", expected one of \"sphere\", \"plane\", \"cylinder\", \"clump\", \"terrain\"; did you mean "
            "\"sphere\"?"},
           "sphre"),
       bad("BodyShapeUnknownWord", sphere_edit("shape = \"sphere\"", "shape = \"cube\""),

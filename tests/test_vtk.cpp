@@ -655,6 +655,17 @@ TEST_P(VtpFormat, BodyFileHasASphereVertexAPlaneQuadAndCylinderPrisms) {
         EXPECT_NEAR((x - c - along * bp.axis).norm(), bp.radius, 1e-12);
         break;
       }
+      case BodyShape::Clump: {  // the centre of one of its spheres, with that sphere's radius
+        bool found = false;
+        for (std::int32_t k = 0; k < bp.sphere_count; ++k) {
+          const auto j = static_cast<std::size_t>(bp.first_sphere + k);
+          found = found || ((c + s.body_orientation[b] * m.body_sphere_offset[j] - x).norm() < 1e-12 &&
+                            radius.values[i] == m.body_sphere_radius[j]);
+        }
+        EXPECT_TRUE(found) << "point " << i;
+        break;
+      }
+      case BodyShape::Terrain: ADD_FAILURE() << "a terrain is not in the bodies' frames"; break;
     }
   }
   // The sphere's vertex cell comes first; every cell carries its body's contact force.

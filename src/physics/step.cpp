@@ -222,7 +222,7 @@ void contacts(const Model& m, State& s, double dt_work, Clock& clock) {
     clock(Stage::broad_phase, [&] { broad_phase(m, s); });
     clock(Stage::narrow_phase, [&] { narrow_phase(m, s, dt_work); });
     clock(Stage::planes, [&] { planes(m, s, dt_work); });
-    if (!m.terrains.empty()) clock(Stage::terrain, [&] { terrain(m, s, dt_work); });
+    clock(Stage::terrain, [&] { terrain(m, s, dt_work); });
     clock(Stage::release, [&] { release(s, dt_work); });
   }
   clock(Stage::kinematic_body_work, [&] { kinematic_body_work(m, s, dt_work); });

@@ -15,7 +15,7 @@
 //       broad_phase          sort and sweep of the colliders' boxes: candidate pairs
 //       narrow_phase         the candidates that touch: contact laws, forces
 //       planes               nodes and spheres against planes
-//       terrain              nodes and spheres against height-grid terrains (when there is one)
+//       terrain              nodes and spheres against height-grid terrains
 //       release              contacts that ended give up their springs; the new set
 //       kinematic_body_work  work of the kinematic bodies on what they touch
 //     point_loads          loads of the current time and their work

@@ -582,13 +582,16 @@ ScenarioSpec read_scenario(const toml::table& document, const Context& ctx) {
                       "missing required section [simulation] (with at least 'duration' [s])");
   spec.simulation = read_simulation(read_table(*simulation));
 
-  spec.materials = read_materials(root);
+  // A scenario of rigid bodies alone (a rock on a slope) needs no stems and no materials.
+  const bool bodies_only = root.get("bodies") && !root.get("stems");
+  if (!bodies_only || root.get("materials")) spec.materials = read_materials(root);
 
   for_each_entry(root, "stems", [&](const Table& t) { spec.stems.push_back(read_stem(t)); });
-  if (spec.stems.empty()) {
+  if (spec.stems.empty() && !bodies_only) {
     if (const auto f = root.get("stems"))
       f->fail("got an empty array, expected at least one [[stems]] entry");
-    root.fail_missing("stems", "missing required section [[stems]]: define at least one stem");
+    root.fail_missing("stems", "missing required section [[stems]]: define at least one stem "
+                               "(or, for rigid bodies alone, at least one [[bodies]] entry)");
   }
 
   for_each_entry(root, "supports", [&](const Table& t) { spec.supports.push_back(read_support(t)); });
