@@ -4,13 +4,16 @@
 Usage: /usr/bin/python3 scripts/plot_run.py DIR     (or: stemdem plot DIR)
 
 Reads DIR/history.csv (header cells "name [unit]"), DIR/summary.json, DIR/bonds.csv,
-DIR/bond_history.csv and DIR/shape_at_peak.csv, all written by `stemdem run --out DIR`, and draws:
+DIR/bond_history.csv, DIR/shape_at_peak.csv and DIR/trajectory.csv, all written by `stemdem run --out DIR`, and draws:
 
   load_deflection.png       load [kN] against deflection [mm] of the probe (quasi-static curve)
   load_deflection_time.png  load and deflection against time (two axes)
   energy_budget.png         where the work went, against time (stacked areas; work input as a line)
   moment_rotation.png       bending moment against bending rotation of the most loaded bond
   shape_at_peak.png         the stem's deformed shape at the peak load
+  trajectory.png            every rock's path over the slope profile (height of the centre and of
+                            the ground under it against the horizontal distance travelled), and
+                            its speed (from DIR/trajectory.csv)
 
 A figure whose data the run does not have (no probe: no load curves) is skipped with a note.
 Exit codes: 0 success, 2 bad input (no history.csv in DIR, or matplotlib missing), 1 other errors.
@@ -358,6 +361,38 @@ def plot_shape(shape, summary, out_dir, written):
     save(fig, out_dir, "shape_at_peak.png", written)
 
 
+def plot_trajectory(trajectory, summary, out_dir, written):
+    fig, (profile, speed) = plt.subplots(2, 1, figsize=(FIGSIZE[0], FIGSIZE[1] * 1.4), sharex=True)
+    for ax in (profile, speed):
+        ax.grid(True, alpha=0.3)
+    names = []
+    for b in trajectory["body"]:
+        if b not in names:
+            names.append(b)
+    for i, name in enumerate(names):
+        rows = [j for j, b in enumerate(trajectory["body"]) if b == name]
+        x = [trajectory["x"][j] for j in rows]
+        y = [trajectory["y"][j] for j in rows]
+        # Horizontal distance along the path [m]: the profile a rockfall engineer draws.
+        along = [0.0]
+        for k in range(1, len(rows)):
+            along.append(along[-1] + math.hypot(x[k] - x[k - 1], y[k] - y[k - 1]))
+        ground = [trajectory["ground_z"][j] for j in rows]
+        tag = f" '{name}'" if len(names) > 1 else ""
+        if any(not math.isnan(g) for g in ground):
+            profile.plot(along, ground, color="saddlebrown", lw=2.0, label="ground under the rock" + tag)
+        profile.plot(along, [trajectory["z"][j] for j in rows], color=f"C{i}", lw=1.5,
+                     label="rock centre" + tag)
+        speed.plot(along, [trajectory["speed"][j] for j in rows], color=f"C{i}", lw=1.5,
+                   label="speed" + tag)
+    profile.set_ylabel("z [m]")
+    profile.legend(loc="best")
+    speed.set_xlabel("horizontal distance travelled [m]")
+    speed.set_ylabel("speed [m/s]")
+    profile.set_title(run_title(summary, "Rock trajectory over the slope profile"))
+    save(fig, out_dir, "trajectory.png", written)
+
+
 # --- Main ----------------------------------------------------------------------------------------
 
 
@@ -377,6 +412,7 @@ def main(argv):
     bonds = bonds_table[0] if bonds_table else None
     bond_history_table = read_optional_table(os.path.join(run_dir, "bond_history.csv"))
     shape_table = read_optional_table(os.path.join(run_dir, "shape_at_peak.csv"))
+    trajectory_table = read_optional_table(os.path.join(run_dir, "trajectory.csv"))
 
     out_dir = os.path.join(run_dir, "figures")
     os.makedirs(out_dir, exist_ok=True)
@@ -399,6 +435,10 @@ def main(argv):
         plot_shape(shape_table[0], summary, out_dir, written)
     else:
         skipped.append("shape_at_peak.png: no shape_at_peak.csv (the run has no probe or no peak)")
+    if trajectory_table and trajectory_table[0].get("time"):
+        plot_trajectory(trajectory_table[0], summary, out_dir, written)
+    else:
+        skipped.append("trajectory.png: no trajectory.csv (the run has no rock)")
 
     print(f"wrote {len(written)} figure(s) into {out_dir}/: "
           + ", ".join(os.path.basename(p) for p in written))

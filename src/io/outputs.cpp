@@ -43,7 +43,8 @@ std::string history_csv(const HistoryTable& t) {
 std::string trajectory_csv(const std::vector<RockTrajectory>& rocks) {
   std::string out =
       "time [s],body,x [m],y [m],z [m],vx [m/s],vy [m/s],vz [m/s],speed [m/s],wx [rad/s],"
-      "wy [rad/s],wz [rad/s],kinetic_translation [J],kinetic_rotation [J],contacts [-]\n";
+      "wy [rad/s],wz [rad/s],kinetic_translation [J],kinetic_rotation [J],contacts [-],"
+      "ground_z [m]\n";
   // Row by row in time, the rocks of a row in model order: one file a plot tool filters by body.
   const std::size_t rows = rocks.empty() ? 0 : rocks.front().time.size();
   for (std::size_t r = 0; r < rows; ++r)
@@ -51,9 +52,10 @@ std::string trajectory_csv(const std::vector<RockTrajectory>& rocks) {
       const Vec3& x = t.position[r];
       const Vec3& v = t.velocity[r];
       const Vec3& w = t.angular_velocity[r];
-      out += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", t.time[r], t.name, x.x(),
-                         x.y(), x.z(), v.x(), v.y(), v.z(), v.norm(), w.x(), w.y(), w.z(),
-                         t.kinetic_translation[r], t.kinetic_rotation[r], t.contacts[r]);
+      out += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", t.time[r], t.name,
+                         x.x(), x.y(), x.z(), v.x(), v.y(), v.z(), v.norm(), w.x(), w.y(), w.z(),
+                         t.kinetic_translation[r], t.kinetic_rotation[r], t.contacts[r],
+                         t.ground_height[r]);
     }
   return out;
 }

@@ -13,7 +13,7 @@ namespace stemdem {
 // history.csv: header "name [unit]", one row per sample.
 std::string history_csv(const HistoryTable& table);
 // trajectory.csv: time, body name, position, velocity, speed, angular velocity, kinetic
-// energies and contact count of every rock at the history rows.
+// energies, contact count and the ground's height under it of every rock at the history rows.
 std::string trajectory_csv(const std::vector<RockTrajectory>& rocks);
 // bonds.csv: the final state of every bond.
 std::string bonds_csv(const CompiledScenario& scenario, const State& state);

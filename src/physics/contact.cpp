@@ -152,6 +152,14 @@ void apply_torque(const Model& m, State& s, ColliderId id, double t, const Vec3&
   }
 }
 
+// A sphere body or a sphere of a clump.
+bool is_rock_sphere(const Model& m, ColliderId id) {
+  const ColliderRef ref = collider_ref(m, id);
+  if (ref.kind != ColliderKind::Body) return false;
+  const BodyShape shape = m.bodies[static_cast<std::size_t>(ref.index)].shape;
+  return shape == BodyShape::Sphere || shape == BodyShape::Clump;
+}
+
 bool is_kinematic_body(const Model& m, ColliderId id) {
   const ColliderRef ref = collider_ref(m, id);
   return ref.kind == ColliderKind::Body && !m.bodies[static_cast<std::size_t>(ref.index)].free;
@@ -184,13 +192,7 @@ bool ends_at_live_joint(const Model& m, const State& s, ColliderId id, double t)
          !s.bonds[next].bending.broken;
 }
 
-struct Touch {
-  double overlap;
-  Vec3 normal;      // from b to a
-  Vec3 point;
-  double t_a, t_b;  // axis parameters
-  double r_eff;
-};
+using Touch = ContactTouch;
 
 bool touch_capsules(const Capsule& a, const Capsule& b, Touch& out) {
   const SegmentPair st = closest_between_segments(a.p, a.q, b.p, b.q);
@@ -368,9 +370,44 @@ void broad_phase(const Model& m, State& s) {
   }
 }
 
+// The segment of a touch between a segment and anything else, and the other collider; false for
+// any other pair.
+bool segment_and_other(const Model& m, ColliderId a, ColliderId b, ColliderId& segment, ColliderId& other) {
+  const bool a_segment = collider_ref(m, a).kind == ColliderKind::Segment;
+  const bool b_segment = collider_ref(m, b).kind == ColliderKind::Segment;
+  if (a_segment == b_segment) return false;
+  segment = a_segment ? a : b;
+  other = a_segment ? b : a;
+  return true;
+}
+
+// A contact of a body with a stem that moves across a joint changes segment, so its key changes:
+// the memory of the contact it continues (the same collider on another segment of the same piece
+// of stem, a contact that ended this step) goes with it: the crushed depth of a hysteretic
+// contact, the tangential and rolling springs. Null when there is none.
+const Contact* contact_across_joint(const Model& m, const State& s, const PendingTouch& p) {
+  ColliderId segment = 0, other = 0;
+  if (!segment_and_other(m, p.a, p.b, segment, other)) return nullptr;
+  const ContactScratch& scratch = s.workspace.contacts;
+  for (const Contact& old : s.contacts.active) {
+    ColliderId old_segment = 0, old_other = 0;
+    if (!segment_and_other(m, old.a, old.b, old_segment, old_other) || old_other != other) continue;
+    if (old_segment == segment || !same_piece(m, s, old_segment, segment)) continue;
+    bool continues = false;
+    for (const PendingTouch& q : scratch.pending) continues = continues || (q.key == old.key && q.law >= 0);
+    bool taken = false;
+    for (const std::uint64_t k : scratch.inherited) taken = taken || k == old.key;
+    if (continues || taken) continue;
+    return &old;
+  }
+  return nullptr;
+}
+
 void narrow_phase(const Model& m, State& s, double dt_work) {
   ContactScratch& scratch = s.workspace.contacts;
   scratch.next.clear();
+  scratch.pending.clear();
+  scratch.inherited.clear();
   scratch.stored = 0.0;
   for (const std::uint64_t key : scratch.candidates) {
     const auto a = static_cast<ColliderId>(key >> 32), b = static_cast<ColliderId>(key & 0xffffffffu);
@@ -383,7 +420,43 @@ void narrow_phase(const Model& m, State& s, double dt_work) {
     // Where two live segments of a chain meet, the joint belongs to the segment that starts there:
     // the one ending there leaves it (else both capsules would push at the same point).
     if (ends_at_live_joint(m, s, a, touch.t_a) || ends_at_live_joint(m, s, b, touch.t_b)) continue;
-    resolve(m, s, a, b, touch, law, dt_work);
+    scratch.pending.push_back({a, b, touch, law, key});
+  }
+  // A rock's sphere touches a piece of stem once: at its deepest segment. The piece's surface is
+  // the union of its segments' capsules, so the overlap with it is the largest of theirs, not their
+  // sum (a rock on a joint would otherwise be pushed by two springs, one of them new and charged
+  // with the whole overlap). Cylinders (supports, noses) keep a contact per segment, as the
+  // laboratory examples were validated with (docs/model.md, section 10).
+  for (std::size_t i = 0; i < scratch.pending.size(); ++i) {
+    PendingTouch& p = scratch.pending[i];
+    ColliderId segment = 0, other = 0;
+    if (p.law < 0 || !segment_and_other(m, p.a, p.b, segment, other) || !is_rock_sphere(m, other)) continue;
+    for (std::size_t j = i + 1; j < scratch.pending.size(); ++j) {
+      PendingTouch& q = scratch.pending[j];
+      ColliderId q_segment = 0, q_other = 0;
+      if (q.law < 0 || !segment_and_other(m, q.a, q.b, q_segment, q_other) || q_other != other ||
+          !same_piece(m, s, segment, q_segment))
+        continue;
+      // The shallower one goes (a tie keeps the earlier one).
+      if (q.touch.overlap > p.touch.overlap) {
+        p.law = -1;
+        break;
+      }
+      q.law = -1;
+    }
+  }
+  // Resolved in the order of the candidates, once it is known which old contacts continue.
+  const std::vector<Contact>& active = s.contacts.active;
+  for (const PendingTouch& p : scratch.pending) {
+    if (p.law < 0) continue;
+    const auto it = std::lower_bound(active.begin(), active.end(), p.key,
+                                     [](const Contact& x, std::uint64_t k) { return x.key < k; });
+    const Contact* continued = nullptr;
+    if (it == active.end() || it->key != p.key) {
+      continued = contact_across_joint(m, s, p);
+      if (continued != nullptr) scratch.inherited.push_back(continued->key);
+    }
+    resolve(m, s, p.a, p.b, p.touch, p.law, dt_work, 0, continued != nullptr ? &continued->memory : nullptr);
   }
 }
 
@@ -498,9 +571,16 @@ int terrain_touches(const HeightGrid& grid, const Vec3& centre, double radius,
         }
       }
   if (count == 0 && has_edge) out[static_cast<std::size_t>(count++)] = edge;
-  std::sort(out.begin(), out.begin() + count, [](const TerrainTouch& x, const TerrainTouch& y) {
-    return x.touch.overlap != y.touch.overlap ? x.touch.overlap > y.touch.overlap : x.triangle < y.triangle;
-  });
+  // Deepest first (an insertion sort: at most kMaxPatches).
+  for (int k = 1; k < count; ++k)
+    for (int j = k; j > 0; --j) {
+      TerrainTouch& x = out[static_cast<std::size_t>(j - 1)];
+      TerrainTouch& y = out[static_cast<std::size_t>(j)];
+      const bool before = y.touch.overlap != x.touch.overlap ? y.touch.overlap > x.touch.overlap
+                                                             : y.triangle < x.triangle;
+      if (!before) break;
+      std::swap(x, y);
+    }
   return count;
 }
 
@@ -508,7 +588,6 @@ int terrain_touches(const HeightGrid& grid, const Vec3& centre, double radius,
 
 void terrain(const Model& m, State& s, double dt_work) {
   ContactScratch& scratch = s.workspace.contacts;
-  scratch.inherited.clear();
   for (int p = 0; p < m.body_count(); ++p) {
     const BodyParams& ground = m.bodies[static_cast<std::size_t>(p)];
     if (ground.shape != BodyShape::Terrain) continue;
@@ -569,7 +648,6 @@ void terrain(const Model& m, State& s, double dt_work) {
                         piece_radius(m, i, piece), b.material);
     }
   }
-  std::sort(scratch.inherited.begin(), scratch.inherited.end());
 }
 
 void release(State& s, double dt_work) {
@@ -578,6 +656,7 @@ void release(State& s, double dt_work) {
   EnergyLedger& e = s.energy;
   std::sort(scratch.next.begin(), scratch.next.end(),
             [](const Contact& x, const Contact& y) { return x.key < y.key; });
+  std::sort(scratch.inherited.begin(), scratch.inherited.end());
   if (dt_work > 0.0) {
     std::size_t j = 0;
     for (const Contact& old : cs.active) {

@@ -42,12 +42,30 @@ struct ContactSet {
   std::vector<ColliderBox> boxes;
 };
 
+// Where two colliders touch (contact.cpp's narrow phase, planes and terrain).
+struct ContactTouch {
+  double overlap = 0.0;          // [m]
+  Vec3 normal = Vec3::UnitZ();   // from b to a
+  Vec3 point = Vec3::Zero();     // [m]
+  double t_a = 0.0, t_b = 0.0;   // axis parameters
+  double r_eff = 0.0;            // [m]
+};
+
+// A touch the narrow phase found, resolved once it is known which contacts continue.
+struct PendingTouch {
+  ColliderId a = 0, b = 0;
+  ContactTouch touch;
+  std::int32_t law = -1;
+  std::uint64_t key = 0;
+};
+
 // Scratch of contact detection (part of StepWorkspace): written by every step before it is read.
 struct ContactScratch {
   std::vector<Contact> next;        // built during detection, swapped with ContactSet::active
   std::vector<std::uint64_t> candidates;   // pairs of the broad phase
+  std::vector<PendingTouch> pending;       // the candidates that touch
   std::vector<std::uint8_t> node_is_free;  // stem node with no live bond: a collider of its own
-  std::vector<std::uint64_t> inherited;    // keys of ended terrain contacts whose memory went on
+  std::vector<std::uint64_t> inherited;    // keys of ended contacts whose memory went on
   double stored = 0.0;  // [J] running sum of the elastic energy of the contacts found this step
 };
 

@@ -19,6 +19,22 @@ double body_kinetic_rotation(const Model& m, const State& s, std::size_t b) {
   return 0.5 * s.body_angular_velocity[b].dot(s.body_angular_momentum[b]);
 }
 
+double ground_height_at(const Model& m, double x, double y) {
+  double z = std::numeric_limits<double>::quiet_NaN();
+  auto higher = [&z](double h) {
+    if (!std::isnan(h) && (std::isnan(z) || h > z)) z = h;
+  };
+  for (std::size_t b = 0; b < m.bodies.size(); ++b) {
+    const BodyParams& body = m.bodies[b];
+    if (body.shape == BodyShape::Terrain) higher(surface_height(m.terrains[static_cast<std::size_t>(body.terrain)], x, y));
+    if (body.shape == BodyShape::Plane && body.axis.z() > 1e-6) {  // a plane that has a height
+      const Vec3& p = m.body_initial_position[b];
+      higher(p.z() - (body.axis.x() * (x - p.x()) + body.axis.y() * (y - p.y())) / body.axis.z());
+    }
+  }
+  return z;
+}
+
 int body_contact_count(const Model& m, const State& s, std::size_t b) {
   const auto first = static_cast<ColliderId>(m.bond_count() + m.node_count() + m.body_first_collider[b]);
   const auto count = static_cast<ColliderId>(std::max<std::int32_t>(1, m.bodies[b].sphere_count));
@@ -309,6 +325,7 @@ void TrajectoryRecorder::record(const State& s) {
     t.kinetic_translation.push_back(body_kinetic_translation(sc_.model, s, b));
     t.kinetic_rotation.push_back(body_kinetic_rotation(sc_.model, s, b));
     t.contacts.push_back(body_contact_count(sc_.model, s, b));
+    t.ground_height.push_back(ground_height_at(sc_.model, s.body_position[b].x(), s.body_position[b].y()));
   }
 }
 

@@ -114,7 +114,7 @@ class TrajectoryRecorder final : public SavedRecorder<TrajectoryRecorder> {
   void describe_saved(Ar& ar) {
     for (RockTrajectory& t : tracks_)
       ar(t.time, t.position, t.velocity, t.angular_velocity, t.kinetic_translation,
-         t.kinetic_rotation, t.contacts);
+         t.kinetic_rotation, t.contacts, t.ground_height);
   }
   void on_start(const State& state, bool resumed) override;
   void on_step(const StepView& view) override;
@@ -130,6 +130,8 @@ class TrajectoryRecorder final : public SavedRecorder<TrajectoryRecorder> {
 // Kinetic energies [J] of translation and rotation of free body b.
 double body_kinetic_translation(const Model& model, const State& state, std::size_t body);
 double body_kinetic_rotation(const Model& model, const State& state, std::size_t body);
+// Height [m] of the highest ground (plane or terrain) under (x, y); NaN when there is none.
+double ground_height_at(const Model& model, double x, double y);
 // How many active contacts involve one of body b's colliders.
 int body_contact_count(const Model& model, const State& state, std::size_t body);
 

@@ -47,6 +47,9 @@ struct RockTrajectory {
   std::vector<double> kinetic_translation;  // [J]
   std::vector<double> kinetic_rotation;     // [J]
   std::vector<int> contacts;             // contacts on it then
+  // [m] height of the ground (the highest plane or terrain) under the centre; NaN where there is
+  // none (off the terrain, over a hole, no ground): the slope profile along the path.
+  std::vector<double> ground_height;
 };
 
 struct RunResult {
