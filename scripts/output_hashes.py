@@ -67,6 +67,8 @@ def cases(skip_calibration: bool):
     out = [("default", ["run"])]
     for f in sorted((ROOT / "examples").glob("*.toml")):
         out.append((f.stem, ["run", f.relative_to(ROOT).as_posix()]))
+    for f in sorted((ROOT / "examples" / "rockfall").glob("*.toml")):
+        out.append((f"rockfall/{f.stem}", ["run", f.relative_to(ROOT).as_posix()]))
     if not skip_calibration:
         for f in sorted((ROOT / "examples" / "calibration").glob("*.toml")):
             out.append((f"calibration/{f.stem}", ["calibrate", f.relative_to(ROOT).as_posix()]))

@@ -29,10 +29,12 @@ constexpr double kPi = std::numbers::pi;
 using test::examples_dir;
 using test::read_text;
 
+// The scenarios of examples/ and examples/rockfall/ (examples/calibration/ holds experiments).
 std::vector<fs::path> example_files() {
   std::vector<fs::path> out;
-  for (const fs::directory_entry& e : fs::directory_iterator(examples_dir()))
-    if (e.is_regular_file() && e.path().extension() == ".toml") out.push_back(e.path());
+  for (const fs::path& folder : {examples_dir(), examples_dir() / "rockfall"})
+    for (const fs::directory_entry& e : fs::directory_iterator(folder))
+      if (e.is_regular_file() && e.path().extension() == ".toml") out.push_back(e.path());
   std::sort(out.begin(), out.end());
   return out;
 }
@@ -124,6 +126,7 @@ TEST(Examples, EveryExampleUsesFreshConiferWoodProperties) {
   for (const fs::path& path : example_files()) {
     SCOPED_TRACE(path.string());
     const ScenarioSpec spec = parse_scenario_file(path.string());
+    if (spec.stems.empty()) continue;  // a rock on a terrain: no wood
     ASSERT_FALSE(spec.materials.empty());
     for (const MaterialSpec& m : spec.materials) {
       SCOPED_TRACE(m.name);
