@@ -362,7 +362,7 @@ def plot_shape(shape, summary, out_dir, written):
 
 
 def plot_trajectory(trajectory, summary, out_dir, written):
-    fig, (profile, speed) = plt.subplots(2, 1, figsize=(FIGSIZE[0], FIGSIZE[1] * 1.4), sharex=True)
+    fig, (profile, speed) = plt.subplots(2, 1, figsize=(FIGSIZE[0], 7), sharex=True)  # [in] two panels
     for ax in (profile, speed):
         ax.grid(True, alpha=0.3)
     names = []

@@ -137,6 +137,36 @@ TEST(PlotCommand, DefaultRunThenPlotDrawsFivePngFiguresOf8By5InchesAt150Dpi) {
   }
 }
 
+TEST(PlotCommand, ARockRunDrawsItsTrajectoryOverTheSlopeProfile) {
+  const TempDir dir;
+  const fs::path run_dir = dir.path() / "rock";
+  const Outcome run = run_stemdem(dir.path(), {"run", "--quiet", example_path("rockfall/clump_on_terrain.toml").string(),
+                                               "--out", run_dir.string()});
+  ASSERT_EQ(run.exit_code(), 0) << run.err;
+  // trajectory.csv: one row per history row, the ground under the rock on the terrain.
+  const std::string csv = read_text(run_dir / "trajectory.csv");
+  ASSERT_THAT(csv, HasSubstr("ground_z [m]"));
+  // history.csv of a run without stems: every row has as many cells as the header.
+  std::istringstream history(read_text(run_dir / "history.csv"));
+  std::string line;
+  std::getline(history, line);
+  const auto cells = std::count(line.begin(), line.end(), ',');
+  int rows = 0;
+  while (std::getline(history, line)) {
+    ASSERT_EQ(std::count(line.begin(), line.end(), ','), cells) << "row " << rows;
+    ++rows;
+  }
+  EXPECT_GT(rows, 500);
+  if (!matplotlib_available()) GTEST_SKIP() << "/usr/bin/python3 cannot import matplotlib";
+  const Outcome plot = run_stemdem(dir.path(), {"plot", run_dir.string()});
+  ASSERT_EQ(plot.exit_code(), 0) << plot.out << plot.err;
+  EXPECT_THAT(plot.out, HasSubstr("trajectory.png"));
+  const std::string png = read_text(run_dir / "figures" / "trajectory.png");
+  ASSERT_GT(png.size(), 20000u) << "a figure with two panels of curves";
+  EXPECT_EQ(big_endian_u32(png, 16), 8u * 150u) << "width [px]";
+  EXPECT_EQ(big_endian_u32(png, 20), 7u * 150u) << "height [px]: two panels, 8 x 7 in";
+}
+
 TEST(PlotCommand, AFolderWithoutHistoryIsBadInput) {
   const TempDir dir;
   const Outcome o = run_stemdem(dir.path(), {"plot", dir.path().string()});

@@ -116,8 +116,9 @@ HistoryRecorder::HistoryRecorder(const CompiledScenario& sc) : sc_(sc) {
   }
   // Under every free body: the stem's deflection at the impact point (the node nearest to the
   // body's start), along gravity.
-  for (const BodyParams& b : m.bodies)
-    if (b.free) add_column(fmt::format("deflection_under_{}", b.name), "m");
+  if (m.node_count() > 0)  // (a scenario of bodies alone has no stem to deflect)
+    for (const BodyParams& b : m.bodies)
+      if (b.free) add_column(fmt::format("deflection_under_{}", b.name), "m");
   add_column("energy_balance_error", "-");
   add_column("broken_bonds", "-");
   max_utilisation_column_ = table_.column_count();
