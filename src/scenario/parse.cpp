@@ -205,17 +205,23 @@ void read_keys(const Table& t, const std::array<KeyRow<Spec>, N>& rows, Spec& sp
   }
 }
 
-// The keys present in t whose rows do not apply to `spec`, the first in the file reported with
-// why(key).
+// The keys present in t whose rows do not apply to `spec`, each with why(key).
 template <typename Spec, std::size_t N, typename Why>
-void reject_misplaced(const Table& t, const std::array<KeyRow<Spec>, N>& rows, const Spec& spec,
-                      Why&& why) {
+std::vector<ForbiddenKey> misplaced_keys(const Table& t, const std::array<KeyRow<Spec>, N>& rows,
+                                         const Spec& spec, Why&& why) {
   std::vector<ForbiddenKey> misplaced;
   for (const KeyRow<Spec>& row : rows) {
     if (row.applies != nullptr && !row.applies(spec) && t.get(row.name))
       misplaced.push_back({row.name, why(row.name)});
   }
-  reject_forbidden(t, misplaced);
+  return misplaced;
+}
+
+// The same, the first in the file reported.
+template <typename Spec, std::size_t N, typename Why>
+void reject_misplaced(const Table& t, const std::array<KeyRow<Spec>, N>& rows, const Spec& spec,
+                      Why&& why) {
+  reject_forbidden(t, misplaced_keys(t, rows, spec, why));
 }
 
 // A name (of the entry itself or of one it refers to), noted in `where`.
@@ -393,8 +399,10 @@ std::string body_key_misplaced(const BodySpec& b, std::string_view key, bool mot
     return fmt::format("for a {} ('radius' is only for a sphere or a cylinder{})", shape,
                        b.shape == BodyShapeSpec::Clump ? "; a clump is given by 'spheres' or 'preset'" : "");
   }
-  if (key == "semi_axes" || key == "rotation_axis" || key == "rotation_angle")
+  if (key == "semi_axes" || key == "rotation_axis" || key == "rotation_angle" ||
+      key == "spheres" || key == "preset")
     return fmt::format("for a {} ('{}' is only for a clump)", shape, key);
+  if (key == "grid") return fmt::format("for a {} ('grid' is only for a terrain)", shape);
   if (key == "normal") return fmt::format("for a {} ('normal' is only for a plane)", shape);
   if (key == "axis" || key == "length")
     return fmt::format("for a {} ('{}' is only for a cylinder)", shape, key);
@@ -473,23 +481,24 @@ BodySpec read_body(const Table& t) {
     b.key_where.add("motion", motion->where());
     b.motion = read_named(*motion, kBodyMotionNames);
   }
-  reject_misplaced(t, kBodyKeys, b, [&](std::string_view key) {
-    return body_key_misplaced(b, key, motion.has_value());
-  });
+  // The keys read by hand that belong to one shape are misplaced like those of the rows: the
+  // first of all of them in the file is reported, in the same words.
+  const auto why = [&](std::string_view key) { return body_key_misplaced(b, key, motion.has_value()); };
+  std::vector<ForbiddenKey> misplaced = misplaced_keys(t, kBodyKeys, b, why);
+  for (const std::string_view key : {"spheres", "preset"})
+    if (b.shape != BodyShapeSpec::Clump && t.get(key)) misplaced.push_back({key, why(key)});
+  if (b.shape != BodyShapeSpec::Terrain && t.get("grid")) misplaced.push_back({"grid", why("grid")});
+  reject_forbidden(t, misplaced);
   read_keys(t, kBodyKeys, b, &b.key_where);
-  const std::string_view shape_name = name_of(kBodyShapeNames, b.shape);
-  for (const char* key : {"spheres", "preset"}) {
-    const auto f = t.get(key);
-    if (!f) continue;
-    if (b.shape != BodyShapeSpec::Clump)
-      f->fail(fmt::format("for a {} ('{}' is only for a clump)", shape_name, key));
-    b.key_where.add(key, f->where());
-    if (key[0] == 's') b.spheres = read_clump_spheres(*f);
-    else b.preset = read_named(*f, kClumpPresetNames);
+  if (const auto f = t.get("spheres")) {
+    b.key_where.add("spheres", f->where());
+    b.spheres = read_clump_spheres(*f);
+  }
+  if (const auto f = t.get("preset")) {
+    b.key_where.add("preset", f->where());
+    b.preset = read_named(*f, kClumpPresetNames);
   }
   if (const auto f = t.get("grid")) {
-    if (b.shape != BodyShapeSpec::Terrain)
-      f->fail(fmt::format("for a {} ('grid' is only for a terrain)", shape_name));
     b.key_where.add("grid", f->where());
     b.grid = read_string(*f, "the path of an ESRI ASCII grid file (.asc)");
     if (b.grid.empty()) f->fail("got an empty string, expected the path of an ESRI ASCII grid file (.asc)");
