@@ -250,9 +250,34 @@ void check_body(const BodySpec& b, std::size_t index, const NameSet& stems, Name
       fail(b.where, path, "semi_axes",
            "missing required key 'semi_axes' [m] for a preset clump, expected 3 numbers > 0 (the "
            "block's half-sizes along its x, y, z)");
+    // A clump of given spheres has no use for semi_axes: an error rather than a key ignored.
+    if (b.semi_axes && !b.preset)
+      fail(where_of(b.where, keys, "semi_axes"), path, "semi_axes",
+           fmt::format("got {}, expected no 'semi_axes' for a clump given by its 'spheres' "
+                       "('semi_axes' is only for a preset clump)",
+                       show_vec3(*b.semi_axes)));
     if (b.semi_axes && !(b.semi_axes->minCoeff() > 0.0))
       fail(where_of(b.where, keys, "semi_axes"), path, "semi_axes",
            fmt::format("got {}, expected 3 numbers > 0 [m]", show_vec3(*b.semi_axes)));
+    // The order of the semi-axes that each preset is built for (physics/clump.hpp).
+    if (b.preset && b.semi_axes) {
+      const double a = b.semi_axes->x(), m = b.semi_axes->y(), c = b.semi_axes->z();
+      if (*b.preset == ClumpPreset::Elongated && !(a >= m && m >= c))
+        fail(where_of(b.where, keys, "semi_axes"), path, "semi_axes",
+             fmt::format("got {}, expected a >= b >= c for an \"elongated\" clump (its row of "
+                         "spheres lies along x, its longest axis)",
+                         show_vec3(*b.semi_axes)));
+      if (*b.preset == ClumpPreset::Platy && !(c <= a && c <= m))
+        fail(where_of(b.where, keys, "semi_axes"), path, "semi_axes",
+             fmt::format("got {}, expected c <= a and c <= b for a \"platy\" clump (its "
+                         "thickness 2c along z is its smallest size)",
+                         show_vec3(*b.semi_axes)));
+    }
+    if (b.rotation_angle != 0.0 && !b.rotation_axis)
+      fail(where_of(b.where, keys, "rotation_angle"), path, "rotation_angle",
+           fmt::format("got {} deg without 'rotation_axis', expected a 'rotation_axis' to turn "
+                       "the clump about (or no 'rotation_angle')",
+                       format_number(b.rotation_angle)));
     if (b.motion == BodyMotionSpec::Free)
       for (Dof d : b.fixed)
         if (static_cast<int>(d) >= 3)
