@@ -170,10 +170,14 @@ void add_clump(Model& m, const BodySpec& s, BodyParams& b) {
   append_body(m, b, position, orientation, spheres);
 }
 
-// The terrain's grid, read from its file and moved by the body's position.
+// The terrain's grid, read from its file and moved by the body's position. A file that cannot
+// be read is reported at the scenario's 'grid' key (as the experiments' data files are); what is
+// wrong inside it, at the grid file's line.
 HeightGrid terrain_grid(const BodySpec& s, std::size_t index) {
-  HeightGrid grid = read_esri_grid(s.grid_path);
-  (void)index;
+  const std::string text = toml_reader::read_text_file(
+      s.grid_path, "ESRI grid", "an ESRI ASCII grid file (.asc)",
+      where_of(s.where, s.key_where, "grid"), fmt::format("bodies[{}].grid", index));
+  HeightGrid grid = parse_esri_grid(text, s.grid_path);
   grid.x0 += s.position.x();
   grid.y0 += s.position.y();
   for (double& h : grid.height) h += s.position.z();
@@ -253,6 +257,17 @@ void check_terrain_placement(const ScenarioSpec& spec, const Model& m) {
                      const std::string& path, const std::string& what, std::string_view key = "position") {
       if (centre.x() < grid.x0 || centre.x() > grid.x_max() || centre.y() < grid.y0 || centre.y() > grid.y_max())
         return;
+      // Beyond the grid's edge there is no ground either, as over a hole; the message says which.
+      if (centre.x() - radius < grid.x0 || centre.x() + radius > grid.x_max() ||
+          centre.y() - radius < grid.y0 || centre.y() + radius > grid.y_max())
+        fail(where, path, key,
+             fmt::format("{} at ({}, {}) reaches beyond the edge of terrain {} (its grid {} "
+                         "covers x in [{}, {}], y in [{}, {}] m): expected it over the grid, at "
+                         "least its radius {} m from the edge",
+                         what, format_number(centre.x()), format_number(centre.y()),
+                         quote(ground.name), ground.grid, format_number(grid.x0),
+                         format_number(grid.x_max()), format_number(grid.y0),
+                         format_number(grid.y_max()), format_number(radius)));
       if (has_missing_data_near(grid, centre.x(), centre.y(), radius))
         fail(where, path, key,
              fmt::format("{} at ({}, {}) is over a cell of terrain {} without data (NODATA_value "
