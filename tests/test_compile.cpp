@@ -13,14 +13,17 @@
 #include <string>
 #include <vector>
 
+#include "scenario/parse.hpp"
 #include "validation/cases.hpp"
 
 #include "physics_fixtures.hpp"
+#include "test_support.hpp"
 
 namespace stemdem {
 namespace {
 
 using ::testing::HasSubstr;
+using test::replaced;
 constexpr double kPi = std::numbers::pi;
 
 
@@ -270,6 +273,323 @@ TEST(CompileRules, ProbeOfAnUnknownBodyIsInputError) {
   const InputError e = compile_error(spec);
   EXPECT_EQ(e.key(), "output.probe.body");
   EXPECT_THAT(e.what(), HasSubstr("unknown body \"rok\"; did you mean \"rock\"?"));
+}
+
+// --- Rocks: clumps --------------------------------------------------------------------------
+
+// Rigid bodies alone (no stems, no [materials]), with a law between the rock and the soil so that
+// the time step is finite.
+ScenarioSpec rocks_only() {
+  ScenarioSpec spec;
+  spec.file = "rocks.toml";
+  spec.simulation.duration = 1e-3;
+  ContactLawSpec law;
+  law.material_a = "granite";
+  law.material_b = "soil";
+  law.stiffness = 1e7;
+  spec.contact_laws.push_back(law);
+  BodySpec ground;
+  ground.name = "ground";
+  ground.shape = BodyShapeSpec::Plane;
+  ground.material = "soil";
+  ground.normal = Vec3::UnitZ();
+  ground.position = Vec3(0.0, 0.0, -5.0);
+  spec.bodies.push_back(ground);
+  return spec;
+}
+
+// Three spheres that do not overlap (so the mass properties have closed forms), in the clump's
+// own frame: centres relative to `position` [m], radii [m].
+const std::vector<ClumpSphere> kThreeSpheres = {
+    {Vec3(0.1, -0.05, 0.02), 0.1}, {Vec3(0.35, 0.1, 0.0), 0.12}, {Vec3(0.1, 0.2, 0.25), 0.06}};
+
+BodySpec free_clump(const std::vector<ClumpSphere>& spheres) {
+  BodySpec b;
+  b.name = "block";
+  b.shape = BodyShapeSpec::Clump;
+  b.material = "granite";
+  b.position = Vec3(1.0, 2.0, 3.0);
+  b.spheres = spheres;
+  b.rotation_axis = Vec3(1.0, 2.0, 2.0);  // normalised by compile
+  b.rotation_angle = 40.0;                // [deg]
+  b.motion = BodyMotionSpec::Free;
+  b.density = 2500.0;
+  return b;
+}
+
+// The user's rotation: 40 deg about (1, 2, 2) / 3.
+Mat3 user_rotation() {
+  return Eigen::AngleAxisd(40.0 * kPi / 180.0, Vec3(1.0, 2.0, 2.0) / 3.0).toRotationMatrix();
+}
+
+// Mass [kg], centre of mass [m] and inertia tensor about it [kg m^2] of separate spheres in the
+// frame they are given in: sum of the spheres' 2/5 m r^2 and Steiner's m (|d|^2 E - d d^T).
+struct Rigid {
+  double mass = 0.0;
+  Vec3 centre = Vec3::Zero();
+  Mat3 inertia = Mat3::Zero();
+};
+Rigid separate_spheres(const std::vector<ClumpSphere>& spheres, double density) {
+  Rigid r;
+  for (const ClumpSphere& s : spheres) {
+    const double m = density * 4.0 / 3.0 * kPi * std::pow(s.radius, 3);
+    r.mass += m;
+    r.centre += m * s.centre;
+  }
+  r.centre /= r.mass;
+  for (const ClumpSphere& s : spheres) {
+    const double m = density * 4.0 / 3.0 * kPi * std::pow(s.radius, 3);
+    const Vec3 d = s.centre - r.centre;
+    r.inertia += (0.4 * m * s.radius * s.radius + m * d.squaredNorm()) * Mat3::Identity() -
+                 m * d * d.transpose();
+  }
+  return r;
+}
+
+// World positions [m] of the spheres of body k.
+std::vector<Vec3> sphere_centres(const Model& m, std::size_t k) {
+  const BodyParams& b = m.bodies[k];
+  std::vector<Vec3> out;
+  for (std::int32_t p = 0; p < b.sphere_count; ++p)
+    out.push_back(m.body_initial_position[k] +
+                  m.body_initial_orientation[k] *
+                      m.body_sphere_offset[static_cast<std::size_t>(b.first_sphere + p)]);
+  return out;
+}
+
+TEST(CompileClump, MassCentreInertiaAndSpheresOfAFreeClump) {
+  ScenarioSpec spec = rocks_only();
+  spec.bodies.push_back(free_clump(kThreeSpheres));
+  spec.bodies[1].angular_velocity = Vec3(0.3, -2.0, 1.0);  // [rad/s]
+  const CompiledScenario sc = compile(spec);
+  const Model& m = sc.model;
+  ASSERT_EQ(m.body_count(), 2);
+  const BodyParams& b = m.bodies[1];
+  EXPECT_EQ(b.shape, BodyShape::Clump);
+  EXPECT_TRUE(b.free && b.rotates());
+  ASSERT_EQ(b.sphere_count, 3);
+  EXPECT_EQ(m.body_first_collider[1] + 3, m.body_collider_count());  // one collider per sphere
+
+  const Rigid truth = separate_spheres(kThreeSpheres, 2500.0);
+  const Mat3 r_user = user_rotation();
+  EXPECT_LT(relative(b.mass, truth.mass), 1e-14);
+  // The body sits at its centre of mass: position + R_user c.
+  EXPECT_LT((m.body_initial_position[1] - (Vec3(1, 2, 3) + r_user * truth.centre)).norm(), 1e-14);
+  // Principal moments, ascending, and a body frame in which the world tensor is R diag(I) R^T.
+  EXPECT_LE(b.inertia.x(), b.inertia.y());
+  EXPECT_LE(b.inertia.y(), b.inertia.z());
+  const Mat3 r = m.body_initial_orientation[1].toRotationMatrix();
+  EXPECT_NEAR(r.determinant(), 1.0, 1e-14);
+  const Mat3 world = r * b.inertia.asDiagonal() * r.transpose();
+  const Mat3 expected = r_user * truth.inertia * r_user.transpose();
+  EXPECT_LT((world - expected).norm(), 1e-12 * expected.norm()) << world << "\n\n" << expected;
+  // Every sphere where the user put it: position + R_user * its given centre, with its radius.
+  const std::vector<Vec3> centres = sphere_centres(m, 1);
+  double reach = 0.0;
+  for (std::size_t k = 0; k < kThreeSpheres.size(); ++k) {
+    EXPECT_LT((centres[k] - (Vec3(1, 2, 3) + r_user * kThreeSpheres[k].centre)).norm(), 1e-14) << k;
+    EXPECT_EQ(m.body_sphere_radius[static_cast<std::size_t>(b.first_sphere) + k], kThreeSpheres[k].radius);
+    reach = std::max(reach, (kThreeSpheres[k].centre - truth.centre).norm() + kThreeSpheres[k].radius);
+  }
+  EXPECT_NEAR(b.radius, reach, 1e-14);  // the bounding sphere about the centre of mass
+  // The initial spin: L = I_world omega.
+  const State& s = sc.initial_state;
+  EXPECT_EQ(s.body_angular_velocity[1], Vec3(0.3, -2.0, 1.0));
+  const Vec3 momentum = expected * Vec3(0.3, -2.0, 1.0);
+  EXPECT_LT((s.body_angular_momentum[1] - momentum).norm(), 1e-12 * momentum.norm());
+}
+
+TEST(CompileClump, AGivenMassRescalesTheInertia) {
+  ScenarioSpec by_density = rocks_only();
+  by_density.bodies.push_back(free_clump(kThreeSpheres));
+  ScenarioSpec by_mass = by_density;
+  by_mass.bodies[1].density.reset();
+  by_mass.bodies[1].mass = 7.0;  // [kg]
+  const Model a = compile(by_density).model, b = compile(by_mass).model;
+  const double scale = 7.0 / separate_spheres(kThreeSpheres, 2500.0).mass;
+  EXPECT_EQ(b.bodies[1].mass, 7.0);
+  for (int d = 0; d < 3; ++d)
+    EXPECT_LT(relative(b.bodies[1].inertia(d), scale * a.bodies[1].inertia(d)), 1e-14) << d;
+  // Same shape: same centre and frame.
+  EXPECT_EQ(b.body_initial_position[1], a.body_initial_position[1]);
+  // (The eigenvectors of a scaled tensor may differ in the last bits.)
+  EXPECT_LT((b.body_initial_orientation[1].toRotationMatrix() -
+             a.body_initial_orientation[1].toRotationMatrix()).norm(), 1e-14);
+}
+
+TEST(CompileClump, AFixedClumpKeepsItsFrameAndItsSpheresWhereGiven) {
+  ScenarioSpec spec = rocks_only();
+  BodySpec b = free_clump(kThreeSpheres);
+  b.motion = BodyMotionSpec::Fixed;
+  b.density.reset();
+  spec.bodies.push_back(b);
+  const Model m = compile(spec).model;
+  EXPECT_FALSE(m.bodies[1].free);
+  EXPECT_EQ(m.body_initial_position[1], Vec3(1, 2, 3));
+  const std::vector<Vec3> centres = sphere_centres(m, 1);
+  for (std::size_t k = 0; k < kThreeSpheres.size(); ++k)
+    EXPECT_LT((centres[k] - (Vec3(1, 2, 3) + user_rotation() * kThreeSpheres[k].centre)).norm(), 1e-14) << k;
+}
+
+TEST(CompileClump, APresetIsItsSpheresTurnedAndPlaced) {
+  ScenarioSpec spec = rocks_only();
+  BodySpec b = free_clump({});
+  b.preset = ClumpPreset::Elongated;
+  b.semi_axes = Vec3(0.4, 0.2, 0.15);
+  spec.bodies.push_back(b);
+  const Model m = compile(spec).model;
+  const std::vector<ClumpSphere> given = clump_preset(ClumpPreset::Elongated, *b.semi_axes);
+  ASSERT_EQ(m.bodies[1].sphere_count, static_cast<std::int32_t>(given.size()));
+  const std::vector<Vec3> centres = sphere_centres(m, 1);
+  for (std::size_t k = 0; k < given.size(); ++k)
+    EXPECT_LT((centres[k] - (Vec3(1, 2, 3) + user_rotation() * given[k].centre)).norm(), 1e-13) << k;
+  // The row lies along the preset's x: its smallest principal moment is about R_user x.
+  const Vec3 long_axis = m.body_initial_orientation[1] * Vec3::UnitX();
+  EXPECT_NEAR(std::abs(long_axis.dot(user_rotation() * Vec3::UnitX())), 1.0, 1e-9);
+}
+
+// --- Rocks: terrains ------------------------------------------------------------------------
+
+// A 4 x 3 grid of 2 m cells whose lower-left corner is at (100, 200): vertex (i, j) at
+// (101 + 2 i, 201 + 2 j); rows from the north, so the first row is j = 2.
+constexpr const char* kSmallGrid =
+    "ncols 4\nnrows 3\nxllcorner 100\nyllcorner 200\ncellsize 2\nNODATA_value -9999\n"
+    "1 2 3 4\n5 6 7 8\n9 10 11 12\n";
+
+TEST(CompileTerrain, ThePositionMovesTheGridAndItsHeights) {
+  const test::TempDir dir;
+  ScenarioSpec spec = rocks_only();
+  BodySpec t;
+  t.name = "slope";
+  t.shape = BodyShapeSpec::Terrain;
+  t.material = "soil";
+  t.position = Vec3(-100.0, -200.0, 5.0);
+  t.grid = "small.asc";
+  t.grid_path = dir.write("small.asc", kSmallGrid);
+  spec.bodies.push_back(t);
+  const Model m = compile(spec).model;
+  ASSERT_EQ(m.terrains.size(), 1U);
+  EXPECT_EQ(m.bodies[1].shape, BodyShape::Terrain);
+  EXPECT_EQ(m.bodies[1].terrain, 0);
+  EXPECT_FALSE(m.bodies[1].free);
+  const HeightGrid& g = m.terrains[0];
+  EXPECT_EQ(g.columns, 4);
+  EXPECT_EQ(g.rows, 3);
+  EXPECT_EQ(g.spacing, 2.0);
+  EXPECT_EQ(g.x0, 1.0);  // 100 + 2/2 - 100
+  EXPECT_EQ(g.y0, 1.0);
+  EXPECT_EQ(g.height_of(0, 2), 1.0 + 5.0);   // the north-west value
+  EXPECT_EQ(g.height_of(3, 2), 4.0 + 5.0);
+  EXPECT_EQ(g.height_of(0, 0), 9.0 + 5.0);   // the south-west value
+  EXPECT_EQ(g.height_of(3, 0), 12.0 + 5.0);
+  EXPECT_EQ(g.height_of(1, 1), 6.0 + 5.0);
+}
+
+// The errors of terrain scenarios, read from files as a user has them: each names the file, the
+// line and the key.
+class TerrainFile : public ::testing::Test {
+ protected:
+  // The scenario `text` and the grid `grid` in the folder; the error of compiling it.
+  InputError error_of(const std::string& text, const std::string& grid) {
+    dir_.write("dem.asc", grid);
+    path_ = dir_.write("rocks.toml", text);
+    return compile_error(parse_scenario_file(path_));
+  }
+  test::TempDir dir_;
+  std::string path_;
+};
+
+// 6 x 6 vertices 1 m apart from (0, 0), flat at z = 0; NODATA at vertex (3, 3) when asked.
+std::string flat_grid(bool hole) {
+  std::string out = "ncols 6\nnrows 6\nxllcenter 0\nyllcenter 0\ncellsize 1\nNODATA_value -9999\n";
+  for (int r = 0; r < 6; ++r) {
+    for (int i = 0; i < 6; ++i) out += (hole && r == 6 - 1 - 3 && i == 3) ? "-9999 " : "0 ";
+    out += "\n";
+  }
+  return out;
+}
+
+// A terrain and a free rock (and `more`): the rock's position is the one to edit.
+std::string terrain_scenario(const std::string& rock_position, const std::string& more = "") {
+  return "[simulation]\nduration = 0.001\n\n"
+         "[[bodies]]\nname = \"ground\"\nshape = \"terrain\"\nmaterial = \"soil\"\n"
+         "position = [0, 0, 0]\ngrid = \"dem.asc\"\n\n"
+         "[[bodies]]\nname = \"rock\"\nshape = \"sphere\"\nmaterial = \"granite\"\n"
+         "position = " + rock_position + "\nradius = 0.4\nmotion = \"free\"\ndensity = 2700\n\n" +
+         more +
+         "[[contact_laws]]\nmaterials = [\"granite\", \"soil\"]\nlaw = \"linear\"\nstiffness = 1e7\n";
+}
+
+void expect_at(const InputError& e, const std::string& file, int line, const std::string& key,
+               const std::string& part) {
+  EXPECT_EQ(e.where().file, file);
+  EXPECT_EQ(e.where().line, line) << e.what();
+  EXPECT_EQ(e.key(), key) << e.what();
+  EXPECT_THAT(e.what(), HasSubstr(part));
+}
+
+TEST_F(TerrainFile, ARockOverAHoleOfTheGrid) {
+  const std::string text = terrain_scenario("[3, 3, 2]");
+  expect_at(error_of(text, flat_grid(true)), path_, test::line_of(text, "position = [3, 3, 2]"),
+            "bodies[1].position",
+            "body \"rock\" at (3, 3) is over a cell of terrain \"ground\" without data "
+            "(NODATA_value in dem.asc)");
+  // A clump whose centre of mass is over data, one of its spheres over the hole.
+  const std::string clump =
+      replaced(replaced(text, "shape = \"sphere\"", "shape = \"clump\""), "radius = 0.4",
+               "spheres = [[-1, 0, 0, 0.3], [0, 0, 0, 0.3], [1.5, 0, 0, 0.3]]");
+  const std::string moved = replaced(clump, "[3, 3, 2]", "[1.5, 3, 2]");
+  expect_at(error_of(moved, flat_grid(true)), path_, test::line_of(moved, "position = [1.5, 3, 2]"),
+            "bodies[1].position", "sphere 2 of body \"rock\" at (3, 3) is over a cell");
+  // Away from the hole it compiles.
+  dir_.write("dem.asc", flat_grid(true));
+  EXPECT_NO_THROW(compile(parse_scenario_file(dir_.write("ok.toml", terrain_scenario("[1, 1, 2]")))));
+}
+
+TEST_F(TerrainFile, ARockWithItsCentreBelowTheTerrain) {
+  const std::string text = terrain_scenario("[2.5, 2, -0.1]");
+  expect_at(error_of(text, flat_grid(false)), path_, test::line_of(text, "position = [2.5"),
+            "bodies[1].position",
+            "body \"rock\" has its centre at z = -0.1 m, below terrain \"ground\" (z = 0 m there)");
+}
+
+TEST_F(TerrainFile, ARockReachingBeyondTheEdgeOfTheGrid) {
+  const std::string text = terrain_scenario("[0.2, 2, 1]");
+  expect_at(error_of(text, flat_grid(false)), path_, test::line_of(text, "position = [0.2"),
+            "bodies[1].position",
+            "body \"rock\" at (0.2, 2) reaches beyond the edge of terrain \"ground\" (its grid "
+            "dem.asc covers x in [0, 5], y in [0, 5] m)");
+}
+
+TEST_F(TerrainFile, AStemNodeBelowTheTerrain) {
+  const std::string stem =
+      "[materials.spruce]\nyoungs_modulus = 13e9\ndensity = 900\nmodulus_of_rupture = 50e6\n"
+      "elastic_limit = 30e6\n\n"
+      "[[stems]]\nname = \"log\"\nmaterial = \"spruce\"\nstart = [1, 1, -0.2]\nend = [4, 1, -0.2]\n"
+      "diameter = 0.2\nsegments = 6\n\n";
+  const std::string text = terrain_scenario("[3, 3, 2]", stem);
+  expect_at(error_of(text, flat_grid(false)), path_, test::line_of(text, "start = [1, 1, -0.2]"),
+            "stems[0].start",
+            "node 0 of stem \"log\" has its centre at z = -0.2 m, below terrain \"ground\"");
+}
+
+TEST_F(TerrainFile, AGridFileThatDoesNotExist) {
+  const std::string text = replaced(terrain_scenario("[3, 3, 2]"), "dem.asc", "dme.asc");
+  const InputError e = error_of(text, flat_grid(false));
+  expect_at(e, path_, test::line_of(text, "grid = "), "bodies[0].grid",
+            "cannot read ESRI grid '" + (dir_.path() / "dme.asc").string() + "'");
+  EXPECT_THAT(e.what(), HasSubstr("No such file"));
+}
+
+TEST_F(TerrainFile, AMalformedGridIsReportedAtItsOwnLine) {
+  std::string grid = flat_grid(false);
+  grid = replaced(grid, "0 0 0 0 0 0 \n0 0 0 0 0 0 \n",
+                  "0 0 0 0 0 0 \n0 0 x 0 0 0 \n");  // the 8th line
+  const InputError e = error_of(terrain_scenario("[3, 3, 2]"), grid);
+  EXPECT_EQ(e.where().file, (dir_.path() / "dem.asc").string());
+  EXPECT_EQ(e.where().line, 8);
+  EXPECT_EQ(e.where().column, 5);
+  EXPECT_THAT(e.what(), HasSubstr("value 'x' (row 2 from the top, column 3) is not a number"));
 }
 
 // --- Geometry and masses --------------------------------------------------------------------

@@ -283,6 +283,29 @@ std::string law_edit(std::string_view from, std::string_view to) {
   return base() + std::string(kCylinder) + replaced(std::string(kLaw), from, to);
 }
 
+// A free clump of two spheres, a terrain and a preset clump; the bad cases of the rocks are edits
+// of them (with base() and kLaw: a stem, so that the document is complete).
+constexpr std::string_view kClump =
+    "[[bodies]]\nname = \"block\"\nshape = \"clump\"\nmaterial = \"granite\"\n"
+    "position = [0.5, 0, 0.3]\nspheres = [[0, 0, 0, 0.1], [0.15, 0, 0, 0.08]]\n"
+    "motion = \"free\"\ndensity = 2700\n\n";
+constexpr std::string_view kPresetClump =
+    "[[bodies]]\nname = \"slab\"\nshape = \"clump\"\nmaterial = \"granite\"\n"
+    "position = [0.5, 0, 0.3]\npreset = \"platy\"\nsemi_axes = [0.3, 0.2, 0.05]\n\n";
+constexpr std::string_view kTerrain =
+    "[[bodies]]\nname = \"slope\"\nshape = \"terrain\"\nmaterial = \"soil\"\n"
+    "position = [0, 0, -1]\ngrid = \"terrain.asc\"\n\n";
+
+std::string clump_edit(std::string_view from, std::string_view to) {
+  return base() + replaced(std::string(kClump), from, to) + std::string(kLaw);
+}
+std::string preset_edit(std::string_view from, std::string_view to) {
+  return base() + replaced(std::string(kPresetClump), from, to) + std::string(kLaw);
+}
+std::string terrain_edit(std::string_view from, std::string_view to) {
+  return base() + replaced(std::string(kTerrain), from, to) + std::string(kLaw);
+}
+
 // The InputError that parsing throws (a test failure and an empty error if none).
 InputError parse_error(std::string_view doc, const std::string& file = "bad.toml") {
   return test::error_of([&] { parse_scenario(doc, file); }, doc);
@@ -801,6 +824,117 @@ TEST(Parse, DocumentationImpactExampleIsValid) {
   ASSERT_TRUE(s.output.probe && s.output.probe->body);
 }
 
+// Rocks: clumps given by their spheres or by a preset, their rotation, a terrain's grid, rolling
+// resistance.
+TEST(Parse, ClumpsTerrainAndRollingResistance) {
+  const std::string doc = base() + std::string(kClump) + std::string(kPresetClump) +
+                          std::string(kTerrain) +
+                          replaced(std::string(kLaw), "stiffness = 1e7",
+                                   "stiffness = 1e7\nrolling_resistance = 0.25");
+  const ScenarioSpec s = parse_scenario(doc, "x.toml");
+  ASSERT_EQ(s.bodies.size(), 3U);
+
+  const BodySpec& block = s.bodies[0];
+  EXPECT_EQ(block.shape, BodyShapeSpec::Clump);
+  EXPECT_EQ(block.position, Vec3(0.5, 0, 0.3));
+  ASSERT_EQ(block.spheres.size(), 2U);
+  EXPECT_EQ(block.spheres[0].centre, Vec3(0, 0, 0));
+  EXPECT_EQ(block.spheres[0].radius, 0.1);
+  EXPECT_EQ(block.spheres[1].centre, Vec3(0.15, 0, 0));
+  EXPECT_EQ(block.spheres[1].radius, 0.08);
+  EXPECT_FALSE(block.preset || block.semi_axes || block.radius);
+  EXPECT_FALSE(block.rotation_axis);
+  EXPECT_EQ(block.rotation_angle, 0.0);  // the default: no rotation
+  EXPECT_EQ(block.motion, BodyMotionSpec::Free);
+  ASSERT_TRUE(block.density);
+  EXPECT_EQ(*block.density, 2700.0);
+  ASSERT_NE(block.key_where.find("spheres"), nullptr);
+  EXPECT_EQ(block.key_where.find("spheres")->line, line_of(doc, "spheres = [["));
+
+  const BodySpec& slab = s.bodies[1];
+  EXPECT_EQ(slab.shape, BodyShapeSpec::Clump);
+  EXPECT_TRUE(slab.spheres.empty());
+  ASSERT_TRUE(slab.preset);
+  EXPECT_EQ(*slab.preset, ClumpPreset::Platy);
+  ASSERT_TRUE(slab.semi_axes);
+  EXPECT_EQ(*slab.semi_axes, Vec3(0.3, 0.2, 0.05));
+  EXPECT_EQ(slab.motion, BodyMotionSpec::Fixed);
+
+  const BodySpec& slope = s.bodies[2];
+  EXPECT_EQ(slope.shape, BodyShapeSpec::Terrain);
+  EXPECT_EQ(slope.position, Vec3(0, 0, -1));
+  EXPECT_EQ(slope.grid, "terrain.asc");
+  EXPECT_EQ(slope.grid_path, "terrain.asc");  // x.toml is in the working folder
+  EXPECT_FALSE(slope.radius || slope.normal);
+  ASSERT_NE(slope.key_where.find("grid"), nullptr);
+  EXPECT_EQ(slope.key_where.find("grid")->line, line_of(doc, "grid ="));
+
+  ASSERT_EQ(s.contact_laws.size(), 1U);
+  ASSERT_TRUE(s.contact_laws[0].rolling_resistance);
+  EXPECT_EQ(*s.contact_laws[0].rolling_resistance, 0.25);
+  // Absent: none (the law's default, 0, is compile's).
+  EXPECT_FALSE(parse_scenario(with_bodies(), "x.toml").contact_laws[0].rolling_resistance);
+  // Zero is allowed (>= 0).
+  EXPECT_EQ(parse_scenario(law_edit("stiffness = 1e7", "stiffness = 1e7\nrolling_resistance = 0"),
+                           "x.toml")
+                .contact_laws[0]
+                .rolling_resistance,
+            0.0);
+}
+
+TEST(Parse, ClumpRotationAndEveryPreset) {
+  const ScenarioSpec turned = parse_scenario(
+      clump_edit("density = 2700", "density = 2700\nrotation_axis = [0, 0, 2]\nrotation_angle = -30"),
+      "x.toml");
+  const BodySpec& b = turned.bodies.at(0);
+  ASSERT_TRUE(b.rotation_axis);
+  EXPECT_EQ(*b.rotation_axis, Vec3(0, 0, 2));  // normalised by compile, not here
+  EXPECT_EQ(b.rotation_angle, -30.0);          // [deg], as written
+  for (const auto& [name, preset] : {std::pair{"elongated", ClumpPreset::Elongated},
+                                     std::pair{"platy", ClumpPreset::Platy},
+                                     std::pair{"box", ClumpPreset::Box}}) {
+    const ScenarioSpec p = parse_scenario(
+        preset_edit("\"platy\"", fmt::format("\"{}\"", name)), "x.toml");
+    ASSERT_TRUE(p.bodies.at(0).preset) << name;
+    EXPECT_EQ(*p.bodies[0].preset, preset) << name;
+  }
+  // Integers are numbers too, in the spheres as anywhere.
+  const ScenarioSpec whole =
+      parse_scenario(clump_edit("[[0, 0, 0, 0.1], [0.15, 0, 0, 0.08]]", "[[1, -2, 3, 4]]"), "x.toml");
+  ASSERT_EQ(whole.bodies.at(0).spheres.size(), 1U);
+  EXPECT_EQ(whole.bodies[0].spheres[0].centre, Vec3(1, -2, 3));
+  EXPECT_EQ(whole.bodies[0].spheres[0].radius, 4.0);
+}
+
+// The grid is found in the scenario file's folder (as written it stays in the spec), an absolute
+// path as it is.
+TEST(Parse, TerrainGridIsRelativeToTheScenarioFilesFolder) {
+  const TempDir dir;
+  const std::string path = dir.write("site/rockfall.toml", base() + std::string(kTerrain));
+  const ScenarioSpec s = parse_scenario_file(path);
+  EXPECT_EQ(s.bodies.at(0).grid, "terrain.asc");
+  EXPECT_EQ(std::filesystem::path(s.bodies[0].grid_path),
+            dir.path() / "site" / "terrain.asc");
+  const ScenarioSpec nested = parse_scenario(
+      terrain_edit("\"terrain.asc\"", "\"../dem/swiss.asc\""), "/data/runs/a.toml");
+  EXPECT_EQ(std::filesystem::path(nested.bodies.at(0).grid_path),
+            std::filesystem::path("/data/runs/../dem/swiss.asc"));
+  const ScenarioSpec absolute =
+      parse_scenario(terrain_edit("\"terrain.asc\"", "\"/dem/swiss.asc\""), "/data/runs/a.toml");
+  EXPECT_EQ(absolute.bodies.at(0).grid_path, "/dem/swiss.asc");
+}
+
+// A scenario of rigid bodies alone needs no stems and no [materials].
+TEST(Parse, BodiesAloneNeedNoStemsOrMaterials) {
+  const std::string doc = std::string(kSimulation) + std::string(kClump) + std::string(kTerrain) +
+                          "[[contact_laws]]\nmaterials = [\"granite\", \"soil\"]\nlaw = "
+                          "\"linear\"\nstiffness = 1e6\n";
+  const ScenarioSpec s = parse_scenario(doc, "x.toml");
+  EXPECT_TRUE(s.stems.empty());
+  EXPECT_TRUE(s.materials.empty());
+  EXPECT_EQ(s.bodies.size(), 2U);
+}
+
 // ---------------------------------------------------------------------------------------------
 // Invalid input: one case per rule (test::BadInput: the line is that of the marker).
 
@@ -1263,6 +1397,99 @@ std::vector<BadInput> bad_cases() {
       bad("SecondBodyIndexed", body_edit("normal = [0, 0, 1]", "normal = [0, 0, 1]\nmass = 1"),
           {"key 'bodies[1].mass'"}, "mass = 1"),
 
+      // [[bodies]]: keys of clumps and terrains, misplaced or malformed
+      bad("RadiusOnClump", clump_edit("density = 2700", "density = 2700\nradius = 0.1"),
+          {"key 'bodies[0].radius'",
+           "got 0.1, expected no 'radius' for a clump ('radius' is only for a sphere or a "
+           "cylinder; a clump is given by 'spheres' or 'preset')"},
+          "radius ="),
+      bad("SpheresOnSphere", sphere_edit("radius = 0.1", "radius = 0.1\nspheres = [[0, 0, 0, 0.1]]"),
+          {"key 'bodies[0].spheres'",
+           "got [[0, 0, 0, 0.1]], expected no 'spheres' for a sphere ('spheres' is only for a "
+           "clump)"},
+          "spheres ="),
+      bad("PresetOnCylinder", cylinder_edit("length = 0.2", "length = 0.2\npreset = \"box\""),
+          {"key 'bodies[0].preset'",
+           "got \"box\", expected no 'preset' for a cylinder ('preset' is only for a clump)"},
+          "preset ="),
+      bad("GridOnPlane", plane_edit("normal = [0, 0, 1]", "normal = [0, 0, 1]\ngrid = \"a.asc\""),
+          {"key 'bodies[0].grid'",
+           "got \"a.asc\", expected no 'grid' for a plane ('grid' is only for a terrain)"},
+          "grid ="),
+      bad("GridOnClump", clump_edit("density = 2700", "density = 2700\ngrid = \"a.asc\""),
+          {"key 'bodies[0].grid'", "expected no 'grid' for a clump ('grid' is only for a terrain)"},
+          "grid ="),
+      bad("SemiAxesOnSphere",
+          sphere_edit("radius = 0.1", "radius = 0.1\nsemi_axes = [0.1, 0.1, 0.1]"),
+          {"key 'bodies[0].semi_axes'",
+           "got [0.1, 0.1, 0.1], expected no 'semi_axes' for a sphere ('semi_axes' is only for a "
+           "clump)"},
+          "semi_axes ="),
+      bad("RotationOnTerrain",
+          terrain_edit("grid = \"terrain.asc\"", "grid = \"terrain.asc\"\nrotation_angle = 10"),
+          {"key 'bodies[0].rotation_angle'",
+           "got 10, expected no 'rotation_angle' for a terrain ('rotation_angle' is only for a "
+           "clump)"},
+          "rotation_angle ="),
+      // The first misplaced key in the file, whether it is read through the key rows or by hand.
+      bad("FirstMisplacedOfRowsAndHandReadKeys",
+          sphere_edit("radius = 0.1", "radius = 0.1\ngrid = \"a.asc\"\nsemi_axes = [1, 1, 1]"),
+          {"key 'bodies[0].grid'"}, "grid ="),
+      bad("FirstMisplacedOfHandReadAndRowKeys",
+          sphere_edit("radius = 0.1", "radius = 0.1\nsemi_axes = [1, 1, 1]\ngrid = \"a.asc\""),
+          {"key 'bodies[0].semi_axes'"}, "semi_axes ="),
+      bad("SpheresNotAnArray", clump_edit("[[0, 0, 0, 0.1], [0.15, 0, 0, 0.08]]", "0.1"),
+          {"key 'bodies[0].spheres'", "got 0.1, expected an array of spheres [x, y, z, radius] in m"},
+          "spheres ="),
+      bad("SpheresEmpty", clump_edit("[[0, 0, 0, 0.1], [0.15, 0, 0, 0.08]]", "[]"),
+          {"key 'bodies[0].spheres'", "got an empty array, expected an array of spheres"},
+          "spheres ="),
+      bad("SphereOfThreeNumbers", clump_edit("[0.15, 0, 0, 0.08]", "[0.15, 0, 0]"),
+          {"key 'bodies[0].spheres[1]'",
+           "got 3 numbers, expected an array of 4 numbers [x, y, z, radius] in m"},
+          "spheres ="),
+      bad("SphereOfFiveNumbers", clump_edit("[0, 0, 0, 0.1]", "[0, 0, 0, 0.1, 1]"),
+          {"key 'bodies[0].spheres[0]'", "got 5 numbers, expected an array of 4 numbers"},
+          "spheres ="),
+      bad("SphereNotAnArray", clump_edit("[[0, 0, 0, 0.1], [0.15, 0, 0, 0.08]]", "[0.1, 0.2]"),
+          {"key 'bodies[0].spheres[0]'",
+           "got 0.1, expected an array of 4 numbers [x, y, z, radius] in m"},
+          "spheres ="),
+      bad("SphereRadiusZero", clump_edit("[0.15, 0, 0, 0.08]", "[0.15, 0, 0, 0]"),
+          {"key 'bodies[0].spheres[1][3]'", "got 0, expected a number > 0 [m]"}, "spheres ="),
+      bad("SphereRadiusNegative", clump_edit("[0, 0, 0, 0.1]", "[0, 0, 0, -0.1]"),
+          {"key 'bodies[0].spheres[0][3]'", "got -0.1, expected a number > 0 [m]"}, "spheres ="),
+      bad("SphereCentreString", clump_edit("[0, 0, 0, 0.1]", "[0, \"up\", 0, 0.1]"),
+          {"key 'bodies[0].spheres[0][1]'", "got a string \"up\", expected a number [m]"},
+          "spheres ="),
+      bad("SphereCentreInfinite", clump_edit("[0, 0, 0, 0.1]", "[inf, 0, 0, 0.1]"),
+          {"key 'bodies[0].spheres[0][0]'", "got inf", "finite"}, "spheres ="),
+      bad("PresetSuggested", preset_edit("\"platy\"", "\"boxx\""),
+          {"key 'bodies[0].preset'",
+           "got \"boxx\", expected one of \"elongated\", \"platy\", \"box\"; did you mean "
+           "\"box\"?"},
+          "preset ="),
+      bad("PresetNotString", preset_edit("\"platy\"", "2"),
+          {"key 'bodies[0].preset'", "got 2, expected one of \"elongated\", \"platy\", \"box\""},
+          "preset ="),
+      bad("SemiAxesTwoNumbers", preset_edit("[0.3, 0.2, 0.05]", "[0.3, 0.2]"),
+          {"key 'bodies[0].semi_axes'", "got an array [0.3, 0.2], expected an array of 3 numbers [m]"},
+          "semi_axes ="),
+      bad("RotationAxisZero",
+          clump_edit("density = 2700", "density = 2700\nrotation_axis = [0, 0, 0]"),
+          {"key 'bodies[0].rotation_axis'", "got [0, 0, 0], expected a non-zero vector"},
+          "rotation_axis ="),
+      bad("GridNotString", terrain_edit("\"terrain.asc\"", "1"),
+          {"key 'bodies[0].grid'", "got 1, expected the path of an ESRI ASCII grid file (.asc)"}, "grid ="),
+      bad("GridEmpty", terrain_edit("\"terrain.asc\"", "\"\""),
+          {"key 'bodies[0].grid'", "got an empty string, expected the path of an ESRI ASCII grid"},
+          "grid ="),
+      bad("AngularVelocityOnFixedClump",
+          preset_edit("[0.3, 0.2, 0.05]", "[0.3, 0.2, 0.05]\nangular_velocity = [0, 0, 1]"),
+          {"key 'bodies[0].angular_velocity'",
+           "expected no 'angular_velocity' for a \"fixed\" body (motion = \"fixed\" is the default)"},
+          "angular_velocity ="),
+
       // [[contact_laws]]
       bad("ContactLawsAsTable", law_edit("[[contact_laws]]", "[contact_laws]"),
           {"key 'contact_laws'", "write [[contact_laws]]"}, "[contact_laws]"),
@@ -1344,6 +1571,15 @@ std::vector<BadInput> bad_cases() {
           law_edit("stiffness = 1e7", "stiffness = 1e7\ntangential_ratio = 1.1"),
           {"key 'contact_laws[0].tangential_ratio'", "got 1.1, expected a number in [0, 1]"},
           "tangential_ratio"),
+      bad("RollingResistanceNegative",
+          law_edit("stiffness = 1e7", "stiffness = 1e7\nrolling_resistance = -0.1"),
+          {"key 'contact_laws[0].rolling_resistance'", "got -0.1, expected a number >= 0"},
+          "rolling_resistance"),
+      bad("RollingResistanceString",
+          law_edit("stiffness = 1e7", "stiffness = 1e7\nrolling_resistance = \"high\""),
+          {"key 'contact_laws[0].rolling_resistance'",
+           "got a string \"high\", expected a number >= 0"},
+          "rolling_resistance"),
       bad("SecondLawIndexed",
           with_bodies() + "[[contact_laws]]\nmaterials = [\"granite\", \"spruce\"]\nlaw = "
                           "\"linear\"\nstiffness = inf\n",
@@ -1550,6 +1786,83 @@ std::vector<BadInput> rule_cases() {
            "missing required key 'velocity_x', 'velocity_y' or 'velocity_z': a \"prescribed\" "
            "body needs at least one velocity history [m/s]"},
           "[[bodies]]"),
+
+      // [[bodies]]: clumps and terrains
+      bad("ClumpWithSpheresAndPreset",
+          clump_edit("density = 2700", "density = 2700\npreset = \"box\"\nsemi_axes = [1, 1, 1]"),
+          {"key 'bodies[0].preset'",
+           "got both spheres = [...] and preset = \"box\", expected only one of them: a clump is "
+           "given by its spheres"},
+          "preset ="),
+      bad("ClumpWithPresetBeforeSpheres",
+          preset_edit("preset = \"platy\"", "preset = \"platy\"\nspheres = [[0, 0, 0, 1]]"),
+          {"key 'bodies[0].spheres'", "got both spheres = [...] and preset = \"platy\""},
+          "spheres ="),
+      bad("ClumpWithNeither",
+          clump_edit("spheres = [[0, 0, 0, 0.1], [0.15, 0, 0, 0.08]]\n", ""),
+          {"key 'bodies[0].spheres'",
+           "missing required key 'spheres' or 'preset': a clump is given by its spheres"},
+          "[[bodies]]"),
+      bad("PresetWithoutSemiAxes", preset_edit("semi_axes = [0.3, 0.2, 0.05]\n", ""),
+          {"key 'bodies[0].semi_axes'",
+           "missing required key 'semi_axes' [m] for a preset clump, expected 3 numbers > 0"},
+          "[[bodies]]"),
+      bad("SemiAxesZero", preset_edit("[0.3, 0.2, 0.05]", "[0.3, 0, 0.05]"),
+          {"key 'bodies[0].semi_axes'", "got [0.3, 0, 0.05], expected 3 numbers > 0 [m]"},
+          "semi_axes ="),
+      bad("SemiAxesNegative", preset_edit("[0.3, 0.2, 0.05]", "[0.3, 0.2, -0.05]"),
+          {"key 'bodies[0].semi_axes'", "got [0.3, 0.2, -0.05], expected 3 numbers > 0 [m]"},
+          "semi_axes ="),
+      bad("SemiAxesOnClumpOfSpheres",
+          clump_edit("density = 2700", "density = 2700\nsemi_axes = [1, 1, 1]"),
+          {"key 'bodies[0].semi_axes'",
+           "got [1, 1, 1], expected no 'semi_axes' for a clump given by its 'spheres'"},
+          "semi_axes ="),
+      bad("ElongatedNotLongestAlongX",
+          preset_edit("\"platy\"\nsemi_axes = [0.3, 0.2, 0.05]", "\"elongated\"\nsemi_axes = [0.2, 0.3, 0.1]"),
+          {"key 'bodies[0].semi_axes'",
+           "got [0.2, 0.3, 0.1], expected a >= b >= c for an \"elongated\" clump"},
+          "semi_axes ="),
+      bad("PlatyNotThinnestAlongZ", preset_edit("[0.3, 0.2, 0.05]", "[0.3, 0.2, 0.25]"),
+          {"key 'bodies[0].semi_axes'",
+           "got [0.3, 0.2, 0.25], expected c <= a and c <= b for a \"platy\" clump"},
+          "semi_axes ="),
+      bad("RotationAngleWithoutAxis",
+          clump_edit("density = 2700", "density = 2700\nrotation_angle = 30"),
+          {"key 'bodies[0].rotation_angle'",
+           "got 30 deg without 'rotation_axis', expected a 'rotation_axis'"},
+          "rotation_angle ="),
+      bad("ClumpRotationFixed",
+          clump_edit("density = 2700", "density = 2700\nfixed = [\"x\", \"ry\"]"),
+          {"key 'bodies[0].fixed'",
+           "got \"ry\", expected only translations (\"x\", \"y\", \"z\") for a clump"},
+          "fixed = [\"x\", \"ry\"]"),
+      bad("ClumpRotationsFixedByGroup",
+          clump_edit("density = 2700", "density = 2700\nfixed = [\"all\"]"),
+          {"key 'bodies[0].fixed'", "expected only translations"}, "fixed = [\"all\"]"),
+      bad("TerrainWithoutGrid", terrain_edit("grid = \"terrain.asc\"\n", ""),
+          {"key 'bodies[0].grid'",
+           "missing required key 'grid' for a terrain, expected the path of an ESRI ASCII grid"},
+          "[[bodies]]"),
+      bad("FreeTerrain",
+          terrain_edit("grid = \"terrain.asc\"", "grid = \"terrain.asc\"\nmotion = \"free\"\nmass = 1"),
+          {"key 'bodies[0].motion'",
+           "got \"free\", expected \"fixed\" for a terrain (the ground does not move)"},
+          "motion ="),
+      bad("PrescribedTerrain",
+          terrain_edit("grid = \"terrain.asc\"",
+                       "grid = \"terrain.asc\"\nmotion = \"prescribed\"\n"
+                       "velocity_z = { times = [0], values = [1] }"),
+          {"key 'bodies[0].motion'", "got \"prescribed\", expected \"fixed\" for a terrain"},
+          "motion ="),
+      bad("TwoTerrains",
+          base() + std::string(kTerrain) +
+              replaced(std::string(kTerrain), "name = \"slope\"", "name = \"valley\"") +
+              std::string(kLaw),
+          {"key 'bodies[1].shape'",
+           "got a second terrain, expected at most one per scenario (body \"slope\" is the "
+           "terrain"},
+          "shape = \"terrain\"\nmaterial = \"soil\"\nposition = [0, 0, -1]\ngrid = \"terrain.asc\"\n\n[[contact"),
 
       // [[contact_laws]]
       bad("LawMaterialsUnused", law_edit("[\"steel\", \"spruce\"]", "[\"stel\", \"sprce\"]"),
