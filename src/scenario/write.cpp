@@ -133,9 +133,10 @@ std::string scenario_to_toml(const ScenarioSpec& spec, const std::string& header
     simulation.insert("time_step", "auto");
   root.insert("simulation", std::move(simulation));
 
+  // A scenario of rigid bodies alone has none, and an empty [materials] would not read back.
   toml::table materials;
   for (const MaterialSpec& m : spec.materials) materials.insert(m.name, material(m));
-  root.insert("materials", std::move(materials));
+  if (!materials.empty()) root.insert("materials", std::move(materials));
 
   put_entries(root, "stems", spec.stems, stem);
   put_entries(root, "supports", spec.supports, [](const SupportSpec& x) {
