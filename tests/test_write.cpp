@@ -1,11 +1,14 @@
-// Tests of the scenario writer (scenario/write.hpp): every example file, read, written and read
-// again, gives the same text the second time and compiles to the same model (same step count,
-// time step, masses, strengths, bodies and contact laws).
+// Tests of the scenario writer (scenario/write.hpp): every example file, and scenarios of rocks
+// (clumps, a terrain, rolling resistance), read, written and read again, give the same text the
+// second time and compile to the same model (same step count, time step, masses, strengths,
+// bodies and contact laws).
 #include "scenario/write.hpp"
 
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <optional>
+#include <string>
 
 #include "scenario/compile.hpp"
 #include "scenario/parse.hpp"
@@ -56,6 +59,156 @@ INSTANTIATE_TEST_SUITE_P(Examples, WriteExample,
                          [](const ::testing::TestParamInfo<std::string>& p) {
                            return std::filesystem::path(p.param).stem().string();
                          });
+
+// Rocks: a free clump of spheres turned by the user, a fixed preset clump, a terrain from a grid
+// file and a law with rolling resistance; with no stems, so no [materials] either.
+constexpr const char* kRocks = R"([simulation]
+duration = 0.002
+gravity = [0, 0, -9.81]
+
+[[bodies]]
+name = "ground"
+shape = "terrain"
+material = "soil"
+position = [-100, -200, 1]
+grid = "dem.asc"
+
+[[bodies]]
+name = "block"
+shape = "clump"
+material = "granite"
+position = [1.5, 1.5, 2.5]
+spheres = [[0, 0, 0, 0.2], [0.3, 0.1, 0, 0.15], [-0.2, 0, 0.1, 0.1]]
+rotation_axis = [0, 1, 1]
+rotation_angle = 25
+motion = "free"
+mass = 40
+velocity = [1, 0, -2]
+angular_velocity = [0, 3, 0]
+
+[[bodies]]
+name = "slab"
+shape = "clump"
+material = "granite"
+position = [3, 3, 2.5]
+preset = "platy"
+semi_axes = [0.3, 0.2, 0.05]
+
+[[contact_laws]]
+materials = ["granite", "soil"]
+law = "hertz"
+effective_modulus = 1e8
+restitution = 0.4
+friction = 0.6
+rolling_resistance = 0.3
+
+[[contact_laws]]
+materials = ["granite", "granite"]
+law = "linear"
+stiffness = 1e6
+)";
+
+// 5 x 5 vertices 1 m apart from (100.5, 200.5), a gentle slope.
+constexpr const char* kDem =
+    "ncols 5\nnrows 5\nxllcorner 100\nyllcorner 200\ncellsize 1\n"
+    "0.4 0.4 0.4 0.4 0.4\n0.3 0.3 0.3 0.3 0.3\n0.2 0.2 0.2 0.2 0.2\n0.1 0.1 0.1 0.1 0.1\n"
+    "0 0 0 0 0\n";
+
+void expect_same_bodies(const BodySpec& a, const BodySpec& b) {
+  EXPECT_EQ(a.name, b.name);
+  EXPECT_EQ(a.shape, b.shape);
+  EXPECT_EQ(a.material, b.material);
+  EXPECT_EQ(a.position, b.position);
+  EXPECT_EQ(a.motion, b.motion);
+  ASSERT_EQ(a.spheres.size(), b.spheres.size()) << a.name;
+  for (std::size_t k = 0; k < a.spheres.size(); ++k) {
+    EXPECT_EQ(a.spheres[k].centre, b.spheres[k].centre) << a.name << " " << k;
+    EXPECT_EQ(a.spheres[k].radius, b.spheres[k].radius) << a.name << " " << k;
+  }
+  EXPECT_EQ(a.preset, b.preset);
+  EXPECT_EQ(a.semi_axes, b.semi_axes);
+  EXPECT_EQ(a.rotation_axis, b.rotation_axis);
+  EXPECT_EQ(a.rotation_angle, b.rotation_angle);
+  EXPECT_EQ(a.grid, b.grid);
+  EXPECT_EQ(a.grid_path, b.grid_path);
+  EXPECT_EQ(a.mass, b.mass);
+  EXPECT_EQ(a.density, b.density);
+  EXPECT_EQ(a.velocity, b.velocity);
+  EXPECT_EQ(a.angular_velocity, b.angular_velocity);
+}
+
+TEST(WriteRocks, ClumpsTerrainAndRollingResistanceReadBackTheSame) {
+  const test::TempDir dir;
+  dir.write("dem.asc", kDem);
+  const ScenarioSpec first = parse_scenario_file(dir.write("rocks.toml", kRocks));
+  const std::string text = scenario_to_toml(first, "");
+  // Written where it was read, so that the grid is found next to it.
+  const ScenarioSpec second = parse_scenario(text, dir.file("written.toml"));
+  EXPECT_EQ(scenario_to_toml(second, ""), text) << "a fixed point";
+  EXPECT_TRUE(second.materials.empty());
+  EXPECT_TRUE(second.stems.empty());
+  ASSERT_EQ(second.bodies.size(), first.bodies.size());
+  for (std::size_t k = 0; k < first.bodies.size(); ++k) expect_same_bodies(first.bodies[k], second.bodies[k]);
+  ASSERT_EQ(second.contact_laws.size(), 2U);
+  EXPECT_EQ(second.contact_laws[0].rolling_resistance, std::optional<double>(0.3));
+  EXPECT_FALSE(second.contact_laws[1].rolling_resistance);
+
+  const CompiledScenario a = compile(first), b = compile(second);
+  EXPECT_EQ(a.step_count, b.step_count);
+  EXPECT_EQ(a.model.time_step, b.model.time_step);
+  ASSERT_EQ(a.model.body_count(), b.model.body_count());
+  for (std::size_t k = 0; k < a.model.bodies.size(); ++k) {
+    const BodyParams &x = a.model.bodies[k], &y = b.model.bodies[k];
+    EXPECT_EQ(x.mass, y.mass);
+    EXPECT_EQ(x.inertia, y.inertia);
+    EXPECT_EQ(x.radius, y.radius);
+    EXPECT_EQ(x.sphere_count, y.sphere_count);
+    EXPECT_EQ(a.model.body_initial_position[k], b.model.body_initial_position[k]);
+    EXPECT_EQ(a.model.body_initial_orientation[k].coeffs(), b.model.body_initial_orientation[k].coeffs());
+  }
+  EXPECT_EQ(a.model.body_sphere_offset, b.model.body_sphere_offset);
+  EXPECT_EQ(a.model.body_sphere_radius, b.model.body_sphere_radius);
+  ASSERT_EQ(a.model.terrains.size(), 1U);
+  ASSERT_EQ(b.model.terrains.size(), 1U);
+  EXPECT_EQ(a.model.terrains[0].x0, b.model.terrains[0].x0);
+  EXPECT_EQ(a.model.terrains[0].y0, b.model.terrains[0].y0);
+  EXPECT_EQ(a.model.terrains[0].height, b.model.terrains[0].height);
+  ASSERT_EQ(a.model.contact_laws.size(), b.model.contact_laws.size());
+  for (std::size_t k = 0; k < a.model.contact_laws.size(); ++k)
+    EXPECT_EQ(a.model.contact_laws[k].rolling_resistance, b.model.contact_laws[k].rolling_resistance);
+  EXPECT_EQ(a.model.contact_laws[0].rolling_resistance, 0.3);
+  EXPECT_EQ(a.initial_state.body_angular_momentum, b.initial_state.body_angular_momentum);
+}
+
+// The same with a stem and its material, a free sphere rock and a preset rock that is free.
+TEST(WriteRocks, RocksBesideAStemReadBackTheSame) {
+  const test::TempDir dir;
+  dir.write("dem.asc", kDem);
+  std::string with_stem = std::string(kRocks);
+  with_stem.replace(with_stem.find("[[bodies]]"), 0,
+                    "[materials.spruce]\nyoungs_modulus = 13e9\ndensity = 900\n"
+                    "modulus_of_rupture = 50e6\nelastic_limit = 30e6\n\n"
+                    "[[stems]]\nname = \"tree\"\nmaterial = \"spruce\"\nstart = [2, 2, 1.5]\n"
+                    "end = [2, 2, 3]\ndiameter = 0.2\nsegments = 3\n\n"
+                    "[[supports]]\nstem = \"tree\"\nnode = 0\nfixed = [\"all\"]\n\n");
+  with_stem += "\n[[bodies]]\nname = \"boulder\"\nshape = \"clump\"\nmaterial = \"granite\"\n"
+               "position = [3, 1.5, 3]\npreset = \"box\"\nsemi_axes = [0.3, 0.25, 0.2]\n"
+               "motion = \"free\"\ndensity = 2600\n";
+  const ScenarioSpec first = parse_scenario_file(dir.write("rocks.toml", with_stem));
+  const std::string text = scenario_to_toml(first, "");
+  const ScenarioSpec second = parse_scenario(text, dir.file("written.toml"));
+  EXPECT_EQ(scenario_to_toml(second, ""), text);
+  ASSERT_EQ(second.bodies.size(), 4U);
+  for (std::size_t k = 0; k < first.bodies.size(); ++k) expect_same_bodies(first.bodies[k], second.bodies[k]);
+  const CompiledScenario a = compile(first), b = compile(second);
+  EXPECT_EQ(a.model.time_step, b.model.time_step);
+  ASSERT_EQ(a.model.body_count(), b.model.body_count());
+  for (std::size_t k = 0; k < a.model.bodies.size(); ++k) {
+    EXPECT_EQ(a.model.bodies[k].mass, b.model.bodies[k].mass);
+    EXPECT_EQ(a.model.bodies[k].inertia, b.model.bodies[k].inertia);
+    EXPECT_EQ(a.model.body_initial_position[k], b.model.body_initial_position[k]);
+  }
+}
 
 }  // namespace
 }  // namespace stemdem
