@@ -1,13 +1,21 @@
 // Contact detection and contact forces: closest points against brute force, the broad phase
 // against all pairs, no tunnelling at 30 m/s, one contact per joint, and the two regimes of the
-// drop-weight impact with its energy budget.
+// drop-weight impact with its energy budget. Rocks (models of rigid bodies built by hand): a
+// sphere on a height-grid terrain against a plane, in a valley (two patches) and over a ridge
+// (an edge contact), friction carried across triangle edges with a balanced ledger, the spheres
+// of a clump that never touch each other, a clump at rest on two contacts, and rolling
+// resistance against its cap and its stopping distance 0.7 v^2 / (mu_r g).
 #include "physics/contact.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <functional>
+#include <numbers>
 #include <random>
 #include <set>
+#include <utility>
+#include <vector>
 
 #include "physics/contact_geometry.hpp"
 #include "physics/step.hpp"
@@ -205,6 +213,358 @@ TEST_P(DropWeight, RegimeAndEnergyBudget) {
 INSTANTIATE_TEST_SUITE_P(Regimes, DropWeight,
                          ::testing::Values(Regime{0.25, false}, Regime{1.0, true}),
                          [](const auto& param_info) { return param_info.param.breaks ? "breaks" : "rebounds"; });
+
+
+// --- Rocks: terrain contacts, clumps, rolling resistance ------------------------------------
+// Models of rigid bodies alone, built by hand: contact material 0 is the rock, 1 the ground, and
+// one law between them (none between rocks unless a test adds it).
+
+constexpr double kG = 9.81;  // [m/s^2]
+constexpr double kPi = std::numbers::pi;
+
+Model rock_model(const ContactLaw& law, double dt) {
+  Model m;
+  m.contact_materials = {"rock", "ground"};
+  m.contact_laws = {law};
+  m.contact_law_of_pair = {-1, 0, 0, -1};
+  m.time_step = dt;
+  m.gravity = Vec3(0.0, 0.0, -kG);
+  return m;
+}
+
+ContactLaw linear_law(double stiffness, double restitution, double friction) {
+  ContactLaw law;
+  law.normal = NormalLaw::Linear;
+  law.stiffness = stiffness;
+  law.restitution = restitution;
+  law.friction = friction;
+  law.tangential_ratio = 0.5;
+  return law;
+}
+
+// A free sphere of the rock material [m, kg]; its index.
+int add_sphere(Model& m, const Vec3& centre, double radius, double mass) {
+  BodyParams b;
+  b.name = "rock";
+  b.shape = BodyShape::Sphere;
+  b.radius = radius;
+  b.mass = mass;
+  b.inertia = Vec3::Constant(0.4 * mass * radius * radius);
+  b.free = true;
+  b.material = 0;
+  return append_body(m, b, centre, Quat::Identity());
+}
+
+int add_plane(Model& m, const Vec3& point, const Vec3& normal) {
+  BodyParams b;
+  b.name = "plane";
+  b.shape = BodyShape::Plane;
+  b.axis = normal.normalized();
+  b.material = 1;
+  return append_body(m, b, point, Quat::Identity());
+}
+
+// A terrain of columns x rows vertices `spacing` apart from (x0, y0), heights z(x, y) [m].
+int add_terrain(Model& m, int columns, int rows, double spacing, double x0, double y0,
+                const std::function<double(double, double)>& z) {
+  HeightGrid g;
+  g.columns = columns;
+  g.rows = rows;
+  g.spacing = spacing;
+  g.x0 = x0;
+  g.y0 = y0;
+  for (int j = 0; j < rows; ++j)
+    for (int i = 0; i < columns; ++i) g.height.push_back(z(x0 + i * spacing, y0 + j * spacing));
+  BodyParams b;
+  b.name = "ground";
+  b.shape = BodyShape::Terrain;
+  b.terrain = static_cast<std::int32_t>(m.terrains.size());
+  b.material = 1;
+  m.terrains.push_back(std::move(g));
+  return append_body(m, b, Vec3::Zero(), Quat::Identity());
+}
+
+// The state at time 0 with the bodies' velocities set, ready to step.
+State started(const Model& m, const std::vector<std::pair<Vec3, Vec3>>& body_velocities = {}) {
+  State s = make_initial_state(m);
+  for (std::size_t k = 0; k < body_velocities.size(); ++k) {
+    s.body_velocity[k] = body_velocities[k].first;
+    s.body_angular_velocity[k] = body_velocities[k].second;
+  }
+  initialize_dynamics(m, s);
+  return s;
+}
+
+double normal_force(const Contact& c) { return c.force.dot(c.normal); }
+std::int32_t triangle_of(const Contact& c) { return static_cast<std::int32_t>(c.key & 0x7fffffffu); }
+
+// A sphere rolling without slip on a flat grid, at the overlap of its weight and without vertical
+// speed, across cell edges and diagonals: the same normal force m g as on a plane at every step,
+// and one contact.
+TEST(TerrainContact, RollingOnAFlatGridFeelsWhatAPlaneGives) {
+  const double r = 0.1, mass = 1.0, k = 1e5, dt = 1e-4;
+  const double overlap = mass * kG / k;
+  const Vec3 centre(-0.33, -0.21, r - overlap);
+  const Vec3 v = 1.0 * Vec3(std::cos(0.54), std::sin(0.54), 0.0);  // [m/s]
+  // Rolling at the contact point, midway in the overlap: v + w x (-(r - overlap/2) z) = 0.
+  const double arm = r - 0.5 * overlap;
+  const Vec3 w(-v.y() / arm, v.x() / arm, 0.0);
+  Model on_grid = rock_model(linear_law(k, 1.0, 0.5), dt);
+  add_sphere(on_grid, centre, r, mass);
+  add_terrain(on_grid, 41, 41, 0.05, -1.0, -1.0, [](double, double) { return 0.0; });
+  Model on_plane = rock_model(linear_law(k, 1.0, 0.5), dt);
+  add_sphere(on_plane, centre, r, mass);
+  add_plane(on_plane, Vec3::Zero(), Vec3::UnitZ());
+  State a = started(on_grid, {{v, w}}), b = started(on_plane, {{v, w}});
+  std::set<std::int32_t> triangles;
+  for (int n = 0; n < 3000; ++n) {  // 0.3 s, 0.3 m: 5 cells along x, 3 along y
+    step(on_grid, a);
+    step(on_plane, b);
+    ASSERT_EQ(a.contacts.active.size(), 1u) << "step " << n;
+    ASSERT_EQ(b.contacts.active.size(), 1u) << "step " << n;
+    const Contact& c = a.contacts.active[0];
+    triangles.insert(triangle_of(c));
+    EXPECT_NEAR(normal_force(c), mass * kG, 1e-9 * mass * kG) << "step " << n;
+    EXPECT_NEAR(normal_force(c), normal_force(b.contacts.active[0]), 1e-9 * mass * kG) << n;
+    EXPECT_NEAR(c.normal.z(), 1.0, 1e-12) << n;
+    EXPECT_LT((a.body_position[0] - b.body_position[0]).norm(), 1e-12) << n;
+  }
+  // From (-0.33, -0.21) to (-0.073, -0.056) it crosses 5 grid lines x = const, 3 lines y = const
+  // and 2 diagonals x - y = const: 11 triangles.
+  EXPECT_EQ(triangles.size(), 11u) << "the roll crosses cell edges and diagonals";
+  EXPECT_NEAR(a.body_position[0].x() - centre.x(), 0.3 * v.x(), 1e-6);  // it rolled on, unslowed
+}
+
+// A V-shaped valley of two faces at +-30 deg: a sphere settles at its bottom on two contacts, one
+// per face, each pushing m g / (2 cos 30) along its normal.
+TEST(TerrainContact, ASphereRestsInAValleyOnOneContactPerFace) {
+  const double r = 0.1, mass = 1.0, k = 1e5, dt = 1e-4;
+  const double slope = std::tan(kPi / 6.0), cos30 = std::cos(kPi / 6.0), sin30 = 0.5;
+  Model m = rock_model(linear_law(k, 0.5, 0.0), dt);
+  add_sphere(m, Vec3::Zero(), r, mass);
+  add_terrain(m, 17, 17, 0.05, -0.4, -0.4, [&](double x, double) { return slope * std::abs(x); });
+  const double force = mass * kG / (2.0 * cos30);  // [N] on each face
+  const double z_rest = (r - force / k) / cos30;   // the centre, r - overlap from each face
+  State s = make_initial_state(m);
+  s.body_position[0] = Vec3(0.002, 0.013, z_rest + 0.003);  // 1.6 mm above the nearer face
+  initialize_dynamics(m, s);
+  for (int n = 0; n < 6000; ++n) step(m, s);  // 0.6 s: the side mode decays 10x in 0.05 s
+  ASSERT_EQ(s.contacts.active.size(), 2u);
+  const Vec3 left(sin30, 0.0, cos30), right(-sin30, 0.0, cos30);  // the faces' normals
+  const Contact& c0 = s.contacts.active[0];
+  const Contact& c1 = s.contacts.active[1];
+  EXPECT_NEAR(std::max(c0.normal.dot(left), c1.normal.dot(left)), 1.0, 1e-12);
+  EXPECT_NEAR(std::max(c0.normal.dot(right), c1.normal.dot(right)), 1.0, 1e-12);
+  EXPECT_NEAR(normal_force(c0), force, 1e-6 * force);
+  EXPECT_NEAR(normal_force(c1), force, 1e-6 * force);
+  EXPECT_NEAR(s.body_position[0].x(), 0.0, 1e-7);
+  EXPECT_NEAR(s.body_position[0].z(), z_rest, 1e-9);
+  EXPECT_LT(s.body_velocity[0].norm(), 1e-5);
+  EXPECT_LT((s.body_contact_force[0] - Vec3(0.0, 0.0, mass * kG)).norm(), 1e-6 * mass * kG);
+}
+
+// On a convex ridge the faces are out of reach of the centre's projection: one edge contact, with
+// the vertical normal from the ridge line to the centre.
+TEST(TerrainContact, ASphereOverARidgeHasOneVerticalEdgeContact) {
+  const double r = 0.1, overlap = 1e-4;
+  const double slope = std::tan(kPi / 6.0);
+  Model m = rock_model(linear_law(1e5, 1.0, 0.0), 1e-4);
+  add_sphere(m, Vec3(0.0, 0.013, r - overlap), r, 1.0);  // y between vertex rows
+  add_terrain(m, 17, 17, 0.05, -0.4, -0.4, [&](double x, double) { return -slope * std::abs(x); });
+  const State s = started(m);
+  ASSERT_EQ(s.contacts.active.size(), 1u);
+  const Contact& c = s.contacts.active[0];
+  EXPECT_LT((c.normal - Vec3::UnitZ()).norm(), 1e-12);
+  EXPECT_NEAR(c.overlap, overlap, 1e-15);
+  EXPECT_NEAR(normal_force(c), 1e5 * overlap, 1e-9);
+  // Down one face, a face contact with that face's normal.
+  Model side = rock_model(linear_law(1e5, 1.0, 0.0), 1e-4);
+  add_sphere(side, Vec3(0.2, 0.013, -slope * 0.2 + (r - overlap) / std::cos(kPi / 6.0)), r, 1.0);
+  add_terrain(side, 17, 17, 0.05, -0.4, -0.4, [&](double x, double) { return -slope * std::abs(x); });
+  const State t = started(side);
+  ASSERT_EQ(t.contacts.active.size(), 1u);
+  EXPECT_LT((t.contacts.active[0].normal - Vec3(0.5, 0.0, std::cos(kPi / 6.0))).norm(), 1e-12);
+  EXPECT_NEAR(t.contacts.active[0].overlap, overlap, 1e-12);
+}
+
+// A sphere thrown without spin slides on a flat grid until it rolls (after 2 v0 / (7 mu g)):
+// meanwhile friction holds it at mu F_n at every step, across the triangles' edges too, where a
+// spring started afresh would need ~12 steps to build up again; and the energy ledger balances
+// through every crossing (the spring handed on is not also counted as dissipated).
+TEST(TerrainContact, FrictionCarriesOnAcrossTriangleEdges) {
+  const double r = 0.02, mass = 0.1, k = 1e4, mu = 0.3, dt = 1e-5, v0 = 0.5;
+  const double overlap = mass * kG / k;
+  Model m = rock_model(linear_law(k, 1.0, mu), dt);
+  add_sphere(m, Vec3(-0.011, -0.007, r - overlap), r, mass);
+  add_terrain(m, 51, 51, 0.004, -0.1, -0.1, [](double, double) { return 0.0; });
+  State s = started(m, {{v0 * Vec3(std::cos(0.3), std::sin(0.3), 0.0), Vec3::Zero()}});
+  const double sliding = 2.0 * v0 / (7.0 * mu * kG);  // [s]
+  std::set<std::int32_t> triangles;
+  double worst_error = 0.0, worst_jump = 0.0, previous_error = energy_balance_error(s);
+  int crossings = 0;
+  std::int32_t last = -1;
+  while (s.time < 0.9 * sliding) {
+    step(m, s);
+    ASSERT_EQ(s.contacts.active.size(), 1u) << s.step;
+    const Contact& c = s.contacts.active[0];
+    const double error = energy_balance_error(s);
+    worst_error = std::max(worst_error, error);
+    if (last >= 0 && triangle_of(c) != last) {
+      ++crossings;
+      worst_jump = std::max(worst_jump, std::abs(error - previous_error));
+    }
+    last = triangle_of(c);
+    previous_error = error;
+    if (s.time < 1e-3) continue;  // the spring of the new contact builds up first
+    triangles.insert(triangle_of(c));
+    const Vec3 tangential = c.force - normal_force(c) * c.normal;
+    EXPECT_NEAR(tangential.norm(), mu * normal_force(c), 1e-9 * mu * mass * kG) << "step " << s.step;
+  }
+  EXPECT_GE(crossings, 6);
+  EXPECT_GE(triangles.size(), 6u);
+  // A crossing that counted the old contact's springs (5.7e-5 J) as friction would add 4.5e-3 of
+  // the initial energy (0.0125 J) to the error each time.
+  EXPECT_LT(worst_jump, 1e-6) << crossings << " crossings";
+  EXPECT_LT(worst_error, 1e-5);
+}
+
+// A clump of two overlapping spheres beside a loose sphere, with a law between rocks: the loose
+// sphere touches the clump, the clump's own spheres never touch each other.
+TEST(ClumpContact, TheSpheresOfOneClumpNeverTouchEachOther) {
+  Model m = rock_model(linear_law(1e5, 1.0, 0.3), 1e-4);
+  m.contact_law_of_pair = {0, 0, 0, -1};  // rock-rock too
+  m.gravity = Vec3::Zero();
+  BodyParams clump;
+  clump.name = "clump";
+  clump.shape = BodyShape::Clump;
+  clump.free = true;
+  clump.mass = 2.0;
+  clump.inertia = Vec3(0.004, 0.01, 0.01);
+  clump.radius = 0.13;
+  clump.material = 0;
+  // Centres 0.1 m apart, radii 0.08 m: 6 cm of overlap.
+  append_body(m, clump, Vec3::Zero(), Quat::Identity(),
+              {{Vec3(-0.05, 0.0, 0.0), 0.08}, {Vec3(0.05, 0.0, 0.0), 0.08}});
+  add_sphere(m, Vec3(0.05, 0.0, 0.1599), 0.08, 1.0);  // 0.1 mm into the clump's second sphere
+  State s = started(m, {{Vec3::Zero(), Vec3(0.0, 0.0, 5.0)}, {Vec3::Zero(), Vec3::Zero()}});
+  const auto of_clump = [&](ColliderId id) {
+    const ColliderRef ref = collider_ref(m, id);
+    return ref.kind == ColliderKind::Body && ref.index == 0;
+  };
+  for (int n = 0; n < 10; ++n) {  // the clump turns under the sphere, its spheres stay apart
+    ASSERT_EQ(s.contacts.active.size(), 1u) << n;
+    const Contact& c = s.contacts.active[0];
+    EXPECT_NE(of_clump(c.a), of_clump(c.b)) << "clump and sphere, step " << n;
+    step(m, s);
+  }
+  // Alone, the clump touches nothing.
+  Model alone = rock_model(linear_law(1e5, 1.0, 0.3), 1e-4);
+  alone.contact_law_of_pair = {0, 0, 0, -1};
+  append_body(alone, clump, Vec3::Zero(), Quat::Identity(),
+              {{Vec3(-0.05, 0.0, 0.0), 0.08}, {Vec3(0.05, 0.0, 0.0), 0.08}});
+  State t = started(alone, {{Vec3::Zero(), Vec3(0.0, 0.0, 5.0)}});
+  for (int n = 0; n < 10; ++n) {
+    EXPECT_TRUE(t.contacts.active.empty()) << n;
+    step(alone, t);
+  }
+}
+
+// A dumbbell: two spheres of radius r and mass m at +-d along the body x; its principal moments
+// (ascending) 2 (2/5 m r^2) about its axis and 2 (2/5 m r^2 + m d^2) across it.
+int add_dumbbell(Model& m, const Vec3& centre, const Quat& orientation, double r, double d,
+                 double sphere_mass) {
+  BodyParams clump;
+  clump.name = "dumbbell";
+  clump.shape = BodyShape::Clump;
+  clump.free = true;
+  clump.mass = 2.0 * sphere_mass;
+  const double own = 0.4 * sphere_mass * r * r;
+  clump.inertia = Vec3(2.0 * own, 2.0 * (own + sphere_mass * d * d), 2.0 * (own + sphere_mass * d * d));
+  clump.radius = d + r;
+  clump.material = 0;
+  return append_body(m, clump, centre, orientation, {{Vec3(-d, 0.0, 0.0), r}, {Vec3(d, 0.0, 0.0), r}});
+}
+
+// Dropped slightly tilted on a plane (without friction, whose undamped tangential springs would
+// keep it swaying for long), the dumbbell settles level on two contacts, each carrying half its
+// weight, with no net torque.
+TEST(ClumpContact, AClumpSettlesOnTwoContactsWithoutTorque) {
+  const double r = 0.05, d = 0.1, k = 1e5, weight = 2.0 * kG;
+  Model m = rock_model(linear_law(k, 0.3, 0.0), 1e-4);
+  // 0.02 rad about y: one sphere 2 mm below the other, its bottom 1 mm above the plane.
+  add_dumbbell(m, Vec3(0.0, 0.0, r + 0.003), Quat(Eigen::AngleAxisd(0.02, Vec3::UnitY())), r, d, 1.0);
+  add_plane(m, Vec3::Zero(), Vec3::UnitZ());
+  State s = started(m);
+  for (int n = 0; n < 3000; ++n) step(m, s);  // 0.3 s: the rocking decays 10x in ~0.03 s
+  ASSERT_EQ(s.contacts.active.size(), 2u);
+  for (const Contact& c : s.contacts.active) EXPECT_NEAR(normal_force(c), 0.5 * weight, 1e-9 * weight);
+  EXPECT_LT(s.body_torque[0].norm(), 1e-9 * weight * d);
+  EXPECT_LT(s.body_angular_velocity[0].norm(), 1e-9);
+  EXPECT_LT(s.body_velocity[0].norm(), 1e-9);
+  EXPECT_NEAR((s.body_orientation[0] * Vec3::UnitX()).z(), 0.0, 1e-9) << "level";
+  EXPECT_NEAR(s.body_position[0].z(), r - 0.5 * weight / k, 1e-12);
+}
+
+// With friction, a dumbbell put level at rest on its two contacts stays there: no torque at any
+// step.
+TEST(ClumpContact, AClumpAtRestOnTwoContactsFeelsNoTorque) {
+  const double r = 0.05, d = 0.1, k = 1e5, weight = 2.0 * kG;
+  Model m = rock_model(linear_law(k, 0.3, 0.5), 1e-4);
+  add_dumbbell(m, Vec3(0.3, -0.2, r - 0.5 * weight / k), Quat(Eigen::AngleAxisd(0.7, Vec3::UnitZ())),
+               r, d, 1.0);
+  add_plane(m, Vec3::Zero(), Vec3::UnitZ());
+  State s = started(m);
+  for (int n = 0; n < 1000; ++n) {
+    step(m, s);
+    ASSERT_EQ(s.contacts.active.size(), 2u) << n;
+    EXPECT_LT(s.body_torque[0].norm(), 1e-9 * weight * d) << n;
+    EXPECT_LT((s.body_contact_force[0] - Vec3(0.0, 0.0, weight)).norm(), 1e-9 * weight) << n;
+  }
+  EXPECT_LT(s.body_angular_velocity[0].norm(), 1e-9);
+}
+
+// A sphere rolling on level ground with rolling resistance mu_r: the rolling torque never exceeds
+// mu_r R F_n and holds at that cap while it rolls, so that it stops after d = 0.7 v^2 / (mu_r g)
+// (its kinetic energy 0.7 m v^2 spent at mu_r m g per metre) and rolls no further.
+TEST(RollingResistance, ARollingSphereStopsAfterItsDistanceWithTheTorqueCapped) {
+  const double r = 0.1, mass = 1.0, k = 1e5, mu_r = 0.1, v = 1.0, dt = 1e-4;
+  ContactLaw law = linear_law(k, 0.5, 0.5);
+  law.rolling_resistance = mu_r;
+  Model m = rock_model(law, dt);
+  const double overlap = mass * kG / k;
+  add_sphere(m, Vec3(0.0, 0.0, r - overlap), r, mass);
+  add_plane(m, Vec3::Zero(), Vec3::UnitZ());
+  // Rolling at the contact point (midway in the overlap): omega = v / (r - overlap / 2) about y.
+  State s = started(m, {{Vec3(v, 0.0, 0.0), Vec3(0.0, v / (r - 0.5 * overlap), 0.0)}});
+  const double distance = 0.7 * v * v / (mu_r * kG);  // [m]
+  const double stopping = v / (mu_r * kG / 1.4);       // [s], decelerating at mu_r g / 1.4
+  const double cap = mu_r * r * mass * kG;             // [N m]
+  double worst = 0.0, at_cap = 1.0, sum = 0.0, lowest = 1e9, highest = -1e9;
+  int samples = 0;
+  while (s.time < stopping + 0.5) {
+    step(m, s);
+    ASSERT_EQ(s.contacts.active.size(), 1u);
+    const Contact& c = s.contacts.active[0];
+    const double ratio = c.memory.rolling_torque.norm() / (mu_r * r * normal_force(c));
+    worst = std::max(worst, ratio);
+    if (s.time > 0.01 && s.time < 0.9 * stopping) at_cap = std::min(at_cap, ratio);
+    if (s.time > stopping + 0.2) {
+      sum += s.body_position[0].x();
+      lowest = std::min(lowest, s.body_position[0].x());
+      highest = std::max(highest, s.body_position[0].x());
+      ++samples;
+    }
+  }
+  EXPECT_LE(worst, 1.0 + 1e-12) << "the rolling torque never exceeds mu_r R F_n";
+  EXPECT_GT(at_cap, 1.0 - 1e-9) << "and is at that cap while the sphere rolls";
+  // Where it stopped (the mean: it rocks in the elastic range of its springs, see below).
+  EXPECT_NEAR(sum / samples, distance, 5e-3 * distance);
+  // It rolls no further: its centre stays within the elastic ranges of the rolling spring
+  // (R 2 cap / k_r) and of the tangential spring (2 mu F_n / k_t).
+  const double k_r = 2.25 * k * mu_r * mu_r * r * r;
+  const double elastic = r * 2.0 * cap / k_r + 2.0 * 0.5 * mass * kG / (0.5 * k);
+  EXPECT_LT(highest - lowest, elastic);
+}
 
 }  // namespace
 }  // namespace stemdem
