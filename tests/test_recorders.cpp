@@ -46,6 +46,48 @@ TEST(HistoryRecorder, RunHistoryHasTimeProbeReactionAndEnergyColumns) {
   EXPECT_EQ(t.values.size(), t.row_count() * t.column_count());
 }
 
+// Rigid bodies alone: a rock falling onto a plane. Every row has a value for every column (there
+// is no stem under the rock, so no deflection_under_ column), and the rock's columns are there.
+TEST(HistoryRecorder, BodiesAloneHaveAValueInEveryColumn) {
+  const CompiledScenario sc = compile(parse_scenario(R"([simulation]
+duration = 0.01
+
+[[bodies]]
+name = "ground"
+shape = "plane"
+material = "soil"
+position = [0, 0, 0]
+normal = [0, 0, 1]
+
+[[bodies]]
+name = "rock"
+shape = "sphere"
+material = "granite"
+position = [0, 0, 0.2]
+radius = 0.1
+motion = "free"
+density = 2700
+angular_velocity = [0, 1, 0]
+
+[[contact_laws]]
+materials = ["granite", "soil"]
+law = "linear"
+stiffness = 1e7
+
+[output]
+history_interval = 1e-3
+)", "rock.toml"));
+  const RunResult r = run(sc);
+  const HistoryTable& t = r.history;
+  EXPECT_EQ(t.values.size(), t.row_count() * t.column_count());
+  ASSERT_EQ(t.row_count(), 11u);
+  EXPECT_EQ(t.at(10, 0), r.final_state.time);
+  EXPECT_EQ(t.at(10, t.column("energy_balance_error")), energy_balance_error(r.final_state));
+  EXPECT_EQ(t.at(10, t.column("body_rock_velocity_z")), r.final_state.body_velocity[1].z());
+  EXPECT_EQ(t.at(0, t.column("body_rock_angular_velocity_y")), 1.0);
+  EXPECT_THROW(t.column("deflection_under_rock"), std::out_of_range);
+}
+
 TEST(HistoryRecorder, TheTypedCurvesAreTheColumnsOfTheTable) {
   const RunResult r = run(compile(cantilever(2e-3)));
   EXPECT_EQ(r.curves.time, r.history.series("time"));

@@ -99,9 +99,10 @@ HistoryRecorder::HistoryRecorder(const CompiledScenario& sc) : sc_(sc) {
     add_column(fmt::format("body_{}_contacts", b.name), "-");
   }
   // Under every free body: the stem's deflection at the impact point (the node nearest to the
-  // body's start), along gravity.
-  for (const BodyParams& b : m.bodies)
-    if (b.free) add_column(fmt::format("deflection_under_{}", b.name), "m");
+  // body's start), along gravity; none without stems (record() has no node to push then).
+  if (!nodes_under_free_bodies_.empty())
+    for (const BodyParams& b : m.bodies)
+      if (b.free) add_column(fmt::format("deflection_under_{}", b.name), "m");
   add_column("energy_balance_error", "-");
   add_column("broken_bonds", "-");
   max_utilisation_column_ = table_.column_count();
