@@ -1,5 +1,5 @@
-// Tests of the run files (io/outputs.hpp, io/csv.hpp): the layout of history.csv, bonds.csv and
-// summary.json on short runs, numbers that read back exactly, and atomic writing that leaves no
+// Tests of the run files (io/outputs.hpp, io/csv.hpp): the layout of history.csv, bonds.csv,
+// trajectory.csv and summary.json on short runs, numbers that read back exactly, and atomic writing that leaves no
 // temporary file behind and reports the path when it fails.
 #include "io/outputs.hpp"
 
@@ -335,6 +335,144 @@ TEST_F(WriteFile, RunOutputsUnderARegularFileThrowNamingTheFolder) {
   } catch (const std::runtime_error& e) {
     EXPECT_THAT(e.what(), HasSubstr(out));
   }
+}
+
+// --- trajectory.csv ------------------------------------------------------------------------
+
+// Rigid bodies alone, 30 ms: a spinning sphere and a clump of two spheres dropped 1 mm onto a
+// plane, and a free cylinder (it only translates: not a rock).
+constexpr double kRockRadius = 0.1;     // [m]
+constexpr double kRockDensity = 2700;   // [kg/m^3]
+constexpr double kClumpMass = 30.0;     // [kg]
+ScenarioSpec rocks_on_a_plane(bool with_rocks) {
+  ScenarioSpec spec;
+  spec.simulation.duration = 0.03;
+  spec.output.history_interval = 2e-3;
+  BodySpec ground;
+  ground.name = "ground";
+  ground.shape = BodyShapeSpec::Plane;
+  ground.material = "soil";
+  ground.normal = Vec3::UnitZ();
+  spec.bodies.push_back(ground);
+  BodySpec weight;
+  weight.name = "weight";
+  weight.shape = BodyShapeSpec::Cylinder;
+  weight.material = "granite";
+  weight.position = Vec3(-1.0, 0.0, 0.051);
+  weight.axis = Vec3::UnitY();
+  weight.radius = 0.05;
+  weight.length = 0.2;
+  weight.motion = BodyMotionSpec::Free;
+  weight.mass = 5.0;
+  spec.bodies.push_back(weight);
+  if (with_rocks) {
+    BodySpec sphere;
+    sphere.name = "ball";
+    sphere.shape = BodyShapeSpec::Sphere;
+    sphere.material = "granite";
+    sphere.position = Vec3(0.0, 0.0, kRockRadius + 0.001);
+    sphere.radius = kRockRadius;
+    sphere.motion = BodyMotionSpec::Free;
+    sphere.density = kRockDensity;
+    sphere.velocity = Vec3(0.5, 0.2, 0.0);
+    sphere.angular_velocity = Vec3(1.0, -3.0, 2.0);
+    spec.bodies.push_back(sphere);
+    BodySpec clump;
+    clump.name = "block";
+    clump.shape = BodyShapeSpec::Clump;
+    clump.material = "granite";
+    clump.position = Vec3(1.0, 0.0, 0.081);
+    clump.spheres = {{Vec3(-0.1, 0.0, 0.0), 0.08}, {Vec3(0.1, 0.0, 0.0), 0.08}};
+    clump.motion = BodyMotionSpec::Free;
+    clump.mass = kClumpMass;
+    clump.velocity = Vec3(0.0, -0.3, 0.0);
+    spec.bodies.push_back(clump);
+  }
+  ContactLawSpec law;
+  law.material_a = "granite";
+  law.material_b = "soil";
+  law.stiffness = 1e7;
+  law.restitution = 0.2;
+  law.friction = 0.5;
+  spec.contact_laws.push_back(law);
+  return spec;
+}
+
+// Contacts on the colliders of body b.
+int contacts_on(const Model& m, const State& s, std::size_t b) {
+  const auto first = static_cast<ColliderId>(m.bond_count() + m.node_count() + m.body_first_collider[b]);
+  const auto count = static_cast<ColliderId>(std::max<std::int32_t>(1, m.bodies[b].sphere_count));
+  int n = 0;
+  for (const Contact& c : s.contacts.active)
+    n += (c.a >= first && c.a < first + count) || (c.b >= first && c.b < first + count);
+  return n;
+}
+
+TEST_F(WriteFile, TrajectoryOfEveryRockAtEveryHistoryRow) {
+  const CompiledScenario sc = compile(rocks_on_a_plane(true));
+  const RunResult r = run(sc);
+  const std::vector<std::string> written = write_run_outputs(dir_.string(), sc, r);
+  EXPECT_EQ(written, (std::vector<std::string>{"history.csv", "bonds.csv", "bond_history.csv",
+                                                "trajectory.csv", "summary.json"}));
+  const std::string text = read_text(dir_ / "trajectory.csv");
+  EXPECT_EQ(text, trajectory_csv(r.trajectories));
+  const std::vector<std::string> lines = lines_of(text);
+  ASSERT_FALSE(lines.empty());
+  // The header documented in docs/model.md (section 10) and io/outputs.hpp.
+  EXPECT_EQ(lines[0],
+            "time [s],body,x [m],y [m],z [m],vx [m/s],vy [m/s],vz [m/s],speed [m/s],wx [rad/s],"
+            "wy [rad/s],wz [rad/s],kinetic_translation [J],kinetic_rotation [J],contacts [-]");
+  // One row per rock (the sphere and the clump, in model order; not the cylinder) and history row.
+  const std::size_t rows = r.history.row_count();
+  ASSERT_EQ(r.history.values.size(), rows * r.history.column_count());
+  ASSERT_GT(rows, 10u);
+  ASSERT_EQ(lines.size(), 1 + 2 * rows);
+  const double ball_mass = kRockDensity * 4.0 / 3.0 * kPi * std::pow(kRockRadius, 3);
+  for (std::size_t k = 0; k < 2 * rows; ++k) {
+    const std::vector<std::string> cells = cells_of(lines[1 + k]);
+    ASSERT_EQ(cells.size(), 15u) << lines[1 + k];
+    const bool ball = k % 2 == 0;
+    EXPECT_EQ(cells[1], ball ? "ball" : "block");
+    EXPECT_EQ(to_double(cells[0]), r.history.at(k / 2, 0)) << "the history's time, row " << k / 2;
+    const Vec3 v(to_double(cells[5]), to_double(cells[6]), to_double(cells[7]));
+    const Vec3 w(to_double(cells[9]), to_double(cells[10]), to_double(cells[11]));
+    const double mass = ball ? ball_mass : kClumpMass;
+    EXPECT_NEAR(to_double(cells[8]), v.norm(), 1e-15 * (1.0 + v.norm()));
+    EXPECT_NEAR(to_double(cells[12]), 0.5 * mass * v.squaredNorm(), 1e-12 * (1.0 + mass * v.squaredNorm()));
+    if (ball) {  // 1/2 (2/5 m R^2) |w|^2
+      EXPECT_NEAR(to_double(cells[13]), 0.2 * mass * kRockRadius * kRockRadius * w.squaredNorm(),
+                  1e-12 * (1.0 + mass * w.squaredNorm()));
+    }
+    EXPECT_GE(to_double(cells[13]), 0.0);
+  }
+  // The first rows are the initial state: the given velocities and spin, nothing touching yet.
+  const std::vector<std::string> first_ball = cells_of(lines[1]), first_block = cells_of(lines[2]);
+  EXPECT_EQ(to_double(first_ball[0]), 0.0);
+  EXPECT_EQ(to_double(first_ball[2]), 0.0);
+  EXPECT_EQ(to_double(first_ball[5]), 0.5);
+  EXPECT_EQ(to_double(first_ball[10]), -3.0);
+  EXPECT_EQ(first_ball[14], "0");
+  EXPECT_EQ(to_double(first_block[6]), -0.3);
+  EXPECT_EQ(first_block[14], "0");
+  // The last rows are the final state: both rocks have landed, the clump on its two spheres.
+  const std::vector<std::string> last_ball = cells_of(lines[2 * rows - 1]);
+  const std::vector<std::string> last_block = cells_of(lines[2 * rows]);
+  EXPECT_EQ(to_double(last_ball[0]), r.final_state.time);
+  EXPECT_EQ(to_double(last_ball[4]), r.final_state.body_position[2].z());
+  EXPECT_EQ(std::stoi(last_ball[14]), contacts_on(sc.model, r.final_state, 2));
+  EXPECT_EQ(std::stoi(last_block[14]), contacts_on(sc.model, r.final_state, 3));
+  EXPECT_EQ(last_block[14], "2");
+}
+
+TEST_F(WriteFile, NoTrajectoryWithoutRocks) {
+  // A free cylinder moves but does not turn: it is no rock.
+  const CompiledScenario sc = compile(rocks_on_a_plane(false));
+  const RunResult r = run(sc);
+  EXPECT_TRUE(r.trajectories.empty());
+  const std::vector<std::string> written = write_run_outputs(dir_.string(), sc, r);
+  EXPECT_EQ(std::count(written.begin(), written.end(), "trajectory.csv"), 0);
+  EXPECT_FALSE(fs::exists(dir_ / "trajectory.csv"));
+  EXPECT_TRUE(fs::exists(dir_ / "history.csv"));
 }
 
 }  // namespace
