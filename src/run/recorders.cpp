@@ -115,8 +115,8 @@ HistoryRecorder::HistoryRecorder(const CompiledScenario& sc) : sc_(sc) {
     add_column(fmt::format("body_{}_contacts", b.name), "-");
   }
   // Under every free body: the stem's deflection at the impact point (the node nearest to the
-  // body's start), along gravity.
-  if (m.node_count() > 0)  // (a scenario of bodies alone has no stem to deflect)
+  // body's start), along gravity; none without stems (record() has no node to push then).
+  if (!nodes_under_free_bodies_.empty())
     for (const BodyParams& b : m.bodies)
       if (b.free) add_column(fmt::format("deflection_under_{}", b.name), "m");
   add_column("energy_balance_error", "-");
