@@ -28,7 +28,7 @@ stemdem_module(io SOURCES io/csv.cpp io/outputs.cpp io/checkpoint.cpp io/manifes
   io/vtk_recorder.cpp io/run_folder.cpp
   DEPS stemdem_run nlohmann_json::nlohmann_json)
 stemdem_module(validation SOURCES validation/cases.cpp validation/static_solve.cpp
-  validation/contact_cases.cpp
+  validation/contact_cases.cpp validation/rock_cases.cpp
   DEPS stemdem_run)
 find_package(NLopt REQUIRED)
 find_package(OpenMP REQUIRED)

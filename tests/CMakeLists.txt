@@ -26,6 +26,7 @@ stemdem_test(test_step)
 stemdem_test(test_step_profile)
 stemdem_test(test_timestep)
 stemdem_test(test_validation)
+stemdem_test(test_rock_cases)
 # Command line, examples, compile, outputs and runner
 stemdem_test(test_compile)
 stemdem_test(test_runner)

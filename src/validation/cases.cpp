@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <limits>
@@ -13,6 +14,7 @@
 #include "run/runner.hpp"
 #include "scenario/compile.hpp"
 #include "validation/contact_cases.hpp"
+#include "validation/rock_cases.hpp"
 #include "validation/static_solve.hpp"
 
 namespace stemdem {
@@ -544,6 +546,7 @@ std::vector<std::string> validation_case_groups() {
   std::vector<std::string> groups = {"cantilever", "simply_supported", "frequencies", "axial_wave",
                                      "three_point", "cyclic_bond", "objectivity", "energy"};
   for (const std::string& g : contact_validation_groups()) groups.push_back(g);
+  for (const std::string& g : rock_validation_groups()) groups.push_back(g);
   return groups;
 }
 
@@ -675,6 +678,8 @@ std::vector<ValidationCase> run_validation_group(const std::string& group) {
     c.passed = drift <= 0.005;
     out.push_back(c);
   } else {
+    const std::vector<std::string> rocks = rock_validation_groups();
+    if (std::find(rocks.begin(), rocks.end(), group) != rocks.end()) return rock_validation_group(group);
     return contact_validation_group(group);
   }
   return out;
