@@ -26,6 +26,7 @@
 #include "core/version.hpp"
 #include "io/checkpoint.hpp"
 #include "io/run_folder.hpp"
+#include "physics/contact.hpp"
 #include "run/runner.hpp"
 #include "scenario/compile.hpp"
 #include "scenario/default_scenario.hpp"
@@ -134,7 +135,10 @@ int command_run(const RunCommand& cmd) {
                "{:.4g} s); {} steps planned\n",
                kVersion, sc.spec.name.empty() ? sc.spec.file : sc.spec.name, m.stems.size(),
                m.node_count(), m.bond_count(), m.time_step,
-               sc.automatic_time_step ? "automatic" : "user", sc.stability.critical_time_step,
+               !sc.automatic_time_step ? "user"
+               : sc.step_set_by_contacts ? fmt::format("automatic, {:.0f} steps per contact", kStepsPerContact)
+                                         : std::string("automatic"),
+               sc.stability.critical_time_step,
                sc.step_count);
     if (checkpoint)
       fmt::print("  resuming from {} at step {}, t = {:.6g} s\n", folder.checkpoint_path(),

@@ -7,6 +7,7 @@
 
 #include "core/version.hpp"
 #include "io/csv.hpp"
+#include "physics/contact.hpp"
 #include "physics/energy_terms.hpp"
 #include "run/runner.hpp"
 
@@ -248,6 +249,10 @@ nlohmann::json summary_json(const CompiledScenario& sc, const RunResult& r) {
       {"units", {{"time", "s"}, {"load", "N"}, {"deflection", "m"}, {"stiffness", "N/m"},
                  {"energy", "J"}, {"moment", "N*m"}}},
   };
+  if (sc.step_set_by_contacts) {  // the automatic step resolves contacts (physics/contact.hpp)
+    out["time_step"]["set_by"] = "contact resolution";
+    out["time_step"]["steps_per_contact"] = kStepsPerContact;
+  }
   return out;
 }
 

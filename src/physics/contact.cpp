@@ -301,6 +301,26 @@ double contact_omega_squared(const Model& m) {
   return worst;
 }
 
+double contact_resolution_time_step(const Model& m) {
+  double step = kInf;
+  const std::size_t materials = m.contact_materials.size();
+  for (std::size_t k = 0; k < m.bodies.size(); ++k) {
+    const BodyParams& b = m.bodies[k];
+    if (!b.free) continue;
+    double radius = b.shape == BodyShape::Clump ? kInf : b.radius;
+    for (std::int32_t p = 0; p < b.sphere_count; ++p)
+      radius = std::min(radius, m.body_sphere_radius[static_cast<std::size_t>(b.first_sphere + p)]);
+    for (std::size_t other = 0; other < materials; ++other) {
+      const std::int32_t law = m.law_between(b.material, static_cast<std::int32_t>(other));
+      if (law < 0) continue;
+      // As contact_omega_squared: Hertz at an overlap of a tenth of the radius.
+      const double k_n = normal_stiffness(m.contact_laws[static_cast<std::size_t>(law)], 0.1 * radius, 0.5 * radius);
+      if (k_n > 0.0) step = std::min(step, std::numbers::pi * std::sqrt(b.mass / k_n) / kStepsPerContact);
+    }
+  }
+  return step;
+}
+
 void broad_phase(const Model& m, State& s) {
   ContactSet& cs = s.contacts;
   ContactScratch& scratch = s.workspace.contacts;

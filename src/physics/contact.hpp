@@ -49,4 +49,13 @@ ColliderRef collider_ref(const Model& model, ColliderId id);
 // bound (stiffness over the lightest mass it can act on).
 double contact_omega_squared(const Model& model);
 
+// Steps that resolve the impacts of free bodies (rocks, drop weights): a contact of a free body of
+// mass m under a law of stiffness k lasts about T = pi sqrt(m / k), half a period of its spring,
+// and the automatic time step is at most T / kStepsPerContact. Without a stem to set a finer step,
+// the stability bound alone gives a rock about 14 steps per contact, which leaves the dashpot's
+// first-order errors at several per cent of an impact's energy and restitution (docs/model.md,
+// section 10). (Stems' own contacts are resolved by the step their bonds need.)
+inline constexpr double kStepsPerContact = 200.0;
+double contact_resolution_time_step(const Model& model);  // [s]; infinity without free bodies
+
 }  // namespace stemdem

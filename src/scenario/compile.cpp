@@ -7,6 +7,7 @@
 #include <numbers>
 #include <stdexcept>
 
+#include "physics/contact.hpp"
 #include "physics/step.hpp"
 #include "scenario/esri_grid.hpp"
 #include "scenario/keys.hpp"
@@ -417,6 +418,11 @@ CompiledScenario compile(const ScenarioSpec& spec) {
     m.time_step = *sim.time_step;
   } else {
     m.time_step = sim.time_step_safety * dt_limit;
+    out.contact_resolution_step = contact_resolution_time_step(m);
+    if (out.contact_resolution_step < m.time_step) {
+      m.time_step = out.contact_resolution_step;
+      out.step_set_by_contacts = true;
+    }
   }
   out.duration = sim.duration;
   out.step_count = static_cast<std::int64_t>(std::ceil(sim.duration / m.time_step - 1e-9));

@@ -36,6 +36,10 @@ struct CompiledScenario {
   std::optional<double> stop_after_failure;  // [s]
   StabilityLimit stability;
   bool automatic_time_step = true;
+  // [s] the automatic step's bound from resolving contacts (contact_resolution_time_step), and
+  // whether it, not the stability limit, set the automatic step.
+  double contact_resolution_step = 0.0;
+  bool step_set_by_contacts = false;
   std::optional<Probe> probe;
 };
 

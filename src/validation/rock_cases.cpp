@@ -574,11 +574,11 @@ std::vector<ValidationCase> rock_validation_group(const std::string& group) {
                               2.5 * mu * (1.0 + e) * rough.normal_in / kRockRadius, 0.02, "rad/s",
                               "5/2 mu (1 + e) v_n,in / R"));
     };
-    // A resolved contact (a twentieth of the automatic step: about 280 steps), where the laws
-    // themselves are compared; then the automatic step of this bodies-only scenario (about 14
-    // steps per contact), what a rockfall run gets. There the restitution and the friction
-    // impulse fail: the dashpot force jumps at the first and the last step of the contact, which
-    // the step integrates to first order (a finding: docs/validation.md).
+    // A finely resolved contact (a twentieth of the stability-based step: about 280 steps), where
+    // the laws themselves are compared; then the automatic step, what a rockfall run gets: at most
+    // 1/200 of the contact's duration (kStepsPerContact, physics/contact.hpp). The dashpot
+    // force jumps at the first and the last step of a contact, an error of first order in the step
+    // that the stability bound alone (about 14 steps per contact) left at 7%.
     cases(0.05 * automatic, fmt::format("step {:g} x limit", 0.05 * automatic));
     cases(automatic, "automatic step");
   } else if (group == "clump_inertia") {
@@ -694,9 +694,10 @@ std::vector<ValidationCase> rock_validation_group(const std::string& group) {
                             level_grid.distance - level_plane.distance, 1e-9, "m",
                             fmt::format("the rolling spring kept across triangles; plane {:.6f} m", level_plane.distance)));
   } else if (group == "terrain_energy") {
-    // 1% of the initial energy plus the work of gravity, at the automatic step and at a tenth of
-    // it. At the automatic step it fails: the ledger counts the dashpot's dissipation to first
-    // order in the step (a finding: docs/validation.md).
+    // 1% of the initial energy plus the work of gravity, at the automatic step (kStepsPerContact
+    // steps per contact) and at a tenth of the stability-based step. The ledger counts the
+    // dashpot's dissipation to first order in the step: the stability bound alone (about 14
+    // steps per contact) left 3.8% (sphere) and 4.9% (clump) here.
     for (double safety : {automatic, 0.1 * automatic})
       for (bool clump : {false, true}) {
         const TerrainRun r = rock_down_bumpy_slope(clump, safety);
