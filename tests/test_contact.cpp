@@ -84,7 +84,8 @@ TEST(ContactDetection, BroadPhaseFindsWhatAllPairsFind) {
   std::set<std::pair<int, int>> found;
   for (const Contact& c : s.contacts.active) found.insert({int(c.a), int(c.b)});
   // All pairs: body spheres against each other and against every segment capsule (the two
-  // stems are apart, intact, so segment pairs never touch).
+  // stems are apart, intact, so segment pairs never touch). A sphere touches each stem once, at
+  // its deepest segment (the first of equally deep ones).
   std::set<std::pair<int, int>> expected;
   const int first_body = m.bond_count() + m.node_count();
   for (int i = 0; i < m.body_count(); ++i) {
@@ -93,13 +94,22 @@ TEST(ContactDetection, BroadPhaseFindsWhatAllPairsFind) {
     for (int j = i + 1; j < m.body_count(); ++j)
       if ((ci - s.body_position[j]).norm() < ri + m.bodies[j].radius)
         expected.insert({first_body + i, first_body + j});
-    for (int bnd = 0; bnd < m.bond_count(); ++bnd) {
-      const BondParams& bp = m.bonds[bnd];
-      const double t = closest_on_segment(ci, s.position[bp.node_i], s.position[bp.node_j]);
-      // The far end of a segment belongs to the next one at a live joint.
-      const bool joint = t >= 1.0 && bnd + 1 < m.bond_count() && m.bonds[bnd + 1].node_i == bp.node_j;
-      const Vec3 p = s.position[bp.node_i] + t * (s.position[bp.node_j] - s.position[bp.node_i]);
-      if (!joint && (ci - p).norm() < ri + bp.radius) expected.insert({first_body + i, bnd});
+    for (const StemInfo& stem : m.stems) {
+      int deepest = -1;
+      double deepest_overlap = 0.0;
+      for (int bnd = stem.first_bond; bnd < stem.first_bond + stem.bond_count; ++bnd) {
+        const BondParams& bp = m.bonds[bnd];
+        const double t = closest_on_segment(ci, s.position[bp.node_i], s.position[bp.node_j]);
+        // The far end of a segment belongs to the next one at a live joint.
+        const bool joint = t >= 1.0 && bnd + 1 < stem.first_bond + stem.bond_count;
+        const Vec3 p = s.position[bp.node_i] + t * (s.position[bp.node_j] - s.position[bp.node_i]);
+        const double overlap = ri + bp.radius - (ci - p).norm();
+        if (!joint && overlap > 0.0 && (deepest < 0 || overlap > deepest_overlap)) {
+          deepest = bnd;
+          deepest_overlap = overlap;
+        }
+      }
+      if (deepest >= 0) expected.insert({first_body + i, deepest});
     }
   }
   std::set<std::pair<int, int>> found_sorted;

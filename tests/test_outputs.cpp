@@ -421,7 +421,8 @@ TEST_F(WriteFile, TrajectoryOfEveryRockAtEveryHistoryRow) {
   // The header documented in docs/model.md (section 10) and io/outputs.hpp.
   EXPECT_EQ(lines[0],
             "time [s],body,x [m],y [m],z [m],vx [m/s],vy [m/s],vz [m/s],speed [m/s],wx [rad/s],"
-            "wy [rad/s],wz [rad/s],kinetic_translation [J],kinetic_rotation [J],contacts [-]");
+            "wy [rad/s],wz [rad/s],kinetic_translation [J],kinetic_rotation [J],contacts [-],"
+            "ground_z [m]");
   // One row per rock (the sphere and the clump, in model order; not the cylinder) and history row.
   const std::size_t rows = r.history.row_count();
   ASSERT_EQ(r.history.values.size(), rows * r.history.column_count());
@@ -430,7 +431,7 @@ TEST_F(WriteFile, TrajectoryOfEveryRockAtEveryHistoryRow) {
   const double ball_mass = kRockDensity * 4.0 / 3.0 * kPi * std::pow(kRockRadius, 3);
   for (std::size_t k = 0; k < 2 * rows; ++k) {
     const std::vector<std::string> cells = cells_of(lines[1 + k]);
-    ASSERT_EQ(cells.size(), 15u) << lines[1 + k];
+    ASSERT_EQ(cells.size(), 16u) << lines[1 + k];
     const bool ball = k % 2 == 0;
     EXPECT_EQ(cells[1], ball ? "ball" : "block");
     EXPECT_EQ(to_double(cells[0]), r.history.at(k / 2, 0)) << "the history's time, row " << k / 2;
@@ -444,6 +445,8 @@ TEST_F(WriteFile, TrajectoryOfEveryRockAtEveryHistoryRow) {
                   1e-12 * (1.0 + mass * w.squaredNorm()));
     }
     EXPECT_GE(to_double(cells[13]), 0.0);
+    // The ground under the rock: the plane z = 0 of this scenario (docs/model.md, section 10).
+    EXPECT_EQ(to_double(cells[15]), 0.0) << lines[1 + k];
   }
   // The first rows are the initial state: the given velocities and spin, nothing touching yet.
   const std::vector<std::string> first_ball = cells_of(lines[1]), first_block = cells_of(lines[2]);
