@@ -48,11 +48,12 @@ stemdem_test(test_clump)
 stemdem_test(test_experiment)
 target_link_libraries(test_experiment PRIVATE stemdem_calibration)
 # The ParaView files read by VTK's own readers (python3-vtk9: the readers ParaView uses)
-foreach(example drop_weight_impact press_three_point)
-  add_test(NAME ParaView.VtkReadsTheSeriesOf_${example}
+foreach(example drop_weight_impact press_three_point rockfall/clump_on_terrain)
+  string(REPLACE "/" "_" test_name ${example})
+  add_test(NAME ParaView.VtkReadsTheSeriesOf_${test_name}
     COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_paraview.py $<TARGET_FILE:stemdem>
             ${CMAKE_SOURCE_DIR}/examples/${example}.toml)
-  set_tests_properties(ParaView.VtkReadsTheSeriesOf_${example} PROPERTIES TIMEOUT 300)
+  set_tests_properties(ParaView.VtkReadsTheSeriesOf_${test_name} PROPERTIES TIMEOUT 300)
 endforeach()
 # Calibration: the scenario writer, the loading path, the misfit, the round trip, the command
 stemdem_test(test_write)

@@ -7,7 +7,8 @@ Runs the scenario into a temporary folder, then, for each collection paraview/*.
 every listed file is read by vtkXMLPolyDataReader without a VTK error or warning, its
 TimeValue is the collection's timestep, its point and cell arrays have one tuple per point or
 cell, and the expected arrays are there (stems: the node and segment arrays; bodies: radius and
-contact_force; contacts: force). Exits 1 with a message on the first problem.
+contact_force; contacts: force). A terrain's paraview/terrain.vtp is read too: triangles, a
+height per point, TimeValue 0. Exits 1 with a message on the first problem.
 """
 import os
 import subprocess
@@ -24,6 +25,7 @@ EXPECTED = {
     "bodies": ({"radius", "velocity", "body"}, {"body", "shape", "free", "contact_force"}),
     "contacts": ({"force", "normal", "normal_force", "tangential_force", "overlap", "collider_a",
                   "collider_b"}, set()),
+    "terrain": ({"height"}, set()),
 }
 
 
@@ -72,6 +74,8 @@ def check_file(path, kind, timestep):
         fail(f"{path}: no nodes or segments")
     if kind == "bodies" and cells == 0:
         fail(f"{path}: no bodies")
+    if kind == "terrain" and (points == 0 or poly.GetNumberOfPolys() == 0):
+        fail(f"{path}: no triangles")
     return points
 
 
@@ -104,6 +108,10 @@ def main():
             if kind == "contacts" and largest == 0:
                 fail(f"{pvd}: no frame has a contact")
             print(f"{pvd}: {len(datasets)} frames read by VTK {vtk.vtkVersion.GetVTKVersion()}, t = {times[0]:g} .. {times[-1]:g} s")
+        terrain = os.path.join(folder, "terrain.vtp")
+        if os.path.exists(terrain):
+            triangles = check_file(terrain, "terrain", 0.0)
+            print(f"terrain.vtp: {triangles} points read by VTK")
 
 
 if __name__ == "__main__":

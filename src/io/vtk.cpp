@@ -495,7 +495,7 @@ VtkSeries::VtkSeries(const std::string& output_dir, double interval, VtkFormat f
   if (ec)
     throw std::runtime_error(
         fmt::format("cannot create output folder '{}': {}", folder_, ec.message()));
-  series_.push_back({Objects::Stems, {}, 0});
+  if (model.node_count() > 0) series_.push_back({Objects::Stems, {}, 0});
   if (model.body_count() > 0) series_.push_back({Objects::Bodies, {}, 0});
   if (!model.contact_laws.empty()) series_.push_back({Objects::Contacts, {}, 0});
   next_time_ = (std::floor(initial.time / interval_ + 1e-12) + 1.0) * interval_;
