@@ -9,6 +9,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <cmath>
@@ -162,15 +163,29 @@ int command_run(const RunCommand& cmd) {
   if (!quiet) {
     const EnergyLedger& e = r.energy();
     const double segment_wall = r.wall_seconds - wall_before;
-    fmt::print("  ran {} steps to t = {:.4g} s in {:.2f} s ({:.3g} node-steps/s){}\n", r.steps,
-               r.end_time, r.wall_seconds,
-               segment_wall > 0 ? static_cast<double>(r.steps - r.start_step) * m.node_count() / segment_wall : 0.0,
+    // The speed of a run of rigid bodies alone is in steps per second (it has no node).
+    const double steps_per_second =
+        segment_wall > 0 ? static_cast<double>(r.steps - r.start_step) / segment_wall : 0.0;
+    fmt::print("  ran {} steps to t = {:.4g} s in {:.2f} s ({:.3g} {}){}\n", r.steps, r.end_time,
+               r.wall_seconds, steps_per_second * std::max(1, m.node_count()),
+               m.node_count() > 0 ? "node-steps/s" : "steps/s",
                r.interrupted ? ", interrupted" : r.stopped_after_failure ? ", stopped after failure" : "");
-    for (const BodyImpact& b : r.bodies)
+    for (const BodyImpact& b : r.bodies) {
+      const auto rock = std::find_if(r.trajectories.begin(), r.trajectories.end(),
+                                     [&](const RockTrajectory& t) { return t.body == b.body; });
+      if (rock != r.trajectories.end()) {  // a rock: where it went
+        const Vec3& x = rock->position.back();
+        fmt::print("  rock '{}': peak contact force {:.4g} N, final position ({:.4g}, {:.4g}, {:.4g}) m, "
+                   "final speed {:.3g} m/s, kinetic energy {:.4g} J at the start, {:.4g} J at the end\n",
+                   b.name, b.peak_contact_force, x.x(), x.y(), x.z(), b.final_velocity.norm(),
+                   b.kinetic_energy_initial, b.kinetic_energy_final);
+        continue;
+      }
       fmt::print("  body '{}': peak contact force {:.4g} N, contact {:.4g} ms, stem deflection under "
                  "it {:.4g} mm, rebound {:.3g} m/s, energy given {:.4g} J\n",
                  b.name, b.peak_contact_force, 1e3 * b.contact_duration,
                  1e3 * b.max_stem_deflection_under, b.final_velocity.z(), b.energy_transferred);
+    }
     if (sc.probe) {
       fmt::print("  peak load {:.4g} N at deflection {:.4g} mm", r.peak_load, 1e3 * r.deflection_at_peak);
       if (r.elastic_stiffness > 0.0)  // a quasi-static curve's initial slope
