@@ -576,5 +576,41 @@ TEST(RollingResistance, ARollingSphereStopsAfterItsDistanceWithTheTorqueCapped) 
   EXPECT_LT(highest - lowest, elastic);
 }
 
+// The viscous part of the rolling resistance (rolling_damping = eta_r, Ai et al. 2011) acts only
+// below the cap: the sphere still stops after 0.7 v^2 / (mu_r g), then settles instead of rocking
+// in its springs; the energy balance stays closed.
+TEST(RollingResistance, RollingDampingSettlesARockAtRestWithoutChangingItsStop) {
+  const double r = 0.1, mass = 1.0, k = 1e5, mu_r = 0.1, v = 1.0, dt = 1e-4;
+  const double distance = 0.7 * v * v / (mu_r * kG);  // [m]
+  const double stopping = v / (mu_r * kG / 1.4);       // [s]
+  struct Outcome {
+    double position = 0.0, largest_spin_late = 0.0, balance = 0.0;
+  };
+  auto roll = [&](double eta_r) {
+    ContactLaw law = linear_law(k, 0.5, 0.5);
+    law.rolling_resistance = mu_r;
+    law.rolling_damping = eta_r;
+    Model m = rock_model(law, dt);
+    const double overlap = mass * kG / k;
+    add_sphere(m, Vec3(0.0, 0.0, r - overlap), r, mass);
+    add_plane(m, Vec3::Zero(), Vec3::UnitZ());
+    State s = started(m, {{Vec3(v, 0.0, 0.0), Vec3(0.0, v / (r - 0.5 * overlap), 0.0)}});
+    Outcome out;
+    while (s.time < stopping + 1.5) {
+      step(m, s);
+      out.balance = std::max(out.balance, energy_balance_error(s));
+      if (s.time > stopping + 1.0)
+        out.largest_spin_late = std::max(out.largest_spin_late, s.body_angular_velocity[0].norm());
+    }
+    out.position = s.body_position[0].x();
+    return out;
+  };
+  const Outcome rocking = roll(0.0), settled = roll(0.3);
+  EXPECT_NEAR(settled.position, distance, 5e-3 * distance);
+  EXPECT_GT(rocking.largest_spin_late, 1e-3) << "undamped, it still rocks (the reference)";
+  EXPECT_LT(settled.largest_spin_late, 1e-3 * rocking.largest_spin_late);
+  EXPECT_LT(settled.balance, 1e-3);
+}
+
 }  // namespace
 }  // namespace stemdem

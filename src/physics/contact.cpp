@@ -82,7 +82,15 @@ struct PointDynamics {
   Vec3 velocity;
   double inverse_mass;
   Vec3 angular_velocity;  // [rad/s] (rolling resistance)
+  // [1/(kg·m^2)] inverse rotational inertia about the contact point (rolling damping): of a
+  // turning body about an axis through the point, its mean principal moment plus m d^2; of a node
+  // its transverse inertia plus m d^2; a segment shares its nodes' as it shares their masses.
+  double inverse_rolling_inertia;
 };
+
+double node_inverse_rolling_inertia(const Model& m, const State& s, NodeIndex n, const Vec3& point) {
+  return 1.0 / (m.node_inertia_transverse[n] + m.node_mass[n] * (point - s.position[n]).squaredNorm());
+}
 
 PointDynamics dynamics_at(const Model& m, const State& s, ColliderId id, double t, const Vec3& point) {
   const ColliderRef ref = collider_ref(m, id);
@@ -93,19 +101,25 @@ PointDynamics dynamics_at(const Model& m, const State& s, ColliderId id, double 
       const Vec3 axis_point = (1.0 - t) * s.position[i] + t * s.position[j];
       const Vec3 w = (1.0 - t) * s.angular_velocity[i] + t * s.angular_velocity[j];
       const Vec3 v = (1.0 - t) * s.velocity[i] + t * s.velocity[j] + w.cross(point - axis_point);
-      return {v, (1.0 - t) * (1.0 - t) * m.node_inv_mass[i] + t * t * m.node_inv_mass[j], w};
+      return {v, (1.0 - t) * (1.0 - t) * m.node_inv_mass[i] + t * t * m.node_inv_mass[j], w,
+              (1.0 - t) * (1.0 - t) * node_inverse_rolling_inertia(m, s, i, point) +
+                  t * t * node_inverse_rolling_inertia(m, s, j, point)};
     }
     case ColliderKind::Node:
       return {s.velocity[ref.index] + s.angular_velocity[ref.index].cross(point - s.position[ref.index]),
-              m.node_inv_mass[ref.index], s.angular_velocity[ref.index]};
+              m.node_inv_mass[ref.index], s.angular_velocity[ref.index],
+              node_inverse_rolling_inertia(m, s, ref.index, point)};
     case ColliderKind::Body: {
       const auto k = static_cast<std::size_t>(ref.index);
       const BodyParams& b = m.bodies[k];
       const Vec3 v = s.body_velocity[k] + s.body_angular_velocity[k].cross(point - s.body_position[k]);
-      return {v, b.free ? 1.0 / b.mass : 0.0, s.body_angular_velocity[k]};
+      const double about_point =
+          b.inertia.sum() / 3.0 + b.mass * (point - s.body_position[k]).squaredNorm();
+      return {v, b.free ? 1.0 / b.mass : 0.0, s.body_angular_velocity[k],
+              b.rotates() ? 1.0 / about_point : 0.0};
     }
   }
-  return {Vec3::Zero(), 0.0, Vec3::Zero()};
+  return {Vec3::Zero(), 0.0, Vec3::Zero(), 0.0};
 }
 
 // Adds force F applied at `point` (axis parameter t) to collider `id`.
@@ -242,19 +256,22 @@ void resolve(const Model& m, State& s, ColliderId a, ColliderId b, const Touch& 
                        m.time_step);
   c.force = r.force;
   c.stored = r.stored;
-  double friction = r.friction;
+  double friction = r.friction, damping = r.damping;
   if (law.rolling_resistance > 0.0) {
+    const double inverse_inertia = da.inverse_rolling_inertia + db.inverse_rolling_inertia;
     const RollingResult roll =
         evaluate_rolling(law, c.memory, touch.normal, da.angular_velocity - db.angular_velocity,
-                         r.normal_force, touch.overlap, touch.r_eff, m.time_step);
+                         r.normal_force, touch.overlap, touch.r_eff,
+                         inverse_inertia > 0.0 ? 1.0 / inverse_inertia : 0.0, m.time_step);
     c.stored += roll.stored;
     friction += roll.dissipated;
+    damping += roll.damping;
     apply_torque(m, s, a, touch.t_a, roll.torque);
     apply_torque(m, s, b, touch.t_b, -roll.torque);
   }
   scratch.stored += c.stored;
   if (dt_work > 0.0) {
-    e.contact_damping += r.damping;
+    e.contact_damping += damping;
     e.contact_plastic += r.plastic;
     e.friction += friction;
   }

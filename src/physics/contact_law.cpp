@@ -90,7 +90,7 @@ ContactResult evaluate_contact(const ContactLaw& law, ContactMemory& mem, double
 
 RollingResult evaluate_rolling(const ContactLaw& law, ContactMemory& mem, const Vec3& n,
                                const Vec3& rel_angular_velocity, double normal_force,
-                               double overlap, double r_eff, double dt) {
+                               double overlap, double r_eff, double rolling_inertia, double dt) {
   RollingResult out;
   const double mu_r = law.rolling_resistance;
   const double k_r = 2.25 * normal_stiffness(law, overlap, r_eff) * mu_r * mu_r * r_eff * r_eff;
@@ -107,13 +107,24 @@ RollingResult evaluate_rolling(const ContactLaw& law, ContactMemory& mem, const 
   m -= k_r * dt * rolling;
   const double limit = mu_r * r_eff * std::max(normal_force, 0.0);
   const double magnitude = m.norm();
-  if (magnitude > limit) {
+  const bool slipping = magnitude > limit;
+  if (slipping) {
     out.dissipated = (magnitude - limit) * limit / k_r;
     m *= magnitude > 0.0 ? limit / magnitude : 0.0;
   }
   mem.rolling_torque = m;
   out.torque = m;
   out.stored = 0.5 * m.squaredNorm() / k_r;
+  if (!slipping && law.rolling_damping > 0.0 && rolling_inertia > 0.0) {
+    // The viscous torque, with spring and dashpot together held to the cap: a rolling rock whose
+    // spring dips below its cap for a step must not be braked harder than mu_r R* F_n.
+    const double c_r = 2.0 * law.rolling_damping * std::sqrt(rolling_inertia * k_r);
+    Vec3 total = m - c_r * rolling;
+    const double total_norm = total.norm();
+    if (total_norm > limit) total *= limit / total_norm;
+    out.torque = total;
+    out.damping = -(total - m).dot(rolling) * dt;  // the work the viscous part takes
+  }
   return out;
 }
 

@@ -15,10 +15,15 @@
 // F_t += -k_t v_t dt, its stored vector turned into the current tangent plane each step, capped at
 // mu F_n (Coulomb); slip dissipates (|F_t,trial| - mu F_n) mu F_n / k_t.
 // Rolling part (rock on the ground; Ai, Chen, Rotter & Ooi 2011, Powder Technology 206:269, the
-// elastic-plastic spring model without its viscous term): a spring k_r = 2.25 k_n mu_r^2 R*^2 on the
+// elastic-plastic spring-dashpot model, their model C): a spring k_r = 2.25 k_n mu_r^2 R*^2 on the
 // relative rolling rotation (the relative angular velocity without its twist about n, times dt),
 // M_r += -k_r w_roll dt, turned into the current tangent plane each step, capped at mu_r R* F_n;
-// slip dissipates like friction, (|M_trial| - cap) cap / k_r. mu_r = 0: no rolling resistance.
+// slip dissipates like friction, (|M_trial| - cap) cap / k_r. While the spring is below its cap,
+// a viscous torque -C_r w_roll, C_r = 2 eta_r sqrt(I_r k_r) (eta_r the fraction of critical
+// damping, I_r the rotational inertia of the pair about the contact), lets a rock at rest settle
+// instead of rocking in the spring, the spring and viscous torques together held to the cap; it
+// dissipates the work of the viscous torque (counted as contact damping).
+// mu_r = 0: no rolling resistance.
 // Energies: stored (normal spring + tangential spring + rolling spring), dissipated by the dashpot (c delta'^2 dt),
 // by plastic indentation (work of the elastic force minus the change of stored energy), by
 // friction. All forces are on body A, with the normal n pointing from B to A.
@@ -39,6 +44,7 @@ struct ContactLaw {
   double friction = 0.0;             // Coulomb mu >= 0
   double tangential_ratio = 0.5;     // k_t / k_n
   double rolling_resistance = 0.0;   // mu_r >= 0 [-]
+  double rolling_damping = 0.0;      // eta_r in [0, 1]: fraction of critical rolling damping
 };
 
 // What a contact carries from one step to the next.
@@ -68,17 +74,18 @@ ContactResult evaluate_contact(const ContactLaw& law, ContactMemory& memory, dou
                                double r_eff, double dt);
 
 struct RollingResult {
-  Vec3 torque = Vec3::Zero();  // [N·m] on A; B takes -torque
+  Vec3 torque = Vec3::Zero();  // [N·m] on A (spring + viscous); B takes -torque
   double stored = 0.0;         // [J] in the rolling spring
   double dissipated = 0.0;     // [J] by rolling slip in this step
+  double damping = 0.0;        // [J] by the viscous torque in this step
 };
 
 // The rolling part, after evaluate_contact: rel_angular_velocity is A's angular velocity minus
 // B's [rad/s]; normal_force the normal part evaluate_contact found [N]; overlap [m] for the
-// normal stiffness.
+// normal stiffness; rolling_inertia I_r [kg·m^2] of the pair about the contact (viscous part).
 RollingResult evaluate_rolling(const ContactLaw& law, ContactMemory& memory, const Vec3& normal,
                                const Vec3& rel_angular_velocity, double normal_force,
-                               double overlap, double r_eff, double dt);
+                               double overlap, double r_eff, double rolling_inertia, double dt);
 
 // Normal stiffness dF/d(delta) at an overlap (for the time step and the tangential spring).
 double normal_stiffness(const ContactLaw& law, double overlap, double r_eff);

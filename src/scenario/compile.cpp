@@ -116,6 +116,7 @@ ContactLaw resolve_law(const ContactLawSpec& s) {
   law.friction = s.friction;
   law.tangential_ratio = s.tangential_ratio;
   law.rolling_resistance = s.rolling_resistance.value_or(0.0);
+  law.rolling_damping = s.rolling_damping.value_or(0.0);
   switch (s.law) {
     case NormalLawSpec::Linear:
       law.normal = NormalLaw::Linear;

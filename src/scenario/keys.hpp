@@ -198,6 +198,8 @@ inline constexpr auto kContactLawKeys = std::to_array<KeyRow<ContactLawSpec>>({
      .range = keys::kClosedUnit},
     {.name = "rolling_resistance", .member = &ContactLawSpec::rolling_resistance,
      .range = keys::kNonNegative},
+    {.name = "rolling_damping", .member = &ContactLawSpec::rolling_damping,
+     .range = keys::kClosedUnit},
 });
 
 // [output]; and by hand: vtk_format, probe.

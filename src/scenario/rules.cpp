@@ -351,6 +351,11 @@ void check_contact_law(const ContactLawSpec& c, std::size_t index, const NameSet
                      names, toml_reader::join_names(in_use.names(), true),
                      suggestion.empty() ? "" : fmt::format("; did you mean {}?", quote(suggestion))));
   }
+  if (c.rolling_damping && !(c.rolling_resistance.value_or(0.0) > 0.0))
+    fail(where_of(c.where, keys, "rolling_damping"), path, "rolling_damping",
+         fmt::format("got rolling_damping = {} without a rolling_resistance > 0: the viscous part "
+                     "damps the rolling spring, which needs rolling_resistance (mu_r)",
+                     format_number(*c.rolling_damping)));
   const auto [earlier, added] = pairs.emplace(std::minmax(c.material_a, c.material_b), &c);
   if (!added) {
     const SourceLocation& there = earlier->second->where;

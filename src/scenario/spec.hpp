@@ -234,6 +234,7 @@ struct ContactLawSpec {
   double friction = 0.0;                      // Coulomb mu >= 0
   double tangential_ratio = 0.5;              // k_t / k_n, in [0, 1]
   std::optional<double> rolling_resistance;   // mu_r >= 0 (absent: 0): torque cap mu_r R* F_n
+  std::optional<double> rolling_damping;      // eta_r in [0, 1] (absent: 0); needs rolling_resistance
   SourceLocation where;
   KeyLocations key_where;
 };
