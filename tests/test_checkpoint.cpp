@@ -150,6 +150,29 @@ State random_state(Filler& f) {
       e.moment = f.d();
     }
   }
+  s.anchors.resize(f.n());
+  for (AnchorState& a : s.anchors) {
+    a.law.moment = f.v2();
+    a.law.rotation = f.v2();
+    a.law.plastic_rotation = f.v2();
+    a.law.envelope = f.d();
+    a.law.twist_moment = f.d();
+    a.law.plastic_work = f.d();
+    a.law.yielded = f.b();
+    a.law.released = f.b();
+    a.reaction_force = f.v3();
+    a.peak_moment = f.d();
+    a.peak_rotation = f.d();
+    a.yield_time = f.d();
+    a.released_time = f.d();
+  }
+  s.cables.resize(f.n());
+  for (CableState& c : s.cables) {
+    c.force = f.d();
+    c.peak_force = f.d();
+    c.broken_time = f.d();
+    c.broken = f.b();
+  }
   s.body_position = f.vec3s();
   s.body_orientation.resize(f.n());
   for (Quat& q : s.body_orientation) q = f.q();
@@ -212,6 +235,20 @@ bool same_bits(const FailureEvent& a, const FailureEvent& b) {
          same_bits(a.time, b.time) && same_bits(a.position, b.position) &&
          same_bits(a.moment, b.moment);
 }
+bool same_bits(const AnchorState& a, const AnchorState& b) {
+  const AnchorLawState &x = a.law, &y = b.law;
+  return same_bits(x.moment, y.moment) && same_bits(x.rotation, y.rotation) &&
+         same_bits(x.plastic_rotation, y.plastic_rotation) && same_bits(x.envelope, y.envelope) &&
+         same_bits(x.twist_moment, y.twist_moment) && same_bits(x.plastic_work, y.plastic_work) &&
+         x.yielded == y.yielded && x.released == y.released &&
+         same_bits(a.reaction_force, b.reaction_force) && same_bits(a.peak_moment, b.peak_moment) &&
+         same_bits(a.peak_rotation, b.peak_rotation) && same_bits(a.yield_time, b.yield_time) &&
+         same_bits(a.released_time, b.released_time);
+}
+bool same_bits(const CableState& a, const CableState& b) {
+  return same_bits(a.force, b.force) && same_bits(a.peak_force, b.peak_force) &&
+         same_bits(a.broken_time, b.broken_time) && a.broken == b.broken;
+}
 bool same_bits(const Contact& a, const Contact& b) {
   return a.key == b.key && a.a == b.a && a.b == b.b &&
          same_bits(a.memory.tangential_force, b.memory.tangential_force) &&
@@ -251,6 +288,8 @@ void expect_same_state(const State& a, const State& b) {
   STEMDEM_EXPECT_SAME(bonds);
   STEMDEM_EXPECT_SAME(failures);
   STEMDEM_EXPECT_SAME(yields);
+  STEMDEM_EXPECT_SAME(anchors);
+  STEMDEM_EXPECT_SAME(cables);
   STEMDEM_EXPECT_SAME(body_position);
   STEMDEM_EXPECT_SAME(body_orientation);
   STEMDEM_EXPECT_SAME(body_velocity);
@@ -580,6 +619,69 @@ TEST(Resume, DropWeightImpactStoppedAnywhereIsBitIdenticalToTheWholeRun) {
   const RunResult whole = run(compile_text(text));
   ASSERT_FALSE(whole.final_state.body_position.empty());
   expect_resumed_anywhere_as_whole(text, {0.1, 0.3, 0.8});
+}
+
+// A stump anchored at its base and guyed by a cable to the ground, pushed over by a load that
+// rises until the cable breaks and the anchor yields and lets go: both kinds of structure, in
+// every phase of their laws.
+std::string structures_scenario() {
+  return R"([simulation]
+duration = 0.22
+
+[materials.spruce]
+youngs_modulus = 13e9
+density = 900
+modulus_of_rupture = 50e6
+elastic_limit_ratio = 0.6
+
+[[stems]]
+name = "stump"
+material = "spruce"
+start = [0, 0, 0]
+end = [0, 0, 1.5]
+diameter = 0.3
+segments = 3
+
+[[anchors]]
+stem = "stump"
+node = 0
+stiffness = 2e6
+yield_moment = 1e4
+plastic_stiffness = 2e5
+failure_rotation = 0.03
+
+[[cables]]
+stem = "stump"
+node = -1
+anchor_point = [-3, 0, 0]
+stiffness = 2e5
+breaking_force = 1e3
+
+[[loads]]
+stem = "stump"
+node = -1
+force = [3e4, 0, 0]
+ramp = { times = [0, 0.5], values = [0, 1] }
+
+[output]
+history_interval = 0.002
+)";
+}
+
+TEST(Resume, AnAnchoredStumpAndACableStoppedAnywhereAreBitIdenticalToTheWholeRun) {
+  const std::string text = structures_scenario();
+  const RunResult whole = run(compile_text(text));
+  const AnchorState& a = whole.final_state.anchors.at(0);
+  const CableState& c = whole.final_state.cables.at(0);
+  ASSERT_TRUE(c.broken);
+  ASSERT_TRUE(a.law.released);
+  // Before anything gives, after the cable broke (the anchor plastic), after the release.
+  ASSERT_LT(c.broken_time, a.yield_time);
+  ASSERT_LT(a.yield_time, 0.7 * whole.end_time);
+  ASSERT_GT(a.released_time, 0.7 * whole.end_time);
+  ASSERT_LT(a.released_time, 0.85 * whole.end_time);  // (a run stops at a multiple of 1024 steps)
+  const double broken = c.broken_time / whole.end_time;
+  expect_resumed_anywhere_as_whole(text, {0.5 * broken, 0.5 * (broken + 0.7), 0.85});
 }
 
 TEST(Resume, AnInterruptedRunReportsWhereItStopped) {

@@ -154,6 +154,8 @@ void check_snapshot_fits(const CompiledScenario& sc, const RunSnapshot& snapshot
   check("point loads", a.load_force.size(), b.load_force.size());
   check("constrained nodes", a.reaction_force.size(), b.reaction_force.size());
   check("bodies", a.body_position.size(), b.body_position.size());
+  check("anchors", a.anchors.size(), b.anchors.size());
+  check("cables", a.cables.size(), b.cables.size());
   for (const std::vector<Vec3>* v :
        {&a.velocity, &a.angular_momentum, &a.angular_velocity, &a.force, &a.torque})
     check("node values", v->size(), b.position.size());

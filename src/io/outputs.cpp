@@ -174,6 +174,32 @@ nlohmann::json resolved_inputs_json(const CompiledScenario& sc) {
               {"stems", stems},
               {"constraints", constraints},
               {"loads", loads}};
+  // Only when the scenario has them: the other scenarios' summaries stay as they were.
+  if (!m.anchors.empty()) {
+    json anchors = json::array();
+    for (const AnchorParams& a : m.anchors)
+      anchors.push_back({{"node", stem_node_name(m, a.node)},
+                         {"stiffness", a.law.stiffness},
+                         {"yield_moment", a.law.yield_moment},
+                         {"plastic_stiffness", a.law.plastic_stiffness},
+                         {"failure_rotation", a.law.failure_rotation}});
+    out["anchors"] = anchors;
+  }
+  if (!m.cables.empty()) {
+    json cables = json::array();
+    for (const CableParams& c : m.cables) {
+      json item = {{"node", stem_node_name(m, c.node)}};
+      if (c.to_node >= 0)
+        item["to_node"] = stem_node_name(m, c.to_node);
+      else
+        item["anchor_point"] = vec_json(c.anchor_point);
+      item["stiffness"] = c.stiffness;
+      item["breaking_force"] = c.breaking_force;
+      item["rest_length"] = c.rest_length;
+      cables.push_back(item);
+    }
+    out["cables"] = cables;
+  }
   if (sc.probe && sc.probe->body >= 0)
     out["probe"] = {{"body", m.bodies[static_cast<std::size_t>(sc.probe->body)].name},
                     {"direction", vec_json(sc.probe->direction)}};
@@ -198,6 +224,35 @@ nlohmann::json bodies_summary_json(const std::vector<BodyImpact>& bodies) {
                    {"kinetic_energy_initial", b.kinetic_energy_initial},
                    {"kinetic_energy_final", b.kinetic_energy_final},
                    {"energy_transferred", b.energy_transferred}});
+  return out;
+}
+
+nlohmann::json anchors_summary_json(const Model& m, const State& s) {
+  nlohmann::json out = nlohmann::json::array();
+  for (std::size_t a = 0; a < m.anchors.size(); ++a) {
+    const AnchorState& st = s.anchors[a];
+    out.push_back({{"node", stem_node_name(m, m.anchors[a].node)},
+                   {"peak_moment", st.peak_moment},
+                   {"peak_rotation", st.peak_rotation},
+                   {"yielded", st.law.yielded},
+                   {"yield_time", st.yield_time},
+                   {"plastic_rotation", st.law.plastic_rotation.norm()},
+                   {"plastic_work", st.law.plastic_work},
+                   {"released", st.law.released},
+                   {"released_time", st.released_time}});
+  }
+  return out;
+}
+
+nlohmann::json cables_summary_json(const Model& m, const State& s) {
+  nlohmann::json out = nlohmann::json::array();
+  for (std::size_t c = 0; c < m.cables.size(); ++c) {
+    const CableState& st = s.cables[c];
+    out.push_back({{"node", stem_node_name(m, m.cables[c].node)},
+                   {"peak_force", st.peak_force},
+                   {"broken", st.broken},
+                   {"broken_time", st.broken_time}});
+  }
   return out;
 }
 
@@ -249,6 +304,8 @@ nlohmann::json summary_json(const CompiledScenario& sc, const RunResult& r) {
       {"units", {{"time", "s"}, {"load", "N"}, {"deflection", "m"}, {"stiffness", "N/m"},
                  {"energy", "J"}, {"moment", "N*m"}}},
   };
+  if (!m.anchors.empty()) out["anchors"] = anchors_summary_json(m, s);
+  if (!m.cables.empty()) out["cables"] = cables_summary_json(m, s);
   if (sc.step_set_by_contacts) {  // the automatic step resolves contacts (physics/contact.hpp)
     out["time_step"]["set_by"] = "contact resolution";
     out["time_step"]["steps_per_contact"] = kStepsPerContact;

@@ -20,11 +20,16 @@ std::string bonds_csv(const CompiledScenario& scenario, const State& state);
 // shape_at_peak.csv: stem, node (in the stem), initial and current position [m] of every node.
 std::string shape_csv(const Model& model, const std::vector<Vec3>& positions);
 // summary.json: resolved inputs, time step, steps, wall time, curve summaries, failures, final
-// energies, version.
+// energies, version; "anchors" and "cables" only when the scenario has some.
 nlohmann::json summary_json(const CompiledScenario& scenario, const RunResult& result);
 // Impact measures of each free rigid body (peak contact force, contact duration, rebound, the
 // stem's deflection under it, the energy it gave).
 nlohmann::json bodies_summary_json(const std::vector<BodyImpact>& bodies);
+// What each anchor did: its node, peak moment and rotation, yield (time), plastic rotation and
+// work, release (time, -1: never).
+nlohmann::json anchors_summary_json(const Model& model, const State& state);
+// What each cable did: its node, peak force, break (time, -1: never).
+nlohmann::json cables_summary_json(const Model& model, const State& state);
 // The final energy ledger (every term of physics/energy_terms.hpp), what the stems absorbed, the
 // initial energy and the balance error.
 nlohmann::json energy_json(const State& state);

@@ -8,6 +8,7 @@
 
 #include "core/piecewise_linear.hpp"
 #include "core/types.hpp"
+#include "physics/anchor.hpp"
 #include "physics/body.hpp"
 #include "physics/clump.hpp"
 #include "physics/contact_law.hpp"
@@ -91,6 +92,24 @@ struct ConstrainedNode {
   bool has_rotation_constraint() const { return (mask & 0b111000) != 0; }
 };
 
+// Root-soil anchorage of a node (physics/anchor.hpp): while intact it holds the node's
+// translations and resists its rotation from node_initial_orientation; at release it lets go.
+struct AnchorParams {
+  NodeIndex node = 0;
+  AnchorLaw law;
+};
+
+// A cable: an axial spring acting in tension only, F = k (d - L0) for d > L0, between a node and
+// another node or a fixed point; it breaks, once, when F reaches breaking_force.
+struct CableParams {
+  NodeIndex node = 0;
+  NodeIndex to_node = -1;                // the other end's node, or -1: the fixed point
+  Vec3 anchor_point = Vec3::Zero();      // [m] the fixed end (to_node < 0)
+  double stiffness = 0.0;                // k = E A / L [N/m]
+  double breaking_force = 0.0;           // [N]
+  double rest_length = 0.0;              // L0 [m]
+};
+
 struct Model {
   // Nodes (flat arrays, one entry per node).
   std::vector<double> node_mass;                // [kg]
@@ -110,6 +129,8 @@ struct Model {
   std::vector<ConstrainedNode> constrained_nodes;
   std::vector<PrescribedMotion> motions;
   std::vector<PointLoad> loads;
+  std::vector<AnchorParams> anchors;
+  std::vector<CableParams> cables;
 
   // Rigid bodies and contacts.
   std::vector<BodyParams> bodies;

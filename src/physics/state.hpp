@@ -9,6 +9,7 @@
 
 #include "core/types.hpp"
 #include "physics/contact_state.hpp"
+#include "physics/anchor.hpp"
 #include "physics/model.hpp"
 #include "physics/trilinear.hpp"
 
@@ -28,19 +29,41 @@ struct BondState {
   double broken_time = -1.0;          // [s], -1 while intact
 };
 
+// Per-anchor state (same order as Model::anchors): the law's state plus what the outputs read.
+struct AnchorState {
+  AnchorLawState law;
+  Vec3 reaction_force = Vec3::Zero();  // [N] what holds the node's translations (0 once released)
+  double peak_moment = 0.0;            // [N·m] largest |M| of the overturning moment so far
+  double peak_rotation = 0.0;          // [rad] largest |phi_o| so far
+  double yield_time = -1.0;            // [s] first yield, -1: never
+  double released_time = -1.0;         // [s] release (uprooting), -1 while intact
+};
+
+// Per-cable state (same order as Model::cables).
+struct CableState {
+  double force = 0.0;          // [N] tension now (0 when slack or broken)
+  double peak_force = 0.0;     // [N] largest tension so far (the break's, once broken)
+  double broken_time = -1.0;   // [s], -1 while intact
+  bool broken = false;
+};
+
 // Energy terms [J], cumulative since the start. Stored energies are current values.
 // Balance: kinetic + elastic + plastic + dissipated + released = initial + work_in.
+// Anchors and cables have no terms of their own (docs/model.md section 11): an anchor's springs
+// count in elastic_bending (overturning) and elastic_twist, its plastic rotation in plastic_work;
+// a cable's spring in elastic_normal; what either held when it let go in fracture_released.
 struct EnergyLedger {
   double kinetic_translation = 0.0;
   double kinetic_rotation = 0.0;
-  double elastic_normal = 0.0;
+  double elastic_normal = 0.0;        // bonds' axial springs, and cables
   double elastic_shear = 0.0;
-  double elastic_twist = 0.0;
-  double elastic_bending = 0.0;
-  double plastic_work = 0.0;          // bending plasticity of bonds
+  double elastic_twist = 0.0;         // bonds, and anchors' twist springs
+  double elastic_bending = 0.0;       // bonds, and anchors' overturning springs
+  double plastic_work = 0.0;          // bending plasticity of bonds, plastic rotation of anchors
   double bond_damping = 0.0;          // viscous bond damping, dissipated
   double local_damping = 0.0;         // Cundall damping, dissipated
-  double fracture_released = 0.0;     // elastic energy of bonds when they broke
+  double fracture_released = 0.0;     // elastic energy of bonds when they broke, of anchors
+                                      // when they let go, of cables when they broke
   double work_external_loads = 0.0;   // point forces and moments
   double work_gravity = 0.0;
   double work_prescribed = 0.0;       // reactions of blocked and prescribed DOFs, and the work
@@ -113,6 +136,8 @@ struct State {
   std::vector<BondState> bonds;
   std::vector<FailureEvent> failures;
   std::vector<YieldEvent> yields;      // first yield of each bond that left the elastic range
+  std::vector<AnchorState> anchors;    // root-soil anchorages, their yield and release times
+  std::vector<CableState> cables;      // cables, their break times
   // Rigid bodies (same order as Model::bodies).
   std::vector<Vec3> body_position;          // [m]
   std::vector<Quat> body_orientation;

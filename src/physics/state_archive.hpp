@@ -13,12 +13,15 @@ namespace stemdem {
 static_assert(sizeof(BendingState) == 48, "BendingState changed: update its describe()");
 static_assert(sizeof(BondState) == 128, "BondState changed: update its describe()");
 static_assert(sizeof(BondEvent) == 56, "BondEvent changed: update its describe()");
+static_assert(sizeof(AnchorLawState) == 80, "AnchorLawState changed: update its describe()");
+static_assert(sizeof(AnchorState) == 144, "AnchorState changed: update its describe()");
+static_assert(sizeof(CableState) == 32, "CableState changed: update its describe()");
 static_assert(sizeof(ContactMemory) == 72, "ContactMemory changed: update its describe()");
 static_assert(sizeof(Contact) == 176, "Contact changed: update its describe()");
 static_assert(sizeof(ColliderBox) == 56, "ColliderBox changed: update its describe()");
 static_assert(sizeof(ContactSet) == 2 * 24, "ContactSet changed: update its describe()");
 // State::workspace is not described: a step writes it before it reads it (physics/state.hpp).
-static_assert(sizeof(State) == 16 + 22 * 24 + sizeof(ContactSet) + sizeof(EnergyLedger) + 8 +
+static_assert(sizeof(State) == 16 + 24 * 24 + sizeof(ContactSet) + sizeof(EnergyLedger) + 8 +
                                    sizeof(StepWorkspace),
               "State changed: update its describe()");
 
@@ -36,6 +39,22 @@ void describe(Ar& ar, BondState& v) {
 template <class Ar>
 void describe(Ar& ar, BondEvent& v) {
   ar(v.bond, v.stem, v.bond_in_stem, v.time, v.position, v.moment);
+}
+
+template <class Ar>
+void describe(Ar& ar, AnchorLawState& v) {
+  ar(v.moment, v.rotation, v.plastic_rotation, v.envelope, v.twist_moment, v.plastic_work,
+     v.yielded, v.released);
+}
+
+template <class Ar>
+void describe(Ar& ar, AnchorState& v) {
+  ar(v.law, v.reaction_force, v.peak_moment, v.peak_rotation, v.yield_time, v.released_time);
+}
+
+template <class Ar>
+void describe(Ar& ar, CableState& v) {
+  ar(v.force, v.peak_force, v.broken_time, v.broken);
 }
 
 template <class Ar>
@@ -68,7 +87,7 @@ template <class Ar>
 void describe(Ar& ar, State& v) {
   ar(v.time, v.step, v.position, v.orientation, v.velocity, v.angular_momentum,
      v.angular_velocity, v.force, v.torque, v.load_force, v.load_moment, v.reaction_force,
-     v.reaction_torque, v.bonds, v.failures, v.yields, v.body_position, v.body_orientation,
+     v.reaction_torque, v.bonds, v.failures, v.yields, v.anchors, v.cables, v.body_position, v.body_orientation,
      v.body_velocity, v.body_angular_velocity, v.body_angular_momentum, v.body_force, v.body_torque, v.body_contact_force,
      v.contacts, v.energy, v.initial_energy);
   if constexpr (Ar::loading) {  // as make_initial_state: a step appends without allocating

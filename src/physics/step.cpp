@@ -7,6 +7,7 @@
 #include "physics/bond.hpp"
 #include "physics/contact.hpp"
 #include "physics/lanes.hpp"
+#include "physics/structures.hpp"
 
 namespace stemdem {
 
@@ -130,6 +131,14 @@ Vec3 impose_rotations(const Model& m, const State& s, const ConstrainedNode& c,
   return w;
 }
 
+// The translations of a node held by an intact anchor stay at rest: a support of x, y and z
+// for as long as the anchor holds (it lets go at release; its rotations are free throughout and
+// resisted by its spring, stage anchors). Not a ConstrainedNode, which holds for the whole run.
+void hold_anchored_nodes(const Model& m, State& s) {
+  for (std::size_t a = 0; a < m.anchors.size(); ++a)
+    if (anchor_holds(s, a)) s.velocity[m.anchors[a].node].setZero();
+}
+
 // Stage constrain_for_drift: velocities of constrained DOFs over the step [t, t + dt].
 void constrain_for_drift(const Model& m, State& s, double dt) {
   const double t = s.time;
@@ -144,6 +153,7 @@ void constrain_for_drift(const Model& m, State& s, double dt) {
       s.angular_velocity[c.node] = impose_rotations(m, s, c, w_target, s.angular_momentum[c.node]);
     }
   }
+  hold_anchored_nodes(m, s);
 }
 
 // Stage constrain_at_time: velocities of constrained DOFs at time t (central difference of the
@@ -163,6 +173,7 @@ void constrain_at_time(const Model& m, State& s, double dt) {
       s.angular_velocity[c.node] = impose_rotations(m, s, c, w_target, s.angular_momentum[c.node]);
     }
   }
+  hold_anchored_nodes(m, s);
 }
 
 // The workspace arrays a step needs, at their sizes: a no-op but for the first step of a State
@@ -195,6 +206,13 @@ void gravity(const Model& m, State& s) {
 
 // Stage bonds: every bond's forces and torques on its nodes, its energies, its failure.
 void bonds(const Model& m, State& s, double dt_work) { evaluate_bonds(m, s, dt_work); }
+
+// Stage anchors: the root-soil anchorages' moments on their nodes, their energies (added to the
+// bonds'), yield and release (structures.hpp).
+void anchors(const Model& m, State& s) { evaluate_anchors(m, s); }
+
+// Stage cables: the cables' tension on their nodes, their energy, breaking (structures.hpp).
+void cables(const Model& m, State& s) { evaluate_cables(m, s); }
 
 // Stage kinematic_body_work: kinematic bodies do work on what they touch: minus the force on
 // them, on their displacement.
@@ -270,6 +288,8 @@ void local_damping(const Model& m, State& s, double dt_work) {
       if (c.mask & (1u << d)) damping_force[c.node](d) = 0.0;
       if (c.mask & (1u << (3 + d))) damping_torque[c.node](d) = 0.0;
     }
+  for (std::size_t a = 0; a < m.anchors.size(); ++a)
+    if (anchor_holds(s, a)) damping_force[m.anchors[a].node].setZero();
   for (int k = 0; k < n; ++k) {
     s.force[k] += damping_force[k];
     s.torque[k] += damping_torque[k];
@@ -313,6 +333,15 @@ void reactions(const Model& m, State& s, double dt_work) {
     s.reaction_force[ci] = r_force;
     s.reaction_torque[ci] = r_torque;
   }
+  // Intact anchors hold their node at rest: R = -F (m a = 0), working on the node's velocity as
+  // a support's reaction does (at rest: no work). A released anchor holds nothing (0).
+  for (std::size_t a = 0; a < m.anchors.size(); ++a) {
+    AnchorState& st = s.anchors[a];
+    const NodeIndex node = m.anchors[a].node;
+    const Vec3 r_force = anchor_holds(s, a) ? Vec3(-s.force[node]) : Vec3::Zero();
+    s.energy.work_prescribed += 0.5 * dt_work * (st.reaction_force + r_force).dot(s.velocity[node]);
+    st.reaction_force = r_force;
+  }
 }
 
 // Stage compute_forces: all forces and torques at the current positions, with the velocities of
@@ -323,6 +352,8 @@ void compute_forces(const Model& m, State& s, double dt_work, Clock& clock) {
   size_workspace(m, s);
   clock(Stage::gravity, [&] { gravity(m, s); });
   clock(Stage::bonds, [&] { bonds(m, s, dt_work); });
+  clock(Stage::anchors, [&] { anchors(m, s); });
+  clock(Stage::cables, [&] { cables(m, s); });
   contacts(m, s, dt_work, clock);
   clock(Stage::point_loads, [&] { point_loads(m, s, dt_work); });
   clock(Stage::local_damping, [&] { local_damping(m, s, dt_work); });
@@ -484,6 +515,10 @@ State make_initial_state(const Model& m) {
     s.bonds[b].bending = initial_bending_state(m.bonds[b].bending);
   s.failures.reserve(m.bonds.size());  // a step appends without allocating
   s.yields.reserve(m.bonds.size());
+  s.anchors.resize(m.anchors.size());
+  for (std::size_t a = 0; a < m.anchors.size(); ++a)
+    s.anchors[a].law = initial_anchor_state(m.anchors[a].law);
+  s.cables.resize(m.cables.size());
   const auto nb = m.bodies.size();
   s.body_position = m.body_initial_position;
   s.body_orientation = m.body_initial_orientation;

@@ -5,12 +5,16 @@
 //   kick                 v += dt/2 F/m, L += dt/2 T, w = R I^-1 R^T L (every node)
 //   kick_bodies          the same for free rigid bodies (full inertia tensor); kinematic ones
 //                        take their velocity
-//   constrain_for_drift  constrained DOFs at their prescribed velocity over [t, t + dt]
+//   constrain_for_drift  constrained DOFs at their prescribed velocity over [t, t + dt] (the
+//                        translations of a node held by an intact anchor: at rest)
 //   drift                x += dt v; q = exp(w dt) q (rigid bodies: the free-rotation splitting);
 //                        work of gravity
 //   compute_forces       at the new positions, with the half-step velocities:
 //     gravity              weights of the nodes and free bodies; torques from zero
 //     bonds                normal, shear, twist, trilinear bending (bond.hpp); failures
+//     anchors              root-soil anchorages' moments on their nodes; yield, release
+//                          (structures.hpp, anchor.hpp)
+//     cables               tension-only cables' forces on their nodes; breaking
 //     contacts             when the model has contact laws:
 //       broad_phase          sort and sweep of the colliders' boxes: candidate pairs
 //       narrow_phase         the candidates that touch: contact laws, forces
@@ -20,7 +24,7 @@
 //       kinematic_body_work  work of the kinematic bodies on what they touch
 //     point_loads          loads of the current time and their work
 //     local_damping        Cundall damping and its dissipation
-//     reactions            what the supports and drives add, and its work
+//     reactions            what the supports, drives and intact anchors add, and its work
 //   kick, kick_bodies    the second half kick
 //   constrain_at_time    constrained DOFs at their prescribed velocity at the new time
 //   kinetic_energy       of nodes and free bodies, for the energy ledger

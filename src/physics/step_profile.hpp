@@ -17,6 +17,8 @@ namespace stemdem {
   X(drift)                     \
   X(gravity)                   \
   X(bonds)                     \
+  X(anchors)                   \
+  X(cables)                    \
   X(broad_phase)               \
   X(narrow_phase)              \
   X(planes)                    \

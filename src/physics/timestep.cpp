@@ -54,6 +54,20 @@ StabilityLimit stability_limit(const Model& m) {
     add_bond_rows(b.c_normal, b.c_shear, b.c_twist, b.c_bending, b.rest_length, mi, mj, iti, itj,
                   iai, iaj, c_rows[i], c_rows[j]);
   }
+  // An anchor is a rotational spring to the ground on its node (bending and twist); a cable an
+  // axial spring, seen in its own direction (to a fixed point: on its node alone).
+  for (const AnchorParams& a : m.anchors) {
+    k_rows[a.node].bending += a.law.stiffness / m.node_inertia_transverse[a.node];
+    k_rows[a.node].twist += a.law.stiffness / m.node_inertia_axial[a.node];
+  }
+  for (const CableParams& c : m.cables) {
+    const double ma = m.node_mass[c.node];
+    k_rows[c.node].axial += c.stiffness / ma;
+    if (c.to_node < 0) continue;
+    const double mb = m.node_mass[c.to_node];
+    k_rows[c.node].axial += c.stiffness / std::sqrt(ma * mb);
+    k_rows[c.to_node].axial += c.stiffness / mb + c.stiffness / std::sqrt(ma * mb);
+  }
   // Every node's rows count, constrained or not: the bound stays valid (constraints only remove
   // modes) and stays finite for a model whose DOFs are all prescribed, whose histories then still
   // need a step that resolves the bonds.

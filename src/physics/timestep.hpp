@@ -7,8 +7,10 @@
 // theorem on M^-1/2 K M^-1/2: the largest row sum of |K_ab| / sqrt(m_a m_b) over the 12x12
 // stiffness of each bond (normal, shear with its coupling to the rotations through the arm l0/2,
 // twist, bending with max(k_Elast, k_Unld)), assembled per node. The same bound on M^-1/2 C M^-1/2
-// gives the damping rate, zeta = c_max / (2 omega_max). The bound is rigorous for the linearised
-// chain, so the limit holds for every mode (axial, shear, bending and twist, rotational or not).
+// gives the damping rate, zeta = c_max / (2 omega_max). Anchors add their rotational stiffness to
+// their node's rotation rows, cables their axial stiffness to their nodes' axial rows. The bound
+// is rigorous for the linearised chain, so the limit holds for every mode (axial, shear, bending
+// and twist, rotational or not).
 #include <string>
 
 #include "physics/model.hpp"

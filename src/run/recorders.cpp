@@ -119,6 +119,16 @@ HistoryRecorder::HistoryRecorder(const CompiledScenario& sc) : sc_(sc) {
   if (!nodes_under_free_bodies_.empty())
     for (const BodyParams& b : m.bodies)
       if (b.free) add_column(fmt::format("deflection_under_{}", b.name), "m");
+  // Every anchor: its overturning moment and rotation, and what holds its node (0 once released);
+  // every cable: its tension (none without them: the other scenarios' columns stay the same).
+  for (const AnchorParams& a : m.anchors) {
+    const StemInfo& stem = m.stems[m.node_stem[a.node]];
+    const std::string name = fmt::format("anchor_{}_node{}", stem.name, a.node - stem.first_node);
+    add_column(name + "_moment", "N*m");
+    add_column(name + "_rotation", "rad");
+    for (const char* axis : {"x", "y", "z"}) add_column(fmt::format("{}_reaction_{}", name, axis), "N");
+  }
+  for (std::size_t c = 0; c < m.cables.size(); ++c) add_column(fmt::format("cable{}_force", c), "N");
   add_column("energy_balance_error", "-");
   add_column("broken_bonds", "-");
   max_utilisation_column_ = table_.column_count();
@@ -152,6 +162,12 @@ void HistoryRecorder::record(const State& s) {
     push(static_cast<double>(body_contact_count(sc_.model, s, b)));
   }
   for (NodeIndex n : nodes_under_free_bodies_) push(deflection_along_gravity(sc_.model, s, n));
+  for (const AnchorState& a : s.anchors) {
+    push(a.law.moment.norm());
+    push(a.law.rotation.norm());
+    for (int d = 0; d < 3; ++d) push(a.reaction_force(d));
+  }
+  for (const CableState& c : s.cables) push(c.force);
   push(energy_balance_error(s));
   push(static_cast<double>(s.failures.size()));
   double utilisation = 0.0;

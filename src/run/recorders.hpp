@@ -11,7 +11,7 @@
 namespace stemdem {
 
 // history.csv: one row of named columns per history row (time, probe, reactions, energies,
-// bodies, balance, broken bonds, utilisation), and the typed curves taken from the same values.
+// bodies, anchors, cables, balance, broken bonds, utilisation), and the typed curves taken from the same values.
 class HistoryRecorder final : public SavedRecorder<HistoryRecorder> {
  public:
   explicit HistoryRecorder(const CompiledScenario& scenario);

@@ -311,25 +311,98 @@ void check_terrain_placement(const ScenarioSpec& spec, const Model& m) {
   }
 }
 
+// The key that chose a resolved selector's node (without the prefix): 'node' or 'at'.
+std::string_view chosen_by(const NodeSelectorSpec& sel) { return sel.node ? "node" : "at"; }
+
+std::string node_name(const Model& m, NodeIndex n) {
+  const StemInfo& stem = m.stems[m.node_stem[n]];
+  return fmt::format("node {} of stem {}", n - stem.first_node, quote(stem.name));
+}
+
+// Anchors hold their node themselves (until they let go): not on a node that supports or
+// motions constrain, nor two on one node. A cable joins two different points.
+void add_anchors_and_cables(const ScenarioSpec& spec, Model& m) {
+  for (std::size_t k = 0; k < spec.anchors.size(); ++k) {
+    const AnchorSpec& s = spec.anchors[k];
+    const std::string key = fmt::format("anchors[{}]", k);
+    const NodeIndex node = resolve_node(m, s.node, key);
+    const std::string_view by = chosen_by(s.node);
+    const SourceLocation& where = where_of(s.node.where, s.node.key_where, by);
+    for (const ConstrainedNode& c : m.constrained_nodes)
+      if (c.node == node)
+        fail(where, key, by,
+             fmt::format("{} is already held or driven by a [[supports]] or [[motions]] entry, "
+                         "expected a node that nothing else holds: an anchor holds its node's "
+                         "translations itself until it lets go",
+                         node_name(m, node)));
+    for (const AnchorParams& other : m.anchors)
+      if (other.node == node)
+        fail(where, key, by,
+             fmt::format("{} already has an anchor, expected one anchor per node",
+                         node_name(m, node)));
+    AnchorParams a;
+    a.node = node;
+    a.law = {.stiffness = s.stiffness, .yield_moment = s.yield_moment,
+             .plastic_stiffness = s.plastic_stiffness, .failure_rotation = s.failure_rotation};
+    m.anchors.push_back(a);
+  }
+  for (std::size_t k = 0; k < spec.cables.size(); ++k) {
+    const CableSpec& s = spec.cables[k];
+    const std::string key = fmt::format("cables[{}]", k);
+    CableParams c;
+    c.node = resolve_node(m, s.node, key);
+    Vec3 other = Vec3::Zero();
+    std::string_view other_key = "anchor_point";
+    const SourceLocation* other_where = s.key_where.find("anchor_point");
+    if (s.to) {
+      c.to_node = resolve_node(m, *s.to, key);
+      other = m.node_initial_position[c.to_node];
+      other_key = chosen_by(*s.to) == "node" ? "to_node" : "to_at";
+      other_where = s.to->key_where.find(other_key);
+      if (c.to_node == c.node)
+        fail(other_where != nullptr ? *other_where : s.where, key, other_key,
+             fmt::format("got {} at both ends, expected two different nodes",
+                         node_name(m, c.node)));
+    } else {
+      c.anchor_point = *s.anchor_point;
+      other = c.anchor_point;
+    }
+    c.stiffness = s.stiffness;
+    c.breaking_force = s.breaking_force;
+    const double distance = (other - m.node_initial_position[c.node]).norm();
+    if (!s.rest_length && !(distance > 0.0))
+      fail(other_where != nullptr ? *other_where : s.where, key, other_key,
+           fmt::format("the cable's ends are both at {} m, expected ends apart (the rest length "
+                       "is their initial distance) or a 'rest_length' > 0",
+                       toml_reader::show_vec3(other)));
+    c.rest_length = s.rest_length.value_or(distance);
+    m.cables.push_back(c);
+  }
+}
+
 }  // namespace
 
 NodeIndex resolve_node(const Model& model, const NodeSelectorSpec& sel, const std::string& key) {
   const KeyLocations& keys = sel.key_where;
-  const StemInfo& stem = stem_named(model, sel.stem, where_of(sel.where, keys, "stem"), key, "stem");
-  const char* hint = "give 'node' (a node index) or 'at' (a fraction of the stem length in [0, 1])";
+  const std::string stem_key = sel.key_prefix + "stem", node_key = sel.key_prefix + "node",
+                    at_key = sel.key_prefix + "at";
+  const StemInfo& stem =
+      stem_named(model, sel.stem, where_of(sel.where, keys, stem_key), key, stem_key);
+  const std::string hint = fmt::format(
+      "give '{}' (a node index) or '{}' (a fraction of the stem length in [0, 1])", node_key, at_key);
   if (sel.node && sel.at) {
-    rules::fail_both(sel.where, key, {"node", fmt::format("{}", *sel.node), keys.find("node")},
-                     {"at", format_number(*sel.at), keys.find("at")}, hint);
+    rules::fail_both(sel.where, key, {node_key, fmt::format("{}", *sel.node), keys.find(node_key)},
+                     {at_key, format_number(*sel.at), keys.find(at_key)}, hint);
   }
   const int count = stem.node_count;
   if (sel.node) {
     const int k = *sel.node < 0 ? count + *sel.node : *sel.node;
     if (k < 0 || k >= count) {
-      fail(where_of(sel.where, keys, "node"), key, "node",
+      fail(where_of(sel.where, keys, node_key), key, node_key,
            fmt::format("got {}, expected an integer in [{}, {}] (stem {} has {} segments, so {} "
-                       "nodes; negative indices count from the end; use 'at' for a position "
+                       "nodes; negative indices count from the end; use '{}' for a position "
                        "along the stem)",
-                       *sel.node, -count, count - 1, quote(sel.stem), count - 1, count));
+                       *sel.node, -count, count - 1, quote(sel.stem), count - 1, count, at_key));
     }
     return stem.first_node + k;
   }
@@ -338,13 +411,14 @@ NodeIndex resolve_node(const Model& model, const NodeSelectorSpec& sel, const st
     // selecting a node outside the stem.
     const long k = std::lround(*sel.at * (count - 1));
     if (!(k >= 0 && k < count)) {
-      fail(where_of(sel.where, keys, "at"), key, "at",
+      fail(where_of(sel.where, keys, at_key), key, at_key,
            fmt::format("got {}, expected a fraction of the stem length in [0, 1]",
                        format_number(*sel.at)));
     }
     return stem.first_node + static_cast<NodeIndex>(k);
   }
-  fail(sel.where, key, "node", fmt::format("missing required key 'node' or 'at': {}", hint));
+  fail(sel.where, key, node_key,
+       fmt::format("missing required key '{}' or '{}': {}", node_key, at_key, hint));
 }
 
 CompiledScenario compile(const ScenarioSpec& spec) {
@@ -399,6 +473,7 @@ CompiledScenario compile(const ScenarioSpec& spec) {
     m.loads.push_back(load);
   }
 
+  add_anchors_and_cables(spec, m);
   add_bodies_and_laws(spec, m);
   check_terrain_placement(spec, m);
 

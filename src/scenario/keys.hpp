@@ -138,6 +138,31 @@ inline constexpr auto kInitialVelocityKeys = std::to_array<KeyRow<InitialVelocit
      .unit = "rad/s"},
 });
 
+// [[anchors]]; and the node selector. No defaults but plastic_stiffness: the values depend on
+// the soil and the tree (docs/model.md section 11).
+inline constexpr auto kAnchorKeys = std::to_array<KeyRow<AnchorSpec>>({
+    {.name = "stiffness", .member = &AnchorSpec::stiffness, .unit = "N m/rad",
+     .range = keys::kPositive, .required = true},
+    {.name = "yield_moment", .member = &AnchorSpec::yield_moment, .unit = "N m",
+     .range = keys::kPositive, .required = true},
+    {.name = "plastic_stiffness", .member = &AnchorSpec::plastic_stiffness, .unit = "N m/rad",
+     .range = keys::kNonNegative},
+    {.name = "failure_rotation", .member = &AnchorSpec::failure_rotation, .unit = "rad",
+     .range = keys::kPositive, .required = true},
+});
+
+// [[cables]]; and by hand: the node selector, and the other end's (to_stem, to_node, to_at).
+inline constexpr std::array<std::string_view, 3> kCableEndKeys = {"to_stem", "to_node", "to_at"};
+inline constexpr auto kCableKeys = std::to_array<KeyRow<CableSpec>>({
+    {.name = "anchor_point", .member = &CableSpec::anchor_point, .unit = "m"},
+    {.name = "stiffness", .member = &CableSpec::stiffness, .unit = "N/m",
+     .range = keys::kPositive, .required = true},
+    {.name = "breaking_force", .member = &CableSpec::breaking_force, .unit = "N",
+     .range = keys::kPositive, .required = true},
+    {.name = "rest_length", .member = &CableSpec::rest_length, .unit = "m",
+     .range = keys::kPositive},
+});
+
 // [[bodies]]; and by hand: name, shape, material, motion.
 inline constexpr auto kBodyKeys = std::to_array<KeyRow<BodySpec>>({
     {.name = "position", .member = &BodySpec::position, .unit = "m", .required = true},

@@ -237,24 +237,29 @@ std::string read_name_key(const Table& t, std::string_view key, std::string_view
 
 // `stem` plus `node` or `at`. Which of them is given, and whether they name a node of the stem,
 // is checked by compile(), which knows the stems' nodes.
-NodeSelectorSpec read_node_selector(const Table& t, bool stem_required = true) {
+// prefix: of the keys' names ("to_" for the other end of a cable: to_stem, to_node, to_at).
+NodeSelectorSpec read_node_selector(const Table& t, bool stem_required = true,
+                                    const std::string& prefix = "") {
   NodeSelectorSpec sel;
   sel.where = t.where();
+  sel.key_prefix = prefix;
+  const std::string stem_key = prefix + "stem", node_key = prefix + "node", at_key = prefix + "at";
   const std::optional<Field> stem =
-      stem_required ? std::optional(t.require("stem", {}, "the name of a stem")) : t.get("stem");
+      stem_required ? std::optional(t.require(stem_key, {}, "the name of a stem")) : t.get(stem_key);
   if (stem) {
-    sel.key_where.add("stem", stem->where());
+    sel.key_where.add(stem_key, stem->where());
     sel.stem = read_name(*stem, "stem name");
   }
-  if (const auto f = t.get("node")) {
-    sel.key_where.add("node", f->where());
+  if (const auto f = t.get(node_key)) {
+    sel.key_where.add(node_key, f->where());
     sel.node = static_cast<int>(read_integer(
         *f, INT_MIN, INT_MAX,
-        " (a node index: 0 is the start, negative values count from the end; use 'at' for a "
-        "position along the stem)"));
+        fmt::format(" (a node index: 0 is the start, negative values count from the end; use "
+                    "'{}' for a position along the stem)",
+                    at_key)));
   }
-  if (const auto f = t.get("at")) {
-    sel.key_where.add("at", f->where());
+  if (const auto f = t.get(at_key)) {
+    sel.key_where.add(at_key, f->where());
     sel.at = read_number(*f, kClosedUnit);  // a fraction of the stem length
   }
   return sel;
@@ -386,6 +391,29 @@ InitialVelocitySpec read_initial_velocity(const Table& t) {
   if (sel.node || sel.at) v.node = std::move(sel);
   read_keys(t, kInitialVelocityKeys, v, &v.key_where);
   return v;
+}
+
+AnchorSpec read_anchor(const Table& t) {
+  t.allow_only(selector_and(kAnchorKeys, {}));
+  AnchorSpec a;
+  a.where = t.where();
+  a.node = read_node_selector(t);
+  read_keys(t, kAnchorKeys, a, &a.key_where);
+  return a;
+}
+
+// The other end is a node (to_stem with to_node or to_at) or anchor_point: which of them is
+// given, and whether a to_stem goes with the node, is check_scenario_rules()'s.
+CableSpec read_cable(const Table& t) {
+  t.allow_only(selector_and(kCableKeys, {"to_stem", "to_node", "to_at"}));  // kCableEndKeys
+  CableSpec c;
+  c.where = t.where();
+  c.node = read_node_selector(t);
+  if (std::any_of(kCableEndKeys.begin(), kCableEndKeys.end(),
+                  [&](std::string_view key) { return t.get(key).has_value(); }))
+    c.to = read_node_selector(t, /*stem_required=*/false, "to_");
+  read_keys(t, kCableKeys, c, &c.key_where);
+  return c;
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -575,7 +603,8 @@ OutputSpec read_output(const Table& t) {
 ScenarioSpec read_scenario(const toml::table& document, const Context& ctx) {
   const Table root(document, "", ctx);
   root.allow_only({"scenario", "simulation", "materials", "stems", "supports", "motions", "loads",
-                   "initial_velocities", "bodies", "contact_laws", "output"});
+                   "initial_velocities", "anchors", "cables", "bodies", "contact_laws",
+                   "output"});
   ScenarioSpec spec;
   spec.file = ctx.file;
   if (const auto f = root.get("scenario")) {
@@ -609,6 +638,8 @@ ScenarioSpec read_scenario(const toml::table& document, const Context& ctx) {
   for_each_entry(root, "initial_velocities", [&](const Table& t) {
     spec.initial_velocities.push_back(read_initial_velocity(t));
   });
+  for_each_entry(root, "anchors", [&](const Table& t) { spec.anchors.push_back(read_anchor(t)); });
+  for_each_entry(root, "cables", [&](const Table& t) { spec.cables.push_back(read_cable(t)); });
   for_each_entry(root, "bodies", [&](const Table& t) { spec.bodies.push_back(read_body(t)); });
   for_each_entry(root, "contact_laws",
                  [&](const Table& t) { spec.contact_laws.push_back(read_contact_law(t)); });

@@ -197,6 +197,48 @@ void check_motion(const MotionSpec& m, std::size_t index) {
   }
 }
 
+void check_anchor(const AnchorSpec& a, std::size_t index) {
+  const std::string path = fmt::format("anchors[{}]", index);
+  const KeyLocations& keys = a.key_where;
+  // k_p is the slope past the yield; the law's hardening k k_p / (k - k_p) needs k_p < k.
+  if (a.plastic_stiffness >= a.stiffness)
+    fail(where_of(a.where, keys, "plastic_stiffness"), path, "plastic_stiffness",
+         fmt::format("got {} N m/rad, expected a plastic_stiffness below stiffness ({} N m/rad): "
+                     "it is the slope of the moment-rotation curve past the yield moment",
+                     format_number(a.plastic_stiffness), format_number(a.stiffness)));
+  const double yield_rotation = a.yield_moment / a.stiffness;
+  if (!(a.failure_rotation > yield_rotation))
+    fail(where_of(a.where, keys, "failure_rotation"), path, "failure_rotation",
+         fmt::format("got {} rad, expected a failure_rotation above the yield rotation "
+                     "yield_moment / stiffness = {} / {} = {} rad",
+                     format_number(a.failure_rotation), format_number(a.yield_moment),
+                     format_number(a.stiffness), format_number(yield_rotation)));
+}
+
+// The other end: a node (to_stem with to_node or to_at) or anchor_point, exactly one.
+void check_cable(const CableSpec& c, std::size_t index) {
+  const std::string path = fmt::format("cables[{}]", index);
+  const KeyLocations& keys = c.key_where;
+  const char* hint = "the other end is a node ('to_stem' with 'to_node' or 'to_at') or a fixed "
+                     "point ('anchor_point')";
+  if (c.to && c.anchor_point) {
+    const NodeSelectorSpec& to = *c.to;
+    const Shown end = !to.stem.empty() ? Shown{"to_stem", quote(to.stem), to.key_where.find("to_stem")}
+                      : to.node ? Shown{"to_node", fmt::format("{}", *to.node), to.key_where.find("to_node")}
+                                : Shown{"to_at", format_number(to.at.value_or(0.0)), to.key_where.find("to_at")};
+    fail_both(c.where, path, end,
+              {"anchor_point", show_vec3(*c.anchor_point), keys.find("anchor_point")}, hint);
+  }
+  if (!c.to && !c.anchor_point)
+    fail(c.where, path, "anchor_point",
+         fmt::format("missing required key 'anchor_point' [m] or 'to_stem' (with 'to_node' or "
+                     "'to_at'): {}", hint));
+  if (c.to && c.to->stem.empty())
+    fail(c.where, path, "to_stem",
+         fmt::format("missing required key 'to_stem': '{}' needs the stem of the other end",
+                     c.to->node ? "to_node" : "to_at"));
+}
+
 // bodies: the names of the earlier bodies (this one is added).
 void check_body(const BodySpec& b, std::size_t index, const NameSet& stems, NameSet& bodies) {
   const std::string path = fmt::format("bodies[{}]", index);
@@ -432,6 +474,8 @@ void check_scenario_rules(const ScenarioSpec& spec) {
     contact_materials.add(spec.stems[k].material);
   }
   for (std::size_t k = 0; k < spec.motions.size(); ++k) check_motion(spec.motions[k], k);
+  for (std::size_t k = 0; k < spec.anchors.size(); ++k) check_anchor(spec.anchors[k], k);
+  for (std::size_t k = 0; k < spec.cables.size(); ++k) check_cable(spec.cables[k], k);
   const BodySpec* first_terrain = nullptr;
   for (std::size_t k = 0; k < spec.bodies.size(); ++k) {
     const BodySpec& b = spec.bodies[k];

@@ -3,8 +3,9 @@
 // two alternative keys is given (end or direction and length, mass or density, ...), the keys a
 // shape or law needs, relations between values (elastic limit below the modulus of rupture,
 // alpha_unld above alpha_nl, unloading stiffness above loading stiffness, a plane cannot be
-// free), and names that refer to other entries (a stem's material, unique names, the probe's
-// body, the materials of a contact law).
+// free, an anchor's failure rotation beyond its yield rotation, a cable's other end), and names
+// that refer to other entries (a stem's material, unique names, the probe's body, the materials
+// of a contact law).
 //
 // compile() calls check_scenario_rules() before anything else, so that the rules hold for a
 // scenario read from a file and for one built in code alike. The parser checks each key on its

@@ -97,8 +97,10 @@ struct NodeSelectorSpec {
   std::string stem;
   std::optional<int> node;
   std::optional<double> at;
+  // Of the keys' names: "" for stem, node, at; "to_" for a cable's other end (to_stem, ...).
+  std::string key_prefix;
   SourceLocation where;
-  KeyLocations key_where;
+  KeyLocations key_where;  // under the keys' names, prefix included
 };
 
 // [[supports]]: blocked degrees of freedom of a node (world frame).
@@ -136,6 +138,34 @@ struct InitialVelocitySpec {
   std::optional<NodeSelectorSpec> node;  // absent: every node of the stem
   Vec3 velocity = Vec3::Zero();          // [m/s]
   Vec3 angular_velocity = Vec3::Zero();  // [rad/s]
+  SourceLocation where;
+  KeyLocations key_where;
+};
+
+// [[anchors]]: root-soil anchorage of a node (a stump's or a standing tree's base; docs/model.md
+// section 11). While intact it holds the node's translations and resists its overturning
+// rotation with an elasto-plastic spring; at the failure rotation it lets go (uprooting). The
+// values depend on the soil and the tree: all but plastic_stiffness are required.
+struct AnchorSpec {
+  NodeSelectorSpec node;
+  double stiffness = 0.0;          // k_root [N·m/rad], > 0
+  double yield_moment = 0.0;       // M_y [N·m], > 0
+  double plastic_stiffness = 0.0;  // k_p [N·m/rad], >= 0 and < stiffness; 0: perfectly plastic
+  double failure_rotation = 0.0;   // phi_f [rad], > yield_moment / stiffness
+  SourceLocation where;
+  KeyLocations key_where;
+};
+
+// [[cables]]: an axial spring acting in tension only between a node and either another node
+// (`to_stem` with `to_node` or `to_at`) or a fixed point `anchor_point` (exactly one of the two).
+// It breaks, once, when its force reaches breaking_force.
+struct CableSpec {
+  NodeSelectorSpec node;
+  std::optional<NodeSelectorSpec> to;  // the other end's node (key_prefix "to_")
+  std::optional<Vec3> anchor_point;    // [m] or the fixed other end
+  double stiffness = 0.0;              // k = E A / L [N/m], > 0
+  double breaking_force = 0.0;         // [N], > 0
+  std::optional<double> rest_length;   // L0 [m], > 0; absent: the initial distance of the ends
   SourceLocation where;
   KeyLocations key_where;
 };
@@ -280,6 +310,8 @@ struct ScenarioSpec {
   std::vector<MotionSpec> motions;
   std::vector<LoadSpec> loads;
   std::vector<InitialVelocitySpec> initial_velocities;
+  std::vector<AnchorSpec> anchors;
+  std::vector<CableSpec> cables;
   std::vector<BodySpec> bodies;
   std::vector<ContactLawSpec> contact_laws;
   OutputSpec output;

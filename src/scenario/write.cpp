@@ -29,9 +29,9 @@ toml::array dofs(const std::vector<Dof>& list) {
 }
 
 void put_selector(toml::table& t, const NodeSelectorSpec& s) {
-  t.insert("stem", s.stem);
-  if (s.node) t.insert("node", static_cast<std::int64_t>(*s.node));
-  if (s.at) t.insert("at", *s.at);
+  t.insert(s.key_prefix + "stem", s.stem);
+  if (s.node) t.insert(s.key_prefix + "node", static_cast<std::int64_t>(*s.node));
+  if (s.at) t.insert(s.key_prefix + "at", *s.at);
 }
 
 // Every row of `rows` that applies to `spec` (keys.hpp): a plain member always, an optional one
@@ -169,6 +169,19 @@ std::string scenario_to_toml(const ScenarioSpec& spec, const std::string& header
                 put_keys(t, kInitialVelocityKeys, x);
                 return t;
               });
+  put_entries(root, "anchors", spec.anchors, [](const AnchorSpec& x) {
+    toml::table t;
+    put_selector(t, x.node);
+    put_keys(t, kAnchorKeys, x);
+    return t;
+  });
+  put_entries(root, "cables", spec.cables, [](const CableSpec& x) {
+    toml::table t;
+    put_selector(t, x.node);
+    if (x.to) put_selector(t, *x.to);
+    put_keys(t, kCableKeys, x);
+    return t;
+  });
   put_entries(root, "bodies", spec.bodies, body);
   put_entries(root, "contact_laws", spec.contact_laws, contact_law);
 

@@ -1,0 +1,72 @@
+#include "physics/structures.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "physics/bond.hpp"
+
+namespace stemdem {
+
+void evaluate_anchors(const Model& m, State& s) {
+  EnergyLedger& e = s.energy;
+  for (std::size_t a = 0; a < m.anchors.size(); ++a) {
+    AnchorState& st = s.anchors[a];
+    if (st.law.released) continue;
+    const AnchorParams& p = m.anchors[a];
+    const Quat& q0 = m.node_initial_orientation[p.node];
+    Quat q = q0.conjugate() * s.orientation[p.node];
+    if (q.w() < 0.0) q.coeffs() *= -1.0;  // q and -q: the same rotation
+    const Vec3 phi = rotation_vector(q);
+    const AnchorIncrement inc = update_anchor(p.law, st.law, phi);
+    st.peak_moment = std::max(st.peak_moment, inc.moment);
+    st.peak_rotation = std::max(st.peak_rotation, inc.rotation);
+    e.plastic_work += inc.plastic_work;
+    if (inc.just_yielded) st.yield_time = s.time;
+    if (inc.just_released) {
+      e.fracture_released += inc.released_energy;
+      st.released_time = s.time;
+      st.reaction_force.setZero();
+      continue;  // holds nothing from now on
+    }
+    e.elastic_bending += anchor_overturning_energy(p.law, st.law);
+    e.elastic_twist += anchor_twist_energy(p.law, st.law);
+    // The mid frame: half of the rotation, (1 + w, v) normalised (as a bond's, bond.cpp).
+    const Quat half = Quat(1.0 + q.w(), q.x(), q.y(), q.z()).normalized();
+    const Vec3 local(st.law.twist_moment, st.law.moment.x(), st.law.moment.y());
+    s.torque[p.node] -= (q0 * half) * local;
+  }
+}
+
+void evaluate_cables(const Model& m, State& s) {
+  EnergyLedger& e = s.energy;
+  for (std::size_t c = 0; c < m.cables.size(); ++c) {
+    CableState& st = s.cables[c];
+    if (st.broken) continue;
+    const CableParams& p = m.cables[c];
+    const Vec3 end = p.to_node >= 0 ? s.position[p.to_node] : p.anchor_point;
+    const Vec3 d = end - s.position[p.node];
+    const double length = d.norm();
+    const double stretch = length - p.rest_length;
+    if (!(stretch > 0.0)) {  // slack
+      st.force = 0.0;
+      continue;
+    }
+    const double force = p.stiffness * stretch;
+    const double stored = 0.5 * force * stretch;
+    st.peak_force = std::max(st.peak_force, force);
+    if (force >= p.breaking_force) {
+      st.broken = true;
+      st.broken_time = s.time;
+      st.force = 0.0;
+      e.fracture_released += stored;
+      continue;
+    }
+    st.force = force;
+    e.elastic_normal += stored;
+    const Vec3 f = (force / length) * d;
+    s.force[p.node] += f;
+    if (p.to_node >= 0) s.force[p.to_node] -= f;
+  }
+}
+
+}  // namespace stemdem
