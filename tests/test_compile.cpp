@@ -793,6 +793,100 @@ TEST(CompileConstraints, MotionOnAnotherDofOfASupportedNodeSharesItsConstrainedN
   EXPECT_EQ(c.motion[1], -1);
 }
 
+// --- Anchors and cables ---------------------------------------------------------------------
+
+AnchorSpec anchor(NodeSelectorSpec node, double stiffness = 2e5) {
+  AnchorSpec a;
+  a.node = std::move(node);
+  a.stiffness = stiffness;
+  a.yield_moment = 2e4;
+  a.plastic_stiffness = 1e4;
+  a.failure_rotation = 0.3;
+  return a;
+}
+
+TEST(CompileStructures, AnchorsAndCablesReachTheModelAndTheState) {
+  ScenarioSpec spec = beam();
+  spec.anchors.push_back(anchor(at_of("beam", 0.25)));
+  CableSpec fixed;
+  fixed.node = node_of("beam", -1);
+  fixed.anchor_point = Vec3(1.0, 0.0, 0.3);
+  fixed.stiffness = 1e5;
+  fixed.breaking_force = 5e4;
+  spec.cables.push_back(fixed);
+  CableSpec joined;
+  joined.node = node_of("beam", 2);
+  NodeSelectorSpec to = node_of("beam", 12);
+  to.key_prefix = "to_";
+  joined.to = to;
+  joined.stiffness = 2e5;
+  joined.breaking_force = 3e4;
+  joined.rest_length = 0.4;
+  spec.cables.push_back(joined);
+  const CompiledScenario sc = compile(spec);
+  const Model& m = sc.model;
+  ASSERT_EQ(m.anchors.size(), 1u);
+  EXPECT_EQ(m.anchors[0].node, 5);
+  EXPECT_EQ(m.anchors[0].law.stiffness, 2e5);
+  EXPECT_EQ(m.anchors[0].law.yield_moment, 2e4);
+  EXPECT_EQ(m.anchors[0].law.plastic_stiffness, 1e4);
+  EXPECT_EQ(m.anchors[0].law.failure_rotation, 0.3);
+  EXPECT_TRUE(m.constrained_nodes.empty()) << "an anchor is not a ConstrainedNode";
+  ASSERT_EQ(m.cables.size(), 2u);
+  EXPECT_EQ(m.cables[0].node, 20);
+  EXPECT_EQ(m.cables[0].to_node, -1);
+  EXPECT_EQ(m.cables[0].anchor_point, Vec3(1.0, 0.0, 0.3));
+  EXPECT_DOUBLE_EQ(m.cables[0].rest_length, 0.3);  // the initial distance from (1, 0, 0)
+  EXPECT_EQ(m.cables[1].node, 2);
+  EXPECT_EQ(m.cables[1].to_node, 12);
+  EXPECT_EQ(m.cables[1].rest_length, 0.4);
+  // The state starts intact, at rest, with the envelope at the yield moment.
+  const State& s = sc.initial_state;
+  ASSERT_EQ(s.anchors.size(), 1u);
+  EXPECT_EQ(s.anchors[0].law.envelope, 2e4);
+  EXPECT_FALSE(s.anchors[0].law.released);
+  EXPECT_EQ(s.anchors[0].released_time, -1.0);
+  EXPECT_EQ(s.anchors[0].yield_time, -1.0);
+  ASSERT_EQ(s.cables.size(), 2u);
+  EXPECT_EQ(s.cables[0].force, 0.0);
+  EXPECT_EQ(s.cables[1].broken_time, -1.0);
+}
+
+TEST(CompileStructures, AnchorsAndCablesEnterTheStabilityLimit) {
+  // A stiff anchor on node 5: omega_max^2 >= k / I_t there; a stiff cable on node 20: >= k / m.
+  ScenarioSpec with_anchor = beam();
+  with_anchor.anchors.push_back(anchor(node_of("beam", 5), 1e12));
+  const CompiledScenario a = compile(with_anchor);
+  EXPECT_GE(a.stability.omega_max, std::sqrt(1e12 / a.model.node_inertia_transverse[5]));
+  EXPECT_EQ(a.stability.governing_node, 5);
+  EXPECT_EQ(a.stability.governing_mode, "bending rotation");
+  ScenarioSpec with_cable = beam();
+  CableSpec c;
+  c.node = node_of("beam", -1);
+  c.anchor_point = Vec3(1.0, 0.0, 1.0);
+  c.stiffness = 1e12;
+  c.breaking_force = 1e6;
+  with_cable.cables.push_back(c);
+  const CompiledScenario b = compile(with_cable);
+  EXPECT_GE(b.stability.omega_max, std::sqrt(1e12 / b.model.node_mass[20]));
+  EXPECT_EQ(b.stability.governing_node, 20);
+  EXPECT_EQ(b.stability.governing_mode, "axial");
+  // Without them, the limit of the beam alone, well above.
+  EXPECT_LT(compile(beam()).stability.omega_max, 0.1 * b.stability.omega_max);
+}
+
+TEST(CompileStructures, AnAnchoredNodeIsHeldAtRestFromTheStart) {
+  ScenarioSpec spec = beam();
+  spec.anchors.push_back(anchor(node_of("beam", 0)));
+  InitialVelocitySpec iv;
+  iv.stem = "beam";
+  iv.velocity = Vec3(0.0, 0.0, 0.05);
+  spec.initial_velocities.push_back(iv);
+  const CompiledScenario sc = compile(spec);
+  EXPECT_EQ(sc.initial_state.velocity[0], Vec3::Zero()) << "held by its anchor";
+  EXPECT_EQ(sc.initial_state.velocity[1], Vec3(0.0, 0.0, 0.05));
+}
+
 // --- Time step ------------------------------------------------------------------------------
 
 TEST(CompileTimeStep, AutomaticStepIsTheSafetyFractionOfTheStabilityLimit) {

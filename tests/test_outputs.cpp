@@ -235,6 +235,76 @@ TEST(SummaryJson, ListsEachFailureWithStemBondTimeAndMoment) {
   EXPECT_EQ(j["time_step"]["automatic"].get<bool>(), false);
 }
 
+// A stump anchored at its base, with a cable from its top, pushed over: both let go.
+ScenarioSpec anchored_stump() {
+  ScenarioSpec spec = beam_scenario(validation_wood(), straight_stem("stump", 1.0, 0.2, 4), 0.5);
+  spec.stems[0].end = Vec3(0.0, 0.0, 1.0);
+  AnchorSpec a;
+  a.node = node_of("stump", 0);
+  a.stiffness = 1e6;
+  a.yield_moment = 2e3;
+  a.plastic_stiffness = 1e5;
+  a.failure_rotation = 0.01;
+  spec.anchors.push_back(a);
+  CableSpec c;
+  c.node = node_of("stump", -1);
+  c.anchor_point = Vec3(-2.0, 0.0, 1.0);
+  c.stiffness = 1e5;
+  c.breaking_force = 500.0;
+  spec.cables.push_back(c);
+  LoadSpec push;
+  push.node = node_of("stump", -1);
+  push.force = Vec3(1e4, 0.0, 0.0);
+  HistorySpec ramp;
+  ramp.times = {0.0, 1.0};
+  ramp.values = {0.0, 1.0};
+  push.ramp = ramp;
+  spec.loads.push_back(push);
+  return spec;
+}
+
+TEST(SummaryJson, AnchorsAndCablesOnlyWhenTheScenarioHasThem) {
+  const CompiledScenario sc = compile(anchored_stump());
+  const RunResult r = run(sc);
+  const nlohmann::json j = summary_json(sc, r);
+  const AnchorState& a = r.final_state.anchors.at(0);
+  const CableState& c = r.final_state.cables.at(0);
+  ASSERT_TRUE(a.law.released);
+  ASSERT_TRUE(c.broken);
+  ASSERT_EQ(j["anchors"].size(), 1u);
+  const nlohmann::json ja = j["anchors"][0];
+  EXPECT_EQ(ja["node"], "stump:0");
+  EXPECT_EQ(ja["peak_moment"].get<double>(), a.peak_moment);
+  EXPECT_EQ(ja["peak_rotation"].get<double>(), a.peak_rotation);
+  EXPECT_EQ(ja["yielded"].get<bool>(), true);
+  EXPECT_EQ(ja["yield_time"].get<double>(), a.yield_time);
+  EXPECT_EQ(ja["released"].get<bool>(), true);
+  EXPECT_EQ(ja["released_time"].get<double>(), a.released_time);
+  EXPECT_EQ(ja["plastic_work"].get<double>(), a.law.plastic_work);
+  ASSERT_EQ(j["cables"].size(), 1u);
+  EXPECT_EQ(j["cables"][0]["node"], "stump:4");
+  EXPECT_EQ(j["cables"][0]["peak_force"].get<double>(), c.peak_force);
+  EXPECT_EQ(j["cables"][0]["broken_time"].get<double>(), c.broken_time);
+  EXPECT_EQ(j["inputs"]["anchors"][0]["failure_rotation"].get<double>(), 0.01);
+  EXPECT_EQ(j["inputs"]["cables"][0]["rest_length"].get<double>(), 2.0);
+  EXPECT_EQ(j["inputs"]["cables"][0]["anchor_point"].size(), 3u);
+  // The history: the anchor's moment, rotation and reaction, the cable's tension.
+  const HistoryTable& h = r.history;
+  for (const char* column : {"anchor_stump_node0_moment", "anchor_stump_node0_rotation",
+                             "anchor_stump_node0_reaction_x", "anchor_stump_node0_reaction_z",
+                             "cable0_force"})
+    EXPECT_NE(std::find(h.names.begin(), h.names.end(), column), h.names.end()) << column;
+  // Without them: no such keys, no such columns.
+  const CompiledScenario plain = compile(short_cantilever());
+  const RunResult rp = run(plain);
+  const nlohmann::json jp = summary_json(plain, rp);
+  for (const char* key : {"anchors", "cables"}) {
+    EXPECT_FALSE(jp.contains(key)) << key;
+    EXPECT_FALSE(jp["inputs"].contains(key)) << key;
+  }
+  for (const std::string& name : rp.history.names) EXPECT_EQ(name.rfind("anchor", 0), std::string::npos) << name;
+}
+
 // --- Writing files --------------------------------------------------------------------------
 
 // Each test in a fresh temporary folder, dir_.

@@ -306,6 +306,22 @@ std::string terrain_edit(std::string_view from, std::string_view to) {
   return base() + replaced(std::string(kTerrain), from, to) + std::string(kLaw);
 }
 
+// An anchor at node 5 and a cable from the last node to a fixed point; the bad cases of
+// [[anchors]] and [[cables]] are edits of them.
+constexpr std::string_view kAnchor =
+    "[[anchors]]\nstem = \"stem\"\nnode = 5\nstiffness = 2e5\nyield_moment = 2e4\n"
+    "failure_rotation = 0.3\n\n";
+constexpr std::string_view kCable =
+    "[[cables]]\nstem = \"stem\"\nnode = -1\nanchor_point = [1, 0, 1]\nstiffness = 1e5\n"
+    "breaking_force = 5e4\n\n";
+
+std::string anchor_edit(std::string_view from, std::string_view to) {
+  return base() + replaced(std::string(kAnchor), from, to);
+}
+std::string cable_edit(std::string_view from, std::string_view to) {
+  return base() + replaced(std::string(kCable), from, to);
+}
+
 // The InputError that parsing throws (a test failure and an empty error if none).
 InputError parse_error(std::string_view doc, const std::string& file = "bad.toml") {
   return test::error_of([&] { parse_scenario(doc, file); }, doc);
@@ -620,6 +636,8 @@ TEST(Parse, EveryKeyOfTheKeyTablesIsDocumented) {
   expect_documented("## `[[supports]]`", kSupportKeys);
   expect_documented("## `[[loads]]`", kLoadKeys);
   expect_documented("## `[[initial_velocities]]`", kInitialVelocityKeys);
+  expect_documented("## `[[anchors]]`", kAnchorKeys);
+  expect_documented("## `[[cables]]`", kCableKeys);
   expect_documented("## `[[bodies]]`", kBodyKeys);
   expect_documented("## `[[contact_laws]]`", kContactLawKeys);
   expect_documented("## `[output]`", kOutputKeys);
@@ -922,6 +940,65 @@ TEST(Parse, TerrainGridIsRelativeToTheScenarioFilesFolder) {
   const ScenarioSpec absolute =
       parse_scenario(terrain_edit("\"terrain.asc\"", "\"/dem/swiss.asc\""), "/data/runs/a.toml");
   EXPECT_EQ(absolute.bodies.at(0).grid_path, "/dem/swiss.asc");
+}
+
+// Anchors and cables: every key, both kinds of cable end.
+TEST(Parse, AnchorsAndCables) {
+  const std::string doc = base() + R"([[anchors]]
+stem = "stem"
+at = 0.25
+stiffness = 2e5
+yield_moment = 2e4
+plastic_stiffness = 1e4
+failure_rotation = 0.3
+
+[[cables]]
+stem = "stem"
+node = -1
+anchor_point = [1, 0, 1]
+stiffness = 1e5
+breaking_force = 5e4
+
+[[cables]]
+stem = "stem"
+node = 10
+to_stem = "stem"
+to_at = 1
+stiffness = 2e5
+breaking_force = 3e4
+rest_length = 0.4
+)";
+  const ScenarioSpec s = parse_scenario(doc, "x.toml");
+  ASSERT_EQ(s.anchors.size(), 1u);
+  const AnchorSpec& a = s.anchors[0];
+  EXPECT_EQ(a.node.stem, "stem");
+  EXPECT_EQ(a.node.at, 0.25);
+  EXPECT_FALSE(a.node.node);
+  EXPECT_EQ(a.stiffness, 2e5);
+  EXPECT_EQ(a.yield_moment, 2e4);
+  EXPECT_EQ(a.plastic_stiffness, 1e4);
+  EXPECT_EQ(a.failure_rotation, 0.3);
+  EXPECT_EQ(a.where.line, line_of(doc, "[[anchors]]"));
+  ASSERT_TRUE(a.key_where.find("failure_rotation"));
+  EXPECT_EQ(a.key_where.find("failure_rotation")->line, line_of(doc, "failure_rotation"));
+  ASSERT_EQ(s.cables.size(), 2u);
+  const CableSpec& fixed = s.cables[0];
+  EXPECT_EQ(fixed.node.node, -1);
+  ASSERT_TRUE(fixed.anchor_point);
+  EXPECT_EQ(*fixed.anchor_point, Vec3(1, 0, 1));
+  EXPECT_FALSE(fixed.to);
+  EXPECT_EQ(fixed.stiffness, 1e5);
+  EXPECT_EQ(fixed.breaking_force, 5e4);
+  EXPECT_FALSE(fixed.rest_length);
+  const CableSpec& joined = s.cables[1];
+  EXPECT_FALSE(joined.anchor_point);
+  ASSERT_TRUE(joined.to);
+  EXPECT_EQ(joined.to->stem, "stem");
+  EXPECT_EQ(joined.to->at, 1.0);
+  EXPECT_EQ(joined.to->key_prefix, "to_");
+  ASSERT_TRUE(joined.to->key_where.find("to_at"));
+  EXPECT_EQ(joined.to->key_where.find("to_at")->line, line_of(doc, "to_at"));
+  EXPECT_EQ(joined.rest_length, 0.4);
 }
 
 // A scenario of rigid bodies alone needs no stems and no [materials].
@@ -1254,6 +1331,57 @@ std::vector<BadInput> bad_cases() {
           "vtk_format"),
       bad("UnknownVtkKeySuggested", appended("[output]\nvtk_intervals = 0.1\n"),
           {"key 'output.vtk_intervals'", "did you mean 'vtk_interval'?"}, "vtk_intervals"),
+
+      // [[anchors]]
+      bad("AnchorMissingStiffness", anchor_edit("stiffness = 2e5\n", ""),
+          {"key 'anchors[0].stiffness'", "missing required key 'stiffness' [N m/rad]"},
+          "[[anchors]]"),
+      bad("AnchorStiffnessZero", anchor_edit("stiffness = 2e5", "stiffness = 0"),
+          {"key 'anchors[0].stiffness'", "got 0, expected a number > 0 [N m/rad]"},
+          "stiffness = 0"),
+      bad("AnchorMissingYieldMoment", anchor_edit("yield_moment = 2e4\n", ""),
+          {"key 'anchors[0].yield_moment'", "missing required key 'yield_moment' [N m]"},
+          "[[anchors]]"),
+      bad("AnchorMissingFailureRotation", anchor_edit("failure_rotation = 0.3\n", ""),
+          {"key 'anchors[0].failure_rotation'", "missing required key 'failure_rotation' [rad]"},
+          "[[anchors]]"),
+      bad("AnchorPlasticStiffnessNegative",
+          anchor_edit("stiffness = 2e5", "stiffness = 2e5\nplastic_stiffness = -1"),
+          {"key 'anchors[0].plastic_stiffness'", "got -1, expected a number >= 0"},
+          "plastic_stiffness"),
+      bad("AnchorFailureRotationString",
+          anchor_edit("failure_rotation = 0.3", "failure_rotation = \"big\""),
+          {"key 'anchors[0].failure_rotation'", "got a string \"big\", expected a number > 0"},
+          "failure_rotation"),
+      bad("AnchorUnknownKeySuggested", anchor_edit("yield_moment", "yeld_moment"),
+          {"key 'anchors[0].yeld_moment'", "did you mean 'yield_moment'?"}, "yeld_moment"),
+      bad("AnchorMissingStem", anchor_edit("stem = \"stem\"\n", ""),
+          {"key 'anchors[0].stem'", "missing required key 'stem'"}, "[[anchors]]"),
+      bad("AnchorsSectionMisspelt", base() + replaced(std::string(kAnchor), "[[anchors]]", "[[anchor]]"),
+          {"key 'anchor'", "did you mean 'anchors'?"}, "[[anchor]]"),
+
+      // [[cables]]
+      bad("CableMissingBreakingForce", cable_edit("breaking_force = 5e4\n", ""),
+          {"key 'cables[0].breaking_force'", "missing required key 'breaking_force' [N]"},
+          "[[cables]]"),
+      bad("CableMissingStiffness", cable_edit("stiffness = 1e5\n", ""),
+          {"key 'cables[0].stiffness'", "missing required key 'stiffness' [N/m]"}, "[[cables]]"),
+      bad("CableBreakingForceNegative", cable_edit("breaking_force = 5e4", "breaking_force = -5"),
+          {"key 'cables[0].breaking_force'", "got -5, expected a number > 0 [N]"},
+          "breaking_force"),
+      bad("CableRestLengthZero", cable_edit("stiffness = 1e5", "stiffness = 1e5\nrest_length = 0"),
+          {"key 'cables[0].rest_length'", "got 0, expected a number > 0 [m]"}, "rest_length"),
+      bad("CableAnchorPointNotAVector", cable_edit("anchor_point = [1, 0, 1]", "anchor_point = 1"),
+          {"key 'cables[0].anchor_point'", "expected an array of 3 numbers"}, "anchor_point"),
+      bad("CableToNodeNotAnInteger",
+          cable_edit("anchor_point = [1, 0, 1]", "to_stem = \"stem\"\nto_node = 1.5"),
+          {"key 'cables[0].to_node'", "expected an integer", "use 'to_at' for a position"},
+          "to_node"),
+      bad("CableToAtOutOfRange",
+          cable_edit("anchor_point = [1, 0, 1]", "to_stem = \"stem\"\nto_at = 1.5"),
+          {"key 'cables[0].to_at'", "got 1.5, expected a number in [0, 1]"}, "to_at"),
+      bad("CableUnknownKeySuggested", cable_edit("anchor_point = [1, 0, 1]", "to_nod = 3"),
+          {"key 'cables[0].to_nod'", "did you mean 'to_node'?"}, "to_nod"),
 
       // [[bodies]]
       bad("BodiesAsTable", appended("[bodies]\nname = \"rock\"\n"),
@@ -1942,6 +2070,65 @@ std::vector<BadInput> rule_cases() {
           {"key 'output.probe.stem'",
            "missing required key 'stem' (with 'node' or 'at') or 'body'"},
           "probe"),
+
+      // [[anchors]] and [[cables]]
+      bad("AnchorPlasticStiffnessNotBelowStiffness",
+          anchor_edit("stiffness = 2e5", "stiffness = 2e5\nplastic_stiffness = 2e5"),
+          {"key 'anchors[0].plastic_stiffness'",
+           "got 200000 N m/rad, expected a plastic_stiffness below stiffness (200000 N m/rad)"},
+          "plastic_stiffness"),
+      bad("AnchorFailureRotationAtTheYieldRotation",
+          anchor_edit("failure_rotation = 0.3", "failure_rotation = 0.1"),
+          {"key 'anchors[0].failure_rotation'",
+           "got 0.1 rad, expected a failure_rotation above the yield rotation yield_moment / "
+           "stiffness = 20000 / 200000 = 0.1 rad"},
+          "failure_rotation"),
+      bad("AnchorOnASupportedNode", anchor_edit("node = 5", "at = 0"),
+          {"key 'anchors[0].at'",
+           "node 0 of stem \"stem\" is already held or driven by a [[supports]] or [[motions]] "
+           "entry"},
+          "at = 0\n"),
+      bad("AnchorOnADrivenNode", anchor_edit("node = 5", "node = 10"),
+          {"key 'anchors[0].node'", "node 10 of stem \"stem\" is already held or driven"},
+          "node = 10"),
+      bad("TwoAnchorsOnANode", base() + std::string(kAnchor) + replaced(std::string(kAnchor), "node = 5", "at = 0.25"),
+          {"key 'anchors[1].at'", "node 5 of stem \"stem\" already has an anchor"}, "at = 0.25"),
+      bad("AnchorNodeOutOfRange", anchor_edit("node = 5", "node = 21"),
+          {"key 'anchors[0].node'", "got 21, expected an integer in [-21, 20]"}, "node = 21"),
+      bad("CableToANodeAndAFixedPoint",
+          cable_edit("stiffness = 1e5", "to_stem = \"stem\"\nto_node = 3\nstiffness = 1e5"),
+          {"key 'cables[0].to_stem'",
+           "got both to_stem = \"stem\" and anchor_point = [1, 0, 1], expected only one of them"},
+          "to_stem"),
+      bad("CableWithoutItsOtherEnd", cable_edit("anchor_point = [1, 0, 1]\n", ""),
+          {"key 'cables[0].anchor_point'",
+           "missing required key 'anchor_point' [m] or 'to_stem' (with 'to_node' or 'to_at')"},
+          "[[cables]]"),
+      bad("CableToNodeWithoutToStem", cable_edit("anchor_point = [1, 0, 1]", "to_node = 3"),
+          {"key 'cables[0].to_stem'",
+           "missing required key 'to_stem': 'to_node' needs the stem of the other end"},
+          "[[cables]]"),
+      bad("CableToNodeOutOfRange",
+          cable_edit("anchor_point = [1, 0, 1]", "to_stem = \"stem\"\nto_node = 30"),
+          {"key 'cables[0].to_node'", "got 30, expected an integer in [-21, 20]", "use 'to_at'"},
+          "to_node"),
+      bad("CableToNodeAndToAt",
+          cable_edit("anchor_point = [1, 0, 1]", "to_stem = \"stem\"\nto_node = 3\nto_at = 0.5"),
+          {"key 'cables[0].to_at'", "got both to_node = 3 and to_at = 0.5",
+           "give 'to_node' (a node index) or 'to_at'"},
+          "to_at"),
+      bad("CableToAnUnknownStem",
+          cable_edit("anchor_point = [1, 0, 1]", "to_stem = \"stm\"\nto_node = 3"),
+          {"key 'cables[0].to_stem'", "unknown stem \"stm\"; did you mean \"stem\"?"}, "to_stem"),
+      bad("CableToItself",
+          cable_edit("anchor_point = [1, 0, 1]", "to_stem = \"stem\"\nto_at = 1"),
+          {"key 'cables[0].to_at'",
+           "got node 20 of stem \"stem\" at both ends, expected two different nodes"},
+          "to_at"),
+      bad("CableEndsTogether", cable_edit("anchor_point = [1, 0, 1]", "anchor_point = [1, 0, 0]"),
+          {"key 'cables[0].anchor_point'", "the cable's ends are both at [1, 0, 0] m",
+           "or a 'rest_length' > 0"},
+          "anchor_point"),
 
       // Rules that need the compiled model (compile.cpp)
       bad("EndTooFarFromStart",

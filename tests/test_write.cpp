@@ -210,5 +210,83 @@ TEST(WriteRocks, RocksBesideAStemReadBackTheSame) {
   }
 }
 
+// Anchors and cables: every key, a cable to a fixed point and one between two nodes.
+TEST(WriteStructures, AnchorsAndCablesReadBackTheSame) {
+  const std::string doc = R"([simulation]
+duration = 0.01
+
+[materials.spruce]
+youngs_modulus = 13e9
+density = 900
+modulus_of_rupture = 50e6
+elastic_limit = 30e6
+
+[[stems]]
+name = "stump"
+material = "spruce"
+start = [0, 0, 0]
+end = [0, 0, 1.5]
+diameter = 0.3
+segments = 5
+
+[[stems]]
+name = "log"
+material = "spruce"
+start = [1, 0, 0.2]
+end = [3, 0, 0.2]
+diameter = 0.3
+segments = 8
+
+[[anchors]]
+stem = "stump"
+node = 0
+stiffness = 2e5
+yield_moment = 2e4
+plastic_stiffness = 1e4
+failure_rotation = 0.3
+
+[[cables]]
+stem = "stump"
+node = -1
+anchor_point = [-5, 0, 0]
+stiffness = 1e5
+breaking_force = 5e4
+
+[[cables]]
+stem = "stump"
+at = 0.5
+to_stem = "log"
+to_at = 0
+stiffness = 2e5
+breaking_force = 3e4
+rest_length = 1.1
+)";
+  const ScenarioSpec first = parse_scenario(doc, "s.toml");
+  const std::string text = scenario_to_toml(first, "");
+  const ScenarioSpec second = parse_scenario(text, "written.toml");
+  EXPECT_EQ(scenario_to_toml(second, ""), text) << "a fixed point";
+  ASSERT_EQ(second.anchors.size(), 1U);
+  EXPECT_EQ(second.anchors[0].node.node, 0);
+  EXPECT_EQ(second.anchors[0].plastic_stiffness, 1e4);
+  ASSERT_EQ(second.cables.size(), 2U);
+  EXPECT_EQ(second.cables[0].anchor_point, std::optional<Vec3>(Vec3(-5, 0, 0)));
+  EXPECT_FALSE(second.cables[0].rest_length);
+  ASSERT_TRUE(second.cables[1].to);
+  EXPECT_EQ(second.cables[1].to->stem, "log");
+  EXPECT_EQ(second.cables[1].to->at, 0.0);
+  EXPECT_EQ(second.cables[1].rest_length, 1.1);
+  const CompiledScenario a = compile(first), b = compile(second);
+  ASSERT_EQ(b.model.anchors.size(), 1U);
+  EXPECT_EQ(a.model.anchors[0].node, b.model.anchors[0].node);
+  EXPECT_EQ(a.model.anchors[0].law.failure_rotation, b.model.anchors[0].law.failure_rotation);
+  ASSERT_EQ(b.model.cables.size(), 2U);
+  for (std::size_t k = 0; k < 2; ++k) {
+    EXPECT_EQ(a.model.cables[k].node, b.model.cables[k].node);
+    EXPECT_EQ(a.model.cables[k].to_node, b.model.cables[k].to_node);
+    EXPECT_EQ(a.model.cables[k].rest_length, b.model.cables[k].rest_length);
+  }
+  EXPECT_EQ(a.model.time_step, b.model.time_step);
+}
+
 }  // namespace
 }  // namespace stemdem
