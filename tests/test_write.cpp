@@ -55,7 +55,8 @@ INSTANTIATE_TEST_SUITE_P(Examples, WriteExample,
                                            "drop_weight_impact.toml", "free_vibration.toml",
                                            "press_three_point.toml",
                                            "simply_supported_central_load.toml",
-                                           "single_bond_cyclic.toml", "three_point_bending.toml"),
+                                           "single_bond_cyclic.toml", "three_point_bending.toml",
+                                           "rockfall/stump_pushed.toml"),
                          [](const ::testing::TestParamInfo<std::string>& p) {
                            return std::filesystem::path(p.param).stem().string();
                          });
