@@ -182,16 +182,18 @@ TEST(Stump, ElasticBaseRotationAndTopDeflectionAreThoseOfStatics) {
     EXPECT_NEAR(window_mean(r.samples, t, window, [](const StumpSample& s) { return s.rotation; }),
                 phi, 2e-3 * phi);
     const double top = f.top_deflection(force);
-    // The stem's own cantilever deflection is 5% of the top's: it is in the comparison.
-    EXPECT_GT(force * std::pow(kHeight, 3) / (3.0 * kE * f.inertia), 0.04 * top);
+    // The stem's own cantilever deflection is 16% of the top's: it is in the comparison.
+    EXPECT_GT(force * std::pow(kHeight, 3) / (3.0 * kE * f.inertia), 0.15 * top);
     EXPECT_NEAR(window_mean(r.samples, t, window, [](const StumpSample& s) { return s.top_x; }), top,
                 3e-3 * top);
     // The anchor holds what the load and the weight put on the stump.
     EXPECT_NEAR(window_mean(r.samples, t, window, [](const StumpSample& s) { return s.reaction_x; }),
                 -force, 2e-3 * force);
-    EXPECT_NEAR(window_mean(r.samples, t, window, [](const StumpSample& s) { return s.reaction_z; }),
-                f.weight, 2e-3 * f.weight);
   }
+  // The weight, at all times: averaged over the elastic range (the stem rings along its axis
+  // under its weight, applied at once at the start, undamped).
+  EXPECT_NEAR(window_mean(r.samples, 2.25, 3.5, [](const StumpSample& s) { return s.reaction_z; }),
+              f.weight, 2e-4 * f.weight);
 }
 
 TEST(Stump, YieldsAtTheYieldMomentThenFollowsThePlasticSlope) {
