@@ -54,7 +54,7 @@ def normalised(path: pathlib.Path) -> bytes:
 def normalised_stdout(text: str, out_dir: pathlib.Path) -> bytes:
     text = text.replace(str(out_dir), "<out>")
     # "ran 12731 steps to t = 0.03 s in 0.11 s (1.2e+06 node-steps/s)": the wall part varies.
-    text = re.sub(r" in [0-9.]+ s \([^)]*node-steps/s\)", " in <wall>", text)
+    text = re.sub(r" in [0-9.]+ s \([^)]*steps/s\)", " in <wall>", text)
     # calibrate: "195 simulations on 2 thread(s) in 49.1 s"
     text = re.sub(r" on \d+ thread\(s\) in [0-9.]+ s", " on <threads> in <wall>", text)
     return text.encode()
