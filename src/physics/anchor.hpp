@@ -1,7 +1,7 @@
 #pragma once
 // Root-soil anchorage of a stem's base node (a stump, a standing tree): an elasto-plastic
 // rotational spring between the node and the ground, which lets go at a failure rotation.
-// docs/model.md section 11; the reference physics: /work/shared/spec/rockfall.md, "Structures".
+// docs/model.md section 11.
 //
 // Rotation of the node from its initial orientation q0, in the node's initial frame (body x
 // along the stem, body y and z across it: the horizontal axes of a vertical stem):
