@@ -22,11 +22,6 @@ struct Capsule {
 };
 
 ColliderId node_id(const Model& m, NodeIndex n) { return static_cast<ColliderId>(m.bond_count() + n); }
-// The first (for most bodies the only) collider of a body.
-ColliderId body_id(const Model& m, int body) {
-  return static_cast<ColliderId>(m.bond_count() + m.node_count() +
-                                 m.body_first_collider[static_cast<std::size_t>(body)]);
-}
 
 // Centre [m] of sphere `piece` of a clump (or the centre of any other body) in the world.
 Vec3 piece_centre(const Model& m, const State& s, std::size_t body, std::int32_t piece) {
@@ -166,6 +161,24 @@ void apply_torque(const Model& m, State& s, ColliderId id, double t, const Vec3&
   }
 }
 
+// What touches the ground (planes, terrain) as spheres, in this order: every stem node (a sphere of
+// the node radius) and every sphere of a free sphere or clump. touch(collider, centre [m],
+// radius [m], contact material).
+template <class Touch>
+void for_each_ground_sphere(const Model& m, const State& s, Touch&& touch) {
+  for (NodeIndex n = 0; n < m.node_count(); ++n)
+    touch(node_id(m, n), s.position[n], m.node_radius[n],
+          m.stem_contact_material[static_cast<std::size_t>(m.node_stem[n])]);
+  for (int k = 0; k < m.body_count(); ++k) {
+    const auto i = static_cast<std::size_t>(k);
+    const BodyParams& b = m.bodies[i];
+    if (!b.free || (b.shape != BodyShape::Sphere && b.shape != BodyShape::Clump)) continue;
+    for (std::int32_t piece = 0; piece < std::max<std::int32_t>(1, b.sphere_count); ++piece)
+      touch(first_collider_of_body(m, k) + static_cast<ColliderId>(piece), piece_centre(m, s, i, piece),
+            piece_radius(m, i, piece), b.material);
+  }
+}
+
 // A sphere body or a sphere of a clump.
 bool is_rock_sphere(const Model& m, ColliderId id) {
   const ColliderRef ref = collider_ref(m, id);
@@ -281,6 +294,11 @@ void resolve(const Model& m, State& s, ColliderId a, ColliderId b, const Touch& 
 }
 
 }  // namespace
+
+ColliderId first_collider_of_body(const Model& m, int body) {
+  return static_cast<ColliderId>(m.bond_count() + m.node_count() +
+                                 m.body_first_collider[static_cast<std::size_t>(body)]);
+}
 
 ColliderRef collider_ref(const Model& m, ColliderId id) {
   const auto b = static_cast<ColliderId>(m.bond_count());
@@ -498,12 +516,11 @@ void narrow_phase(const Model& m, State& s, double dt_work) {
 }
 
 void planes(const Model& m, State& s, double dt_work) {
-  const int nodes = m.node_count();
   for (int p = 0; p < m.body_count(); ++p) {
     const BodyParams& plane = m.bodies[static_cast<std::size_t>(p)];
     if (plane.shape != BodyShape::Plane) continue;
     const Vec3& origin = s.body_position[static_cast<std::size_t>(p)];
-    const ColliderId plane_collider = body_id(m, p);
+    const ColliderId plane_collider = first_collider_of_body(m, p);
     auto against_plane = [&](ColliderId id, const Vec3& centre, double radius, std::int32_t material) {
       const std::int32_t law = m.law_between(material, plane.material);
       if (law < 0) return;
@@ -517,17 +534,7 @@ void planes(const Model& m, State& s, double dt_work) {
       touch.r_eff = radius;
       resolve(m, s, id, plane_collider, touch, law, dt_work);
     };
-    for (NodeIndex n = 0; n < nodes; ++n)
-      against_plane(node_id(m, n), s.position[n], m.node_radius[n],
-                    m.stem_contact_material[static_cast<std::size_t>(m.node_stem[n])]);
-    for (int k = 0; k < m.body_count(); ++k) {
-      const auto i = static_cast<std::size_t>(k);
-      const BodyParams& b = m.bodies[i];
-      if (!b.free || (b.shape != BodyShape::Sphere && b.shape != BodyShape::Clump)) continue;
-      for (std::int32_t piece = 0; piece < std::max<std::int32_t>(1, b.sphere_count); ++piece)
-        against_plane(body_id(m, k) + static_cast<ColliderId>(piece), piece_centre(m, s, i, piece),
-                      piece_radius(m, i, piece), b.material);
-    }
+    for_each_ground_sphere(m, s, against_plane);
   }
 }
 
@@ -629,7 +636,7 @@ void terrain(const Model& m, State& s, double dt_work) {
     const BodyParams& ground = m.bodies[static_cast<std::size_t>(p)];
     if (ground.shape != BodyShape::Terrain) continue;
     const HeightGrid& grid = m.terrains[static_cast<std::size_t>(ground.terrain)];
-    const ColliderId ground_collider = body_id(m, p);
+    const ColliderId ground_collider = first_collider_of_body(m, p);
     auto against_terrain = [&](ColliderId id, const Vec3& centre, double radius, std::int32_t material) {
       const std::int32_t law = m.law_between(material, ground.material);
       if (law < 0) return;
@@ -673,17 +680,7 @@ void terrain(const Model& m, State& s, double dt_work) {
                 inherit != nullptr ? &inherit->memory : nullptr);
       }
     };
-    for (NodeIndex n = 0; n < m.node_count(); ++n)
-      against_terrain(node_id(m, n), s.position[n], m.node_radius[n],
-                      m.stem_contact_material[static_cast<std::size_t>(m.node_stem[n])]);
-    for (int k = 0; k < m.body_count(); ++k) {
-      const auto i = static_cast<std::size_t>(k);
-      const BodyParams& b = m.bodies[i];
-      if (!b.free || (b.shape != BodyShape::Sphere && b.shape != BodyShape::Clump)) continue;
-      for (std::int32_t piece = 0; piece < std::max<std::int32_t>(1, b.sphere_count); ++piece)
-        against_terrain(body_id(m, k) + static_cast<ColliderId>(piece), piece_centre(m, s, i, piece),
-                        piece_radius(m, i, piece), b.material);
-    }
+    for_each_ground_sphere(m, s, against_terrain);
   }
 }
 

@@ -44,6 +44,8 @@ struct ColliderRef {
   std::int32_t piece;  // body: which of its colliders (a clump's sphere), else 0
 };
 ColliderRef collider_ref(const Model& model, ColliderId id);
+// The first (for most bodies the only) collider of body `body`; a clump's spheres follow it.
+ColliderId first_collider_of_body(const Model& model, int body);
 
 // Largest contact stiffness term omega^2 [rad^2/s^2] the contact laws can add to the stability
 // bound (stiffness over the lightest mass it can act on).

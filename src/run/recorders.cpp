@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "physics/contact.hpp"
 #include "physics/energy_terms.hpp"
 #include "run/runner.hpp"
 
@@ -36,7 +37,7 @@ double ground_height_at(const Model& m, double x, double y) {
 }
 
 int body_contact_count(const Model& m, const State& s, std::size_t b) {
-  const auto first = static_cast<ColliderId>(m.bond_count() + m.node_count() + m.body_first_collider[b]);
+  const ColliderId first = first_collider_of_body(m, static_cast<int>(b));
   const auto count = static_cast<ColliderId>(std::max<std::int32_t>(1, m.bodies[b].sphere_count));
   int n = 0;
   for (const Contact& c : s.contacts.active)
