@@ -13,7 +13,8 @@ DIR/bond_history.csv, DIR/shape_at_peak.csv and DIR/trajectory.csv, all written 
   shape_at_peak.png         the stem's deformed shape at the peak load
   trajectory.png            every rock's path over the slope profile (height of the centre and of
                             the ground under it against the horizontal distance travelled), and
-                            its speed (from DIR/trajectory.csv)
+                            its speed (from DIR/trajectory.csv); with a verdict, the
+                            structure's downhill line and each rock's verdict
 
 A figure whose data the run does not have (no probe: no load curves) is skipped with a note.
 Exit codes: 0 success, 2 bad input (no history.csv in DIR, or matplotlib missing), 1 other errors.
@@ -361,6 +362,28 @@ def plot_shape(shape, summary, out_dir, written):
     save(fig, out_dir, "shape_at_peak.png", written)
 
 
+def verdict_line(profile, speed, summary, name, x, y, along, tag, i):
+    """Marks where the path meets the structure's downhill line (summary.json "verdict_rule"),
+    with the rock's verdict. Where it never reaches the line, the mark is the line's distance
+    beyond the last row along the downhill direction (the path taken as heading downhill)."""
+    rule = summary.get("verdict_rule")
+    verdict = next((v for v in summary.get("verdicts", []) if v.get("name") == name), None)
+    if not rule or not verdict or not along:
+        return
+    (dx, dy), (px, py) = rule["downhill_direction"], rule["line_point"]
+    past = [(xk - px) * dx + (yk - py) * dy for xk, yk in zip(x, y)]  # [m] downhill of the line
+    at = along[-1] - past[-1]
+    for k in range(1, len(past)):
+        if past[k - 1] <= 0.0 < past[k]:
+            at = along[k - 1] + (along[k] - along[k - 1]) * (0.0 - past[k - 1]) / (past[k] - past[k - 1])
+            break
+    if past[0] > 0.0:
+        at = along[0]
+    label = f"structure's downhill line{tag}: {verdict['verdict']}"
+    for ax in (profile, speed):
+        ax.axvline(at, color=f"C{i}", ls="--", lw=1.0, label=label if ax is profile else None)
+
+
 def plot_trajectory(trajectory, summary, out_dir, written):
     fig, (profile, speed) = plt.subplots(2, 1, figsize=(FIGSIZE[0], 7), sharex=True)  # [in] two panels
     for ax in (profile, speed):
@@ -385,6 +408,7 @@ def plot_trajectory(trajectory, summary, out_dir, written):
                      label="rock centre" + tag)
         speed.plot(along, [trajectory["speed"][j] for j in rows], color=f"C{i}", lw=1.5,
                    label="speed" + tag)
+        verdict_line(profile, speed, summary, name, x, y, along, tag, i)
     profile.set_ylabel("z [m]")
     profile.legend(loc="best")
     speed.set_xlabel("horizontal distance travelled [m]")

@@ -32,6 +32,8 @@ stemdem_test(test_rock_cases)
 # Command line, examples, compile, outputs and runner
 stemdem_test(test_compile)
 stemdem_test(test_runner)
+stemdem_test(test_verdict)
+stemdem_test(test_verdict_line)
 stemdem_test(test_outputs)
 stemdem_test(test_examples)
 stemdem_test(test_cli)

@@ -124,6 +124,64 @@ TEST_F(Cli, RunWithoutQuietPrintsASummaryWithThePeakLoad) {
   EXPECT_TRUE(fs::is_regular_file(dir_ / "result" / "summary.json"));
 }
 
+// A rock still rolling towards the structure when the run ends: its verdict is printed as
+// undecided, and a warning (even with --quiet) asks for a longer run. A 0.2 m sphere released at
+// rest on a slope of 3/4, about 1 m (horizontally) upslope of a log: rolling at
+// a = 5/7 g sin(36.87 deg) = 4.2 m/s^2 it needs about 0.75 s to reach the log's line, more than
+// the 0.2 s of the run.
+TEST_F(Cli, AnUndecidedRockIsPrintedAndWarnedAbout) {
+  const fs::path scenario = write_scenario("roll.toml", R"([simulation]
+duration = 0.2
+[materials.spruce]
+youngs_modulus = 13e9
+density = 900
+modulus_of_rupture = 50e6
+elastic_limit = 30e6
+[[stems]]
+name = "log"
+material = "spruce"
+start = [0, -1, 0.2]
+end = [0, 1, 0.2]
+diameter = 0.2
+segments = 2
+[[supports]]
+stem = "log"
+node = 0
+fixed = ["all"]
+[[bodies]]
+name = "slope"
+shape = "plane"
+material = "soil"
+position = [0, 0, 0]
+normal = [0.6, 0, 0.8]
+[[bodies]]
+name = "rock"
+shape = "sphere"
+material = "granite"
+motion = "free"
+position = [-0.88, 0, 0.785]
+radius = 0.1
+density = 2650
+[[contact_laws]]
+materials = ["granite", "soil"]
+law = "linear"
+stiffness = 1e7
+friction = 0.6
+)");
+  const Outcome o = stemdem({"run", scenario.string(), "--out", "result"});
+  ASSERT_EQ(o.exit_code(), 0) << o.err;
+  EXPECT_THAT(o.out, HasSubstr("verdict: rock 'rock' undecided: at the end (t = 0.2 s) still moving at "));
+  EXPECT_THAT(o.err, HasSubstr("warning: rock 'rock' is undecided: at the end of the run (t = 0.2 s)"));
+  EXPECT_THAT(o.err, HasSubstr("make simulation.duration longer"));
+  const Outcome quiet = stemdem({"run", "--quiet", scenario.string(), "--out", "quiet"});
+  ASSERT_EQ(quiet.exit_code(), 0) << quiet.err;
+  EXPECT_EQ(quiet.out, "");
+  EXPECT_THAT(quiet.err, HasSubstr("warning: rock 'rock' is undecided"));
+  const nlohmann::json summary = nlohmann::json::parse(read_text(dir_ / "result" / "summary.json"));
+  EXPECT_EQ(summary["verdict"], "undecided");
+  EXPECT_EQ(summary["verdicts"][0]["rest_time"].get<double>(), -1.0);
+}
+
 // --- stemdem run: bad input exits with 2 ----------------------------------------------------
 
 TEST_F(Cli, MisspeltKeyExitsWith2NamingFileLineAndTheRightKey) {

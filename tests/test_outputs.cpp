@@ -17,6 +17,7 @@
 #include "io/csv.hpp"
 #include "run/runner.hpp"
 #include "scenario/compile.hpp"
+#include "scenario/parse.hpp"
 #include "validation/cases.hpp"
 
 #include "physics_fixtures.hpp"
@@ -303,6 +304,108 @@ TEST(SummaryJson, AnchorsAndCablesOnlyWhenTheScenarioHasThem) {
     EXPECT_FALSE(jp["inputs"].contains(key)) << key;
   }
   for (const std::string& name : rp.history.names) EXPECT_EQ(name.rfind("anchor", 0), std::string::npos) << name;
+}
+
+// The verdict: the scenario's (the worst of its rocks), the rule and one object per rock, only
+// in a scenario that has a verdict.
+TEST(SummaryJson, TheVerdictOnlyWhenTheScenarioHasOne) {
+  const std::string doc = R"([simulation]
+duration = 0.01
+[materials.spruce]
+youngs_modulus = 13e9
+density = 900
+modulus_of_rupture = 50e6
+elastic_limit = 30e6
+[[stems]]
+name = "log"
+material = "spruce"
+start = [0, -1, 0.2]
+end = [0, 1, 0.2]
+diameter = 0.4
+segments = 2
+[[bodies]]
+name = "slope"
+shape = "plane"
+material = "soil"
+position = [0, 0, 0]
+normal = [0.6, 0, 0.8]
+[[bodies]]
+name = "a"
+shape = "sphere"
+material = "granite"
+motion = "free"
+position = [-3, 0, 3]
+radius = 0.2
+density = 2650
+[[bodies]]
+name = "b"
+shape = "sphere"
+material = "granite"
+motion = "free"
+position = [-3, 0.5, 3]
+radius = 0.2
+density = 2650
+[verdict]
+domain = [-10, 10, -2, 2]
+)";
+  const CompiledScenario sc = compile(parse_scenario(doc, "v.toml"));
+  ASSERT_TRUE(sc.verdict);
+  RunResult r;
+  RockVerdict stopped;
+  stopped.name = "a";
+  stopped.outcome = RockOutcome::Stopped;
+  stopped.decided_time = 2.5;
+  stopped.rest_time = 1.5;
+  stopped.final_position = Vec3(-1, 0, 1);
+  stopped.final_speed = 0.125;
+  stopped.upslope_distance = 1.2;
+  RockVerdict passed;
+  passed.name = "b";
+  passed.outcome = RockOutcome::Passed;
+  passed.decided_time = passed.crossing_time = 1.75;
+  passed.upslope_distance = -3.0;
+  r.verdicts = {stopped, passed};
+  nlohmann::json j;
+  add_verdict_summary(j, sc, r);
+  EXPECT_EQ(j["verdict"], "passed");
+  const nlohmann::json& rule = j["verdict_rule"];
+  EXPECT_EQ(rule["stop_speed"].get<double>(), 0.5);
+  EXPECT_EQ(rule["stop_time"].get<double>(), 1.0);
+  EXPECT_EQ(rule["downhill_direction"], nlohmann::json::array({1.0, 0.0}));
+  EXPECT_EQ(rule["line_point"], nlohmann::json::array({0.2, -1.0}));  // node 0 plus its radius
+  EXPECT_EQ(rule["domain"], nlohmann::json::array({-10.0, 10.0, -2.0, 2.0}));
+  EXPECT_EQ(rule["downhill_from"], "plane \"slope\"");
+  EXPECT_EQ(rule["line_from"], "stem \"log\" node 0");
+  ASSERT_EQ(j["verdicts"].size(), 2u);
+  const nlohmann::json& a = j["verdicts"][0];
+  EXPECT_EQ(a["name"], "a");
+  EXPECT_EQ(a["verdict"], "stopped");
+  EXPECT_EQ(a["decided_time"].get<double>(), 2.5);
+  EXPECT_EQ(a["rest_time"].get<double>(), 1.5);
+  EXPECT_EQ(a["crossing_time"].get<double>(), -1.0);
+  EXPECT_EQ(a["exit_time"].get<double>(), -1.0);
+  EXPECT_EQ(a["final_position"], nlohmann::json::array({-1.0, 0.0, 1.0}));
+  EXPECT_EQ(a["final_speed"].get<double>(), 0.125);
+  EXPECT_EQ(a["upslope_distance"].get<double>(), 1.2);
+  EXPECT_EQ(j["verdicts"][1]["verdict"], "passed");
+  EXPECT_EQ(j["verdicts"][1]["crossing_time"].get<double>(), 1.75);
+  // One rock stopped: the scenario's verdict is its.
+  r.verdicts = {stopped};
+  add_verdict_summary(j, sc, r);
+  EXPECT_EQ(j["verdict"], "stopped");
+  // Without a domain the bounds are null (unbounded).
+  const CompiledScenario open = compile(parse_scenario(doc.substr(0, doc.find("[verdict]")), "o.toml"));
+  ASSERT_TRUE(open.verdict);
+  nlohmann::json jo;
+  add_verdict_summary(jo, open, r);
+  EXPECT_EQ(jo["verdict_rule"]["domain"], nlohmann::json::array({nullptr, nullptr, nullptr, nullptr}));
+  // A scenario without one: nothing added, in summary.json neither.
+  const CompiledScenario plain = compile(short_cantilever());
+  nlohmann::json none;
+  add_verdict_summary(none, plain, r);
+  EXPECT_TRUE(none.is_null());
+  const nlohmann::json jp = summary_json(plain, run(plain));
+  for (const char* key : {"verdict", "verdict_rule", "verdicts"}) EXPECT_FALSE(jp.contains(key)) << key;
 }
 
 // --- Writing files --------------------------------------------------------------------------

@@ -642,6 +642,7 @@ TEST(Parse, EveryKeyOfTheKeyTablesIsDocumented) {
   expect_documented("## `[[contact_laws]]`", kContactLawKeys);
   expect_documented("## `[output]`", kOutputKeys);
   expect_documented("### `probe`", kProbeKeys);
+  expect_documented("## `[verdict]`", kVerdictKeys);
 }
 
 TEST(Parse, BodiesAndContactLawsRoundTrip) {
@@ -840,6 +841,32 @@ TEST(Parse, DocumentationImpactExampleIsValid) {
   EXPECT_EQ(s.bodies[2].motion, BodyMotionSpec::Free);
   EXPECT_FALSE(s.contact_laws.empty());
   ASSERT_TRUE(s.output.probe && s.output.probe->body);
+}
+
+// [verdict]: every key, and where each was written; absent: no table, the defaults apply.
+TEST(Parse, VerdictKeys) {
+  const std::string doc = with_bodies() +
+                          "[verdict]\nstop_speed = 0.2\nstop_time = 2\n"
+                          "downhill_direction = [3, 4]\nline_point = [1.5, -2]\n"
+                          "domain = [-10, 10, -5, 5.5]\n";
+  const ScenarioSpec s = parse_scenario(doc, "v.toml");
+  ASSERT_TRUE(s.verdict);
+  const VerdictSpec& v = *s.verdict;
+  EXPECT_EQ(v.stop_speed, 0.2);
+  EXPECT_EQ(v.stop_time, 2.0);
+  EXPECT_EQ(v.downhill_direction, Vec2(3, 4));  // normalised by compile
+  EXPECT_EQ(v.line_point, Vec2(1.5, -2));
+  EXPECT_FALSE(v.line_offset);
+  EXPECT_EQ(v.domain, (std::array<double, 4>{-10, 10, -5, 5.5}));
+  EXPECT_EQ(v.where.line, line_of(doc, "[verdict]"));
+  ASSERT_TRUE(v.key_where.find("domain"));
+  EXPECT_EQ(v.key_where.find("domain")->line, line_of(doc, "domain ="));
+  const VerdictSpec offset = *parse_scenario(with_bodies() + "[verdict]\nline_offset = -0.5\n", "v.toml").verdict;
+  EXPECT_EQ(offset.line_offset, -0.5);
+  EXPECT_EQ(offset.stop_speed, 0.5);  // the defaults
+  EXPECT_EQ(offset.stop_time, 1.0);
+  EXPECT_FALSE(offset.downhill_direction || offset.line_point || offset.domain);
+  EXPECT_FALSE(parse_scenario(with_bodies(), "v.toml").verdict);
 }
 
 // Rocks: clumps given by their spheres or by a preset, their rotation, a terrain's grid, rolling
@@ -1723,6 +1750,28 @@ std::vector<BadInput> bad_cases() {
       bad("UnknownProbeKeyNearBody",
           with_bodies() + "[output]\nprobe = { bodi = \"nose\" }\n",
           {"key 'output.probe.bodi'", "did you mean 'body'?"}, "probe"),
+
+      // [verdict]
+      bad("VerdictStopSpeedZero", with_bodies() + "[verdict]\nstop_speed = 0\n",
+          {"key 'verdict.stop_speed'", "got 0, expected a number > 0 [m/s]"}, "stop_speed"),
+      bad("VerdictStopTimeNegative", with_bodies() + "[verdict]\nstop_time = -1\n",
+          {"key 'verdict.stop_time'", "got -1, expected a number > 0 [s]"}, "stop_time"),
+      bad("VerdictDirectionOfThreeNumbers",
+          with_bodies() + "[verdict]\ndownhill_direction = [1, 0, 0]\n",
+          {"key 'verdict.downhill_direction'", "got an array [1, 0, 0], expected an array of 2 numbers [x, y]"},
+          "downhill_direction"),
+      bad("VerdictDirectionZero", with_bodies() + "[verdict]\ndownhill_direction = [0, 0.0]\n",
+          {"key 'verdict.downhill_direction'", "got [0, 0], expected a non-zero horizontal direction"},
+          "downhill_direction"),
+      bad("VerdictLinePointNotAnArray", with_bodies() + "[verdict]\nline_point = \"log\"\n",
+          {"key 'verdict.line_point'", "expected an array of 2 numbers [x, y] [m]"}, "line_point"),
+      bad("VerdictLinePointNotANumber", with_bodies() + "[verdict]\nline_point = [1, \"a\"]\n",
+          {"key 'verdict.line_point[1]'", "expected a number [m]"}, "line_point"),
+      bad("VerdictDomainOfTwoNumbers", with_bodies() + "[verdict]\ndomain = [0, 1]\n",
+          {"key 'verdict.domain'", "expected an array of 4 numbers [xmin, xmax, ymin, ymax] [m]"},
+          "domain"),
+      bad("VerdictUnknownKey", with_bodies() + "[verdict]\nstop_sped = 1\n",
+          {"key 'verdict.stop_sped'", "did you mean 'stop_speed'?"}, "stop_sped"),
   };
 }
 
@@ -2129,6 +2178,35 @@ std::vector<BadInput> rule_cases() {
           {"key 'cables[0].anchor_point'", "the cable's ends are both at [1, 0, 0] m",
            "or a 'rest_length' > 0"},
           "anchor_point"),
+
+      // [verdict]
+      bad("VerdictWithoutARock", appended("[verdict]\nstop_time = 2\n"),
+          {"key 'verdict'", "got a [verdict] table but no rock to judge"}, "[verdict]"),
+      bad("VerdictLinePointAndOffset",
+          with_bodies() + "[verdict]\nline_point = [0.5, 0]\nline_offset = 1\n",
+          {"key 'verdict.line_offset'", "got both line_point = [0.5, 0] and line_offset = 1",
+           "expected only one of them"},
+          "line_offset"),
+      bad("VerdictDomainUpsideDown", with_bodies() + "[verdict]\ndomain = [1, 0, 0, 1]\n",
+          {"key 'verdict.domain'",
+           "got [1, 0, 0, 1], expected [xmin, xmax, ymin, ymax] with xmin < xmax and ymin < ymax"},
+          "domain"),
+      // compile_verdict (scenario/verdict_line.cpp): with_bodies()'s ground is level.
+      bad("VerdictOnLevelGround", with_bodies() + "[verdict]\nstop_time = 2\n",
+          {"key 'verdict.downhill_direction'",
+           "missing required key 'downhill_direction': the ground under the stems' centre "
+           "(0.5, 0) is level or absent"},
+          "[verdict]"),
+      bad("VerdictWithoutStemsOrLinePoint",
+          std::string(kSimulation) + std::string(kSphere) + std::string(kPlane) +
+              "[[contact_laws]]\nmaterials = [\"granite\", \"soil\"]\nlaw = \"linear\"\n"
+              "stiffness = 1e7\n\n[verdict]\ndownhill_direction = [1, 0]\n",
+          {"key 'verdict.line_point'", "missing required key 'line_point' [m]: the scenario has no stems"},
+          "[verdict]"),
+      bad("VerdictRockStartsOutsideTheDomain",
+          with_bodies() + "[verdict]\ndownhill_direction = [1, 0]\ndomain = [1, 2, -1, 1]\n",
+          {"key 'verdict.domain'", "rock \"rock\" starts at (0.5, 0), outside the domain x in [1, 2]"},
+          "domain"),
 
       // Rules that need the compiled model (compile.cpp)
       bad("EndTooFarFromStart",

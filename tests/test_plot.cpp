@@ -167,6 +167,65 @@ TEST(PlotCommand, ARockRunDrawsItsTrajectoryOverTheSlopeProfile) {
   EXPECT_EQ(big_endian_u32(png, 20), 7u * 150u) << "height [px]: two panels, 8 x 7 in";
 }
 
+// A rock judged against a structure: the run prints its verdict, summary.json has it, and the
+// trajectory figure (with the line marked) is drawn. A 0.2 m sphere rolls from rest down a plane
+// of slope 3/4 (normal (0.6, 0, 0.8), falling towards +x) past a log it does not touch (no law
+// between them).
+TEST(PlotCommand, ARockWithAVerdictDrawsTheStructuresLine) {
+  const TempDir dir;
+  const std::string scenario = dir.write("roll.toml", R"([simulation]
+duration = 1.0
+[materials.spruce]
+youngs_modulus = 13e9
+density = 900
+modulus_of_rupture = 50e6
+elastic_limit = 30e6
+[[stems]]
+name = "log"
+material = "spruce"
+start = [0, -1, 0.2]
+end = [0, 1, 0.2]
+diameter = 0.2
+segments = 2
+[[supports]]
+stem = "log"
+node = 0
+fixed = ["all"]
+[[bodies]]
+name = "slope"
+shape = "plane"
+material = "soil"
+position = [0, 0, 0]
+normal = [0.6, 0, 0.8]
+[[bodies]]
+name = "rock"
+shape = "sphere"
+material = "granite"
+motion = "free"
+position = [-0.88, 0, 0.91]
+radius = 0.1
+density = 2650
+[[contact_laws]]
+materials = ["granite", "soil"]
+law = "linear"
+stiffness = 1e7
+friction = 0.6
+[output]
+history_interval = 0.01
+)");
+  const fs::path run_dir = dir.path() / "roll";
+  const Outcome run = run_stemdem(dir.path(), {"run", scenario, "--out", run_dir.string()});
+  ASSERT_EQ(run.exit_code(), 0) << run.err;
+  EXPECT_THAT(run.out, HasSubstr("verdict: rock 'rock' passed: crossed the structure's downhill line at t = "));
+  const nlohmann::json summary = nlohmann::json::parse(read_text(run_dir / "summary.json"));
+  EXPECT_EQ(summary["verdict"], "passed");
+  if (!matplotlib_available()) GTEST_SKIP() << "/usr/bin/python3 cannot import matplotlib";
+  const Outcome plot = run_stemdem(dir.path(), {"plot", run_dir.string()});
+  ASSERT_EQ(plot.exit_code(), 0) << plot.out << plot.err;
+  EXPECT_THAT(plot.out, HasSubstr("trajectory.png"));
+  ASSERT_GT(read_text(run_dir / "figures" / "trajectory.png").size(), 20000u);
+}
+
 TEST(PlotCommand, AFolderWithoutHistoryIsBadInput) {
   const TempDir dir;
   const Outcome o = run_stemdem(dir.path(), {"plot", dir.path().string()});

@@ -211,6 +211,52 @@ TEST(WriteRocks, RocksBesideAStemReadBackTheSame) {
   }
 }
 
+// [verdict]: every key but line_offset (exclusive with line_point), then line_offset alone.
+TEST(WriteVerdict, EveryKeyReadsBackTheSame) {
+  const std::string doc = R"([simulation]
+duration = 0.01
+
+[[bodies]]
+name = "rock"
+shape = "sphere"
+material = "granite"
+motion = "free"
+position = [0, 0, 1]
+radius = 0.2
+density = 2650
+
+[verdict]
+stop_speed = 0.3
+stop_time = 1.5
+downhill_direction = [0.6, -0.8]
+line_point = [4, 2.5]
+domain = [-20, 30, -8, 8]
+)";
+  const ScenarioSpec first = parse_scenario(doc, "v.toml");
+  const std::string text = scenario_to_toml(first, "");
+  const ScenarioSpec second = parse_scenario(text, "written.toml");
+  EXPECT_EQ(scenario_to_toml(second, ""), text);
+  ASSERT_TRUE(second.verdict);
+  const VerdictSpec& a = *first.verdict;
+  const VerdictSpec& b = *second.verdict;
+  EXPECT_EQ(b.stop_speed, a.stop_speed);
+  EXPECT_EQ(b.stop_time, a.stop_time);
+  EXPECT_EQ(b.downhill_direction, a.downhill_direction);
+  EXPECT_EQ(b.line_point, a.line_point);
+  EXPECT_EQ(b.domain, a.domain);
+  EXPECT_FALSE(b.line_offset);
+  const std::string with_offset =
+      doc.substr(0, doc.find("line_point")) + "line_offset = -1.25\n";
+  const ScenarioSpec third = parse_scenario(scenario_to_toml(parse_scenario(with_offset, "o.toml"), ""), "o2.toml");
+  ASSERT_TRUE(third.verdict);
+  EXPECT_EQ(third.verdict->line_offset, -1.25);
+  EXPECT_FALSE(third.verdict->line_point);
+  // No table, none written.
+  EXPECT_EQ(scenario_to_toml(parse_scenario(doc.substr(0, doc.find("[verdict]")), "n.toml"), "")
+                .find("verdict"),
+            std::string::npos);
+}
+
 // Anchors and cables: every key, a cable to a fixed point and one between two nodes.
 TEST(WriteStructures, AnchorsAndCablesReadBackTheSame) {
   const std::string doc = R"([simulation]

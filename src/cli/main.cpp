@@ -29,6 +29,7 @@
 #include "io/run_folder.hpp"
 #include "physics/contact.hpp"
 #include "run/runner.hpp"
+#include "run/verdict.hpp"
 #include "scenario/compile.hpp"
 #include "scenario/default_scenario.hpp"
 #include "scenario/parse.hpp"
@@ -71,6 +72,64 @@ std::string format_duration(double seconds) {
   if (s < 60) return fmt::format("{} s", s);
   if (s < 3600) return fmt::format("{} min {:02} s", s / 60, s % 60);
   return fmt::format("{} h {:02} min", s / 3600, (s % 3600) / 60);
+}
+
+// One line per rock: its verdict (run/verdict.hpp), when and where; the scenario's with several.
+void print_verdicts(const CompiledScenario& sc, const RunResult& r) {
+  if (!sc.verdict) return;
+  for (const RockVerdict& v : r.verdicts) {
+    const std::string_view outcome = name_of(kRockOutcomeNames, v.outcome);
+    const double d = v.upslope_distance;
+    const std::string where = fmt::format("{:.3g} m {} of the structure's downhill line", std::abs(d),
+                                          d >= 0.0 ? "upslope" : "downhill");
+    switch (v.outcome) {
+      case RockOutcome::Stopped:
+        fmt::print("  verdict: rock '{}' {}: below {:.3g} m/s from t = {:.4g} s (for {:.3g} s by "
+                   "t = {:.4g} s), {}\n",
+                   v.name, outcome, sc.verdict->stop_speed, v.rest_time, sc.verdict->stop_time,
+                   v.decided_time, where);
+        break;
+      case RockOutcome::Passed:
+        fmt::print("  verdict: rock '{}' {}: crossed the structure's downhill line at t = {:.4g} s; "
+                   "at the end {}, at {:.3g} m/s\n",
+                   v.name, outcome, v.crossing_time, where, v.final_speed);
+        break;
+      case RockOutcome::LeftDomain:
+        fmt::print("  verdict: rock '{}' {}: left the domain at t = {:.4g} s; at the end {}\n",
+                   v.name, outcome, v.exit_time, where);
+        break;
+      case RockOutcome::Undecided:
+        if (v.rest_time >= 0.0)
+          fmt::print("  verdict: rock '{}' {}: below {:.3g} m/s only from t = {:.4g} s to the end "
+                     "(t = {:.4g} s), less than {:.3g} s; {}\n",
+                     v.name, outcome, sc.verdict->stop_speed, v.rest_time, v.decided_time,
+                     sc.verdict->stop_time, where);
+        else
+          fmt::print("  verdict: rock '{}' {}: at the end (t = {:.4g} s) still moving at {:.3g} m/s, "
+                     "{}\n",
+                     v.name, outcome, v.decided_time, v.final_speed, where);
+        break;
+    }
+  }
+  if (r.verdicts.size() > 1)
+    fmt::print("  verdict: {}\n", name_of(kRockOutcomeNames, scenario_verdict(r.verdicts)));
+}
+
+// An undecided rock means the run ended too soon to judge it: said even with --quiet.
+void warn_undecided(const CompiledScenario& sc, const RunResult& r) {
+  if (!sc.verdict || r.interrupted) return;
+  for (const RockVerdict& v : r.verdicts)
+    if (v.outcome == RockOutcome::Undecided)
+      fmt::print(stderr,
+                 "warning: rock '{}' is undecided: at the end of the run (t = {:.4g} s) it is "
+                 "upslope of the structure's downhill line and {}; the duration is too short to "
+                 "tell: make simulation.duration longer\n",
+                 v.name, v.decided_time,
+                 v.rest_time >= 0.0
+                     ? fmt::format("has been below {:.3g} m/s for {:.3g} s only (stop_time {:.3g} s)",
+                                   sc.verdict->stop_speed, v.decided_time - v.rest_time,
+                                   sc.verdict->stop_time)
+                     : fmt::format("still moving at {:.3g} m/s", v.final_speed));
 }
 
 // Progress on stderr: a bar redrawn in place on a terminal, a plain line every 5 s otherwise;
@@ -197,6 +256,7 @@ int command_run(const RunCommand& cmd) {
       fmt::print("  failure: stem '{}' bond {} at t = {:.5g} s, x = ({:.3f}, {:.3f}, {:.3f}) m\n",
                  m.stems[static_cast<std::size_t>(f.stem)].name, f.bond_in_stem, f.time,
                  f.position.x(), f.position.y(), f.position.z());
+    print_verdicts(sc, r);
     fmt::print("  energy [J]: work in {:.4g}, kinetic {:.4g}, elastic {:.4g}, plastic {:.4g}, "
                "damping {:.4g}, released at failure {:.4g}; balance error {:.2e}\n",
                e.work_in(), e.kinetic(), e.elastic(), e.plastic_work,
@@ -207,6 +267,7 @@ int command_run(const RunCommand& cmd) {
       fmt::print("  ParaView: {} frames in {} (open the .pvd files in ParaView)\n",
                  r.paraview_frames, fmt::join(r.paraview_collections, ", "));
   }
+  warn_undecided(sc, r);
   if (cmd.profile)  // asked for: printed even with --quiet
     fmt::print("  step profile ({} steps):\n{}", profile.step.calls, format_profile(profile));
   std::fflush(stdout);

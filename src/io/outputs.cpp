@@ -10,6 +10,7 @@
 #include "physics/contact.hpp"
 #include "physics/energy_terms.hpp"
 #include "run/runner.hpp"
+#include "run/verdict.hpp"
 
 namespace stemdem {
 
@@ -266,6 +267,35 @@ nlohmann::json energy_json(const State& s) {
   return out;
 }
 
+void add_verdict_summary(nlohmann::json& out, const CompiledScenario& sc, const RunResult& r) {
+  using nlohmann::json;
+  if (!sc.verdict) return;  // the other scenarios' summaries stay as they were
+  const VerdictRules& rule = *sc.verdict;
+  auto bound = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
+  out["verdict"] = name_of(kRockOutcomeNames, scenario_verdict(r.verdicts));
+  out["verdict_rule"] = {
+      {"stop_speed", rule.stop_speed},
+      {"stop_time", rule.stop_time},
+      {"downhill_direction", {rule.downhill.x(), rule.downhill.y()}},
+      {"downhill_from", rule.downhill_from},
+      {"line_point", {rule.line_point.x(), rule.line_point.y()}},
+      {"line_from", rule.line_from},
+      {"domain", {bound(rule.x_min), bound(rule.x_max), bound(rule.y_min), bound(rule.y_max)}},
+  };
+  json rocks = json::array();
+  for (const RockVerdict& v : r.verdicts)
+    rocks.push_back({{"name", v.name},
+                     {"verdict", name_of(kRockOutcomeNames, v.outcome)},
+                     {"decided_time", v.decided_time},
+                     {"crossing_time", v.crossing_time},
+                     {"exit_time", v.exit_time},
+                     {"rest_time", v.rest_time},
+                     {"final_position", vec_json(v.final_position)},
+                     {"final_speed", v.final_speed},
+                     {"upslope_distance", v.upslope_distance}});
+  out["verdicts"] = rocks;
+}
+
 nlohmann::json summary_json(const CompiledScenario& sc, const RunResult& r) {
   using nlohmann::json;
   const Model& m = sc.model;
@@ -310,6 +340,7 @@ nlohmann::json summary_json(const CompiledScenario& sc, const RunResult& r) {
     out["time_step"]["set_by"] = "contact resolution";
     out["time_step"]["steps_per_contact"] = kStepsPerContact;
   }
+  add_verdict_summary(out, sc, r);
   return out;
 }
 

@@ -33,6 +33,11 @@ nlohmann::json cables_summary_json(const Model& model, const State& state);
 // The final energy ledger (every term of physics/energy_terms.hpp), what the stems absorbed, the
 // initial energy and the balance error.
 nlohmann::json energy_json(const State& state);
+// The verdict (docs/model.md section 12), added to `summary` only when the scenario has one:
+// "verdict" (the scenario's: a string), "verdict_rule" (the line and thresholds) and "verdicts"
+// (one object per rock).
+void add_verdict_summary(nlohmann::json& summary, const CompiledScenario& scenario,
+                         const RunResult& result);
 // The resolved model inputs (materials with defaults, stem geometry, supports, loads).
 nlohmann::json resolved_inputs_json(const CompiledScenario& scenario);
 

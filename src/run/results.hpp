@@ -2,10 +2,12 @@
 // The typed results of a run: what the writers of io serialise, what the command line prints,
 // what the calibration, campaigns and the Python API read. Every number here is computed once,
 // by the recorder that owns it (run/recorders.hpp).
+#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
 
+#include "core/names.hpp"
 #include "physics/state.hpp"
 #include "run/history_table.hpp"
 
@@ -52,6 +54,29 @@ struct RockTrajectory {
   std::vector<double> ground_height;
 };
 
+// How a rock's run ended against the structure (run/verdict.hpp, docs/model.md section 12).
+enum class RockOutcome { Stopped, Passed, LeftDomain, Undecided };
+
+inline constexpr std::array<NamedValue<RockOutcome>, 4> kRockOutcomeNames{{
+    {RockOutcome::Stopped, "stopped"},
+    {RockOutcome::Passed, "passed"},
+    {RockOutcome::LeftDomain, "left_domain"},
+    {RockOutcome::Undecided, "undecided"},
+}};
+
+struct RockVerdict {
+  int body = 0;  // index in Model::bodies
+  std::string name;
+  RockOutcome outcome = RockOutcome::Undecided;
+  double decided_time = -1.0;   // [s] when it was decided (undecided: the last row)
+  double crossing_time = -1.0;  // [s] passed: its centre crossed the line (between rows, linear); -1: not
+  double exit_time = -1.0;      // [s] left_domain: its centre left the domain (likewise); -1: not
+  double rest_time = -1.0;      // [s] stopped, or undecided at rest: the first row of its last rest; -1: not
+  Vec3 final_position = Vec3::Zero();  // [m] centre at the last row
+  double final_speed = 0.0;            // [m/s] at the last row
+  double upslope_distance = 0.0;  // [m] of the final centre from the line, upslope (< 0: downhill of it)
+};
+
 struct RunResult {
   State final_state;           // failures and yields: final_state.failures, final_state.yields
   HistoryTable history;        // history.csv
@@ -59,6 +84,7 @@ struct RunResult {
   SampledCurves curves;        // the probe curve at the history rows
   std::vector<BodyImpact> bodies;  // every free body, in model order
   std::vector<RockTrajectory> trajectories;  // every rock, in model order (trajectory.csv)
+  std::vector<RockVerdict> verdicts;  // every rock, when the scenario has a verdict (else empty)
   std::int64_t steps = 0;
   std::int64_t start_step = 0;  // the step it started from (> 0: a resumed run)
   double wall_seconds = 0.0;    // [s] the whole run, earlier parts of a resumed run included

@@ -10,6 +10,7 @@
 #include "core/error.hpp"
 #include "physics/step.hpp"
 #include "run/recorders.hpp"
+#include "run/verdict.hpp"
 
 namespace stemdem {
 
@@ -252,6 +253,7 @@ RunResult run(const CompiledScenario& sc, RunSnapshot from, const RunOptions& op
   result.wall_seconds = wall_now();
   result.final_state = std::move(s);
   for (Recorder* r : recorders) r->finish(result);
+  if (sc.verdict) result.verdicts = judge_rocks(*sc.verdict, result.trajectories);
   return result;
 }
 

@@ -477,6 +477,7 @@ CompiledScenario compile(const ScenarioSpec& spec) {
   add_anchors_and_cables(spec, m);
   add_bodies_and_laws(spec, m);
   check_terrain_placement(spec, m);
+  out.verdict = compile_verdict(spec, m);
 
   // Time step: automatic from the stability limit, or the user's, refused above the limit.
   out.stability = stability_limit(m);

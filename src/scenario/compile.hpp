@@ -12,6 +12,7 @@
 #include "physics/state.hpp"
 #include "physics/timestep.hpp"
 #include "scenario/spec.hpp"
+#include "scenario/verdict_line.hpp"
 
 namespace stemdem {
 
@@ -41,6 +42,8 @@ struct CompiledScenario {
   double contact_resolution_step = 0.0;
   bool step_set_by_contacts = false;
   std::optional<Probe> probe;
+  // How each rock's run is judged (scenario/verdict_line.hpp); none: no verdict.
+  std::optional<VerdictRules> verdict;
 };
 
 CompiledScenario compile(const ScenarioSpec& spec);

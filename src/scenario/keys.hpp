@@ -242,4 +242,13 @@ inline constexpr auto kProbeKeys = std::to_array<KeyRow<ProbeSpec>>({
     {.name = "direction", .member = &ProbeSpec::direction, .nonzero = true},
 });
 
+// [verdict]; and by hand: downhill_direction, line_point ([x, y]), domain ([xmin, xmax, ymin, ymax]).
+inline constexpr auto kVerdictKeys = std::to_array<KeyRow<VerdictSpec>>({
+    {.name = "stop_speed", .member = &VerdictSpec::stop_speed, .unit = "m/s",
+     .range = keys::kPositive},
+    {.name = "stop_time", .member = &VerdictSpec::stop_time, .unit = "s",
+     .range = keys::kPositive},
+    {.name = "line_offset", .member = &VerdictSpec::line_offset, .unit = "m"},
+});
+
 }  // namespace stemdem

@@ -600,11 +600,46 @@ OutputSpec read_output(const Table& t) {
   return o;
 }
 
+// An array of exactly N numbers [unit]; `shape` names them ("[x, y]").
+template <std::size_t N>
+std::array<double, N> read_numbers(const Field& f, std::string_view shape, std::string_view unit) {
+  const std::string expected = fmt::format("an array of {} numbers {}{}", N, shape, unit_suffix(unit));
+  const auto& array = read_array(f, expected);
+  if (array.size() != N) f.fail(fmt::format("got {}, expected {}", describe(*f.node), expected));
+  std::array<double, N> out{};
+  for (std::size_t i = 0; i < N; ++i) out[i] = read_number(f.element(i, array[i]), kAnyNumber, unit);
+  return out;
+}
+
+VerdictSpec read_verdict(const Table& t) {
+  t.allow_only(allowed_keys(kVerdictKeys, {"downhill_direction", "line_point", "domain"}));
+  VerdictSpec v;
+  v.where = t.where();
+  read_keys(t, kVerdictKeys, v, &v.key_where);
+  if (const auto f = t.get("downhill_direction")) {
+    v.key_where.add("downhill_direction", f->where());
+    const auto d = read_numbers<2>(*f, "[x, y]", {});
+    if (d[0] == 0.0 && d[1] == 0.0)
+      f->fail("got [0, 0], expected a non-zero horizontal direction [x, y] (the way down the slope)");
+    v.downhill_direction = Vec2(d[0], d[1]);
+  }
+  if (const auto f = t.get("line_point")) {
+    v.key_where.add("line_point", f->where());
+    const auto p = read_numbers<2>(*f, "[x, y]", "m");
+    v.line_point = Vec2(p[0], p[1]);
+  }
+  if (const auto f = t.get("domain")) {
+    v.key_where.add("domain", f->where());
+    v.domain = read_numbers<4>(*f, "[xmin, xmax, ymin, ymax]", "m");
+  }
+  return v;
+}
+
 ScenarioSpec read_scenario(const toml::table& document, const Context& ctx) {
   const Table root(document, "", ctx);
   root.allow_only({"scenario", "simulation", "materials", "stems", "supports", "motions", "loads",
                    "initial_velocities", "anchors", "cables", "bodies", "contact_laws",
-                   "output"});
+                   "output", "verdict"});
   ScenarioSpec spec;
   spec.file = ctx.file;
   if (const auto f = root.get("scenario")) {
@@ -645,6 +680,7 @@ ScenarioSpec read_scenario(const toml::table& document, const Context& ctx) {
                  [&](const Table& t) { spec.contact_laws.push_back(read_contact_law(t)); });
   spec.output.where = SourceLocation{ctx.file, 0, 0};
   if (const auto f = root.get("output")) spec.output = read_output(read_table(*f));
+  if (const auto f = root.get("verdict")) spec.verdict = read_verdict(read_table(*f));
   return spec;
 }
 

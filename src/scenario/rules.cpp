@@ -466,6 +466,36 @@ void check_probe(const ProbeSpec& p, const NameSet& bodies) {
   }
 }
 
+// [verdict]: a rock to judge, one way to place the line, a domain that is a box.
+void check_verdict(const VerdictSpec& v, const ScenarioSpec& spec) {
+  const std::string path = "verdict";
+  const KeyLocations& keys = v.key_where;
+  const bool has_rock = std::any_of(spec.bodies.begin(), spec.bodies.end(), [](const BodySpec& b) {
+    return b.motion == BodyMotionSpec::Free &&
+           (b.shape == BodyShapeSpec::Sphere || b.shape == BodyShapeSpec::Clump);
+  });
+  if (!has_rock)
+    fail(v.where, path, "",
+         "got a [verdict] table but no rock to judge, expected at least one [[bodies]] entry "
+         "with shape = \"sphere\" or \"clump\" and motion = \"free\"");
+  if (v.line_point && v.line_offset)
+    fail_both(v.where, path,
+              {"line_point", fmt::format("[{}, {}]", format_number(v.line_point->x()),
+                                         format_number(v.line_point->y())),
+               keys.find("line_point")},
+              {"line_offset", format_number(*v.line_offset), keys.find("line_offset")},
+              "give the line's point, or its offset from the stems' most downhill point");
+  if (v.domain) {
+    const std::array<double, 4>& d = *v.domain;
+    if (!(d[0] < d[1]) || !(d[2] < d[3]))
+      fail(where_of(v.where, keys, "domain"), path, "domain",
+           fmt::format("got [{}, {}, {}, {}], expected [xmin, xmax, ymin, ymax] with xmin < xmax "
+                       "and ymin < ymax [m]",
+                       format_number(d[0]), format_number(d[1]), format_number(d[2]),
+                       format_number(d[3])));
+  }
+}
+
 }  // namespace
 
 void check_scenario_rules(const ScenarioSpec& spec) {
@@ -498,6 +528,7 @@ void check_scenario_rules(const ScenarioSpec& spec) {
   for (std::size_t k = 0; k < spec.contact_laws.size(); ++k)
     check_contact_law(spec.contact_laws[k], k, contact_materials, law_pairs);
   if (spec.output.probe) check_probe(*spec.output.probe, bodies);
+  if (spec.verdict) check_verdict(*spec.verdict, spec);
 }
 
 }  // namespace stemdem

@@ -300,6 +300,25 @@ struct OutputSpec {
   SourceLocation where;
 };
 
+// [verdict]: how each rock's run is judged against the structure (docs/model.md section 12):
+// "stopped", "passed", "left_domain" or "undecided". Optional: a scenario with a rock and stems is
+// judged with these defaults; one without stems only with this table (and its line_point).
+struct VerdictSpec {
+  double stop_speed = 0.5;  // [m/s] > 0: a rock slower than this is at rest
+  double stop_time = 1.0;   // [s] > 0: at rest this long (to the end of the run): stopped
+  // Horizontal [x, y], non-zero (normalised); absent: the ground's steepest descent.
+  std::optional<Vec2> downhill_direction;
+  // [m] a point [x, y] of the line; absent: the stems' most downhill point at the start.
+  std::optional<Vec2> line_point;
+  // [m] moves the stems' line downhill (> 0) or upslope (< 0); not with line_point.
+  std::optional<double> line_offset;
+  // [m] [xmin, xmax, ymin, ymax], xmin < xmax, ymin < ymax: a rock whose centre leaves it has
+  // left the domain (as one that leaves the terrain grid's extent).
+  std::optional<std::array<double, 4>> domain;
+  SourceLocation where;
+  KeyLocations key_where;
+};
+
 struct ScenarioSpec {
   std::string file;          // where it was read from ("<default>" for the built-in one)
   std::string name;          // [scenario] name
@@ -316,6 +335,7 @@ struct ScenarioSpec {
   std::vector<BodySpec> bodies;
   std::vector<ContactLawSpec> contact_laws;
   OutputSpec output;
+  std::optional<VerdictSpec> verdict;
 };
 
 }  // namespace stemdem

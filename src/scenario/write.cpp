@@ -108,6 +108,15 @@ toml::table contact_law(const ContactLawSpec& c) {
   return t;
 }
 
+toml::table verdict(const VerdictSpec& v) {
+  toml::table t = keys_table(kVerdictKeys, v);
+  if (v.downhill_direction)
+    t.insert("downhill_direction", toml::array{v.downhill_direction->x(), v.downhill_direction->y()});
+  if (v.line_point) t.insert("line_point", toml::array{v.line_point->x(), v.line_point->y()});
+  if (v.domain) t.insert("domain", toml::array{(*v.domain)[0], (*v.domain)[1], (*v.domain)[2], (*v.domain)[3]});
+  return t;
+}
+
 template <typename T, typename Make>
 void put_entries(toml::table& root, std::string_view key, const std::vector<T>& list, Make&& make) {
   if (list.empty()) return;
@@ -198,6 +207,7 @@ std::string scenario_to_toml(const ScenarioSpec& spec, const std::string& header
     output.insert("probe", std::move(probe));
   }
   if (!output.empty()) root.insert("output", std::move(output));
+  if (spec.verdict) root.insert("verdict", verdict(*spec.verdict));
 
   std::ostringstream out;
   if (!header.empty()) {
