@@ -14,6 +14,10 @@ DIR/bond_history.csv, DIR/shape_at_peak.csv and DIR/trajectory.csv, all written 
   trajectory.png            every rock's path over the slope profile (height of the centre and of
                             the ground under it against the horizontal distance travelled), and
                             its speed (from DIR/trajectory.csv)
+  stem_energy.png           the energy the rocks lost to each stem and where it went in it: a bar
+                            per stem, stacked elastic at its peak, plastic, damping, fracture,
+                            with the energy taken as a marker (from summary.json "stems", in runs
+                            with a rock and stems)
 
 A figure whose data the run does not have (no probe: no load curves) is skipped with a note.
 Exit codes: 0 success, 2 bad input (no history.csv in DIR, or matplotlib missing), 1 other errors.
@@ -393,6 +397,35 @@ def plot_trajectory(trajectory, summary, out_dir, written):
     save(fig, out_dir, "trajectory.png", written)
 
 
+def plot_stem_energy(stems, summary, out_dir, written):
+    """One stacked bar per stem [kJ]; the energy the rocks lost to it as a black marker (the
+    elastic part is its peak, so the stack may stand above the marker; kinetic energy left and
+    energy passed on to other stems or the ground are not in the stack)."""
+    fig, ax = new_figure()
+    names = [s["name"] for s in stems]
+    xs = list(range(len(stems)))
+    parts = [("elastic at peak", "elastic_peak", "C0"), ("plastic", "plastic", "C3"),
+             ("damping", "damping", "C2"), ("fracture", "fracture", "C1")]
+    bottom = [0.0] * len(stems)
+    for label, key, colour in parts:
+        values = [s[key] / 1e3 for s in stems]  # [kJ]
+        ax.bar(xs, values, bottom=bottom, color=colour, label=label, width=0.6)
+        bottom = [b + v for b, v in zip(bottom, values)]
+    ax.plot(xs, [s["rock_energy_lost"] / 1e3 for s in stems], "k_", markersize=30, mew=2.5,
+            label="lost by the rocks to it")
+    for x, s in zip(xs, stems):
+        if s.get("broken_bonds", 0) > 0:
+            ax.annotate(f"{s['broken_bonds']} broken", (x, bottom[x]), textcoords="offset points",
+                        xytext=(0, 4), ha="center")
+    ax.set_xlim(-0.8, len(stems) - 0.2)  # [bar slots] one stem: a bar, not the whole width
+    ax.set_xticks(xs)
+    ax.set_xticklabels(names, rotation=30 if len(names) > 6 else 0)
+    ax.set_ylabel("energy [kJ]")
+    ax.set_title(run_title(summary, "Energy taken by each stem"))
+    ax.legend(loc="best")
+    save(fig, out_dir, "stem_energy.png", written)
+
+
 # --- Main ----------------------------------------------------------------------------------------
 
 
@@ -439,6 +472,8 @@ def main(argv):
         plot_trajectory(trajectory_table[0], summary, out_dir, written)
     else:
         skipped.append("trajectory.png: no trajectory.csv (the run has no rock)")
+    if summary.get("stems"):
+        plot_stem_energy(summary["stems"], summary, out_dir, written)
 
     print(f"wrote {len(written)} figure(s) into {out_dir}/: "
           + ", ".join(os.path.basename(p) for p in written))

@@ -15,7 +15,7 @@ stemdem_module(core SOURCES core/error.cpp core/names.cpp core/piecewise_linear.
 stemdem_module(physics SOURCES physics/trilinear.cpp physics/bond.cpp physics/model.cpp
   physics/step.cpp physics/step_profile.cpp physics/timestep.cpp
   physics/contact_law.cpp physics/contact.cpp physics/terrain.cpp physics/clump.cpp
-  physics/anchor.cpp physics/structures.cpp
+  physics/anchor.cpp physics/structures.cpp physics/stem_impacts.cpp
   DEPS stemdem_core)
 # The default scenario is the example file, embedded (re-run CMake when it changes).
 file(READ ${CMAKE_SOURCE_DIR}/examples/drop_weight_impact.toml STEMDEM_DEFAULT_SCENARIO)

@@ -209,6 +209,21 @@ State random_state(Filler& f) {
                     &e.friction})
     *x = f.d();
   s.initial_energy = f.d();
+  s.stem_impacts.stems.resize(f.n());
+  for (StemImpact& si : s.stem_impacts.stems) {
+    for (double* x : {&si.rock_work, &si.elastic, &si.elastic_peak, &si.plastic, &si.bond_damping,
+                      &si.local_damping, &si.contact_damping, &si.contact_plastic, &si.friction,
+                      &si.fracture, &si.peak_contact_force, &si.peak_utilisation_squared})
+      *x = f.d();
+    si.impact_count = f.i32();
+    si.touching = f.b();
+    si.touching_now = f.b();
+    for (double& x : si.impact_times) x = f.d();
+  }
+  StemImpacts& si = s.stem_impacts;
+  for (double* x : {&si.rock_work_other, &si.contact_damping_other, &si.contact_plastic_other,
+                    &si.friction_other})
+    *x = f.d();
   return s;
 }
 
@@ -318,6 +333,26 @@ void expect_same_state(const State& a, const State& b) {
   STEMDEM_EXPECT_SAME(energy.contact_plastic);
   STEMDEM_EXPECT_SAME(energy.friction);
   STEMDEM_EXPECT_SAME(initial_energy);
+  ASSERT_EQ(a.stem_impacts.stems.size(), b.stem_impacts.stems.size());
+  for (std::size_t k = 0; k < a.stem_impacts.stems.size(); ++k) {
+    const StemImpact &x = a.stem_impacts.stems[k], &y = b.stem_impacts.stems[k];
+    for (auto field : {&StemImpact::rock_work, &StemImpact::elastic, &StemImpact::elastic_peak,
+                       &StemImpact::plastic, &StemImpact::bond_damping, &StemImpact::local_damping,
+                       &StemImpact::contact_damping, &StemImpact::contact_plastic,
+                       &StemImpact::friction, &StemImpact::fracture,
+                       &StemImpact::peak_contact_force, &StemImpact::peak_utilisation_squared})
+      EXPECT_TRUE(same_bits(x.*field, y.*field)) << "stem_impacts " << k;
+    EXPECT_EQ(x.impact_count, y.impact_count);
+    EXPECT_EQ(x.touching, y.touching);
+    EXPECT_EQ(x.touching_now, y.touching_now);
+    for (int i = 0; i < kMaxImpactTimes; ++i)
+      EXPECT_TRUE(same_bits(x.impact_times[static_cast<std::size_t>(i)],
+                            y.impact_times[static_cast<std::size_t>(i)]));
+  }
+  STEMDEM_EXPECT_SAME(stem_impacts.rock_work_other);
+  STEMDEM_EXPECT_SAME(stem_impacts.contact_damping_other);
+  STEMDEM_EXPECT_SAME(stem_impacts.contact_plastic_other);
+  STEMDEM_EXPECT_SAME(stem_impacts.friction_other);
 #undef STEMDEM_EXPECT_SAME
 }
 
@@ -619,6 +654,18 @@ TEST(Resume, DropWeightImpactStoppedAnywhereIsBitIdenticalToTheWholeRun) {
   const RunResult whole = run(compile_text(text));
   ASSERT_FALSE(whole.final_state.body_position.empty());
   expect_resumed_anywhere_as_whole(text, {0.1, 0.3, 0.8});
+}
+
+// A rock into a clamped log (the example, cut to its first impacts): the per-stem impact ledger
+// (physics/stem_impacts.hpp) goes on across a resume: summary.json "stems" is the same.
+TEST(Resume, ARockIntoALogStoppedDuringItsImpactsIsBitIdenticalToTheWholeRun) {
+  const std::string text = replaced(read_text(example_path("rockfall/sphere_into_log.toml")),
+                                    "duration = 4.5", "duration = 2.0");
+  const RunResult whole = run(compile_text(text));
+  ASSERT_EQ(whole.stems.size(), 1u);
+  ASSERT_GE(whole.stems[0].impact_count, 1);
+  const double impact = whole.stems[0].impact_times[0] / whole.end_time;
+  expect_resumed_anywhere_as_whole(text, {0.5 * impact, impact + 0.01, 0.9});
 }
 
 // A stump anchored at its base and guyed by a cable to the ground, pushed over by a load that

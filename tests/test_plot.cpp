@@ -167,6 +167,26 @@ TEST(PlotCommand, ARockRunDrawsItsTrajectoryOverTheSlopeProfile) {
   EXPECT_EQ(big_endian_u32(png, 20), 7u * 150u) << "height [px]: two panels, 8 x 7 in";
 }
 
+TEST(PlotCommand, ARockIntoALogDrawsTheEnergyTakenByEachStem) {
+  const TempDir dir;
+  const fs::path run_dir = dir.path() / "rock_log";
+  const fs::path scenario = dir.path() / "rock_log.toml";
+  // The example cut to its first impact.
+  write_text(scenario, replaced(read_text(example_path("rockfall/sphere_into_log.toml")),
+                                "duration = 4.5", "duration = 1.8"));
+  const Outcome run = run_stemdem(dir.path(), {"run", "--quiet", scenario.string(), "--out", run_dir.string()});
+  ASSERT_EQ(run.exit_code(), 0) << run.err;
+  ASSERT_THAT(read_text(run_dir / "summary.json"), HasSubstr("\"rock_energy_lost\""));
+  if (!matplotlib_available()) GTEST_SKIP() << "/usr/bin/python3 cannot import matplotlib";
+  const Outcome plot = run_stemdem(dir.path(), {"plot", run_dir.string()});
+  ASSERT_EQ(plot.exit_code(), 0) << plot.out << plot.err;
+  EXPECT_THAT(plot.out, HasSubstr("stem_energy.png"));
+  const std::string png = read_text(run_dir / "figures" / "stem_energy.png");
+  ASSERT_GT(png.size(), 20000u) << "a bar chart with labels and a legend";
+  EXPECT_EQ(big_endian_u32(png, 16), 8u * 150u) << "width [px]";
+  EXPECT_EQ(big_endian_u32(png, 20), 5u * 150u) << "height [px]";
+}
+
 TEST(PlotCommand, AFolderWithoutHistoryIsBadInput) {
   const TempDir dir;
   const Outcome o = run_stemdem(dir.path(), {"plot", dir.path().string()});

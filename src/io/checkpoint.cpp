@@ -156,6 +156,7 @@ void check_snapshot_fits(const CompiledScenario& sc, const RunSnapshot& snapshot
   check("bodies", a.body_position.size(), b.body_position.size());
   check("anchors", a.anchors.size(), b.anchors.size());
   check("cables", a.cables.size(), b.cables.size());
+  check("per-stem impact entries", a.stem_impacts.stems.size(), b.stem_impacts.stems.size());
   for (const std::vector<Vec3>* v :
        {&a.velocity, &a.angular_momentum, &a.angular_velocity, &a.force, &a.torque})
     check("node values", v->size(), b.position.size());

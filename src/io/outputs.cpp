@@ -256,6 +256,33 @@ nlohmann::json cables_summary_json(const Model& m, const State& s) {
   return out;
 }
 
+// summary.json "stems": what the rocks did to each stem (physics/stem_impacts.hpp); only in runs
+// with a rock and stems (RunResult::stems empty otherwise, and the key left out).
+nlohmann::json stems_summary_json(const std::vector<StemEnergy>& stems) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const StemEnergy& e : stems)
+    out.push_back({{"name", e.name},
+                   {"rock_energy_lost", e.rock_energy_lost},
+                   {"elastic_peak", e.elastic_peak},
+                   {"elastic_now", e.elastic_now},
+                   {"plastic", e.plastic},
+                   {"damping", e.damping},
+                   {"damping_parts",
+                    {{"bond_damping", e.bond_damping},
+                     {"local_damping", e.local_damping},
+                     {"contact_damping", e.contact_damping},
+                     {"contact_plastic", e.contact_plastic},
+                     {"friction", e.friction}}},
+                   {"fracture", e.fracture},
+                   {"kinetic_now", e.kinetic_now},
+                   {"broken_bonds", e.broken_bonds},
+                   {"peak_contact_force", e.peak_contact_force},
+                   {"peak_utilisation", e.peak_utilisation},
+                   {"impact_count", e.impact_count},
+                   {"impact_times", e.impact_times}});
+  return out;
+}
+
 nlohmann::json energy_json(const State& s) {
   const EnergyLedger& e = s.energy;
   nlohmann::json out;
@@ -306,6 +333,7 @@ nlohmann::json summary_json(const CompiledScenario& sc, const RunResult& r) {
   };
   if (!m.anchors.empty()) out["anchors"] = anchors_summary_json(m, s);
   if (!m.cables.empty()) out["cables"] = cables_summary_json(m, s);
+  if (!r.stems.empty()) out["stems"] = stems_summary_json(r.stems);
   if (sc.step_set_by_contacts) {  // the automatic step resolves contacts (physics/contact.hpp)
     out["time_step"]["set_by"] = "contact resolution";
     out["time_step"]["steps_per_contact"] = kStepsPerContact;

@@ -1,5 +1,6 @@
 #include "physics/bond.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "physics/lanes.hpp"
@@ -293,7 +294,9 @@ BondEvent bond_event(const Model& m, const State& s, BondIndex b, double moment)
   return ev;
 }
 
-template <bool kDamped>
+// kTrack: also into State::stem_impacts (physics/stem_impacts.hpp), the same values, so that the
+// ledger's sums keep their order of additions.
+template <bool kDamped, bool kTrack>
 void evaluate_all(const Model& m, State& s, double dt_work) {
   EnergyLedger& e = s.energy;
   double e_normal = 0.0, e_shear = 0.0, e_twist = 0.0, e_bending = 0.0;
@@ -304,6 +307,8 @@ void evaluate_all(const Model& m, State& s, double dt_work) {
   const BondParams* params = m.bonds.data();
   BondState* states = s.bonds.data();
   const int count = m.bond_count();
+  if constexpr (kTrack)
+    for (StemImpact& si : s.stem_impacts.stems) si.elastic = 0.0;  // anchors and cables add theirs
   auto account = [&](int b, const BondEnergy& be) __attribute__((always_inline)) {
     e_normal += be.normal;
     e_shear += be.shear;
@@ -315,6 +320,19 @@ void evaluate_all(const Model& m, State& s, double dt_work) {
     if (be.just_broke) {
       e.fracture_released += be.released;
       s.failures.push_back(bond_event(m, s, b, params[b].bending.m_rupt));
+    }
+    if constexpr (kTrack) {
+      StemImpact& si = s.stem_impacts.stems[static_cast<std::size_t>(m.node_stem[params[b].node_i])];
+      si.elastic += be.normal + be.shear + be.twist + be.bending;
+      si.plastic += be.plastic;
+      si.bond_damping += be.damping;
+      const BendingState& bending = states[b].bending;
+      if (be.just_broke) si.fracture += be.released;
+      // (|M| / M_Rupt)^2 above the peak, without a division for the bonds below it.
+      const double m_rupt = params[b].bending.m_rupt;
+      const double moment_squared = bending.broken ? m_rupt * m_rupt : bending.moment.squaredNorm();
+      if (moment_squared > si.peak_utilisation_squared * (m_rupt * m_rupt))
+        si.peak_utilisation_squared = std::min(1.0, moment_squared / (m_rupt * m_rupt));
     }
   };
   int b = 0;
@@ -338,10 +356,11 @@ void evaluate_all(const Model& m, State& s, double dt_work) {
 }  // namespace
 
 void evaluate_bonds(const Model& m, State& s, double dt_work) {
+  const bool track = s.stem_impacts.enabled();
   if (m.has_bond_damping)
-    evaluate_all<true>(m, s, dt_work);
+    track ? evaluate_all<true, true>(m, s, dt_work) : evaluate_all<true, false>(m, s, dt_work);
   else
-    evaluate_all<false>(m, s, dt_work);
+    track ? evaluate_all<false, true>(m, s, dt_work) : evaluate_all<false, false>(m, s, dt_work);
 }
 
 }  // namespace stemdem

@@ -7,6 +7,7 @@
 #include <numbers>
 
 #include "physics/contact_geometry.hpp"
+#include "physics/stem_impacts.hpp"
 
 namespace stemdem {
 
@@ -236,6 +237,36 @@ bool touch_capsules(const Capsule& a, const Capsule& b, Touch& out) {
   return true;
 }
 
+// The rock-stem work of contact c (force c.force on c.a now, old_force the step before, zero
+// for a new contact), its dissipation, peak force and touch, into State::stem_impacts
+// (physics/stem_impacts.hpp). da, db: the dynamics of c.a and c.b at the contact point.
+void account_stem_impact(const Model& m, State& s, const Contact& c, const Vec3& old_force,
+                         const PointDynamics& da, const PointDynamics& db,
+                         const Vec3& rolling_torque, double damping, double plastic,
+                         double friction, double dt_work) {
+  StemImpacts& impacts = s.stem_impacts;
+  const ColliderRef ra = collider_ref(m, c.a), rb = collider_ref(m, c.b);
+  const int stem_a = stem_of(m, ra), stem_b = stem_of(m, rb);
+  if (dt_work > 0.0) account_contact_dissipation(impacts, stem_a, stem_b, damping, plastic, friction);
+  for (const bool rock_is_a : {true, false}) {
+    if (rock_of(m, rock_is_a ? ra : rb) < 0) continue;
+    const double sign = rock_is_a ? 1.0 : -1.0;  // the forces are on a
+    const PointDynamics& rock = rock_is_a ? da : db;
+    const double work_on_rock =
+        sign * (0.5 * dt_work * (old_force + c.force).dot(rock.velocity) +
+                dt_work * rolling_torque.dot(rock.angular_velocity));
+    const int stem = rock_is_a ? stem_b : stem_a;
+    if (stem < 0) {
+      impacts.rock_work_other -= work_on_rock;
+      continue;
+    }
+    StemImpact& si = impacts.stems[static_cast<std::size_t>(stem)];
+    si.rock_work -= work_on_rock;
+    si.peak_contact_force = std::max(si.peak_contact_force, c.force.norm());
+    si.touching_now = true;
+  }
+}
+
 // The contact of a and b found by the narrow phase or a plane: its law with the memory of the
 // step before, its force on both, its energies; appended to the new contact set.
 // key: the contact's key (default: that of the pair a, b); inherited: the memory to start from
@@ -270,6 +301,7 @@ void resolve(const Model& m, State& s, ColliderId a, ColliderId b, const Touch& 
   c.force = r.force;
   c.stored = r.stored;
   double friction = r.friction, damping = r.damping;
+  Vec3 rolling_torque = Vec3::Zero();  // [N·m] on a
   if (law.rolling_resistance > 0.0) {
     const double inverse_inertia = da.inverse_rolling_inertia + db.inverse_rolling_inertia;
     const RollingResult roll =
@@ -281,12 +313,18 @@ void resolve(const Model& m, State& s, ColliderId a, ColliderId b, const Touch& 
     damping += roll.damping;
     apply_torque(m, s, a, touch.t_a, roll.torque);
     apply_torque(m, s, b, touch.t_b, -roll.torque);
+    rolling_torque = roll.torque;
   }
   scratch.stored += c.stored;
   if (dt_work > 0.0) {
     e.contact_damping += damping;
     e.contact_plastic += r.plastic;
     e.friction += friction;
+  }
+  if (s.stem_impacts.enabled()) {
+    const bool continues = it != active.end() && it->key == c.key;
+    account_stem_impact(m, s, c, continues ? it->force : Vec3(Vec3::Zero()), da, db,
+                        rolling_torque, damping, r.plastic, friction, dt_work);
   }
   apply_force(m, s, a, touch.t_a, touch.point, r.force);
   apply_force(m, s, b, touch.t_b, touch.point, -r.force);
@@ -684,7 +722,30 @@ void terrain(const Model& m, State& s, double dt_work) {
   }
 }
 
-void release(State& s, double dt_work) {
+namespace {
+
+// An ended contact of a rock: the last half of its trapezoidal work on the rock (its force of the
+// step before, on the rock's velocity now at its point), into State::stem_impacts.
+void account_ended_rock_contact(const Model& m, State& s, const Contact& old, double dt_work) {
+  StemImpacts& impacts = s.stem_impacts;
+  const ColliderRef ra = collider_ref(m, old.a), rb = collider_ref(m, old.b);
+  for (const bool rock_is_a : {true, false}) {
+    const int rock = rock_of(m, rock_is_a ? ra : rb);
+    if (rock < 0) continue;
+    const auto k = static_cast<std::size_t>(rock);
+    const Vec3 v = s.body_velocity[k] + s.body_angular_velocity[k].cross(old.point - s.body_position[k]);
+    const double work_on_rock = (rock_is_a ? 1.0 : -1.0) * 0.5 * dt_work * old.force.dot(v);
+    const int stem = stem_of(m, rock_is_a ? rb : ra);
+    if (stem < 0)
+      impacts.rock_work_other -= work_on_rock;
+    else
+      impacts.stems[static_cast<std::size_t>(stem)].rock_work -= work_on_rock;
+  }
+}
+
+}  // namespace
+
+void release(const Model& m, State& s, double dt_work) {
   ContactSet& cs = s.contacts;
   ContactScratch& scratch = s.workspace.contacts;
   EnergyLedger& e = s.energy;
@@ -692,13 +753,19 @@ void release(State& s, double dt_work) {
             [](const Contact& x, const Contact& y) { return x.key < y.key; });
   std::sort(scratch.inherited.begin(), scratch.inherited.end());
   if (dt_work > 0.0) {
+    const bool track = s.stem_impacts.enabled();
     std::size_t j = 0;
     for (const Contact& old : cs.active) {
       while (j < scratch.next.size() && scratch.next[j].key < old.key) ++j;
       if (j >= scratch.next.size() || scratch.next[j].key != old.key) {
+        // Its half step of work ends with it, whoever takes over its springs.
+        if (track) account_ended_rock_contact(m, s, old, dt_work);
         // An ended terrain contact whose springs a new one took over gives up nothing.
         if (std::binary_search(scratch.inherited.begin(), scratch.inherited.end(), old.key)) continue;
         e.friction += old.stored;
+        if (track)
+          account_contact_dissipation(s.stem_impacts, stem_of(m, collider_ref(m, old.a)),
+                                      stem_of(m, collider_ref(m, old.b)), 0.0, 0.0, old.stored);
       }
     }
   }

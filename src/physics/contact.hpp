@@ -34,7 +34,7 @@ void planes(const Model& model, State& state, double dt_work);
 void terrain(const Model& model, State& state, double dt_work);
 // release: contacts that ended give up what their springs still held; the new set becomes
 // State::contacts.active and its stored energy the ledger's contact_elastic.
-void release(State& state, double dt_work);
+void release(const Model& model, State& state, double dt_work);
 
 // What a collider id is (for outputs).
 enum class ColliderKind : std::uint8_t { Segment, Node, Body };

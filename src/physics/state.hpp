@@ -4,6 +4,7 @@
 //   StepWorkspace  what a step fills before it reads it (State::workspace): scratch arrays and
 //                  the caches of the last step, not stored, rebuilt by the next step.
 // Flat arrays indexed like the Model's.
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -87,6 +88,41 @@ struct EnergyLedger {
   double stored() const { return kinetic() + elastic(); }
 };
 
+// What the rocks did to one stem (docs/model.md, section "Energy per stem"), accumulated by the
+// step where the ledger's terms are summed, so that the sum over stems (and StemImpacts' bucket
+// of contacts without a stem) is the ledger's term to rounding. A rock: a free sphere or clump
+// that turns. A contact between two stems gives each half; a cable between two stems too.
+inline constexpr int kMaxImpactTimes = 16;  // impact times kept per stem (the count goes on)
+struct StemImpact {
+  double rock_work = 0.0;           // [J] work of the rock-stem contacts on the rocks, positive
+                                    // when the rocks lose energy (trapezoidal, as the kicks)
+  double elastic = 0.0;             // [J] now: its bonds, the anchors at its nodes, its cables
+  double elastic_peak = 0.0;        // [J] largest `elastic` so far
+  double plastic = 0.0;             // [J] bonds' bending plasticity, anchors' plastic rotation
+  double bond_damping = 0.0;        // [J] its bonds' viscous damping
+  double local_damping = 0.0;       // [J] Cundall damping of its nodes
+  double contact_damping = 0.0;     // [J] dashpots of the contacts it is part of
+  double contact_plastic = 0.0;     // [J] plastic indentation of those contacts
+  double friction = 0.0;            // [J] sliding of those contacts (springs released included)
+  double fracture = 0.0;            // [J] released by its bonds, anchors and cables letting go
+  double peak_contact_force = 0.0;  // [N] largest |F| of a rock-stem contact
+  double peak_utilisation_squared = 0.0;  // [-] largest (|M| / M_Rupt)^2 of its bonds (1: broken)
+  std::int32_t impact_count = 0;    // a rock starts touching it after not touching it
+  bool touching = false;            // a rock touched it at the end of the last step
+  bool touching_now = false;        // set by this step's contacts (false between steps)
+  std::array<double, kMaxImpactTimes> impact_times{};  // [s] the first kMaxImpactTimes impacts
+};
+
+// Per stem, when the model has a rock and stems; empty otherwise (nothing is accumulated).
+struct StemImpacts {
+  std::vector<StemImpact> stems;   // same order as Model::stems
+  double rock_work_other = 0.0;    // [J] rocks' work lost to what is not a stem (the ground, ...)
+  double contact_damping_other = 0.0;  // [J] contacts without a stem: dashpots,
+  double contact_plastic_other = 0.0;  //     plastic indentation,
+  double friction_other = 0.0;         //     sliding
+  bool enabled() const { return !stems.empty(); }
+};
+
 // A bond's first yield or its failure, reported by the step as it happens (at most one of each
 // per bond, so the arrays are reserved for all bonds and a step appends without allocating).
 struct BondEvent {
@@ -150,6 +186,7 @@ struct State {
   ContactSet contacts;
   EnergyLedger energy;
   double initial_energy = 0.0;  // [J] kinetic + elastic at the start
+  StemImpacts stem_impacts;     // what the rocks did to each stem (empty without rocks)
 
   StepWorkspace workspace;  // not part of what continues a run (see StepWorkspace)
 };

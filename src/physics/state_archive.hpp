@@ -20,9 +20,12 @@ static_assert(sizeof(ContactMemory) == 72, "ContactMemory changed: update its de
 static_assert(sizeof(Contact) == 176, "Contact changed: update its describe()");
 static_assert(sizeof(ColliderBox) == 56, "ColliderBox changed: update its describe()");
 static_assert(sizeof(ContactSet) == 2 * 24, "ContactSet changed: update its describe()");
+static_assert(sizeof(StemImpact) == 12 * 8 + 8 + kMaxImpactTimes * 8,
+              "StemImpact changed: update its describe()");
+static_assert(sizeof(StemImpacts) == 24 + 4 * 8, "StemImpacts changed: update its describe()");
 // State::workspace is not described: a step writes it before it reads it (physics/state.hpp).
 static_assert(sizeof(State) == 16 + 24 * 24 + sizeof(ContactSet) + sizeof(EnergyLedger) + 8 +
-                                   sizeof(StepWorkspace),
+                                   sizeof(StemImpacts) + sizeof(StepWorkspace),
               "State changed: update its describe()");
 
 template <class Ar>
@@ -58,6 +61,20 @@ void describe(Ar& ar, CableState& v) {
 }
 
 template <class Ar>
+void describe(Ar& ar, StemImpact& v) {
+  ar(v.rock_work, v.elastic, v.elastic_peak, v.plastic, v.bond_damping, v.local_damping,
+     v.contact_damping, v.contact_plastic, v.friction, v.fracture, v.peak_contact_force,
+     v.peak_utilisation_squared, v.impact_count, v.touching, v.touching_now);
+  for (double& t : v.impact_times) ar(t);
+}
+
+template <class Ar>
+void describe(Ar& ar, StemImpacts& v) {
+  ar(v.stems, v.rock_work_other, v.contact_damping_other, v.contact_plastic_other,
+     v.friction_other);
+}
+
+template <class Ar>
 void describe(Ar& ar, EnergyLedger& v) {
   for (const EnergyTerm& term : kEnergyTerms) ar(v.*term.member);
 }
@@ -89,7 +106,7 @@ void describe(Ar& ar, State& v) {
      v.angular_velocity, v.force, v.torque, v.load_force, v.load_moment, v.reaction_force,
      v.reaction_torque, v.bonds, v.failures, v.yields, v.anchors, v.cables, v.body_position, v.body_orientation,
      v.body_velocity, v.body_angular_velocity, v.body_angular_momentum, v.body_force, v.body_torque, v.body_contact_force,
-     v.contacts, v.energy, v.initial_energy);
+     v.contacts, v.energy, v.initial_energy, v.stem_impacts);
   if constexpr (Ar::loading) {  // as make_initial_state: a step appends without allocating
     v.failures.reserve(v.bonds.size());
     v.yields.reserve(v.bonds.size());

@@ -7,6 +7,7 @@
 #include "physics/bond.hpp"
 #include "physics/contact.hpp"
 #include "physics/lanes.hpp"
+#include "physics/stem_impacts.hpp"
 #include "physics/structures.hpp"
 
 namespace stemdem {
@@ -241,7 +242,7 @@ void contacts(const Model& m, State& s, double dt_work, Clock& clock) {
     clock(Stage::narrow_phase, [&] { narrow_phase(m, s, dt_work); });
     clock(Stage::planes, [&] { planes(m, s, dt_work); });
     clock(Stage::terrain, [&] { terrain(m, s, dt_work); });
-    clock(Stage::release, [&] { release(s, dt_work); });
+    clock(Stage::release, [&] { release(m, s, dt_work); });
   }
   clock(Stage::kinematic_body_work, [&] { kinematic_body_work(m, s, dt_work); });
 }
@@ -293,10 +294,21 @@ void local_damping(const Model& m, State& s, double dt_work) {
   for (int k = 0; k < n; ++k) {
     s.force[k] += damping_force[k];
     s.torque[k] += damping_torque[k];
-    // Dissipation over the step: the new damping force on the half-step displacement, which
-    // is never negative since the force opposes that very velocity.
-    dissipated -= dt_work * (damping_force[k].dot(s.velocity[k]) +
-                             damping_torque[k].dot(s.angular_velocity[k]));
+  }
+  // Dissipation over the step: the new damping force on the half-step displacement, which
+  // is never negative since the force opposes that very velocity. Per stem too (same values).
+  auto node_dissipation = [&](int k) {
+    return dt_work * (damping_force[k].dot(s.velocity[k]) + damping_torque[k].dot(s.angular_velocity[k]));
+  };
+  if (s.stem_impacts.enabled()) {
+    std::vector<StemImpact>& stems = s.stem_impacts.stems;
+    for (int k = 0; k < n; ++k) {
+      const double d = node_dissipation(k);
+      dissipated -= d;
+      stems[static_cast<std::size_t>(m.node_stem[k])].local_damping -= d;
+    }
+  } else {
+    for (int k = 0; k < n; ++k) dissipated -= node_dissipation(k);
   }
   s.energy.local_damping += dissipated;
 }
@@ -355,6 +367,7 @@ void compute_forces(const Model& m, State& s, double dt_work, Clock& clock) {
   clock(Stage::anchors, [&] { anchors(m, s); });
   clock(Stage::cables, [&] { cables(m, s); });
   contacts(m, s, dt_work, clock);
+  if (s.stem_impacts.enabled()) finish_stem_impacts(m, s);
   clock(Stage::point_loads, [&] { point_loads(m, s, dt_work); });
   clock(Stage::local_damping, [&] { local_damping(m, s, dt_work); });
   clock(Stage::reactions, [&] { reactions(m, s, dt_work); });
@@ -528,6 +541,7 @@ State make_initial_state(const Model& m) {
   s.body_force.assign(nb, Vec3::Zero());
   s.body_torque.assign(nb, Vec3::Zero());
   s.body_contact_force.assign(nb, Vec3::Zero());
+  size_stem_impacts(m, s);
   size_workspace(m, s);
   return s;
 }

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "physics/state.hpp"
+#include "physics/stem_impacts.hpp"
 #include "run/history_table.hpp"
 
 namespace stemdem {
@@ -59,6 +60,8 @@ struct RunResult {
   SampledCurves curves;        // the probe curve at the history rows
   std::vector<BodyImpact> bodies;  // every free body, in model order
   std::vector<RockTrajectory> trajectories;  // every rock, in model order (trajectory.csv)
+  // What the rocks did to each stem, in model order; empty without a rock (summary.json "stems").
+  std::vector<StemEnergy> stems;
   std::int64_t steps = 0;
   std::int64_t start_step = 0;  // the step it started from (> 0: a resumed run)
   double wall_seconds = 0.0;    // [s] the whole run, earlier parts of a resumed run included

@@ -251,6 +251,7 @@ RunResult run(const CompiledScenario& sc, RunSnapshot from, const RunOptions& op
   result.stopped_after_failure = p.stopped_after_failure;
   result.wall_seconds = wall_now();
   result.final_state = std::move(s);
+  result.stems = stem_energies(m, result.final_state);
   for (Recorder* r : recorders) r->finish(result);
   return result;
 }
