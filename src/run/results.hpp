@@ -9,6 +9,7 @@
 
 #include "core/names.hpp"
 #include "physics/state.hpp"
+#include "physics/stem_impacts.hpp"
 #include "run/history_table.hpp"
 
 namespace stemdem {
@@ -85,6 +86,8 @@ struct RunResult {
   std::vector<BodyImpact> bodies;  // every free body, in model order
   std::vector<RockTrajectory> trajectories;  // every rock, in model order (trajectory.csv)
   std::vector<RockVerdict> verdicts;  // every rock, when the scenario has a verdict (else empty)
+  // What the rocks did to each stem, in model order; empty without a rock (summary.json "stems").
+  std::vector<StemEnergy> stems;
   std::int64_t steps = 0;
   std::int64_t start_step = 0;  // the step it started from (> 0: a resumed run)
   double wall_seconds = 0.0;    // [s] the whole run, earlier parts of a resumed run included
