@@ -7,7 +7,7 @@ Runs the scenario into a temporary folder, then, for each collection paraview/*.
 every listed file is read by vtkXMLPolyDataReader without a VTK error or warning, its
 TimeValue is the collection's timestep, its point and cell arrays have one tuple per point or
 cell, and the expected arrays are there (stems: the node and segment arrays; bodies: radius and
-contact_force; contacts: force). A terrain's paraview/terrain.vtp is read too: triangles, a
+contact_force; contacts: force; anchors: moment, rotation, released; cables: tension, broken). A terrain's paraview/terrain.vtp is read too: triangles, a
 height per point, TimeValue 0. Exits 1 with a message on the first problem.
 """
 import os
@@ -26,6 +26,9 @@ EXPECTED = {
     "contacts": ({"force", "normal", "normal_force", "tangential_force", "overlap", "collider_a",
                   "collider_b"}, set()),
     "terrain": ({"height"}, set()),
+    "anchors": ({"moment", "rotation", "plastic_rotation", "utilisation", "reaction_force", "yielded",
+                 "released", "stem", "node", "anchor"}, set()),
+    "cables": ({"cable"}, {"tension", "peak_tension", "extension", "broken", "cable"}),
 }
 
 

@@ -1,7 +1,9 @@
 // Tests of the ParaView output (io/vtk.hpp): the files are read back with an XML parser
 // (tinyxml2) and an independent base64 decoder, and their counts, array names, types and values
 // are compared with the Model and State they were written from, in binary and in ASCII; a run with
-// [output] vtk_interval writes a .pvd that lists every frame with increasing times.
+// [output] vtk_interval writes a .pvd that lists every frame with increasing times. Anchors and
+// cables are checked against their laws: the rotation from the node's orientation, M = k |phi_o|
+// below the yield, F = k (d - L0) of a stretched cable, nothing once broken or released.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <tinyxml2.h>
@@ -775,6 +777,271 @@ TEST(VtkSeriesFiles, AStemOnlyScenarioWritesNoBodyOrContactCollections) {
   EXPECT_EQ(r.paraview_collections, (std::vector<std::string>{"paraview/stems.pvd"}));
   EXPECT_FALSE(fs::exists(dir.path() / "paraview" / "bodies.pvd"));
   EXPECT_FALSE(fs::exists(dir.path() / "paraview" / "contacts.pvd"));
+  EXPECT_FALSE(fs::exists(dir.path() / "paraview" / "anchors.pvd"));
+  EXPECT_FALSE(fs::exists(dir.path() / "paraview" / "cables.pvd"));
+}
+
+// --- Anchors and cables ------------------------------------------------------------------------
+
+// Two stumps anchored at their base, their tops tied by a cable that breaks; the second top also
+// tied to a fixed point by a cable that stays slack. A load pushes the first stump away from the
+// second: the cable between them stretches and breaks, then the first anchor yields and lets go.
+// A ground plane with a contact law gives the run the bodies and contacts collections too.
+constexpr const char* kStructuresScenario = R"([simulation]
+duration = 0.22
+
+[materials.spruce]
+youngs_modulus = 13e9
+density = 900
+modulus_of_rupture = 50e6
+elastic_limit_ratio = 0.6
+
+[[stems]]
+name = "a"
+material = "spruce"
+start = [0, 0, 0.15]
+end = [0, 0, 1.65]
+diameter = 0.3
+segments = 3
+
+[[stems]]
+name = "b"
+material = "spruce"
+start = [2, 0, 0.15]
+end = [2, 0, 1.65]
+diameter = 0.3
+segments = 3
+
+[[anchors]]
+stem = "a"
+node = 0
+stiffness = 2e6
+yield_moment = 1e4
+plastic_stiffness = 2e5
+failure_rotation = 0.03
+
+[[anchors]]
+stem = "b"
+node = 0
+stiffness = 3e6
+yield_moment = 2e4
+failure_rotation = 0.05
+
+[[cables]]
+stem = "a"
+node = -1
+to_stem = "b"
+to_node = -1
+stiffness = 2e5
+breaking_force = 1e3
+
+[[cables]]
+stem = "b"
+node = -1
+anchor_point = [4, 0, 1.65]
+stiffness = 1e5
+breaking_force = 1e5
+rest_length = 3
+
+[[loads]]
+stem = "a"
+node = -1
+force = [-3e4, 0, 0]
+ramp = { times = [0, 0.5], values = [0, 1] }
+
+[[bodies]]
+name = "ground"
+shape = "plane"
+material = "soil"
+position = [0, 0, 0]
+normal = [0, 0, 1]
+
+[[contact_laws]]
+materials = ["spruce", "soil"]
+law = "linear"
+stiffness = 1e6
+restitution = 0.2
+friction = 0.6
+
+[output]
+vtk_interval = 0.05
+)";
+
+CompiledScenario structures_scenario() {
+  return compile(parse_scenario(kStructuresScenario, "structures.toml"));
+}
+
+// The overturning rotation |phi_o| of a node from its initial orientation, computed here from the
+// angle and axis of q0^-1 q (physics/anchor.hpp: phi = log(q0^-1 q), phi_o its body y, z part).
+double overturning_rotation(const Model& m, const State& s, NodeIndex node) {
+  const auto i = static_cast<std::size_t>(node);
+  const Eigen::AngleAxisd turn(m.node_initial_orientation[i].conjugate() * s.orientation[i]);
+  const Vec3 phi = turn.angle() * turn.axis();
+  return std::hypot(phi.y(), phi.z());
+}
+
+// Checks an anchors file: a vertex per anchor at its node, with the law's state.
+void expect_anchors_match(const Vtp& v, const Model& m, const State& s) {
+  const std::size_t n = m.anchors.size();
+  EXPECT_EQ(v.points, static_cast<long>(n));
+  EXPECT_EQ(v.verts, static_cast<long>(n));
+  EXPECT_EQ(v.lines, 0);
+  EXPECT_EQ(v.polys, 0);
+  EXPECT_EQ(v.time, s.time);
+  const std::vector<std::string> names = {"moment", "rotation", "plastic_rotation", "utilisation",
+                                          "reaction_force", "yielded", "released", "stem", "node",
+                                          "anchor"};
+  for (const auto& name : names) ASSERT_TRUE(v.point_data.count(name)) << name;
+  EXPECT_EQ(v.point_data.size(), names.size());
+  EXPECT_EQ(v.point_data.at("released").type, "UInt8");
+  EXPECT_EQ(v.point_data.at("yielded").type, "UInt8");
+  EXPECT_EQ(v.point_data.at("moment").type, "Float64");
+  EXPECT_EQ(v.point_data.at("anchor").type, "Int32");
+  EXPECT_EQ(v.point_data.at("reaction_force").components, 3);
+  ASSERT_EQ(v.vert_cells.at("connectivity").values.size(), n);
+  for (std::size_t k = 0; k < n; ++k) {
+    const AnchorParams& a = m.anchors[k];
+    const AnchorState& st = s.anchors[k];
+    const auto node = static_cast<std::size_t>(a.node);
+    EXPECT_EQ(v.vert_cells.at("connectivity").values[k], static_cast<double>(k));
+    for (int d = 0; d < 3; ++d) {
+      EXPECT_EQ(v.geometry.at("Points").values[3 * k + static_cast<std::size_t>(d)], s.position[node](d));
+      EXPECT_EQ(v.point_data.at("reaction_force").values[3 * k + static_cast<std::size_t>(d)],
+                st.reaction_force(d));
+    }
+    const double moment = v.point_data.at("moment").values[k];
+    EXPECT_EQ(moment, st.law.moment.norm());
+    EXPECT_EQ(v.point_data.at("utilisation").values[k], moment / a.law.yield_moment);
+    EXPECT_EQ(v.point_data.at("plastic_rotation").values[k], st.law.plastic_rotation.norm());
+    EXPECT_EQ(v.point_data.at("yielded").values[k], st.law.yielded ? 1.0 : 0.0);
+    EXPECT_EQ(v.point_data.at("released").values[k], st.law.released ? 1.0 : 0.0);
+    EXPECT_EQ(v.point_data.at("stem").values[k], m.node_stem[node]);
+    EXPECT_EQ(v.point_data.at("node").values[k], a.node);
+    EXPECT_EQ(v.point_data.at("anchor").values[k], static_cast<double>(k));
+    if (!st.law.released) {  // the rotation the anchor last measured is the node's own
+      EXPECT_NEAR(v.point_data.at("rotation").values[k], overturning_rotation(m, s, a.node), 1e-12);
+    }
+  }
+}
+
+// Checks a cables file: a line of two points of its own per cable, from its node to its other end.
+void expect_cables_match(const Vtp& v, const Model& m, const State& s) {
+  const std::size_t n = m.cables.size();
+  EXPECT_EQ(v.points, static_cast<long>(2 * n));
+  EXPECT_EQ(v.lines, static_cast<long>(n));
+  EXPECT_EQ(v.verts, 0);
+  EXPECT_EQ(v.time, s.time);
+  const std::vector<std::string> cell_names = {"tension", "peak_tension", "extension", "broken",
+                                               "cable"};
+  for (const auto& name : cell_names) ASSERT_TRUE(v.cell_data.count(name)) << name;
+  EXPECT_EQ(v.cell_data.size(), cell_names.size());
+  EXPECT_EQ(v.cell_data.at("broken").type, "UInt8");
+  EXPECT_EQ(v.cell_data.at("tension").type, "Float64");
+  ASSERT_EQ(v.point_data.at("cable").values.size(), 2 * n);
+  const Array& conn = v.line_cells.at("connectivity");
+  ASSERT_EQ(conn.values.size(), 2 * n);
+  const Array& xyz = v.geometry.at("Points");
+  auto point = [&](std::size_t i) {
+    return Vec3(xyz.values[3 * i], xyz.values[3 * i + 1], xyz.values[3 * i + 2]);
+  };
+  for (std::size_t k = 0; k < n; ++k) {
+    const CableParams& c = m.cables[k];
+    const CableState& st = s.cables[k];
+    const Vec3 a = point(static_cast<std::size_t>(conn.values[2 * k]));
+    const Vec3 b = point(static_cast<std::size_t>(conn.values[2 * k + 1]));
+    EXPECT_EQ(a, s.position[static_cast<std::size_t>(c.node)]);
+    EXPECT_EQ(b, c.to_node >= 0 ? s.position[static_cast<std::size_t>(c.to_node)] : c.anchor_point);
+    EXPECT_EQ(v.point_data.at("cable").values[2 * k], static_cast<double>(k));
+    EXPECT_EQ(v.point_data.at("cable").values[2 * k + 1], static_cast<double>(k));
+    const double extension = v.cell_data.at("extension").values[k];
+    EXPECT_NEAR(extension, (b - a).norm() - c.rest_length, 1e-12);
+    EXPECT_EQ(v.cell_data.at("broken").values[k], st.broken ? 1.0 : 0.0);
+    EXPECT_EQ(v.cell_data.at("peak_tension").values[k], st.peak_force);
+    EXPECT_EQ(v.cell_data.at("cable").values[k], static_cast<double>(k));
+    // F = k (d - L0) when stretched, nothing when slack or broken (the cable's law).
+    const double tension = v.cell_data.at("tension").values[k];
+    if (st.broken || extension <= 0.0)
+      EXPECT_EQ(tension, 0.0) << "cable " << k;
+    else
+      EXPECT_NEAR(tension, c.stiffness * extension, 1e-9 * c.stiffness * extension) << "cable " << k;
+  }
+}
+
+TEST_P(VtpFormat, AnchorAndCableFilesFollowTheLawsThroughTheBreakAndTheRelease) {
+  const CompiledScenario sc = structures_scenario();
+  const Model& m = sc.model;
+  ASSERT_EQ(m.anchors.size(), 2u);
+  ASSERT_EQ(m.cables.size(), 2u);
+  // The rest lengths: the initial distance of the tied tops, the given 3 m of the slack one.
+  EXPECT_NEAR(m.cables[0].rest_length, 2.0, 1e-12);
+  EXPECT_EQ(m.cables[1].rest_length, 3.0);
+  State s = sc.initial_state;
+  // Elastic: the first cable taut, the second slack, both anchors below their yield.
+  while (s.cables[0].force < 200.0) step(m, s);
+  ASSERT_FALSE(s.anchors[0].law.yielded);
+  {
+    const Vtp anchors = read_vtp(vtp_document(anchor_piece(m, s), s.time, GetParam()));
+    expect_anchors_match(anchors, m, s);
+    for (std::size_t k = 0; k < 2; ++k) {  // M = k_root |phi_o| below the yield
+      EXPECT_GT(anchors.point_data.at("rotation").values[k], 0.0);
+      EXPECT_NEAR(anchors.point_data.at("moment").values[k],
+                  m.anchors[k].law.stiffness * overturning_rotation(m, s, m.anchors[k].node),
+                  1e-6 * anchors.point_data.at("moment").values[k]);
+      EXPECT_EQ(anchors.point_data.at("released").values[k], 0.0);
+    }
+    const Vtp cables = read_vtp(vtp_document(cable_piece(m, s), s.time, GetParam()));
+    expect_cables_match(cables, m, s);
+    EXPECT_GT(cables.cell_data.at("tension").values[0], 0.0);
+    EXPECT_LT(cables.cell_data.at("extension").values[1], -0.5) << "about 1 m slack";
+    EXPECT_EQ(cables.cell_data.at("broken").values[0], 0.0);
+  }
+  // The first cable breaks, then the first anchor yields and lets go.
+  while (!s.anchors[0].law.released && s.time < 0.5) step(m, s);
+  ASSERT_TRUE(s.cables[0].broken);
+  ASSERT_TRUE(s.anchors[0].law.released);
+  ASSERT_FALSE(s.anchors[1].law.released);
+  {
+    const Vtp anchors = read_vtp(vtp_document(anchor_piece(m, s), s.time, GetParam()));
+    expect_anchors_match(anchors, m, s);
+    EXPECT_EQ(anchors.point_data.at("released").values[0], 1.0);
+    EXPECT_EQ(anchors.point_data.at("yielded").values[0], 1.0);
+    EXPECT_EQ(anchors.point_data.at("moment").values[0], 0.0) << "a released anchor holds nothing";
+    for (int d = 0; d < 3; ++d) EXPECT_EQ(anchors.point_data.at("reaction_force").values[static_cast<std::size_t>(d)], 0.0);
+    EXPECT_GT(anchors.point_data.at("plastic_rotation").values[0], 0.0);
+    const Vtp cables = read_vtp(vtp_document(cable_piece(m, s), s.time, GetParam()));
+    expect_cables_match(cables, m, s);
+    EXPECT_EQ(cables.cell_data.at("broken").values[0], 1.0);
+    EXPECT_EQ(cables.cell_data.at("tension").values[0], 0.0);
+    EXPECT_GE(cables.cell_data.at("peak_tension").values[0], 1e3) << "it broke at its strength";
+  }
+}
+
+TEST(VtkSeriesFiles, AScenarioWithAnchorsAndCablesAddsTheirCollectionsAfterTheOthers) {
+  const TempDir dir;
+  const CompiledScenario sc = structures_scenario();
+  const RunResult r = run_with_paraview(sc, dir.path().string(), RunOptions{});
+  EXPECT_EQ(r.paraview_collections,
+            (std::vector<std::string>{"paraview/stems.pvd", "paraview/bodies.pvd",
+                                      "paraview/contacts.pvd", "paraview/anchors.pvd",
+                                      "paraview/cables.pvd"}));
+  const std::vector<PvdItem> stems = read_pvd(dir.path() / "paraview" / "stems.pvd");
+  ASSERT_GE(stems.size(), 5u) << "t = 0, every 50 ms, the last step";
+  for (const std::string kind : {"anchors", "cables"}) {
+    const std::vector<PvdItem> items = read_pvd(dir.path() / "paraview" / (kind + ".pvd"));
+    ASSERT_EQ(items.size(), stems.size()) << kind;
+    for (std::size_t k = 0; k < items.size(); ++k) {
+      EXPECT_EQ(items[k].file, fmt::format("{}_{:06d}.vtp", kind, k));
+      EXPECT_EQ(items[k].time, stems[k].time) << kind << " frame " << k;
+      EXPECT_EQ(read_vtp(read_text(dir.path() / "paraview" / items[k].file)).time, items[k].time);
+    }
+  }
+  // The last frames are the final state's.
+  expect_anchors_match(read_vtp(read_text(dir.path() / "paraview" /
+                                          read_pvd(dir.path() / "paraview" / "anchors.pvd").back().file)),
+                       sc.model, r.final_state);
+  expect_cables_match(read_vtp(read_text(dir.path() / "paraview" /
+                                         read_pvd(dir.path() / "paraview" / "cables.pvd").back().file)),
+                      sc.model, r.final_state);
 }
 
 class VtkResume : public ::testing::TestWithParam<double> {};

@@ -270,6 +270,78 @@ VtpPiece contact_piece(const Model& /*model*/, const State& s) {
 }
 
 // ---------------------------------------------------------------------------------------------
+// Anchors and cables
+
+VtpPiece anchor_piece(const Model& m, const State& s) {
+  const std::size_t n = m.anchors.size();
+  VtpPiece p;
+  p.points.reserve(n);
+  std::vector<double> moment(n), rotation(n), plastic_rotation(n), utilisation(n), reaction;
+  reaction.reserve(3 * n);
+  std::vector<std::uint8_t> yielded(n), released(n);
+  std::vector<std::int32_t> stem(n), node(n), anchor(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    const AnchorParams& a = m.anchors[k];
+    const AnchorState& st = s.anchors[k];
+    const auto i = static_cast<std::size_t>(a.node);
+    p.points.push_back(s.position[i]);
+    p.verts.add({static_cast<std::int64_t>(k)});
+    moment[k] = st.law.moment.norm();
+    rotation[k] = st.law.rotation.norm();
+    plastic_rotation[k] = st.law.plastic_rotation.norm();
+    utilisation[k] = moment[k] / a.law.yield_moment;
+    push3(reaction, st.reaction_force);
+    yielded[k] = st.law.yielded ? 1 : 0;
+    released[k] = st.law.released ? 1 : 0;
+    stem[k] = m.node_stem[i];
+    node[k] = a.node;
+    anchor[k] = static_cast<std::int32_t>(k);
+  }
+  p.point_data.push_back({"moment", 1, std::move(moment)});
+  p.point_data.push_back({"rotation", 1, std::move(rotation)});
+  p.point_data.push_back({"plastic_rotation", 1, std::move(plastic_rotation)});
+  p.point_data.push_back({"utilisation", 1, std::move(utilisation)});
+  p.point_data.push_back({"reaction_force", 3, std::move(reaction)});
+  p.point_data.push_back({"yielded", 1, std::move(yielded)});
+  p.point_data.push_back({"released", 1, std::move(released)});
+  p.point_data.push_back({"stem", 1, std::move(stem)});
+  p.point_data.push_back({"node", 1, std::move(node)});
+  p.point_data.push_back({"anchor", 1, std::move(anchor)});
+  return p;
+}
+
+VtpPiece cable_piece(const Model& m, const State& s) {
+  const std::size_t n = m.cables.size();
+  VtpPiece p;
+  p.points.reserve(2 * n);
+  std::vector<double> tension(n), peak(n), extension(n);
+  std::vector<std::uint8_t> broken(n);
+  std::vector<std::int32_t> cell_cable(n), point_cable(2 * n);
+  for (std::size_t k = 0; k < n; ++k) {
+    const CableParams& c = m.cables[k];
+    const CableState& st = s.cables[k];
+    const Vec3& a = s.position[static_cast<std::size_t>(c.node)];
+    const Vec3 b = c.to_node >= 0 ? s.position[static_cast<std::size_t>(c.to_node)] : c.anchor_point;
+    p.points.push_back(a);
+    p.points.push_back(b);
+    p.lines.add({static_cast<std::int64_t>(2 * k), static_cast<std::int64_t>(2 * k + 1)});
+    tension[k] = st.force;
+    peak[k] = st.peak_force;
+    extension[k] = (b - a).norm() - c.rest_length;
+    broken[k] = st.broken ? 1 : 0;
+    cell_cable[k] = static_cast<std::int32_t>(k);
+    point_cable[2 * k] = point_cable[2 * k + 1] = static_cast<std::int32_t>(k);
+  }
+  p.point_data.push_back({"cable", 1, std::move(point_cable)});
+  p.cell_data.push_back({"tension", 1, std::move(tension)});
+  p.cell_data.push_back({"peak_tension", 1, std::move(peak)});
+  p.cell_data.push_back({"extension", 1, std::move(extension)});
+  p.cell_data.push_back({"broken", 1, std::move(broken)});
+  p.cell_data.push_back({"cable", 1, std::move(cell_cable)});
+  return p;
+}
+
+// ---------------------------------------------------------------------------------------------
 // Encoding
 
 std::string base64_encode(const std::uint8_t* data, std::size_t size) {
@@ -473,6 +545,10 @@ std::string VtkSeries::Series::kind() const {
       return "bodies";
     case Objects::Contacts:
       return "contacts";
+    case Objects::Anchors:
+      return "anchors";
+    case Objects::Cables:
+      return "cables";
   }
   return "stems";
 }
@@ -498,6 +574,8 @@ VtkSeries::VtkSeries(const std::string& output_dir, double interval, VtkFormat f
   if (model.node_count() > 0) series_.push_back({Objects::Stems, {}, 0});
   if (model.body_count() > 0) series_.push_back({Objects::Bodies, {}, 0});
   if (!model.contact_laws.empty()) series_.push_back({Objects::Contacts, {}, 0});
+  if (!model.anchors.empty()) series_.push_back({Objects::Anchors, {}, 0});
+  if (!model.cables.empty()) series_.push_back({Objects::Cables, {}, 0});
   next_time_ = (std::floor(initial.time / interval_ + 1e-12) + 1.0) * interval_;
   remove_interrupted_writes(folder_);
   frame_times_ = earlier_frame_times;
@@ -573,6 +651,12 @@ void VtkSeries::write(const Model& model, const State& state) {
         break;
       case Objects::Contacts:
         write_frame(series, contact_piece(model, state), state.time);
+        break;
+      case Objects::Anchors:
+        write_frame(series, anchor_piece(model, state), state.time);
+        break;
+      case Objects::Cables:
+        write_frame(series, cable_piece(model, state), state.time);
         break;
     }
   }

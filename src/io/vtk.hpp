@@ -7,13 +7,15 @@
 //   DIR/paraview/stems_000000.vtp     one file per output step (t = 0, every interval, last step)
 //   DIR/paraview/bodies.pvd, bodies_*.vtp      the rigid bodies (scenarios with bodies)
 //   DIR/paraview/contacts.pvd, contacts_*.vtp  the active contacts (scenarios with contact laws)
+//   DIR/paraview/anchors.pvd, anchors_*.vtp    the root anchors (scenarios with [[anchors]])
+//   DIR/paraview/cables.pvd, cables_*.vtp      the cables (scenarios with [[cables]])
 //
 // Format (VTK XML, version 1.0): inline DataArrays, either base64 ("binary": every array is one
 // base64 stream of a UInt32 byte count followed by the raw little-endian values) or ASCII.
 // Float64 for reals, Int32 / UInt8 for ids and flags, Int64 for connectivity and offsets.
 //
 // The writer is built from pieces: a function per kind of object returns a VtpPiece (stem_piece,
-// body_piece, contact_piece), and VtkSeries::write writes one file series per kind. All pieces of
+// body_piece, contact_piece, anchor_piece, cable_piece), and VtkSeries::write writes one file series per kind. All pieces of
 // one file must carry the same arrays (ParaView takes the list of arrays from the first piece).
 #include <cstdint>
 #include <span>
@@ -82,6 +84,17 @@ double plane_display_size(const Model& model);
 // (force·normal), tangential_force [N] (magnitude), overlap [m], collider_a, collider_b (ids as in
 // physics/contact_state.hpp: segments [0, B), nodes B + node, bodies B + N + body).
 VtpPiece contact_piece(const Model& model, const State& state);
+// The root-soil anchors (physics/anchor.hpp): a vertex per anchor at its node's position (it
+// follows the node after a release). Point data: moment [N*m] (|M| of the overturning moment),
+// rotation [rad] (|phi_o|, elastic + plastic), plastic_rotation [rad] (|phi_p|), utilisation [-]
+// (|M| / M_y), reaction_force [N] (vector: what holds the node, 0 once released), yielded (0/1),
+// released (0/1), stem (index), node (index in the model), anchor (index in Model::anchors).
+VtpPiece anchor_piece(const Model& model, const State& state);
+// The cables: a line per cable from its node to the other end (a node, or its fixed point), two
+// points of its own per cable. Cell data: tension [N] (0 when slack or broken), peak_tension [N],
+// extension [m] (length - rest length, negative when slack), broken (0/1), cable (index in
+// Model::cables). Point data: cable (index).
+VtpPiece cable_piece(const Model& model, const State& state);
 // The surface of a terrain: its grid's vertices and triangles (holes left out), point data height.
 VtpPiece terrain_piece(const HeightGrid& grid);
 
@@ -139,7 +152,7 @@ class VtkSeries {
   std::vector<std::string> collections() const;
 
  private:
-  enum class Objects { Stems, Bodies, Contacts };
+  enum class Objects { Stems, Bodies, Contacts, Anchors, Cables };
   struct Series {
     Objects objects = Objects::Stems;
     std::vector<PvdEntry> entries;
@@ -160,7 +173,9 @@ class VtkSeries {
   bool has_terrain_ = false;  // paraview/terrain.vtp written
   double next_time_;
   double last_time_ = -1.0;  // time of the last frame written
-  std::vector<Series> series_;  // stems, then bodies and contacts when the model has them
+  // Stems, then bodies, contacts, anchors and cables when the model has them (in that order, so
+  // that the collections of a scenario without anchors or cables are those it always had).
+  std::vector<Series> series_;
   std::vector<double> frame_times_;
   bool finished_ = false;
 };
