@@ -49,8 +49,8 @@ stemdem_test(test_clump)
 # Experiment files and measured curves (calibration)
 stemdem_test(test_experiment)
 target_link_libraries(test_experiment PRIVATE stemdem_calibration)
-# The ParaView files read by VTK's own readers (python3-vtk9: the readers ParaView uses)
-foreach(example drop_weight_impact press_three_point rockfall/clump_on_terrain)
+# The ParaView files read by VTK's own readers (python3-vtk9: the readers ParaView uses); felled_logs_stop has anchors.pvd
+foreach(example drop_weight_impact press_three_point rockfall/clump_on_terrain rockfall/felled_logs_stop)
   string(REPLACE "/" "_" test_name ${example})
   add_test(NAME ParaView.VtkReadsTheSeriesOf_${test_name}
     COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_paraview.py $<TARGET_FILE:stemdem>
