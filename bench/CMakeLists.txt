@@ -4,3 +4,7 @@ set_target_properties(bench_elastic_chain PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${
 add_executable(bench_contacts bench_contacts.cpp)
 target_link_libraries(bench_contacts PRIVATE stemdem_validation benchmark::benchmark stemdem_flags)
 set_target_properties(bench_contacts PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+add_executable(bench_rockfall bench_rockfall.cpp)
+target_link_libraries(bench_rockfall PRIVATE stemdem_run benchmark::benchmark stemdem_flags)
+target_compile_definitions(bench_rockfall PRIVATE STEMDEM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+set_target_properties(bench_rockfall PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
