@@ -569,6 +569,16 @@ int terrain_touches(const HeightGrid& grid, const Vec3& centre, double radius,
                     std::array<TerrainTouch, kMaxPatches>& out) {
   const Vec3 reach = Vec3::Constant(radius);
   const CellRange cells = cells_under(grid, centre - reach, centre + reach);
+  if (cells.empty()) return 0;
+  // Every point of a triangle is at or below its highest corner, so a sphere whose lowest point
+  // is above every corner of the cells under it touches none of their triangles: the stumps'
+  // nodes and a log's nodes between its supports stop here. The 1 um margin stays far above the
+  // round-off of the tests below, so that what they find is unchanged to the last bit.
+  double top = -std::numeric_limits<double>::infinity();  // holes (NaN) are left out
+  for (int j = cells.j_lo; j <= cells.j_hi + 1; ++j)
+    for (int i = cells.i_lo; i <= cells.i_hi + 1; ++i) top = std::max(top, grid.height_of(i, j));
+  constexpr double kClearMargin = 1e-6;  // [m]
+  if (centre.z() - radius > top + kClearMargin) return 0;
   int count = 0;
   TerrainTouch edge{};
   bool has_edge = false;
