@@ -15,13 +15,13 @@ stemdem_module(core SOURCES core/error.cpp core/names.cpp core/piecewise_linear.
 stemdem_module(physics SOURCES physics/trilinear.cpp physics/bond.cpp physics/model.cpp
   physics/step.cpp physics/step_profile.cpp physics/timestep.cpp
   physics/contact_law.cpp physics/contact.cpp physics/terrain.cpp physics/clump.cpp
-  physics/anchor.cpp physics/structures.cpp
+  physics/anchor.cpp physics/structures.cpp physics/settle.cpp
   DEPS stemdem_core)
 # The default scenario is the example file, embedded (re-run CMake when it changes).
 file(READ ${CMAKE_SOURCE_DIR}/examples/drop_weight_impact.toml STEMDEM_DEFAULT_SCENARIO)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/examples/drop_weight_impact.toml)
 configure_file(scenario/default_scenario.cpp.in ${CMAKE_BINARY_DIR}/generated/default_scenario.cpp @ONLY)
-stemdem_module(scenario SOURCES scenario/toml_reader.cpp scenario/parse.cpp scenario/rules.cpp scenario/write.cpp scenario/compile.cpp scenario/esri_grid.cpp ${CMAKE_BINARY_DIR}/generated/default_scenario.cpp
+stemdem_module(scenario SOURCES scenario/toml_reader.cpp scenario/parse.cpp scenario/rules.cpp scenario/write.cpp scenario/compile.cpp scenario/esri_grid.cpp scenario/layout.cpp ${CMAKE_BINARY_DIR}/generated/default_scenario.cpp
   DEPS stemdem_physics tomlplusplus::tomlplusplus)
 stemdem_module(run SOURCES run/runner.cpp run/recorders.cpp run/history_table.cpp run/bond_history.cpp
   DEPS stemdem_scenario)

@@ -59,6 +59,8 @@ foreach(example drop_weight_impact press_three_point rockfall/clump_on_terrain)
 endforeach()
 # Calibration: the scenario writer, the loading path, the misfit, the round trip, the command
 stemdem_test(test_write)
+stemdem_test(test_layout)
+stemdem_test(test_settle)
 stemdem_test(test_calibrate)
 target_link_libraries(test_calibrate PRIVATE stemdem_calibration)
 # Every example's outputs, byte for byte, against tests/output_hashes.txt (scripts/output_hashes.py;

@@ -958,3 +958,41 @@ TEST(CompileInitialState, InitialVelocityOfOneNodeSetsOnlyThatNode) {
 
 }  // namespace
 }  // namespace stemdem
+
+namespace stemdem {
+namespace {
+
+// A settling would move the nodes a prescribed motion starts from: refused, at settling_time.
+TEST(CompileSettling, RefusedWithPrescribedMotions) {
+  const std::string text = R"([simulation]
+duration = 0.01
+settling_time = 0.5
+
+[materials.wood]
+youngs_modulus = 10e9
+density = 800
+modulus_of_rupture = 50e6
+elastic_limit_ratio = 0.6
+
+[[stems]]
+name = "beam"
+material = "wood"
+start = [0, 0, 0]
+end = [1, 0, 0]
+diameter = 0.05
+segments = 4
+
+[[motions]]
+stem = "beam"
+node = 0
+dof = "z"
+velocity = { times = [0], values = [0.1] }
+)";
+  const InputError e = test::error_of([&] { compile(parse_scenario(text, "s.toml")); }, text);
+  EXPECT_EQ(e.key(), "simulation.settling_time");
+  EXPECT_EQ(e.where().line, test::line_of(text, "settling_time"));
+  EXPECT_THAT(e.what(), ::testing::HasSubstr("got 0.5 s with 1 [[motions]] entry, expected no settling"));
+}
+
+}  // namespace
+}  // namespace stemdem

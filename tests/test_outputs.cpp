@@ -17,6 +17,7 @@
 #include "io/csv.hpp"
 #include "run/runner.hpp"
 #include "scenario/compile.hpp"
+#include "scenario/parse.hpp"
 #include "validation/cases.hpp"
 
 #include "physics_fixtures.hpp"
@@ -546,6 +547,58 @@ TEST_F(WriteFile, NoTrajectoryWithoutRocks) {
   EXPECT_EQ(std::count(written.begin(), written.end(), "trajectory.csv"), 0);
   EXPECT_FALSE(fs::exists(dir_ / "trajectory.csv"));
   EXPECT_TRUE(fs::exists(dir_ / "history.csv"));
+}
+
+}  // namespace
+}  // namespace stemdem
+
+namespace stemdem {
+namespace {
+
+// The scenario of a run with [[structures]] is written out expanded: generated_scenario.toml,
+// which read from the run folder (its terrain's grid path rewritten relative to it) compiles and
+// runs to the same bytes of history.csv. The example's three logs with cables to their stumps,
+// settled for 0.1 s, run for 0.05 s.
+TEST(GeneratedScenario, RunsFromTheRunFolderToTheSameHistory) {
+  TempDir dir;
+  ScenarioSpec spec = parse_scenario_file(std::string(STEMDEM_SOURCE_DIR) +
+                                          "/examples/rockfall/felled_logs_settling.toml");
+  spec.simulation.duration = 0.05;
+  spec.simulation.settling_time = 0.1;
+  spec.output.vtk_interval.reset();
+  StructureSpec& fence = spec.structures.at(0);
+  fence.attachment = AttachmentKind::Cable;
+  fence.attachment_stiffness = 1e6;
+  fence.attachment_breaking_force = 5e4;
+  const CompiledScenario first = compile(spec);
+  EXPECT_EQ(first.structure_count, 1u);
+  EXPECT_EQ(first.model.cables.size(), 6u);  // both ends of each log
+  const RunResult a = run(first);
+  const std::string folder = dir.file("run");
+  const std::vector<std::string> written = write_run_outputs(folder, first, a);
+  EXPECT_NE(std::find(written.begin(), written.end(), "generated_scenario.toml"), written.end());
+  const std::string generated = folder + "/generated_scenario.toml";
+  const std::string text = read_text(generated);
+  EXPECT_THAT(text, HasSubstr("name = \"fence_log1\""));
+  EXPECT_THAT(text, ::testing::Not(HasSubstr("\n[[structures]]")));
+  const CompiledScenario second = compile(parse_scenario_file(generated));
+  EXPECT_EQ(second.structure_count, 0u);
+  ASSERT_TRUE(second.settling);
+  EXPECT_EQ(second.settling->steps, first.settling->steps);
+  const RunResult b = run(second);
+  EXPECT_EQ(history_csv(b.history), read_text(folder + "/history.csv"));
+  const nlohmann::json summary = nlohmann::json::parse(read_text(folder + "/summary.json"));
+  EXPECT_EQ(summary["settling"]["steps"], first.settling->steps);
+  EXPECT_DOUBLE_EQ(summary["settling"]["kinetic_energy"].get<double>(), first.settling->kinetic_energy);
+}
+
+// Without [[structures]], no generated scenario (and no settling entry).
+TEST(GeneratedScenario, NoneWithoutStructures) {
+  TempDir dir;
+  const CompiledScenario sc = compile(short_cantilever());
+  const std::vector<std::string> written = write_run_outputs(dir.file("run"), sc, run(sc));
+  EXPECT_EQ(std::find(written.begin(), written.end(), "generated_scenario.toml"), written.end());
+  EXPECT_FALSE(nlohmann::json::parse(read_text(dir.file("run/summary.json"))).contains("settling"));
 }
 
 }  // namespace

@@ -337,6 +337,23 @@ TEST(Cable, ReleasedUnstretchedItSwingsToTwiceTheStaticStretch) {
   EXPECT_LT(energy_balance_error(r.final_state), 1e-6);
 }
 
+TEST(Cable, ABilateralLinkBelowAMassIsCompressedByMgOverK) {
+  // The same stem standing on a link to (0, 0, -0.5) below its top node (vertical: it stays so by
+  // symmetry): pushed by m g, shortened by m g / k; a tension-only cable would carry nothing.
+  std::string text = hanging(2.0, 0.5, "stiffness = 2e4\nbreaking_force = 1e4\nbilateral = true");
+  text.replace(text.find("anchor_point = [0, 0, 0.5]"), 26, "anchor_point = [0, 0, -0.5]");
+  const CompiledScenario sc = compile_text(text);
+  ASSERT_TRUE(sc.model.cables[0].bilateral);
+  const RunResult r = run(sc);
+  const double k = 2e4, expected = kHangingMass * kG / k;
+  EXPECT_NEAR(stretch(sc.model, r.final_state, 0), -expected, 1e-4 * expected);
+  EXPECT_NEAR(r.final_state.cables[0].force, -kHangingMass * kG, 1e-4 * kHangingMass * kG);
+  // Released at its rest length, it overshot on the first push: at most to 2 m g (undamped).
+  EXPECT_GT(r.final_state.cables[0].peak_force, kHangingMass * kG);
+  EXPECT_LE(r.final_state.cables[0].peak_force, 2.0 * kHangingMass * kG * (1.0 + 1e-3));
+  EXPECT_FALSE(r.final_state.cables[0].broken);
+}
+
 TEST(Cable, SlackCarriesNothing) {
   // 0.1 m of slack: the stem falls freely until t = sqrt(2 * 0.1 / g) = 0.143 s.
   const CompiledScenario sc =

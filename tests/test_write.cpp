@@ -289,5 +289,48 @@ rest_length = 1.1
   EXPECT_EQ(a.model.time_step, b.model.time_step);
 }
 
+// A bilateral cable (a link) reads back bilateral; a cable is written without the key.
+TEST(WriteStructures, ABilateralCableReadsBackBilateral) {
+  const std::string doc = R"([simulation]
+duration = 0.01
+
+[materials.spruce]
+youngs_modulus = 13e9
+density = 900
+modulus_of_rupture = 50e6
+elastic_limit = 30e6
+
+[[stems]]
+name = "log"
+material = "spruce"
+start = [0, 0, 0.2]
+end = [2, 0, 0.2]
+diameter = 0.3
+segments = 4
+
+[[cables]]
+stem = "log"
+node = 0
+anchor_point = [-1, 0, 0.2]
+stiffness = 1e5
+breaking_force = 5e4
+bilateral = true
+
+[[cables]]
+stem = "log"
+node = -1
+anchor_point = [3, 0, 0.2]
+stiffness = 1e5
+breaking_force = 5e4
+)";
+  const std::string text = scenario_to_toml(parse_scenario(doc, "s.toml"), "");
+  EXPECT_EQ(text.find("bilateral"), text.rfind("bilateral")) << "written once:\n" << text;
+  const ScenarioSpec second = parse_scenario(text, "written.toml");
+  ASSERT_EQ(second.cables.size(), 2U);
+  EXPECT_TRUE(second.cables[0].bilateral);
+  EXPECT_FALSE(second.cables[1].bilateral);
+  EXPECT_TRUE(compile(second).model.cables[0].bilateral);
+}
+
 }  // namespace
 }  // namespace stemdem

@@ -141,6 +141,14 @@ int command_run(const RunCommand& cmd) {
                                          : std::string("automatic"),
                sc.stability.critical_time_step,
                sc.step_count);
+    if (sc.structure_count > 0)
+      fmt::print("  {} structure(s) laid out: written to {}/generated_scenario.toml at the end\n",
+                 sc.structure_count, dir);
+    if (sc.settling)
+      fmt::print("  settled for {:.4g} s before t = 0 ({} steps, damping {:.3g}, {:.2f} s wall): "
+                 "residual kinetic energy {:.3g} J, fastest node {:.3g} m/s\n",
+                 sc.settling->duration, sc.settling->steps, sc.settling->damping,
+                 sc.settling->wall_seconds, sc.settling->kinetic_energy, sc.settling->max_speed);
     if (checkpoint)
       fmt::print("  resuming from {} at step {}, t = {:.6g} s\n", folder.checkpoint_path(),
                  checkpoint->snapshot.state.step, checkpoint->snapshot.state.time);

@@ -36,9 +36,17 @@ nlohmann::json energy_json(const State& state);
 // The resolved model inputs (materials with defaults, stem geometry, supports, loads).
 nlohmann::json resolved_inputs_json(const CompiledScenario& scenario);
 
+// The scenario with its [[structures]] expanded (CompiledScenario::spec) as a TOML file to be
+// written into the folder `dir`: a terrain's grid path is rewritten relative to dir (absolute when
+// there is no relative path), so that the file runs from there as it is.
+std::string generated_scenario_toml(const CompiledScenario& scenario, const std::string& dir);
+// How the settling ended ([simulation] settling_time).
+nlohmann::json settling_json(const SettleReport& settling);
+
 // Creates dir if needed and writes the files atomically: history.csv, bonds.csv, bond_history.csv
 // (RunResult::bond_history), when there is a peak shape_at_peak.csv, when there are rocks
-// trajectory.csv, and last summary.json.
+// trajectory.csv, when the scenario has [[structures]] generated_scenario.toml, and last
+// summary.json (with "settling" when the scenario settles).
 // Returns the names of the files written, in that order.
 std::vector<std::string> write_run_outputs(const std::string& dir, const CompiledScenario& scenario,
                        const RunResult& result);

@@ -108,6 +108,7 @@ struct CableParams {
   double stiffness = 0.0;                // k = E A / L [N/m]
   double breaking_force = 0.0;           // [N]
   double rest_length = 0.0;              // L0 [m]
+  bool bilateral = false;                // pushes too: F = k (d - L0) either way
 };
 
 struct Model {

@@ -41,8 +41,8 @@ struct AnchorState {
 
 // Per-cable state (same order as Model::cables).
 struct CableState {
-  double force = 0.0;          // [N] tension now (0 when slack or broken)
-  double peak_force = 0.0;     // [N] largest tension so far (the break's, once broken)
+  double force = 0.0;          // [N] tension now (0 when slack or broken; < 0: a bilateral one pushing)
+  double peak_force = 0.0;     // [N] largest |force| so far (the break's, once broken)
   double broken_time = -1.0;   // [s], -1 while intact
   bool broken = false;
 };

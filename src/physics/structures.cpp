@@ -47,14 +47,14 @@ void evaluate_cables(const Model& m, State& s) {
     const Vec3 d = end - s.position[p.node];
     const double length = d.norm();
     const double stretch = length - p.rest_length;
-    if (!(stretch > 0.0)) {  // slack
+    if (!(stretch > 0.0) && !(p.bilateral && stretch < 0.0 && length > 0.0)) {  // slack
       st.force = 0.0;
       continue;
     }
-    const double force = p.stiffness * stretch;
+    const double force = p.stiffness * stretch;  // < 0: a bilateral one pushing
     const double stored = 0.5 * force * stretch;
-    st.peak_force = std::max(st.peak_force, force);
-    if (force >= p.breaking_force) {
+    st.peak_force = std::max(st.peak_force, std::abs(force));
+    if (std::abs(force) >= p.breaking_force) {
       st.broken = true;
       st.broken_time = s.time;
       st.force = 0.0;

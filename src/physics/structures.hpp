@@ -8,7 +8,8 @@
 //            held by the constraint stages of step.cpp (velocity 0, reaction R = -F).
 //   cables   tension-only axial springs: d = x_b - x_a, F = k (|d| - L0) when |d| > L0, else 0;
 //            f = F d / |d| on a, -f on b (nothing on a fixed point). A cable breaks, once, when
-//            F reaches its breaking force, and carries nothing from that step on.
+//            F reaches its breaking force, and carries nothing from that step on. A bilateral
+//            one (a link) pushes too: F = k (|d| - L0) of either sign, breaking at |F|.
 // Energies (no ledger terms of their own): anchors' springs in elastic_bending (overturning)
 // and elastic_twist, their plastic work in plastic_work; cables in elastic_normal; what either
 // stored when it let go in fracture_released.

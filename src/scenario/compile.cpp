@@ -11,6 +11,7 @@
 #include "physics/step.hpp"
 #include "scenario/esri_grid.hpp"
 #include "scenario/keys.hpp"
+#include "scenario/layout.hpp"
 #include "scenario/rules.hpp"
 #include "scenario/toml_reader.hpp"
 
@@ -172,20 +173,6 @@ void add_clump(Model& m, const BodySpec& s, BodyParams& b) {
   append_body(m, b, position, orientation, spheres);
 }
 
-// The terrain's grid, read from its file and moved by the body's position. A file that cannot
-// be read is reported at the scenario's 'grid' key (as the experiments' data files are); what is
-// wrong inside it, at the grid file's line.
-HeightGrid terrain_grid(const BodySpec& s, std::size_t index) {
-  const std::string text = toml_reader::read_text_file(
-      s.grid_path, "ESRI grid", "an ESRI ASCII grid file (.asc)",
-      where_of(s.where, s.key_where, "grid"), fmt::format("bodies[{}].grid", index));
-  HeightGrid grid = parse_esri_grid(text, s.grid_path);
-  grid.x0 += s.position.x();
-  grid.y0 += s.position.y();
-  for (double& h : grid.height) h += s.position.z();
-  return grid;
-}
-
 void add_bodies_and_laws(const ScenarioSpec& spec, Model& m) {
   for (std::size_t k = 0; k < spec.stems.size(); ++k)
     m.stem_contact_material.push_back(contact_material(m, spec.stems[k].material));
@@ -208,7 +195,7 @@ void add_bodies_and_laws(const ScenarioSpec& spec, Model& m) {
     }
     if (b.shape == BodyShape::Terrain) {
       b.terrain = static_cast<std::int32_t>(m.terrains.size());
-      m.terrains.push_back(terrain_grid(s, k));
+      m.terrains.push_back(read_terrain_grid(s, k));
       append_body(m, b, s.position, Quat::Identity());
       continue;
     }
@@ -370,6 +357,7 @@ void add_anchors_and_cables(const ScenarioSpec& spec, Model& m) {
     }
     c.stiffness = s.stiffness;
     c.breaking_force = s.breaking_force;
+    c.bilateral = s.bilateral;
     const double distance = (other - m.node_initial_position[c.node]).norm();
     if (!s.rest_length && !(distance > 0.0))
       fail(other_where != nullptr ? *other_where : s.where, key, other_key,
@@ -422,7 +410,13 @@ NodeIndex resolve_node(const Model& model, const NodeSelectorSpec& sel, const st
        fmt::format("missing required key '{}' or '{}': {}", node_key, at_key, hint));
 }
 
-CompiledScenario compile(const ScenarioSpec& spec) {
+CompiledScenario compile(const ScenarioSpec& input) {
+  if (!input.structures.empty()) {
+    CompiledScenario out = compile(expand_structures(input));
+    out.structure_count = input.structures.size();
+    return out;
+  }
+  const ScenarioSpec& spec = input;
   check_scenario_rules(spec);
   CompiledScenario out;
   out.spec = spec;
@@ -529,6 +523,14 @@ CompiledScenario compile(const ScenarioSpec& spec) {
     st.body_angular_velocity[k] = m.bodies[k].rotates() ? b.angular_velocity : Vec3::Zero();
   }
   initialize_dynamics(m, st);
+  if (sim.settling_time && !spec.motions.empty())
+    fail(where_of(sim.where, sim.key_where, "settling_time"), "simulation", "settling_time",
+         fmt::format("got {} s with {} [[motions]] entr{}, expected no settling: a prescribed motion "
+                     "runs from the initial state, which the settling would move",
+                     format_number(*sim.settling_time), spec.motions.size(),
+                     spec.motions.size() == 1 ? "y" : "ies"));
+  if (sim.settling_time)
+    out.settling = settle(m, st, *sim.settling_time, sim.settling_damping.value_or(kDefaultSettlingDamping));
 
   if (spec.output.probe) {
     const ProbeSpec& p = *spec.output.probe;

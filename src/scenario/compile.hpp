@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "physics/model.hpp"
+#include "physics/settle.hpp"
 #include "physics/state.hpp"
 #include "physics/timestep.hpp"
 #include "scenario/spec.hpp"
@@ -27,7 +28,11 @@ struct Probe {
 };
 
 struct CompiledScenario {
-  ScenarioSpec spec;       // as read, for the record
+  // As read, for the record, with its [[structures]] expanded into the entries they generate
+  // (scenario/layout.hpp): what was compiled.
+  ScenarioSpec spec;
+  std::size_t structure_count = 0;  // [[structures]] entries expanded into spec
+  std::optional<SettleReport> settling;  // [simulation] settling_time: how the settling ended
   Model model;
   State initial_state;     // ready to step (initialize_dynamics done)
   double duration = 0.0;   // [s]
@@ -43,6 +48,8 @@ struct CompiledScenario {
   std::optional<Probe> probe;
 };
 
+// Expands the [[structures]] first (expand_structures), then compiles the plain entries; with a
+// settling_time, the initial state is the settled state (physics/settle.hpp).
 CompiledScenario compile(const ScenarioSpec& spec);
 
 // Node index of a selector on a compiled model: its stem by name, and exactly one of `node` (in

@@ -68,6 +68,10 @@ inline constexpr auto kSimulationKeys = std::to_array<KeyRow<SimulationSpec>>({
      .range = keys::kHalfOpenUnit},
     {.name = "stop_after_failure", .member = &SimulationSpec::stop_after_failure, .unit = "s",
      .range = keys::kNonNegative},
+    {.name = "settling_time", .member = &SimulationSpec::settling_time, .unit = "s",
+     .range = keys::kPositive},
+    {.name = "settling_damping", .member = &SimulationSpec::settling_damping,
+     .range = keys::kHalfOpenUnit},
 });
 
 // [materials.NAME.damping]: fractions of critical damping.
@@ -225,6 +229,41 @@ inline constexpr auto kContactLawKeys = std::to_array<KeyRow<ContactLawSpec>>({
      .range = keys::kNonNegative},
     {.name = "rolling_damping", .member = &ContactLawSpec::rolling_damping,
      .range = keys::kClosedUnit},
+});
+
+// [[structures]]; and by hand: name, kind, material, ground, position, downhill, stump_offsets,
+// stump_kind, stump_material, anchor (kAnchorKeys), attachment.
+namespace keys {
+inline constexpr Range kLogCount{.lo = 1.0, .hi = 1000.0};
+inline constexpr Range kStumpCount{.lo = 0.0, .hi = 100.0};
+inline constexpr Range kAngleToContour{.lo = -90.0, .hi = 90.0, .lo_open = true, .hi_open = true};
+}  // namespace keys
+inline constexpr auto kStructureKeys = std::to_array<KeyRow<StructureSpec>>({
+    {.name = "log_count", .member = &StructureSpec::log_count, .range = keys::kLogCount,
+     .required = true},
+    {.name = "log_length", .member = &StructureSpec::log_length, .unit = "m",
+     .range = keys::kPositive, .required = true},
+    {.name = "diameter", .member = &StructureSpec::diameter, .unit = "m",
+     .range = keys::kPositive},
+    {.name = "butt_diameter", .member = &StructureSpec::butt_diameter, .unit = "m",
+     .range = keys::kPositive},
+    {.name = "top_diameter", .member = &StructureSpec::top_diameter, .unit = "m",
+     .range = keys::kPositive},
+    {.name = "segment_length", .member = &StructureSpec::segment_length, .unit = "m",
+     .range = keys::kPositive},
+    {.name = "spacing", .member = &StructureSpec::spacing, .unit = "m", .range = keys::kPositive},
+    {.name = "angle", .member = &StructureSpec::angle, .unit = "deg",
+     .range = keys::kAngleToContour},
+    {.name = "stumps_per_log", .member = &StructureSpec::stumps_per_log,
+     .range = keys::kStumpCount},
+    {.name = "stump_diameter", .member = &StructureSpec::stump_diameter, .unit = "m",
+     .range = keys::kPositive},
+    {.name = "stump_height", .member = &StructureSpec::stump_height, .unit = "m",
+     .range = keys::kPositive},
+    {.name = "attachment_stiffness", .member = &StructureSpec::attachment_stiffness,
+     .unit = "N/m", .range = keys::kPositive},
+    {.name = "attachment_breaking_force", .member = &StructureSpec::attachment_breaking_force,
+     .unit = "N", .range = keys::kPositive},
 });
 
 // [output]; and by hand: vtk_format, probe.

@@ -405,7 +405,7 @@ AnchorSpec read_anchor(const Table& t) {
 // The other end is a node (to_stem with to_node or to_at) or anchor_point: which of them is
 // given, and whether a to_stem goes with the node, is check_scenario_rules()'s.
 CableSpec read_cable(const Table& t) {
-  t.allow_only(selector_and(kCableKeys, {"to_stem", "to_node", "to_at"}));  // kCableEndKeys
+  t.allow_only(selector_and(kCableKeys, {"to_stem", "to_node", "to_at", "bilateral"}));  // kCableEndKeys
   CableSpec c;
   c.where = t.where();
   c.node = read_node_selector(t);
@@ -413,7 +413,86 @@ CableSpec read_cable(const Table& t) {
                   [&](std::string_view key) { return t.get(key).has_value(); }))
     c.to = read_node_selector(t, /*stem_required=*/false, "to_");
   read_keys(t, kCableKeys, c, &c.key_where);
+  if (const auto f = t.get("bilateral")) {
+    c.key_where.add("bilateral", f->where());
+    const auto* value = f->node->as_boolean();
+    if (value == nullptr)
+      f->fail(fmt::format("got {}, expected true (pushes and pulls) or false (a cable: pulls only)",
+                          describe(*f->node)));
+    c.bilateral = value->get();
+  }
   return c;
+}
+
+// ---------------------------------------------------------------------------------------------
+// [[structures]]
+
+// A horizontal point or direction [x, y].
+std::array<double, 2> read_xy(const Field& f, std::string_view unit, bool nonzero) {
+  const std::string expected = fmt::format("an array of 2 numbers [x, y]{}{}",
+                                           nonzero ? " (not both 0)" : "", unit_suffix(unit));
+  const toml::array& values = read_array(f, expected);
+  if (values.size() != 2) f.fail(fmt::format("got {}, expected {}", describe(*f.node), expected));
+  std::array<double, 2> xy{};
+  for (std::size_t d = 0; d < 2; ++d) xy[d] = read_number(f.element(d, values[d]), kAnyNumber, unit);
+  if (nonzero && xy[0] == 0.0 && xy[1] == 0.0)
+    f.fail(fmt::format("got {}, expected {}", show(*f.node), expected));
+  return xy;
+}
+
+StructureSpec read_structure(const Table& t) {
+  t.allow_only(allowed_keys(kStructureKeys, {"name", "kind", "material", "ground", "position",
+                                              "downhill", "stump_offsets", "stump_kind",
+                                              "stump_material", "anchor", "attachment"}));
+  StructureSpec s;
+  s.where = t.where();
+  s.name = read_name_key(t, "name", "a unique structure name", "structure name", s.key_where);
+  const Field kind = t.require("kind", {}, enum_choices(kStructureKindNames));
+  s.key_where.add("kind", kind.where());
+  s.kind = read_named(kind, kStructureKindNames);
+  s.material = read_name_key(t, "material", "the name of a material defined in [materials]",
+                             "material name", s.key_where);
+  if (t.get("ground"))
+    s.ground = read_name_key(t, "ground", "the name of a plane or terrain body", "body name",
+                             s.key_where);
+  const Field position = t.require("position", "m", "an array of 2 numbers [x, y]");
+  s.key_where.add("position", position.where());
+  s.position = read_xy(position, "m", false);
+  if (const auto f = t.get("downhill")) {
+    s.key_where.add("downhill", f->where());
+    s.downhill = read_xy(*f, {}, true);
+  }
+  read_keys(t, kStructureKeys, s, &s.key_where);
+  if (const auto f = t.get("stump_offsets")) {
+    s.key_where.add("stump_offsets", f->where());
+    const std::string expected = "an array of numbers [m] (offsets along the log from its centre)";
+    const toml::array& list = read_array(*f, expected);
+    if (list.empty()) f->fail(fmt::format("got an empty array, expected {}", expected));
+    for (std::size_t k = 0; k < list.size(); ++k)
+      s.stump_offsets.push_back(read_number(f->element(k, list[k]), kAnyNumber, "m"));
+  }
+  if (const auto f = t.get("stump_kind")) {
+    s.key_where.add("stump_kind", f->where());
+    s.stump_kind = read_named(*f, kStumpKindNames);
+  }
+  if (t.get("stump_material"))
+    s.stump_material = read_name_key(t, "stump_material", "a material name", "material name",
+                                     s.key_where);
+  if (const auto f = t.get("anchor")) {
+    s.key_where.add("anchor", f->where());
+    const Table anchor = read_table(
+        *f, "a table { stiffness = ..., yield_moment = ..., failure_rotation = ... }");
+    anchor.allow_only(allowed_keys(kAnchorKeys, {}));
+    AnchorSpec a;
+    a.where = anchor.where();
+    read_keys(anchor, kAnchorKeys, a, &a.key_where);
+    s.anchor = a;
+  }
+  if (const auto f = t.get("attachment")) {
+    s.key_where.add("attachment", f->where());
+    s.attachment = read_named(*f, kAttachmentKindNames);
+  }
+  return s;
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -604,7 +683,7 @@ ScenarioSpec read_scenario(const toml::table& document, const Context& ctx) {
   const Table root(document, "", ctx);
   root.allow_only({"scenario", "simulation", "materials", "stems", "supports", "motions", "loads",
                    "initial_velocities", "anchors", "cables", "bodies", "contact_laws",
-                   "output"});
+                   "structures", "output"});
   ScenarioSpec spec;
   spec.file = ctx.file;
   if (const auto f = root.get("scenario")) {
@@ -620,12 +699,14 @@ ScenarioSpec read_scenario(const toml::table& document, const Context& ctx) {
                       "missing required section [simulation] (with at least 'duration' [s])");
   spec.simulation = read_simulation(read_table(*simulation));
 
-  // A scenario of rigid bodies alone (a rock on a slope) needs no stems and no materials.
-  const bool bodies_only = root.get("bodies") && !root.get("stems");
+  // A scenario of rigid bodies alone (a rock on a slope) needs no stems and no materials; one
+  // with [[structures]] no stems of its own (the structures' are generated).
+  const bool structures = root.get("structures").has_value();
+  const bool bodies_only = root.get("bodies") && !root.get("stems") && !structures;
   if (!bodies_only || root.get("materials")) spec.materials = read_materials(root);
 
   for_each_entry(root, "stems", [&](const Table& t) { spec.stems.push_back(read_stem(t)); });
-  if (spec.stems.empty() && !bodies_only) {
+  if (spec.stems.empty() && !bodies_only && !structures) {
     if (const auto f = root.get("stems"))
       f->fail("got an empty array, expected at least one [[stems]] entry");
     root.fail_missing("stems", "missing required section [[stems]]: define at least one stem "
@@ -643,6 +724,8 @@ ScenarioSpec read_scenario(const toml::table& document, const Context& ctx) {
   for_each_entry(root, "bodies", [&](const Table& t) { spec.bodies.push_back(read_body(t)); });
   for_each_entry(root, "contact_laws",
                  [&](const Table& t) { spec.contact_laws.push_back(read_contact_law(t)); });
+  for_each_entry(root, "structures",
+                 [&](const Table& t) { spec.structures.push_back(read_structure(t)); });
   spec.output.where = SourceLocation{ctx.file, 0, 0};
   if (const auto f = root.get("output")) spec.output = read_output(read_table(*f));
   return spec;

@@ -166,9 +166,16 @@ struct CableSpec {
   double stiffness = 0.0;              // k = E A / L [N/m], > 0
   double breaking_force = 0.0;         // [N], > 0
   std::optional<double> rest_length;   // L0 [m], > 0; absent: the initial distance of the ends
+  // Pushes as well as pulls (a link, a pin's bracket): F = k (d - L0) either way, breaking at
+  // |F| = breaking_force. Default false: a cable, tension only.
+  bool bilateral = false;
   SourceLocation where;
   KeyLocations key_where;
 };
+
+// The Cundall factor of the settling when settling_damping is absent: strong, so that the logs
+// come to rest within a few tenths of a second of settling.
+inline constexpr double kDefaultSettlingDamping = 0.8;
 
 struct SimulationSpec {
   double duration = 0.0;                       // [s], > 0, required
@@ -178,6 +185,11 @@ struct SimulationSpec {
   double local_damping = 0.0;                  // Cundall lambda, in [0, 1)
   // Stop this long [s] after the first bond failure (>= 0); absent: run the whole duration.
   std::optional<double> stop_after_failure;
+  // Settling before t = 0 (physics/settle.hpp): this long [s] > 0 under gravity with Cundall
+  // damping settling_damping (in [0, 1); absent: 0.8), free rocks held still and out of contact;
+  // the settled state is the run's initial state. Absent: no settling.
+  std::optional<double> settling_time;
+  std::optional<double> settling_damping;
   SourceLocation where;
   KeyLocations key_where;
 };
@@ -300,6 +312,59 @@ struct OutputSpec {
   SourceLocation where;
 };
 
+// [[structures]]: a layout generator (scenario/layout.hpp) expanded by compile() into plain
+// [[stems]], [[anchors]], [[cables]] and [[bodies]] entries. kind = "felled_logs": logs lying
+// across the slope on the ground, each held by stumps on its downhill side.
+enum class StructureKind { FelledLogs };
+enum class StumpKind { Anchored, Rigid };
+enum class AttachmentKind { None, Cable, Pin };
+
+inline constexpr std::array<NamedValue<StructureKind>, 1> kStructureKindNames{{
+    {StructureKind::FelledLogs, "felled_logs"},
+}};
+inline constexpr std::array<NamedValue<StumpKind>, 2> kStumpKindNames{{
+    {StumpKind::Anchored, "anchored"},
+    {StumpKind::Rigid, "rigid"},
+}};
+inline constexpr std::array<NamedValue<AttachmentKind>, 3> kAttachmentKindNames{{
+    {AttachmentKind::None, "none"},
+    {AttachmentKind::Cable, "cable"},
+    {AttachmentKind::Pin, "pin"},
+}};
+
+struct StructureSpec {
+  std::string name;                    // prefix of the generated entries' names
+  StructureKind kind = StructureKind::FelledLogs;
+  std::string material;                // the logs' [materials] entry
+  std::optional<std::string> ground;   // the plane or terrain body; absent: the only one
+  std::optional<int> log_count;        // >= 1, required
+  double log_length = 0.0;             // [m] > 0, along the axis, required
+  // Diameter: `diameter`, or `butt_diameter` (at the log's start) and `top_diameter` [m] > 0.
+  std::optional<double> diameter;
+  std::optional<double> butt_diameter;
+  std::optional<double> top_diameter;
+  double segment_length = 0.5;         // [m] > 0, of logs and stumps (rounded per stem)
+  std::optional<double> spacing;       // [m] > 0, horizontal, along the downhill direction
+  double angle = 0.0;                  // [deg] in (-90, 90), of the logs to the contour line
+  std::array<double, 2> position{};     // [m] x, y of the lowest log's centre, required
+  std::optional<std::array<double, 2>> downhill;  // horizontal, non-zero; absent: steepest descent
+  // Stumps: `stumps_per_log` (default 2, evenly spread) or their `stump_offsets` [m] along the
+  // log from its centre (towards its end positive), |offset| <= log_length / 2.
+  std::optional<int> stumps_per_log;
+  std::vector<double> stump_offsets;
+  StumpKind stump_kind = StumpKind::Anchored;
+  std::optional<double> stump_diameter;      // [m] > 0, required with stumps
+  std::optional<double> stump_height;        // [m] > 0, top above the ground, required with stumps
+  std::optional<std::string> stump_material; // absent: material
+  std::optional<AnchorSpec> anchor;          // anchored stumps: the roots (no node selector)
+  AttachmentKind attachment = AttachmentKind::None;
+  // Cable (tension only) or pin (a bilateral cable: a link that holds the distance both ways).
+  std::optional<double> attachment_stiffness;       // [N/m] > 0, cable or pin
+  std::optional<double> attachment_breaking_force;  // [N] > 0, cable or pin
+  SourceLocation where;
+  KeyLocations key_where;
+};
+
 struct ScenarioSpec {
   std::string file;          // where it was read from ("<default>" for the built-in one)
   std::string name;          // [scenario] name
@@ -315,6 +380,7 @@ struct ScenarioSpec {
   std::vector<CableSpec> cables;
   std::vector<BodySpec> bodies;
   std::vector<ContactLawSpec> contact_laws;
+  std::vector<StructureSpec> structures;  // compile() expands them (scenario/layout.hpp)
   OutputSpec output;
 };
 

@@ -180,6 +180,7 @@ std::string scenario_to_toml(const ScenarioSpec& spec, const std::string& header
     put_selector(t, x.node);
     if (x.to) put_selector(t, *x.to);
     put_keys(t, kCableKeys, x);
+    if (x.bilateral) t.insert("bilateral", true);
     return t;
   });
   put_entries(root, "bodies", spec.bodies, body);

@@ -9,7 +9,9 @@
 
 namespace stemdem {
 
-// `header`: comment lines put at the top (each prefixed with "# ").
+// `header`: comment lines put at the top (each prefixed with "# "). [[structures]] are not
+// written: write the compiled scenario's spec (CompiledScenario::spec), in which they are expanded
+// into the entries they generate (io/outputs.hpp: generated_scenario_toml).
 std::string scenario_to_toml(const ScenarioSpec& spec, const std::string& header = "");
 
 }  // namespace stemdem
