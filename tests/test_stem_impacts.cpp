@@ -15,6 +15,11 @@
 //         load F = 4 M / L, the deflection F L^3 / (48 E I), E = F delta / 2); the trilinear
 //         law's plasticity only adds to it. A rock with 0.2 E_R cannot break it (the bound is
 //         conservative by 5: a short impact bends a shorter length); one with 10 E_R does.
+//       * the verdict (docs/model.md section 12) changes with it, judged along the rock's travel
+//         (the plane is level: downhill_direction given) against the stumps' fronts, with a
+//         rolling resistance on the soil: at 0.2 E_R the rock rebounds and is stopped, nothing
+//         broken; at 10 E_R it breaks the log and passed, crossing the line after the first
+//         bond failure.
 //   - the same rock into the log alone, clamped at both ends, without gravity: nothing else gives
 //     or takes, so per stem: elastic now + kinetic now + plastic + damping + fracture + the
 //     contact springs' energy = what the rock lost to it, within 1 %.
@@ -354,6 +359,102 @@ TEST(StemImpacts, TheLogBreaksAboveAThresholdThatTheClosedFormBrackets) {
   }
   const double v_fast = speed_for(10.0 * kBreakEnergy);
   EXPECT_NEAR(fast_log.impact_times[0], 0.05 / v_fast, 0.2 * 0.05 / v_fast);
+}
+
+constexpr double kLineX = 0.2 + 0.1;  // [m] the stems' most downhill point: the stumps' fronts
+constexpr double kJudgedStopSpeed = 0.1;  // [m/s]
+constexpr double kJudgedStopTime = 0.3;   // [s]
+// [s] long enough for the slow rock to rebound and rest for stop_time (it settles by about 0.6 s,
+// a late nudge from the log included) and for the fast one to cross the line (about 0.13 s)
+constexpr double kJudgedDuration = 1.2;
+
+// The stumps' scenario judged (docs/model.md section 12): a level plane has no downhill, so the
+// direction is given, the rock's travel (+x); the line is the default, the stems' most downhill
+// point (x = kLineX). The rock meets a rolling resistance on the soil (without it a rebounding
+// sphere rolls on for ever), so that a rock that rebounds comes to rest.
+std::string stumps_verdict_scenario(double v, double duration) {
+  std::string text = test::replaced(stumps_scenario(v), "duration = 0.12",
+                                    fmt::format("duration = {}", duration));
+  text = test::replaced(text, R"(materials = ["granite", "soil"]
+law = "linear"
+stiffness = 1e8
+restitution = 0.3
+friction = 0.6
+)", R"(materials = ["granite", "soil"]
+law = "linear"
+stiffness = 1e8
+restitution = 0.3
+friction = 0.6
+rolling_resistance = 0.3
+rolling_damping = 0.3
+)");
+  return text + fmt::format(R"(
+[verdict]
+downhill_direction = [1, 0]
+stop_speed = {}
+stop_time = {}
+)",
+                            kJudgedStopSpeed, kJudgedStopTime);
+}
+
+// Issue 11: below the threshold the log stops the rock, above it the rock breaks the log and gets
+// through. The slow rock rebounds off the log and comes to rest upslope; the fast one (10 E_R:
+// enough to get through, it jumps the broken halves) crosses the stumps' line after the log
+// broke, and rolls on beyond it.
+const ImpactRun& slow_judged_run() {
+  static const ImpactRun r =
+      run_text(stumps_verdict_scenario(speed_for(0.2 * kBreakEnergy), kJudgedDuration));
+  return r;
+}
+const ImpactRun& fast_judged_run() {
+  static const ImpactRun r =
+      run_text(stumps_verdict_scenario(speed_for(10.0 * kBreakEnergy), kJudgedDuration));
+  return r;
+}
+
+TEST(StemImpacts, TheVerdictChangesFromStoppedToPassedAcrossTheThreshold) {
+  const ImpactRun& slow = slow_judged_run();
+  const ImpactRun& fast = fast_judged_run();
+  ASSERT_EQ(slow.r.verdicts.size(), 1u);
+  ASSERT_EQ(fast.r.verdicts.size(), 1u);
+  const RockVerdict& vs = slow.r.verdicts[0];
+  const RockVerdict& vf = fast.r.verdicts[0];
+  const double first_failure = fast.r.failures().empty() ? -1.0 : fast.r.failures()[0].time;
+  fmt::print("slow ({:.2f} m/s): {}, rest from {:.2f} s, decided {:.2f} s, final x {:.3f} m, "
+             "{:.4f} m/s, {} broken\n",
+             speed_for(0.2 * kBreakEnergy), static_cast<int>(vs.outcome), vs.rest_time,
+             vs.decided_time, vs.final_position.x(), vs.final_speed, slow.r.stems.at(0).broken_bonds);
+  fmt::print("fast ({:.2f} m/s): {}, first failure {:.4f} s, crossing {:.4f} s, final x {:.3f} m, "
+             "{:.3f} m/s, {} broken\n",
+             speed_for(10.0 * kBreakEnergy), static_cast<int>(vf.outcome), first_failure,
+             vf.crossing_time, vf.final_position.x(), vf.final_speed, fast.r.stems.at(0).broken_bonds);
+
+  EXPECT_EQ(vs.outcome, RockOutcome::Stopped);
+  EXPECT_EQ(slow.r.stems.at(0).broken_bonds, 0);
+  EXPECT_TRUE(slow.r.failures().empty());
+  EXPECT_EQ(vs.crossing_time, -1.0);
+  EXPECT_GE(vs.rest_time, 0.0);
+  EXPECT_GE(vs.decided_time - vs.rest_time, kJudgedStopTime - 1e-9);
+  EXPECT_LT(vs.final_speed, kJudgedStopSpeed);
+  // Rebounded: at rest upslope of where it started, the line 0.3 m downhill of the log's axis.
+  EXPECT_LT(vs.final_position.x(), slow.sc.initial_state.body_position.back().x());
+  EXPECT_NEAR(vs.upslope_distance, kLineX - vs.final_position.x(), 1e-9);
+
+  EXPECT_EQ(vf.outcome, RockOutcome::Passed);
+  EXPECT_GE(fast.r.stems.at(0).broken_bonds, 1);
+  ASSERT_FALSE(fast.r.failures().empty());
+  EXPECT_GT(vf.crossing_time, first_failure);
+  EXPECT_EQ(vf.decided_time, vf.crossing_time);
+  EXPECT_GT(vf.final_position.x(), kLineX);
+  EXPECT_NEAR(vf.upslope_distance, kLineX - vf.final_position.x(), 1e-9);
+  // The crossing lies between the rows that bracket the line x = 0.3 m.
+  const RockTrajectory& t = fast.r.trajectories.at(0);
+  std::size_t k = 0;
+  while (k < t.time.size() && t.position[k].x() <= kLineX) ++k;
+  ASSERT_GT(k, 0u);
+  ASSERT_LT(k, t.time.size());
+  EXPECT_GE(vf.crossing_time, t.time[k - 1]);
+  EXPECT_LE(vf.crossing_time, t.time[k]);
 }
 
 TEST(StemImpacts, OnAClampedLogAloneTheSplitIsWhatTheRockLostToIt) {
