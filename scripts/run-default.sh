@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
-# Set-up, build, and the main job: the built-in default scenario (a 20 kg drop weight on a fresh
-# 8 cm stem resting on two supports, examples/drop_weight_impact.toml). Outputs go to
-# out/default/ (or the folder given as first argument).
+# Set-up, build, and the main job: the built-in default scenario (a 1 m^3 rock stopped by three
+# felled logs held by stumps on a terrain grid, examples/rockfall/felled_logs_stop.toml). Outputs
+# go to out/default/ (or the folder given as first argument).
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 "$root/scripts/build.sh" release

@@ -17,9 +17,12 @@ stemdem_module(physics SOURCES physics/trilinear.cpp physics/bond.cpp physics/mo
   physics/contact_law.cpp physics/contact.cpp physics/terrain.cpp physics/clump.cpp
   physics/anchor.cpp physics/structures.cpp physics/stem_impacts.cpp physics/settle.cpp
   DEPS stemdem_core)
-# The default scenario is the example file, embedded (re-run CMake when it changes).
-file(READ ${CMAKE_SOURCE_DIR}/examples/drop_weight_impact.toml STEMDEM_DEFAULT_SCENARIO)
-set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/examples/drop_weight_impact.toml)
+# The default scenario is the example file, embedded with the terrain grid it reads (re-run
+# CMake when either changes).
+file(READ ${CMAKE_SOURCE_DIR}/examples/rockfall/felled_logs_stop.toml STEMDEM_DEFAULT_SCENARIO)
+file(READ ${CMAKE_SOURCE_DIR}/examples/rockfall/terrain.asc STEMDEM_DEFAULT_TERRAIN)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
+  ${CMAKE_SOURCE_DIR}/examples/rockfall/felled_logs_stop.toml ${CMAKE_SOURCE_DIR}/examples/rockfall/terrain.asc)
 configure_file(scenario/default_scenario.cpp.in ${CMAKE_BINARY_DIR}/generated/default_scenario.cpp @ONLY)
 stemdem_module(scenario SOURCES scenario/toml_reader.cpp scenario/parse.cpp scenario/rules.cpp scenario/write.cpp scenario/compile.cpp scenario/esri_grid.cpp scenario/verdict_line.cpp scenario/layout.cpp ${CMAKE_BINARY_DIR}/generated/default_scenario.cpp
   DEPS stemdem_physics tomlplusplus::tomlplusplus)

@@ -140,19 +140,34 @@ TEST(Examples, EveryExampleUsesFreshConiferWoodProperties) {
   }
 }
 
-TEST(Examples, BuiltInDefaultIsByteIdenticalToDropWeightImpactExample) {
-  const std::string file = read_text(examples_dir() / "drop_weight_impact.toml");
+TEST(Examples, BuiltInDefaultIsByteIdenticalToFelledLogsStopExampleAndItsTerrain) {
+  const std::string file = read_text(examples_dir() / "rockfall" / "felled_logs_stop.toml");
   ASSERT_FALSE(file.empty());
   EXPECT_EQ(std::string(default_scenario_toml()), file);
+  const std::string grid = read_text(examples_dir() / "rockfall" / "terrain.asc");
+  ASSERT_FALSE(grid.empty());
+  ASSERT_EQ(default_scenario_files().size(), 1u);
+  EXPECT_EQ(default_scenario_files()[0].name, "terrain.asc");
+  EXPECT_EQ(std::string(default_scenario_files()[0].text), grid);
+  // Where the default's relative path 'terrain.asc' resolves to, and nothing else.
+  EXPECT_EQ(std::string(built_in_file("<built-in>/examples/rockfall/terrain.asc").value()), grid);
+  EXPECT_FALSE(built_in_file("terrain.asc").has_value()) << "a file on disk is not a built-in one";
 }
 
-TEST(Examples, BuiltInDefaultParsesAndCompiles) {
+TEST(Examples, BuiltInDefaultParsesAndCompilesWithItsBuiltInTerrain) {
   const ScenarioSpec spec = parse_scenario(default_scenario_toml(), kDefaultScenarioName);
   EXPECT_EQ(spec.file, kDefaultScenarioName);
+  ASSERT_EQ(spec.structures.size(), 1u);
+  // The same model as the example file read from disk (its grid read from the folder).
+  const std::string path = (examples_dir() / "rockfall" / "felled_logs_stop.toml").string();
+  const CompiledScenario from_disk = compile(parse_scenario(read_text(path), path));
   const CompiledScenario sc = compile(spec);
-  EXPECT_TRUE(sc.probe.has_value());
-  EXPECT_EQ(sc.model.bond_count(), 22);
-  EXPECT_EQ(sc.model.body_count(), 3);
+  EXPECT_EQ(sc.model.stems.size(), 9u) << "3 logs and 6 stumps";
+  EXPECT_EQ(sc.model.bond_count(), from_disk.model.bond_count());
+  ASSERT_EQ(sc.model.terrains.size(), 1u);
+  EXPECT_EQ(sc.model.terrains[0].height, from_disk.model.terrains[0].height);
+  EXPECT_EQ(sc.initial_state.position, from_disk.initial_state.position) << "the same settled state";
+  EXPECT_TRUE(sc.verdict.has_value());
   EXPECT_GT(sc.step_count, 0);
 }
 

@@ -106,10 +106,11 @@ void expect_shape_at_peak(const fs::path& run_dir) {
   EXPECT_LT(moved, 0.1 * std::abs(end[0] - start[0])) << "a bent stem, not a wreck";
 }
 
-TEST(PlotCommand, DefaultRunThenPlotDrawsFivePngFiguresOf8By5InchesAt150Dpi) {
+TEST(PlotCommand, DropWeightRunThenPlotDrawsFivePngFiguresOf8By5InchesAt150Dpi) {
   const TempDir dir;
   const fs::path run_dir = dir.path() / "run";
-  const Outcome run = run_stemdem(dir.path(), {"run", "--quiet", "--out", run_dir.string()});
+  const Outcome run = run_stemdem(dir.path(), {"run", "--quiet", example_path("drop_weight_impact.toml").string(),
+                                               "--out", run_dir.string()});
   ASSERT_EQ(run.exit_code(), 0) << run.err;
   {
     SCOPED_TRACE("bond_history.csv");

@@ -480,7 +480,7 @@ int main(int argc, char** argv) {
   RunCommand run_args;
   for (int k = 0; k < argc; ++k) run_args.command_line += fmt::format("{}{}", k ? " " : "", argv[k]);
   CLI::App* run_cmd = app.add_subcommand(
-      "run", "Run a scenario (default: the built-in drop-weight impact on a fresh stem, examples/drop_weight_impact.toml)");
+      "run", "Run a scenario (default: the built-in rock stopped by three felled logs on a terrain, examples/rockfall/felled_logs_stop.toml)");
   CLI::Option* scenario_option =
       run_cmd->add_option("scenario", scenario, "Scenario file (TOML); omit for the built-in default");
   CLI::Option* out_option =

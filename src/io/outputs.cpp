@@ -12,6 +12,7 @@
 #include "physics/energy_terms.hpp"
 #include "run/runner.hpp"
 #include "run/verdict.hpp"
+#include "scenario/default_scenario.hpp"
 #include "scenario/write.hpp"
 
 namespace stemdem {
@@ -380,6 +381,7 @@ std::string generated_scenario_toml(const CompiledScenario& sc, const std::strin
   ScenarioSpec spec = sc.spec;
   for (BodySpec& b : spec.bodies) {
     if (b.grid.empty()) continue;
+    if (built_in_file(b.grid_path)) continue;  // the default's grid: the run folder has a copy
     std::error_code ec;
     const std::filesystem::path grid = std::filesystem::absolute(b.grid_path, ec).lexically_normal();
     const std::filesystem::path folder = std::filesystem::absolute(dir, ec).lexically_normal();

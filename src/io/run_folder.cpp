@@ -10,6 +10,7 @@
 #include "io/manifest.hpp"
 #include "io/outputs.hpp"
 #include "io/vtk_recorder.hpp"
+#include "scenario/default_scenario.hpp"
 #include "scenario/parse.hpp"
 
 namespace stemdem {
@@ -62,6 +63,10 @@ FolderRunResult FolderRun::run(std::function<void(const Progress&)> on_progress,
   remove_interrupted_writes(dir);  // a killed run's half-written files
   if (!checkpoint_) {
     write_file_atomically((fs::path(dir) / "scenario.toml").string(), text_);
+    // The built-in default's grid beside it, so that DIR/scenario.toml runs as it is.
+    if (file_ == kDefaultScenarioName)
+      for (const BuiltInFile& f : default_scenario_files())
+        write_file_atomically((fs::path(dir) / std::string(f.name)).string(), std::string(f.text));
     fs::remove(checkpoint_file, ec);
   }
   RunManifest manifest;

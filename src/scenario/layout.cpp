@@ -1,6 +1,8 @@
 // The [[structures]] layout generator; the geometry is in layout.hpp.
 #include "scenario/layout.hpp"
 
+#include "scenario/default_scenario.hpp"
+
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -457,9 +459,12 @@ class Expander {
 }  // namespace
 
 HeightGrid read_terrain_grid(const BodySpec& s, std::size_t index) {
-  const std::string text = toml_reader::read_text_file(
-      s.grid_path, "ESRI grid", "an ESRI ASCII grid file (.asc)",
-      where_of(s.where, s.key_where, "grid"), fmt::format("bodies[{}].grid", index));
+  const std::optional<std::string_view> built_in = built_in_file(s.grid_path);
+  const std::string text = built_in ? std::string(*built_in)
+                                    : toml_reader::read_text_file(
+                                          s.grid_path, "ESRI grid", "an ESRI ASCII grid file (.asc)",
+                                          where_of(s.where, s.key_where, "grid"),
+                                          fmt::format("bodies[{}].grid", index));
   HeightGrid grid = parse_esri_grid(text, s.grid_path);
   grid.x0 += s.position.x();
   grid.y0 += s.position.y();
