@@ -1,6 +1,7 @@
 // Contact detection and contact forces: closest points against brute force, the broad phase
-// against all pairs, no tunnelling at 30 m/s, one contact per joint, and the two regimes of the
-// drop-weight impact with its energy budget. Rocks (models of rigid bodies built by hand): a
+// against all pairs, no tunnelling at 30 m/s, one contact per joint, on a tapered stem and on a
+// bumpy terrain a stored energy that changes by minus the work of the force, and the two
+// regimes of the drop-weight impact with its energy budget. Rocks (models of rigid bodies built by hand): a
 // sphere on a height-grid terrain against a plane, in a valley (two patches) and over a ridge
 // (an edge contact), friction carried across triangle edges with a balanced ledger, the spheres
 // of a clump that never touch each other, a clump at rest on two contacts, and rolling
@@ -167,6 +168,48 @@ TEST(ContactDetection, OneContactWhereTwoSegmentsMeet) {
   spec.bodies[0].position = Vec3(0.5, 0.0, 0.04 + 0.05 - 1e-4);  // over node 5, overlap 0.1 mm
   const CompiledScenario sc = compile(spec);
   EXPECT_EQ(sc.initial_state.contacts.active.size(), 1u);
+}
+
+// A block pressed onto a tapered stem (the radius steps at every joint) and moved along it across
+// a joint: the contact force is the gradient of the energy the contact stores, so the stored
+// energy changes by minus the work of the force (trapezoidal, 0.1 mm steps), or energy appears
+// that no force put in. The thicker segment's touch must not be dropped at the joint it ends at
+// (the thinner one's capsule does not reach as far), to come back with a finite overlap.
+TEST(ContactDetection, StoredEnergyOnATaperedStemChangesByTheWorkOfTheContactForce) {
+  ScenarioSpec spec = ball_at_stem(0.0);
+  spec.stems[0].diameter.reset();
+  spec.stems[0].base_diameter = 0.10;  // [m]: segment radii 49, 47, ... mm, a 2 mm step at each joint
+  spec.stems[0].top_diameter = 0.06;
+  spec.simulation.gravity = Vec3::Zero();
+  const double dx = 1e-4;  // [m]
+  double worst = 0.0, largest_stored = 0.0, worst_at = 0.0;
+  double previous_stored = -1.0, previous_x = 0.0;
+  Vec3 previous_force = Vec3::Zero();
+  // Over the joint at x = 0.4 m (nodes every 0.1 m): the block sits 0.5 mm into the thicker
+  // segment's capsule there, 1.5 mm clear of the thinner one's.
+  for (double x = 0.37; x < 0.43; x += dx) {
+    spec.bodies[0].position = Vec3(x, 0.0, 0.05 + 0.043 - 5e-4);  // segment 3: r = 43 mm
+    const CompiledScenario sc = compile(spec);
+    const State& s = sc.initial_state;
+    const double stored = s.energy.contact_elastic;
+    const Vec3 force = s.body_contact_force[0];
+    largest_stored = std::max(largest_stored, stored);
+    if (previous_stored >= 0.0) {
+      const double work = 0.5 * (force + previous_force).x() * (x - previous_x);
+      const double error = std::abs(stored - previous_stored + work);
+      if (error > worst) {
+        worst = error;
+        worst_at = x;
+      }
+    }
+    previous_stored = stored;
+    previous_force = force;
+    previous_x = x;
+  }
+  // 5e7 N/m at 0.5 mm stores 6.25 J; the trapezoidal rule over a smooth path errs by about
+  // k dx^2 = 0.5 J at a kink, 1e-3 J elsewhere.
+  ASSERT_GT(largest_stored, 1.0);
+  EXPECT_LT(worst, 1.0) << "at x = " << worst_at << " m, largest stored " << largest_stored << " J";
 }
 
 TEST(ContactDetection, IntactStemNeverTouchesItselfButBrokenPiecesDo) {
@@ -436,6 +479,56 @@ TEST(TerrainContact, FrictionCarriesOnAcrossTriangleEdges) {
   // the initial energy (0.0125 J) to the error each time.
   EXPECT_LT(worst_jump, 1e-6) << crossings << " crossings";
   EXPECT_LT(worst_error, 1e-5);
+}
+
+// The terrain's contact force on a sphere held still is the gradient of the energy its springs
+// store: along any path, the stored energy changes by minus the work of the contact force
+// (trapezoidal over steps of 0.2 mm), or energy appears or vanishes that no force put in. A
+// bumpy 35 degree slope of 1 m cells whose faces meet at less than 15 degrees (one patch, as on
+// examples/rockfall/terrain.asc), swept by a sphere of a log node's radius below the surface,
+// across edges, diagonals and vertices.
+TEST(TerrainContact, StoredEnergyChangesByTheWorkOfTheContactForce) {
+  const double r = 0.2, k = 1e6, dx = 2e-4;
+  const double slope = std::tan(35.0 * kPi / 180.0);
+  const auto z = [&](double x, double y) {
+    return -slope * x + 0.05 * std::sin(1.7 * x + 0.9 * y) + 0.03 * std::cos(2.3 * y - 1.1 * x) +
+           0.02 * std::sin(3.1 * x * y / 4.0);
+  };
+  double worst = 0.0, largest_stored = 0.0;
+  Vec3 worst_at = Vec3::Zero();
+  for (const double y : {2.3, 3.55, 4.1, 5.72, 6.0}) {
+    double previous_stored = -1.0;
+    Vec3 previous_force = Vec3::Zero(), previous_centre = Vec3::Zero();
+    for (double x = 2.0; x < 6.0; x += dx) {
+      Model m = rock_model(linear_law(k, 1.0, 0.0), 1e-4);
+      m.gravity = Vec3::Zero();
+      const Vec3 centre(x, y + 0.3 * (x - 2.0), z(x, y + 0.3 * (x - 2.0)) + r / std::cos(35.0 * kPi / 180.0) - 0.01);
+      add_sphere(m, centre, r, 100.0);
+      add_terrain(m, 13, 13, 1.0, 0.0, 0.0, z);
+      const State s = started(m);
+      const double stored = s.energy.contact_elastic;
+      const Vec3 force = s.body_contact_force[0];
+      largest_stored = std::max(largest_stored, stored);
+      if (previous_stored >= 0.0) {
+        const double work = 0.5 * (force + previous_force).dot(centre - previous_centre);
+        // Where the force turns within the step (a crease: the deepest face changes) the
+        // trapezoidal rule errs by up to half the change of the force times the step; elsewhere
+        // by about k dx^2. A jump of the stored energy of a contact of overlap d >> dx (0.5 k d^2,
+        // with a force jump of k d) exceeds that by d / dx.
+        const double allowed = 0.5 * (force - previous_force).norm() * dx + k * dx * dx;
+        const double error = std::abs(stored - previous_stored + work) / allowed;
+        if (error > worst) {
+          worst = error;
+          worst_at = centre;
+        }
+      }
+      previous_stored = stored;
+      previous_force = force;
+      previous_centre = centre;
+    }
+  }
+  ASSERT_GT(largest_stored, 0.0);
+  EXPECT_LT(worst, 1.0) << "at " << worst_at.transpose() << ", largest stored " << largest_stored;
 }
 
 // A clump of two overlapping spheres beside a loose sphere, with a law between rocks: the loose

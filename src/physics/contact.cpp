@@ -208,16 +208,24 @@ bool same_piece(const Model& m, const State& s, ColliderId a, ColliderId b) {
   return true;
 }
 
-// True when the contact point is the far end (t = 1) of a segment whose stem goes on with a live
-// bond there.
+// True when the contact point is the far end (t = 1) of a segment whose stem goes on there with a
+// live bond of the same radius. Only then is the touch at the joint handed on unchanged: both
+// capsules end in the same sphere there, so the next segment's touch at its start has the same
+// overlap. Where the radius steps (a tapered log), the two capsules' spheres at the joint differ:
+// the thicker one's touch, dropped at t = 1, would vanish with a finite overlap (the thinner one
+// may not reach the partner at all) and come back with one as soon as the point left the end,
+// a spring charged with energy that no force put in. A log pressed against a stump on
+// examples/rockfall/terrain.asc cycled so, gaining tens of joules. With a step both touches count:
+// each overlap is continuous in the positions, so the force is that of a potential.
 bool ends_at_live_joint(const Model& m, const State& s, ColliderId id, double t) {
   if (t < 1.0) return false;
   const ColliderRef ref = collider_ref(m, id);
   if (ref.kind != ColliderKind::Segment) return false;
   const auto next = static_cast<std::size_t>(ref.index + 1);
   if (next >= m.bonds.size()) return false;
-  return m.bonds[next].node_i == m.bonds[static_cast<std::size_t>(ref.index)].node_j &&
-         !s.bonds[next].bending.broken;
+  const BondParams& here = m.bonds[static_cast<std::size_t>(ref.index)];
+  return m.bonds[next].node_i == here.node_j && !s.bonds[next].bending.broken &&
+         m.bonds[next].radius == here.radius;
 }
 
 using Touch = ContactTouch;
