@@ -55,6 +55,8 @@ def normalised_stdout(text: str, out_dir: pathlib.Path) -> bytes:
     text = text.replace(str(out_dir), "<out>")
     # "ran 12731 steps to t = 0.03 s in 0.11 s (1.2e+06 node-steps/s)": the wall part varies.
     text = re.sub(r" in [0-9.]+ s \([^)]*steps/s\)", " in <wall>", text)
+    # "settled for 1 s before t = 0 (55302 steps, damping 0.8, 1.01 s wall)"
+    text = re.sub(r", [0-9.]+ s wall\)", ", <wall>)", text)
     # calibrate: "195 simulations on 2 thread(s) in 49.1 s"
     text = re.sub(r" on \d+ thread\(s\) in [0-9.]+ s", " on <threads> in <wall>", text)
     return text.encode()
