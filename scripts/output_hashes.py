@@ -5,7 +5,8 @@ A refactor must leave every example's outputs the same bytes: summary.json, ever
 ParaView file, calibration.json, the calibrated scenarios and what the command prints. What
 changes from run to run by nature is taken out before hashing: wall times and rates, host, git
 revision, start and end times, the command line (JSON keys below; the 'ran ... in X s' line of
-the printed summary). Figures (PNG) are not hashed.
+the printed summary), the paths of the scenario and its grid in generated_scenario.toml (they
+depend on where the checkout is). Figures (PNG) are not hashed.
 
     scripts/output_hashes.py STEMDEM [--update] [--only NAME...] [--skip-calibration]
 
@@ -48,6 +49,12 @@ def normalised(path: pathlib.Path) -> bytes:
     if path.suffix == ".json":
         keys = MANIFEST_VOLATILE if path.name == "manifest.json" else VOLATILE_KEYS
         return json.dumps(strip_keys(json.loads(data), keys), sort_keys=True, indent=1).encode()
+    if path.name == "generated_scenario.toml":
+        # Where the scenario and its terrain grid were, as seen from the run folder: the checkout's.
+        text = data.decode()
+        text = re.sub(r"(?m)^# \S+\.toml:$", "# <scenario>:", text)
+        text = re.sub(r'(?m)^grid = ".*"', 'grid = "<grid>"', text)
+        return text.encode()
     return data
 
 
