@@ -89,13 +89,6 @@ double resting_slope(const std::vector<double>& u, const std::vector<double>& g,
   return (g.back() - g.front()) / (u.back() - u.front());  // round-off left no pair: the chord
 }
 
-struct Horizontal {
-  double x = 0.0, y = 0.0;
-  Horizontal operator+(const Horizontal& o) const { return {x + o.x, y + o.y}; }
-  Horizontal operator*(double s) const { return {x * s, y * s}; }
-  double dot(const Horizontal& o) const { return x * o.x + y * o.y; }
-};
-
 // One structure's expansion, with where its keys were written for the messages.
 class Expander {
  public:
@@ -106,11 +99,11 @@ class Expander {
     check_keys();
     find_ground();
     downhill_ = downhill();
-    contour_ = {-downhill_.y, downhill_.x};
+    contour_ = Vec2(-downhill_.y(), downhill_.x());
     const double angle = s_.angle * std::numbers::pi / 180.0;
     axis_ = contour_ * std::cos(angle) + downhill_ * std::sin(angle);
     // Across the axis, on the downhill side.
-    stump_side_ = Horizontal{-axis_.y, axis_.x};
+    stump_side_ = Vec2(-axis_.y(), axis_.x());
     if (stump_side_.dot(downhill_) < 0.0) stump_side_ = stump_side_ * -1.0;
     check_spacing(angle);
     for (int i = 0; i < *s_.log_count; ++i) add_log(i);
@@ -241,24 +234,24 @@ class Expander {
     ground_.normal = n;
   }
 
-  Horizontal downhill() const {
-    Horizontal d;
+  Vec2 downhill() const {
+    Vec2 d;
     if (s_.downhill) {
-      d = {(*s_.downhill)[0], (*s_.downhill)[1]};
+      d = Vec2((*s_.downhill)[0], (*s_.downhill)[1]);
     } else if (ground_.grid) {
       const double h = ground_.grid->spacing;
       const double x = s_.position[0], y = s_.position[1];
-      d = {-(ground_height(ground_, x + h, y) - ground_height(ground_, x - h, y)) / (2 * h),
-           -(ground_height(ground_, x, y + h) - ground_height(ground_, x, y - h)) / (2 * h)};
-      if (std::isnan(d.x) || std::isnan(d.y))
+      d = Vec2(-(ground_height(ground_, x + h, y) - ground_height(ground_, x - h, y)) / (2 * h),
+               -(ground_height(ground_, x, y + h) - ground_height(ground_, x, y - h)) / (2 * h));
+      if (std::isnan(d.x()) || std::isnan(d.y()))
         fail_at("position",
                 fmt::format("got ({}, {}), not over terrain {} (within one cell of it), expected "
                             "the lowest log's centre over the grid (or give 'downhill')",
                             format_number(x), format_number(y), quote(ground_name_)));
     } else {
-      d = {ground_.normal.x(), ground_.normal.y()};
+      d = Vec2(ground_.normal.x(), ground_.normal.y());
     }
-    const double norm = std::hypot(d.x, d.y);
+    const double norm = std::hypot(d.x(), d.y());
     if (!(norm > 1e-9))
       fail_at("position", fmt::format("the ground {} is level at the structure's position, expected "
                                       "a slope or a 'downhill' direction [x, y]",
@@ -280,13 +273,13 @@ class Expander {
                           format_number(r_stump), format_number(2.0 * (r_log + r_stump))));
   }
 
-  double resting(const Horizontal& p, double r, std::string_view what) const {
-    const double z = resting_height(ground_, p.x, p.y, r);
-    if (ground_.grid && (std::isnan(z) || has_missing_data_near(*ground_.grid, p.x, p.y, r)))
+  double resting(const Vec2& p, double r, std::string_view what) const {
+    const double z = resting_height(ground_, p.x(), p.y(), r);
+    if (ground_.grid && (std::isnan(z) || has_missing_data_near(*ground_.grid, p.x(), p.y(), r)))
       fail_at("position",
               fmt::format("{} at ({}, {}) is not over terrain {} with data (its grid covers x in "
                           "[{}, {}], y in [{}, {}] m), expected the structure over the grid",
-                          what, format_number(p.x), format_number(p.y), quote(ground_name_),
+                          what, format_number(p.x()), format_number(p.y()), quote(ground_name_),
                           format_number(ground_.grid->x0), format_number(ground_.grid->x_max()),
                           format_number(ground_.grid->y0), format_number(ground_.grid->y_max())));
     return z;
@@ -311,8 +304,8 @@ class Expander {
     const double length = s_.log_length;
     const int segments = std::max(1, static_cast<int>(std::lround(length / s_.segment_length)));
     const double r0 = butt_radius(), r1 = top_radius();
-    const Horizontal centre =
-        Horizontal{s_.position[0], s_.position[1]} + downhill_ * (-i * s_.spacing.value_or(0.0));
+    const Vec2 centre =
+        Vec2(s_.position[0], s_.position[1]) + downhill_ * (-i * s_.spacing.value_or(0.0));
     const std::string log_name = fmt::format("{}_log{}", s_.name, i + 1);
     // Mass centre of the frustum, along the axis from the butt, as a fraction of the length.
     const double centroid = (r0 * r0 + 2 * r0 * r1 + 3 * r1 * r1) / (4 * (r0 * r0 + r0 * r1 + r1 * r1));
@@ -337,8 +330,8 @@ class Expander {
     double z0 = -std::numeric_limits<double>::infinity();
     for (int k = 0; k <= segments; ++k) z0 = std::max(z0, g[k] - slope * u[k]);
     auto axis_point = [&](double uu) {
-      const Horizontal p = centre + axis_ * uu;
-      return Vec3(p.x, p.y, z0 + slope * uu);
+      const Vec2 p = centre + axis_ * uu;
+      return Vec3(p.x(), p.y(), z0 + slope * uu);
     };
     StemSpec log = stem_spec(log_name, s_.material, axis_point(u.front()), axis_point(u.back()), segments);
     if (r0 == r1) {
@@ -369,9 +362,9 @@ class Expander {
         const double reach = 0.5 * (r[k] + r[k + 1]) + r_s;
         if (reach > e) delta = std::max(delta, std::sqrt(reach * reach - e * e));
       }
-      const Horizontal p = centre + axis_ * u_f + stump_side_ * delta;
+      const Vec2 p = centre + axis_ * u_f + stump_side_ * delta;
       const std::string what = fmt::format("stump {} of log {}", j + 1, i + 1);
-      const double ground_z = ground_height(ground_, p.x, p.y);
+      const double ground_z = ground_height(ground_, p.x(), p.y());
       const double base_z = s_.stump_kind == StumpKind::Anchored ? resting(p, r_s, what) : ground_z - r_s;
       if (std::isnan(ground_z)) resting(p, r_s, what);  // reports it
       const double top_z = ground_z + *s_.stump_height;
@@ -385,8 +378,8 @@ class Expander {
                             format_number(axis_z), format_number(std::max(axis_z, base_z) - ground_z)));
       Stump st;
       st.name = fmt::format("{}_stump{}_{}", s_.name, i + 1, j + 1);
-      st.base = Vec3(p.x, p.y, base_z);
-      st.top = Vec3(p.x, p.y, top_z);
+      st.base = Vec3(p.x(), p.y(), base_z);
+      st.top = Vec3(p.x(), p.y(), top_z);
       st.segments = std::max(1, static_cast<int>(std::lround((top_z - base_z) / s_.segment_length)));
       stumps.push_back(st);
       if (s_.stump_kind == StumpKind::Anchored) {
@@ -453,7 +446,7 @@ class Expander {
   std::string path_;
   LayoutGround ground_;
   std::string ground_name_;
-  Horizontal downhill_, contour_, axis_, stump_side_;
+  Vec2 downhill_, contour_, axis_, stump_side_;
 };
 
 }  // namespace
