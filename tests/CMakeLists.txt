@@ -68,15 +68,19 @@ stemdem_test(test_calibrate)
 target_link_libraries(test_calibrate PRIVATE stemdem_calibration)
 # Every example's outputs, byte for byte, against tests/output_hashes.txt (scripts/output_hashes.py;
 # regenerate the list with --update only when an issue asks for changed outputs).
-add_test(NAME OutputHashes.Examples
-  COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/scripts/output_hashes.py $<TARGET_FILE:stemdem> --skip-calibration)
-foreach(experiment spruce_drop_weight spruce_three_point)  # two tests: they run in parallel
-  add_test(NAME OutputHashes.Calibration_${experiment}
-    COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/scripts/output_hashes.py $<TARGET_FILE:stemdem>
-            --only calibration/${experiment})
-  set_tests_properties(OutputHashes.Calibration_${experiment} PROPERTIES TIMEOUT 600)
-endforeach()
-set_tests_properties(OutputHashes.Examples PROPERTIES TIMEOUT 600)
+# The sanitizer build skips them: the bytes are the release build's to keep, and the rockfall
+# examples take minutes each under ASan (the default-run tests still run them there).
+if(NOT STEMDEM_SANITIZE)
+  add_test(NAME OutputHashes.Examples
+    COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/scripts/output_hashes.py $<TARGET_FILE:stemdem> --skip-calibration)
+  set_tests_properties(OutputHashes.Examples PROPERTIES TIMEOUT 600)
+  foreach(experiment spruce_drop_weight spruce_three_point)  # two tests: they run in parallel
+    add_test(NAME OutputHashes.Calibration_${experiment}
+      COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/scripts/output_hashes.py $<TARGET_FILE:stemdem>
+              --only calibration/${experiment})
+    set_tests_properties(OutputHashes.Calibration_${experiment} PROPERTIES TIMEOUT 600)
+  endforeach()
+endif()
 # The module layering (src/CMakeLists.txt): no include against the declared order, and each
 # module's whole archive links with its declared dependencies alone (a build error otherwise).
 add_test(NAME Layers.IncludesFollowTheModuleOrder
