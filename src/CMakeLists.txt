@@ -1,5 +1,5 @@
 # One library per module; each depends only on the modules before it:
-# core -> physics -> scenario -> run -> io -> validation -> calibration -> cli
+# core -> physics -> scenario -> run -> io -> validation -> calibration -> campaign -> cli
 # (scripts/check_layers.py, a test, fails on an #include against these DEPS; tests/CMakeLists.txt
 # links each module's whole archive with its DEPS alone, so a use of an undeclared module fails
 # the build.)
@@ -41,8 +41,15 @@ stemdem_module(calibration SOURCES calibration/experiment.cpp calibration/parame
   calibration/report.cpp
   DEPS stemdem_io NLopt::nlopt OpenMP::OpenMP_CXX)
 
+# Campaigns: many runs of a scenario (docs/campaigns.md). Boost.Math for the quantiles of the
+# distributions (header-only).
+find_package(Boost REQUIRED)
+find_package(Threads REQUIRED)
+stemdem_module(campaign SOURCES campaign/record.cpp
+  DEPS stemdem_calibration Boost::headers Threads::Threads)
+
 add_executable(stemdem cli/main.cpp)
-target_link_libraries(stemdem PRIVATE stemdem_validation stemdem_calibration stemdem_io CLI11::CLI11 stemdem_flags)
+target_link_libraries(stemdem PRIVATE stemdem_validation stemdem_calibration stemdem_campaign stemdem_io CLI11::CLI11 stemdem_flags)
 set_target_properties(stemdem PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 # `stemdem plot` runs scripts/plot_run.py: next to the executable's folder, else in the source tree.
 target_compile_definitions(stemdem PRIVATE STEMDEM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

@@ -4,7 +4,7 @@ include(GoogleTest)
 # One test file per source file (tests/test_<source>.cpp).
 function(stemdem_test name)
   add_executable(${name} ${name}.cpp)
-  target_link_libraries(${name} PRIVATE stemdem_validation stemdem_io GTest::gtest_main GTest::gmock stemdem_flags)
+  target_link_libraries(${name} PRIVATE stemdem_validation stemdem_campaign stemdem_io GTest::gtest_main GTest::gmock stemdem_flags)
   target_compile_definitions(${name} PRIVATE STEMDEM_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
     STEMDEM_BINARY="$<TARGET_FILE:stemdem>")
   add_dependencies(${name} stemdem)
@@ -85,7 +85,7 @@ endif()
 # module's whole archive links with its declared dependencies alone (a build error otherwise).
 add_test(NAME Layers.IncludesFollowTheModuleOrder
   COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/scripts/check_layers.py ${CMAKE_SOURCE_DIR})
-foreach(module core physics scenario run io validation calibration)
+foreach(module core physics scenario run io validation calibration campaign)
   add_executable(link_check_${module} link_check.cpp)
   target_link_libraries(link_check_${module} PRIVATE "$<LINK_LIBRARY:WHOLE_ARCHIVE,stemdem_${module}>" stemdem_flags)
 endforeach()
