@@ -45,10 +45,11 @@ stemdem_module(calibration SOURCES calibration/experiment.cpp calibration/parame
 # distributions (header-only).
 find_package(Boost REQUIRED)
 find_package(Threads REQUIRED)
-stemdem_module(campaign SOURCES campaign/record.cpp
+stemdem_module(campaign SOURCES campaign/record.cpp campaign/parse.cpp campaign/overrides.cpp
+  campaign/outputs.cpp campaign/prepare.cpp campaign/ledger.cpp campaign/report.cpp campaign/campaign.cpp
   DEPS stemdem_calibration Boost::headers Threads::Threads)
 
-add_executable(stemdem cli/main.cpp)
+add_executable(stemdem cli/main.cpp cli/common.cpp cli/campaign_command.cpp)
 target_link_libraries(stemdem PRIVATE stemdem_validation stemdem_calibration stemdem_campaign stemdem_io CLI11::CLI11 stemdem_flags)
 set_target_properties(stemdem PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 # `stemdem plot` runs scripts/plot_run.py: next to the executable's folder, else in the source tree.

@@ -10,11 +10,12 @@
 namespace stemdem {
 namespace {
 
-constexpr std::array<NamedValue<SampleStatus>, 4> kStatusNames{{
+constexpr std::array<NamedValue<SampleStatus>, 5> kStatusNames{{
     {SampleStatus::Ok, "ok"},
     {SampleStatus::InputError, "input_error"},
     {SampleStatus::SimulationError, "simulation_error"},
     {SampleStatus::Error, "error"},
+    {SampleStatus::Interrupted, "interrupted"},
 }};
 
 // JSON has no NaN or infinity: they are written as the strings "nan", "inf", "-inf", and a word

@@ -9,7 +9,9 @@
 
 namespace stemdem {
 
-enum class SampleStatus { Ok, InputError, SimulationError, Error };
+// Interrupted: stopped by a signal before its end; handed back but never recorded (it runs again
+// when the campaign is rerun).
+enum class SampleStatus { Ok, InputError, SimulationError, Error, Interrupted };
 
 struct SampleRecord {
   std::int64_t index = 0;

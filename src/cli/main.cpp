@@ -34,45 +34,12 @@
 #include "scenario/default_scenario.hpp"
 #include "scenario/parse.hpp"
 #include "validation/cases.hpp"
+#include "cli/common.hpp"
+#include "cli/campaign_command.hpp"
 
 namespace {
 
 using namespace stemdem;
-
-constexpr int kExitOk = 0;
-constexpr int kExitFailure = 1;
-constexpr int kExitBadInput = 2;
-
-// SIGINT / SIGTERM: the number of the first one; the runner polls it, checkpoints and stops.
-// A second signal ends the process at once (the default action).
-volatile std::sig_atomic_t g_stop_signal = 0;
-
-extern "C" void on_stop_signal(int sig) {
-  if (g_stop_signal != 0) {
-    std::signal(sig, SIG_DFL);
-    std::raise(sig);
-    return;
-  }
-  g_stop_signal = sig;
-}
-
-void install_stop_handlers() {
-  struct sigaction action {};
-  action.sa_handler = on_stop_signal;
-  sigemptyset(&action.sa_mask);
-  action.sa_flags = SA_RESTART;  // a checkpoint being written goes on writing
-  sigaction(SIGINT, &action, nullptr);
-  sigaction(SIGTERM, &action, nullptr);
-}
-
-// A wall-clock duration for people: "42 s", "12 min 05 s", "3 h 04 min".
-std::string format_duration(double seconds) {
-  if (!std::isfinite(seconds) || seconds < 0.0) return "?";
-  const auto s = static_cast<long long>(std::llround(seconds));
-  if (s < 60) return fmt::format("{} s", s);
-  if (s < 3600) return fmt::format("{} min {:02} s", s / 60, s % 60);
-  return fmt::format("{} h {:02} min", s / 3600, (s % 3600) / 60);
-}
 
 // One line per rock: its verdict (run/verdict.hpp), when and where; the scenario's with several.
 void print_verdicts(const CompiledScenario& sc, const RunResult& r) {
@@ -534,6 +501,25 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, 1024));
   calibrate_cmd->add_flag("--quiet,-q", calibrate_args.quiet, "Print nothing but errors and warnings");
 
+  CampaignCommand campaign_args;
+  CLI::App* campaign_cmd = app.add_subcommand(
+      "campaign", "Run many samples of a scenario with inputs drawn or gridded (docs/campaigns.md); "
+                  "resumable, on all cores, over MPI ranks under mpirun, or one --shard I/N");
+  campaign_cmd->add_option("campaign", campaign_args.file, "Campaign file (TOML)");
+  campaign_cmd->add_option("--out,-o", campaign_args.out_dir,
+                           "Output folder (default: out/NAME); rerunning into it runs only what is missing");
+  campaign_cmd->add_option("--jobs,-j", campaign_args.jobs,
+                           "Samples run at once (default: all cores; 1 per MPI rank under mpirun)")
+      ->check(CLI::Range(1, 4096));
+  campaign_cmd->add_option("--shard", campaign_args.shard,
+                           "Run only shard I of N (samples with index mod N = I - 1), into OUT/shard-I-of-N");
+  campaign_cmd->add_flag("--quiet,-q", campaign_args.quiet, "Print nothing but errors and warnings");
+  std::string merge_file, merge_out;
+  CLI::App* merge_cmd = campaign_cmd->add_subcommand(
+      "merge", "Join the shards in OUT/shard-I-of-N/ into OUT/ (results.csv, campaign.json)");
+  merge_cmd->add_option("campaign", merge_file, "Campaign file (TOML) the shards ran")->required();
+  merge_cmd->add_option("--out,-o", merge_out, "The campaign folder holding the shards (default: out/NAME)");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -551,6 +537,16 @@ int main(int argc, char** argv) {
     if (*validate_cmd) return command_validate(json, group);
     if (*plot_cmd) return command_plot(plot_dir);
     if (*calibrate_cmd) return command_calibrate(calibrate_args);
+    if (*campaign_cmd) {
+      if (*merge_cmd) {
+        campaign_args.merge = true;
+        campaign_args.file = merge_file;
+        campaign_args.out_dir = merge_out;
+      } else if (campaign_args.file.empty()) {
+        throw InputError({}, "campaign", "no campaign file given: stemdem campaign CAMPAIGN.toml [--out DIR]");
+      }
+      return command_campaign(campaign_args);
+    }
   } catch (const stemdem::InputError& e) {
     fmt::print(stderr, "error: {}\n", e.what());
     return kExitBadInput;

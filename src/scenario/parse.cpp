@@ -778,6 +778,11 @@ ScenarioSpec parse_scenario(std::string_view toml_text, const std::string& file_
   });
 }
 
+ScenarioSpec parse_scenario_document(const toml::table& document, const std::string& file_name) {
+  const toml_reader::Context ctx{file_name};
+  return read_scenario(document, ctx);
+}
+
 ScenarioSpec parse_scenario_file(const std::string& path) {
   return parse_scenario(read_scenario_text(path), path);
 }

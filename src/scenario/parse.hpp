@@ -4,6 +4,8 @@
 // and keys that do not belong to this kind of entry throw InputError naming the file, line, key,
 // the value and what was expected. The rules across keys and entries are not checked here but
 // by compile() (scenario/rules.hpp), which the spec records the key locations for.
+#include <toml++/toml.h>
+
 #include <string>
 #include <string_view>
 
@@ -15,6 +17,9 @@ namespace stemdem {
 
 // file_name is used in messages and stored in ScenarioSpec::file.
 ScenarioSpec parse_scenario(std::string_view toml_text, const std::string& file_name);
+// From a document already parsed (a campaign's sample: the base file's document with some values
+// replaced); file_name as above (relative paths in it are relative to that file's folder).
+ScenarioSpec parse_scenario_document(const toml::table& document, const std::string& file_name);
 // Reads the file (InputError if it cannot be read) and parses it.
 ScenarioSpec parse_scenario_file(const std::string& path);
 // The text of a scenario file (InputError naming it if it cannot be read).

@@ -1,0 +1,39 @@
+#pragma once
+// Putting a sample's values into the base scenario's document by key path (docs/campaigns.md,
+// "Paths"). A path is keys joined by '.': a table's key; after an array of tables, the entry's
+// `name` ("bodies.rock") or its index ("stems[0]"); a vector's component by index
+// ("bodies.rock.position[2]"). A number given to a whole vector sets its length along the base
+// vector's direction (a speed along the given velocity). The derived key "kinetic_energy" of a
+// body (one with a velocity) is not a scenario key: campaign/prepare.cpp turns it into the length
+// of the velocity, from the body's compiled mass.
+#include <optional>
+#include <string>
+#include <string_view>
+
+#include <toml++/toml.h>
+
+#include "campaign/spec.hpp"
+#include "core/types.hpp"
+
+namespace stemdem {
+
+enum class KeyKind { Number, Integer, Word, Vector, Component, KineticEnergy };
+
+struct KeyTarget {
+  KeyKind kind = KeyKind::Number;
+  bool integer = false;  // the base value is an integer (a key or a vector's component)
+  std::string body;  // KineticEnergy: the body's name (its table holds `name` and `velocity`)
+  std::string velocity_path;  // KineticEnergy: the path of its velocity
+};
+
+// What the path names in the document; nullopt and *why set to the reason (the key that is
+// missing, with the keys there are) when it names nothing that can be varied.
+std::optional<KeyTarget> locate_key(const toml::table& document, std::string_view path,
+                                    std::string* why);
+
+// Sets the value at path (which locate_key accepted). Throws std::invalid_argument with the
+// reason when the value does not fit the key (a word for a number, a fraction for an integer, a
+// length for a zero vector). Not for KineticEnergy keys.
+void set_key(toml::table& document, std::string_view path, const CampaignValue& value);
+
+}  // namespace stemdem
