@@ -96,3 +96,5 @@ stemdem_test(test_contact_geometry)
 stemdem_test(test_esri_grid)
 add_test(NAME Examples.RockfallTerrainIsReproducible
   COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/scripts/make_terrain.py --check)
+# Campaign sampling: seeds, distributions, Latin hypercube, grid
+stemdem_test(test_sampling)
