@@ -45,7 +45,7 @@ stemdem_module(calibration SOURCES calibration/experiment.cpp calibration/parame
 # distributions (header-only).
 find_package(Boost REQUIRED)
 find_package(Threads REQUIRED)
-stemdem_module(campaign SOURCES campaign/record.cpp
+stemdem_module(campaign SOURCES campaign/record.cpp campaign/statistics.cpp
   DEPS stemdem_calibration Boost::headers Threads::Threads)
 
 add_executable(stemdem cli/main.cpp)

@@ -89,6 +89,8 @@ foreach(module core physics scenario run io validation calibration campaign)
   add_executable(link_check_${module} link_check.cpp)
   target_link_libraries(link_check_${module} PRIVATE "$<LINK_LIBRARY:WHOLE_ARCHIVE,stemdem_${module}>" stemdem_flags)
 endforeach()
+# The campaign statistics: Wilson intervals, type-7 quantiles, summaries, Spearman's rho
+stemdem_test(test_statistics)
 # The height-grid terrain and the closest point on a triangle
 stemdem_test(test_terrain)
 stemdem_test(test_contact_geometry)

@@ -5,6 +5,8 @@
 //   quantiles: linear interpolation between order statistics (Hyndman & Fan type 7, as numpy's
 //     and R's default): h = (n-1) q, x_floor(h) + (h - floor h)(x_floor(h)+1 - x_floor(h))
 //   Spearman's rank correlation: Pearson's correlation of the ranks, ties given their mean rank.
+// NaN entries are ignored: by quantile and summarise (count excludes them), and by spearman the
+// pairs with a NaN on either side. Arguments outside the stated ranges: std::invalid_argument.
 #include <optional>
 #include <string>
 #include <vector>
@@ -28,6 +30,7 @@ struct NumericSummary {
   double min = 0.0, max = 0.0;
   double q05 = 0.0, q50 = 0.0, q95 = 0.0;
 };
+// No values (or NaN only): count 0, the rest NaN.
 NumericSummary summarise(const std::vector<double>& values);
 
 // Spearman's rho of paired values (same length); nullopt when fewer than 3 pairs or when either
