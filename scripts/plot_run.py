@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Figures of a stemdem run folder, as PNG files in DIR/figures/.
+"""Figures of a stemdem run folder, or of a campaign folder, as PNG files in DIR/figures/.
 
 Usage: /usr/bin/python3 scripts/plot_run.py DIR     (or: stemdem plot DIR)
 
@@ -20,8 +20,20 @@ DIR/bond_history.csv, DIR/shape_at_peak.csv and DIR/trajectory.csv, all written 
                             with the energy taken as a marker (from summary.json "stems", in runs
                             with a rock and stems)
 
+A campaign folder (DIR/results.csv and DIR/campaign.json, written by the campaign of many runs)
+gets instead:
+
+  probability.png           for each entry of campaign.json "probabilities": the probability of
+                            each class of the output (the class "stopped" alone where there is
+                            one) against the bin centres of the binned input, with the Wilson 95 %
+                            intervals of campaign.json as error bars; one panel per entry
+  scatter_<output>.png      for each numeric output: the output against each numeric input, one
+                            panel per input (rows of results.csv whose status is not "ok" left
+                            out; Spearman's rho of campaign.json "sensitivity" in the panel title)
+
 A figure whose data the run does not have (no probe: no load curves) is skipped with a note.
-Exit codes: 0 success, 2 bad input (no history.csv in DIR, or matplotlib missing), 1 other errors.
+Exit codes: 0 success, 2 bad input (no history.csv, nor results.csv and campaign.json, in DIR, or
+matplotlib missing), 1 other errors.
 Needs Debian's python3-matplotlib (scripts/setup.sh installs it).
 """
 
@@ -450,6 +462,203 @@ def plot_stem_energy(stems, summary, out_dir, written):
     save(fig, out_dir, "stem_energy.png", written)
 
 
+# --- Campaign folders ----------------------------------------------------------------------------
+# campaign.json: "inputs" [{"name", ...}], "outputs" [names], "probabilities" [{"output", "input",
+# "edges", "bins": [{"low", "high", "n", "classes": {class: {"k", "p", "low", "high"}}}]}],
+# "sensitivity" {output: {input: rho}}. results.csv: index, seed, the inputs, the outputs, status,
+# error; failed samples have empty output cells. JSON has no NaN: a value may be a string
+# ("nan") or null where the campaign had none.
+
+STOPPED = "stopped"  # the class of a rockfall verdict that a protection is judged by
+
+
+def is_campaign(folder):
+    return (os.path.isfile(os.path.join(folder, "results.csv"))
+            and os.path.isfile(os.path.join(folder, "campaign.json")))
+
+
+def as_number(value):
+    """A float, or None for what is not a finite number (words, empty cells, "nan", null)."""
+    if isinstance(value, bool) or value is None:
+        return None
+    try:
+        x = float(value)
+    except (TypeError, ValueError):
+        return None
+    return x if math.isfinite(x) else None
+
+
+def read_results(path):
+    """results.csv as (header names, the rows of status "ok" as dicts of strings)."""
+    with open(path, newline="") as f:
+        rows = list(csv.reader(f))
+    if not rows:
+        return [], []
+    header = rows[0]
+    ok = []
+    for row in rows[1:]:
+        record = dict(zip(header, row))
+        if record.get("status", "") == "ok":
+            ok.append(record)
+    return header, ok
+
+
+def numeric_columns(names, rows):
+    """The names whose cells, in the rows given, are all numbers or empty, with one number at
+    least: {name: [float or None per row]}."""
+    columns = {}
+    for name in names:
+        cells = [r.get(name, "") for r in rows]
+        values = [as_number(c) for c in cells]
+        words = [c for c, v in zip(cells, values) if v is None and c.strip().lower() not in ("", "nan")]
+        if not words and any(v is not None for v in values):
+            columns[name] = values
+    return columns
+
+
+def file_part(name):
+    """An output name as part of a file name (anything but letters, digits, '.', '-', '_': '_')."""
+    return "".join(c if c.isalnum() or c in "._-" else "_" for c in name)
+
+
+def wilson(k, n, z=1.959963984540054):
+    """The Wilson 95 % interval of k of n (src/campaign/statistics.hpp), as campaign.json has it."""
+    p, z2 = k / n, z * z
+    centre = (p + z2 / (2 * n)) / (1 + z2 / n)
+    half = z * math.sqrt(p * (1 - p) / n + z2 / (4 * n * n)) / (1 + z2 / n)
+    return {"k": k, "p": p, "low": max(0.0, centre - half), "high": min(1.0, centre + half)}
+
+
+def probability_classes(entry):
+    """The classes to draw: "stopped" alone if any bin has it, else every class in order of
+    first appearance."""
+    classes = []
+    for b in entry.get("bins", []):
+        for c in b.get("classes", {}):
+            if c not in classes:
+                classes.append(c)
+    return [STOPPED] if STOPPED in classes else classes
+
+
+def plot_probabilities(campaign, out_dir, written):
+    entries = [e for e in campaign.get("probabilities", []) if e.get("bins")]
+    if not entries:
+        return "campaign.json has no probabilities"
+    cols = 1 if len(entries) == 1 else 2
+    rows = math.ceil(len(entries) / cols)
+    fig, axes = plt.subplots(rows, cols, figsize=(FIGSIZE[0], max(FIGSIZE[1], 3.6 * rows)),
+                             squeeze=False)
+    for ax in axes.flat[len(entries):]:
+        ax.set_visible(False)
+    for ax, entry in zip(axes.flat, entries):
+        ax.grid(True, alpha=0.3)
+        classes = probability_classes(entry)
+        bins = [b for b in entry["bins"] if as_number(b.get("low")) is not None
+                and as_number(b.get("high")) is not None]
+        widths = [as_number(b["high"]) - as_number(b["low"]) for b in bins]
+        # Classes side by side within a bin, so that their error bars do not hide each other.
+        spread = 0.15 if len(classes) > 1 else 0.0
+        for i, cls in enumerate(classes):
+            shift = spread * (i / (len(classes) - 1) - 0.5) if len(classes) > 1 else 0.0
+            xs, ps, below, above = [], [], [], []
+            for b, w in zip(bins, widths):
+                c = b.get("classes", {}).get(cls)
+                if as_number(b.get("n")) in (None, 0.0):
+                    continue  # no samples in the bin: no probability
+                if c is None:  # a class absent from a bin with samples was never seen there
+                    c = wilson(0, as_number(b["n"]))
+                p = as_number(c.get("p"))
+                if p is None:
+                    continue
+                lo, hi = as_number(c.get("low")), as_number(c.get("high"))
+                xs.append(0.5 * (as_number(b["low"]) + as_number(b["high"])) + shift * w)
+                ps.append(p)
+                below.append(max(0.0, p - lo) if lo is not None else 0.0)
+                above.append(max(0.0, hi - p) if hi is not None else 0.0)
+            ax.errorbar(xs, ps, yerr=[below, above], fmt="o-", color=f"C{i}", capsize=4, lw=1.4,
+                        ms=5, label=f"{cls}")
+        for edge in entry.get("edges", []):
+            if as_number(edge) is not None:
+                ax.axvline(as_number(edge), color="gray", lw=0.6, alpha=0.4)
+        ax.set_xlabel(entry.get("input", ""))
+        ax.set_ylabel("probability")
+        ax.set_ylim(-0.02, 1.02)
+        ax.set_title(f"{entry.get('output', '')} (Wilson 95 % intervals)", fontsize="medium")
+        ax.legend(loc="best", fontsize="small")
+    fig.suptitle(campaign_title(campaign, "Probability of each class against the input"))
+    save(fig, out_dir, "probability.png", written)
+    return None
+
+
+def campaign_title(campaign, what):
+    name = campaign.get("name", "")
+    counts = campaign.get("counts", {})
+    tail = ""
+    if "samples" in counts:
+        tail = f" ({counts.get('ok', '?')} of {counts['samples']} samples ok)"
+    return f"{what}\n{name}{tail}" if name else what + tail
+
+
+def plot_scatters(campaign, results_path, out_dir, written, skipped):
+    header, rows = read_results(results_path)
+    if not rows:
+        skipped.append("scatter_*.png: results.csv has no rows of status ok")
+        return
+    input_names = [i["name"] for i in campaign.get("inputs", []) if "name" in i]
+    output_names = list(campaign.get("outputs", []))
+    if not input_names or not output_names:
+        # campaign.json without them: the columns between seed and status are inputs then outputs,
+        # which results.csv alone cannot tell apart.
+        skipped.append("scatter_*.png: campaign.json names no inputs or no outputs")
+        return
+    inputs = numeric_columns([n for n in input_names if n in header], rows)
+    outputs = numeric_columns([n for n in output_names if n in header], rows)
+    if not inputs:
+        skipped.append("scatter_*.png: no numeric input in results.csv")
+        return
+    sensitivity = campaign.get("sensitivity", {})
+    for out in output_names:
+        if out not in outputs:
+            continue
+        names = [n for n in input_names if n in inputs]
+        cols = min(3, len(names))
+        nrows = math.ceil(len(names) / cols)
+        fig, axes = plt.subplots(nrows, cols, figsize=(FIGSIZE[0], max(FIGSIZE[1], 3.2 * nrows)),
+                                 squeeze=False)
+        for ax in axes.flat[len(names):]:
+            ax.set_visible(False)
+        for ax, name in zip(axes.flat, names):
+            pairs = [(x, y) for x, y in zip(inputs[name], outputs[out]) if x is not None and y is not None]
+            ax.grid(True, alpha=0.3)
+            ax.plot([p[0] for p in pairs], [p[1] for p in pairs], "o", color="tab:blue", ms=4,
+                    alpha=0.7)
+            ax.set_xlabel(name)
+            ax.set_ylabel(out)
+            rho = as_number(sensitivity.get(out, {}).get(name))
+            if rho is not None:
+                ax.set_title(f"Spearman ρ = {rho:.2f}", fontsize="medium")
+        fig.suptitle(campaign_title(campaign, f"{out} against the inputs"))
+        save(fig, out_dir, f"scatter_{file_part(out)}.png", written)
+    if not outputs:
+        skipped.append("scatter_*.png: no numeric output in results.csv")
+
+
+def plot_campaign(folder):
+    campaign = read_json(os.path.join(folder, "campaign.json"))
+    out_dir = os.path.join(folder, "figures")
+    os.makedirs(out_dir, exist_ok=True)
+    written, skipped = [], []
+    why = plot_probabilities(campaign, out_dir, written)
+    if why:
+        skipped.append(f"probability.png: {why}")
+    plot_scatters(campaign, os.path.join(folder, "results.csv"), out_dir, written, skipped)
+    print(f"wrote {len(written)} figure(s) into {out_dir}/: "
+          + ", ".join(os.path.basename(p) for p in written))
+    for s in skipped:
+        print(f"  skipped {s}")
+    return 0
+
+
 # --- Main ----------------------------------------------------------------------------------------
 
 
@@ -458,9 +667,12 @@ def main(argv):
         print(__doc__)
         return 0 if len(argv) == 2 else 2
     run_dir = argv[1]
+    if is_campaign(run_dir):
+        return plot_campaign(run_dir)
     history_path = os.path.join(run_dir, "history.csv")
     if not os.path.isfile(history_path):
-        fail(f"'{run_dir}' has no history.csv: give the folder of a run (stemdem run --out DIR)")
+        fail(f"'{run_dir}' has no history.csv: give the folder of a run (stemdem run --out DIR), "
+             "or of a campaign (results.csv and campaign.json)")
     history, _, _ = read_table(history_path)
     if not history.get("time"):
         fail(f"{history_path} has no rows")

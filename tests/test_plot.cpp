@@ -1,7 +1,8 @@
 // Tests of `stemdem plot` and of the files it draws from: the built-in default is run into a fresh
 // folder, bond_history.csv and shape_at_peak.csv are checked against history.csv, bonds.csv and
 // the stem geometry of summary.json, then the five figures are drawn and checked to be real PNG
-// images of 8 x 5 in at 150 dpi. Skipped only when /usr/bin/python3 cannot import matplotlib.
+// images of 8 x 5 in at 150 dpi; a hand-written campaign folder gets its probability and scatter
+// figures. Skipped only when /usr/bin/python3 cannot import matplotlib.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -245,6 +246,55 @@ TEST(PlotCommand, ARockIntoALogDrawsTheEnergyTakenByEachStem) {
   ASSERT_GT(png.size(), 20000u) << "a bar chart with labels and a legend";
   EXPECT_EQ(big_endian_u32(png, 16), 8u * 150u) << "width [px]";
   EXPECT_EQ(big_endian_u32(png, 20), 5u * 150u) << "height [px]";
+}
+
+// A campaign folder, as the campaign writes it (campaign.json and results.csv, written here by
+// hand): the probability figure (one entry with the class "stopped", one without) and a scatter
+// figure per numeric output; the word output "verdict" and the word input "material" get none,
+// and the failed sample (empty output cells) is left out of the scatters.
+TEST(PlotCommand, ACampaignFolderDrawsProbabilitiesAndScatters) {
+  if (!matplotlib_available()) GTEST_SKIP() << "/usr/bin/python3 cannot import matplotlib";
+  const TempDir dir;
+  dir.write("campaign/campaign.json", R"({"name": "fake", "inputs": [
+    {"name": "energy", "path": "bodies.rock.kinetic_energy", "distribution": "uniform"},
+    {"name": "angle", "path": "bodies.rock.angle", "distribution": "uniform"},
+    {"name": "material", "path": "bodies.rock.material", "distribution": "choice"}],
+  "outputs": ["verdict", "mode", "broken_bonds", "runout"],
+  "counts": {"samples": 5, "ok": 4, "failed": 1},
+  "probabilities": [
+    {"output": "verdict", "input": "energy", "edges": [0, 50000, 100000], "bins": [
+      {"low": 0, "high": 50000, "n": 2, "classes": {"stopped": {"k": 2, "p": 1, "low": 0.342, "high": 1}}},
+      {"low": 50000, "high": 100000, "n": 2, "classes": {
+        "stopped": {"k": 1, "p": 0.5, "low": 0.095, "high": 0.905},
+        "passed": {"k": 1, "p": 0.5, "low": 0.095, "high": 0.905}}}]},
+    {"output": "mode", "input": "angle", "edges": [1, 1.5, 2], "bins": [
+      {"low": 1, "high": 1.5, "n": 3, "classes": {"rolling": {"k": 2, "p": 0.667, "low": 0.208, "high": 0.939},
+                                                  "bouncing": {"k": 1, "p": 0.333, "low": 0.061, "high": 0.792}}},
+      {"low": 1.5, "high": 2, "n": 1, "classes": {"rolling": {"k": 1, "p": 1, "low": 0.207, "high": 1}}}]}],
+  "numeric": {"broken_bonds": {"count": 4, "mean": 1, "sd": 0.816, "q05": 0.15, "q50": 1, "q95": 1.85}},
+  "sensitivity": {"broken_bonds": {"energy": 0.95, "angle": "nan"}}})");
+  dir.write("campaign/results.csv",
+            "index,seed,energy,angle,material,verdict,mode,broken_bonds,runout,status,error\n"
+            "0,11,10000,1.2,spruce,stopped,rolling,0,3.5,ok,\n"
+            "1,12,30000,1.4,\"beech, old\",stopped,bouncing,1,4,ok,\n"
+            "2,13,60000,1.1,spruce,passed,rolling,2,10,ok,\n"
+            "3,14,90000,1.8,spruce,stopped,rolling,1,7.5,ok,\n"
+            "4,15,95000,1.6,spruce,,,,,simulation_error,\"diverged, at t = 1 s\"\n");
+  const fs::path folder = dir.path() / "campaign";
+  const Outcome plot = run_stemdem(dir.path(), {"plot", folder.string()});
+  ASSERT_EQ(plot.exit_code(), 0) << plot.out << plot.err;
+  EXPECT_THAT(plot.out, HasSubstr("wrote 3 figure(s)"));
+  for (const char* name : {"probability.png", "scatter_broken_bonds.png", "scatter_runout.png"}) {
+    const fs::path path = folder / "figures" / name;
+    ASSERT_TRUE(fs::is_regular_file(path)) << path;
+    const std::string png = read_text(path);
+    ASSERT_GT(png.size(), 20000u) << name << ": panels with points, labels and titles";
+    EXPECT_EQ(png.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8)) << name;
+    EXPECT_EQ(png.substr(12, 4), "IHDR") << name;
+    EXPECT_EQ(big_endian_u32(png, 16), 8u * 150u) << name << " width [px]";
+  }
+  EXPECT_FALSE(fs::exists(folder / "figures" / "scatter_verdict.png")) << "a word output";
+  EXPECT_FALSE(fs::exists(folder / "figures" / "scatter_mode.png")) << "a word output";
 }
 
 TEST(PlotCommand, AFolderWithoutHistoryIsBadInput) {

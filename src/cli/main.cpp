@@ -339,14 +339,18 @@ int run_script(const char* name, const std::string& dir) {
   return code == 0 ? kExitOk : code == kExitBadInput ? kExitBadInput : kExitFailure;
 }
 
-// stemdem plot DIR: the figures of a run folder, drawn by scripts/plot_run.py with Debian's
-// Python and matplotlib. The script's exit code is passed on (2: no matplotlib, or no run).
+// stemdem plot DIR: the figures of a run folder, or of a campaign folder (results.csv and
+// campaign.json), drawn by scripts/plot_run.py with Debian's Python and matplotlib. The script's
+// exit code is passed on (2: no matplotlib, or neither a run nor a campaign).
 int command_plot(const std::string& dir) {
   namespace fs = std::filesystem;
   std::error_code ec;
-  if (!fs::is_regular_file(fs::path(dir) / "history.csv", ec)) {
-    fmt::print(stderr, "error: '{}' has no history.csv: give the folder of a run (stemdem run --out DIR)\n",
-               dir);
+  const fs::path folder(dir);
+  const bool campaign = fs::is_regular_file(folder / "results.csv", ec) &&
+                        fs::is_regular_file(folder / "campaign.json", ec);
+  if (!campaign && !fs::is_regular_file(folder / "history.csv", ec)) {
+    fmt::print(stderr, "error: '{}' has no history.csv: give the folder of a run (stemdem run --out DIR), "
+               "or of a campaign (results.csv and campaign.json)\n", dir);
     return kExitBadInput;
   }
   return run_script("plot_run.py", dir);
@@ -507,8 +511,9 @@ int main(int argc, char** argv) {
 
   std::string plot_dir;
   CLI::App* plot_cmd = app.add_subcommand(
-      "plot", "Draw the figures of a run folder into DIR/figures/ (PNG; needs python3-matplotlib)");
-  plot_cmd->add_option("dir", plot_dir, "Run folder (the --out DIR of stemdem run)")->required();
+      "plot", "Draw the figures of a run or campaign folder into DIR/figures/ (PNG; needs python3-matplotlib)");
+  plot_cmd->add_option("dir", plot_dir, "Run folder (the --out DIR of stemdem run), or a campaign's folder "
+                       "(results.csv and campaign.json)")->required();
 
   CalibrateCommand calibrate_args;
   CLI::App* calibrate_cmd = app.add_subcommand(
