@@ -45,8 +45,8 @@ stemdem_module(calibration SOURCES calibration/experiment.cpp calibration/parame
 # distributions (header-only).
 find_package(Boost REQUIRED)
 find_package(Threads REQUIRED)
-stemdem_module(campaign SOURCES campaign/record.cpp campaign/sampling.cpp campaign/parse.cpp
-  campaign/overrides.cpp campaign/outputs.cpp campaign/prepare.cpp campaign/ledger.cpp
+stemdem_module(campaign SOURCES campaign/record.cpp campaign/sampling.cpp campaign/statistics.cpp
+  campaign/parse.cpp campaign/overrides.cpp campaign/outputs.cpp campaign/prepare.cpp campaign/ledger.cpp
   campaign/report.cpp campaign/campaign.cpp
   DEPS stemdem_calibration Boost::headers Threads::Threads)
 
