@@ -333,6 +333,14 @@ TEST(Sampling, GridLevels) {
   ASSERT_EQ(lv.size(), 5u);
   for (int j = 0; j < 5; ++j) EXPECT_DOUBLE_EQ(std::get<double>(lv[j]), 0.25 * j);
 
+  // The levels a user reads: 0.3 to 1.3 in 6 levels are the decimals 0.3, 0.5, ..., 1.3 to the
+  // nearest double (0.9, not 0.8999999999999999), the ends exact.
+  auto heights = uniform("h", 0.3, 1.3);
+  heights.levels = 6;
+  const auto hv = grid_levels(heights);
+  const double expected[] = {0.3, 0.5, 0.7, 0.9, 1.1, 1.3};
+  for (int j = 0; j < 6; ++j) EXPECT_EQ(std::get<double>(hv[j]), expected[j]) << j;
+
   const auto words = grid_levels(choice("w", {"x", "y", "z"}));
   ASSERT_EQ(words.size(), 3u);
   EXPECT_EQ(std::get<std::string>(words[0]), "x");

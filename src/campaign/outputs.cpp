@@ -87,13 +87,15 @@ std::vector<std::string> rock_names(const CompiledScenario& sc) {
   return out;
 }
 
-const std::array<const char*, 8> kTopNames{"verdict", "broken_bonds", "first_failure_time", "peak_load",
+const std::array<const char*, 9> kTopNames{"verdict", "failure", "broken_bonds", "first_failure_time", "peak_load",
                                            "deflection_at_peak", "elastic_stiffness", "first_yield_load",
                                            "end_time"};
 
 }  // namespace
 
-bool output_is_word(const std::string& name) { return name == "verdict" || name.rfind("verdict.", 0) == 0; }
+bool output_is_word(const std::string& name) {
+  return name == "verdict" || name == "failure" || name.rfind("verdict.", 0) == 0;
+}
 
 OutputReader output_reader(const std::string& name, const CompiledScenario& sc) {
   const auto dot = name.find('.');
@@ -116,6 +118,10 @@ OutputReader output_reader(const std::string& name, const CompiledScenario& sc) 
         return std::string(name_of(kRockOutcomeNames, scenario_verdict(r.verdicts)));
       };
     }
+    if (name == "failure")
+      return [](const CompiledScenario&, const RunResult& r) -> CampaignValue {
+        return std::string(r.failures().empty() ? "intact" : "broken");
+      };
     if (name == "broken_bonds")
       return [](const CompiledScenario&, const RunResult& r) -> CampaignValue {
         return static_cast<double>(r.failures().size());

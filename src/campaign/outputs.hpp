@@ -2,6 +2,7 @@
 // The outputs a campaign records of each run, by name (docs/campaigns.md, "Outputs"): values of
 // the typed results (run/results.hpp), numbers or words.
 //   verdict, verdict.ROCK                       stopped | passed | left_domain | undecided
+//   failure                                     broken | intact (a bond broke or none did)
 //   broken_bonds, first_failure_time [s]        (NaN: none broke)
 //   peak_load [N], deflection_at_peak [m], elastic_stiffness [N/m], first_yield_load [N]  (a probe)
 //   end_time [s], energy.TERM [J] (work_in, kinetic, elastic, plastic, damping, fracture,

@@ -93,7 +93,7 @@ nlohmann::ordered_json interval_json(long k, long n) {
 std::vector<std::string> classes_of(const std::vector<std::string>& values) {
   std::set<std::string> seen(values.begin(), values.end());
   std::vector<std::string> out;
-  for (const char* known : {"stopped", "passed", "left_domain", "undecided"})
+  for (const char* known : {"stopped", "passed", "left_domain", "undecided", "broken", "intact"})
     if (seen.erase(known) != 0) out.emplace_back(known);
   out.insert(out.end(), seen.begin(), seen.end());
   return out;

@@ -31,7 +31,7 @@
 //
 // Grid: sample i in mixed radix over the inputs' level counts, the first input varying slowest.
 // The levels (grid_levels): a choice's choices; a uniform's `levels` values
-// min + j (max - min)/(levels - 1) (levels = 1: the midpoint); a normal's or lognormal's the
+// ((levels-1-j) min + j max)/(levels - 1) (levels = 1: the midpoint); a normal's or lognormal's the
 // quantiles of its (truncated) distribution at u = (j + 0.5)/levels.
 #include "campaign/sampling.hpp"
 
@@ -169,9 +169,12 @@ CampaignValue level(const CampaignInput& input, std::int64_t j) {
       v = input.choices[static_cast<std::size_t>(j)];
       break;
     case Distribution::Uniform:
+      // Weighted ends rather than min + j step: 0.3 to 1.3 in 6 levels gives 0.9, not
+      // 0.8999999999999999, and the last level is max exactly.
       v = input.levels == 1 ? 0.5 * (input.min + input.max)
-                            : input.min + static_cast<double>(j) * (input.max - input.min) /
-                                              static_cast<double>(input.levels - 1);
+                            : (static_cast<double>(input.levels - 1 - j) * input.min +
+                               static_cast<double>(j) * input.max) /
+                                  static_cast<double>(input.levels - 1);
       break;
     case Distribution::Normal:
     case Distribution::Lognormal:
