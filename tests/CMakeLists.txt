@@ -100,3 +100,4 @@ add_test(NAME Examples.RockfallTerrainIsReproducible
   COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/scripts/make_terrain.py --check)
 # Campaign sampling: seeds, distributions, Latin hypercube, grid
 stemdem_test(test_sampling)
+stemdem_test(test_campaign)

@@ -199,15 +199,16 @@ struct Child {
 // their own there; `env` entries ("NAME=value") are added to (or replace those of) the test's
 // environment. fork/exec rather than a shell: the arguments need no quoting, and the caller has
 // the pid to signal (the checkpoint tests kill runs) and may start several at once.
-inline Child spawn_stemdem(const std::filesystem::path& dir, const std::vector<std::string>& args,
-                           const std::vector<std::string>& env = {}) {
+// spawn_program: the same for any program (an absolute path), such as mpirun.
+inline Child spawn_program(const std::filesystem::path& dir, const std::string& program,
+                           const std::vector<std::string>& args, const std::vector<std::string>& env = {}) {
   static int calls = 0;  // capture files are numbered so that no two children share one
   const std::string n = std::to_string(calls++);
   Child c;
   c.out = dir / ("stdout" + n + ".txt");
   c.err = dir / ("stderr" + n + ".txt");
   // Everything the child needs is made before fork: it may only make async-signal-safe calls.
-  std::vector<std::string> all = {STEMDEM_BINARY};
+  std::vector<std::string> all = {program};
   all.insert(all.end(), args.begin(), args.end());
   std::vector<char*> argv;
   for (std::string& a : all) argv.push_back(a.data());
@@ -236,6 +237,11 @@ inline Child spawn_stemdem(const std::filesystem::path& dir, const std::vector<s
     ::_exit(127);
   }
   return c;
+}
+
+inline Child spawn_stemdem(const std::filesystem::path& dir, const std::vector<std::string>& args,
+                           const std::vector<std::string>& env = {}) {
+  return spawn_program(dir, STEMDEM_BINARY, args, env);
 }
 
 // Waits for a child to end and reads what it printed.
