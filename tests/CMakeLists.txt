@@ -101,3 +101,5 @@ add_test(NAME Examples.RockfallTerrainIsReproducible
 # Campaign sampling: seeds, distributions, Latin hypercube, grid
 stemdem_test(test_sampling)
 stemdem_test(test_campaign)
+stemdem_test(test_overrides)
+stemdem_test(test_record)

@@ -208,6 +208,22 @@ TEST_F(Campaign, ASampleThatFailsIsRecordedWithItsErrorAndTheOthersRun) {
   EXPECT_THAT(read_text(dir_ / "c/results.csv"), HasSubstr(",input_error,"));
 }
 
+TEST_F(Campaign, ASetValueReachesEverySample) {
+  std::string text = replaced(campaign_text(3), "[[inputs]]", "[set]\n\"simulation.duration\" = 0.004\n\n[[inputs]]");
+  text = replaced(text, "\"first_failure_time\"]", "\"first_failure_time\", \"end_time\"]");
+  const fs::path file = write_campaign(text);
+  const Outcome o = stemdem({"campaign", file.string(), "--out", "c", "-q"});
+  ASSERT_EQ(o.exit_code(), 0) << o.err;
+  const auto rows = lines_of(read_text(dir_ / "c/results.csv"));
+  ASSERT_EQ(rows.size(), 4u);
+  // end_time is the duration of [set] (to the step count's rounding up), not the base's 0.03 s.
+  for (std::size_t i = 1; i < rows.size(); ++i) {
+    const auto cells = stemdem::test::cells_of(rows[i]);
+    ASSERT_EQ(cells.size(), 12u) << rows[i];
+    EXPECT_NEAR(std::stod(cells[9]), 0.004, 1e-5) << rows[i];
+  }
+}
+
 struct BadCampaign {
   std::string name, from, to;
   std::vector<std::string> expected;  // in the message
@@ -248,6 +264,10 @@ INSTANTIATE_TEST_SUITE_P(
         BadCampaign{"WordForANumber", "distribution = \"normal\"\nmean = 51e6\nsd = 6e6\nmin = 35e6\nmax = 67e6",
                     "distribution = \"choice\"\nchoices = [\"high\", \"low\"]",
                     {"inputs[1].path", "a number in the base scenario, but the input draws words"}},
+        BadCampaign{"SetPathNotInTheScenario", "[[inputs]]", "[set]\n\"simulation.durration\" = 1.0\n\n[[inputs]]",
+                    {"set.\"simulation.durration\"", "did you mean 'duration'"}},
+        BadCampaign{"SetValueOutOfRange", "[[inputs]]", "[set]\n\"simulation.duration\" = -1.0\n\n[[inputs]]",
+                    {"set.\"simulation.duration\"", "does not fit the base scenario"}},
         BadCampaign{"MissingScenario", "drop_weight_impact.toml", "no_such_file.toml",
                     {"campaign.scenario", "no_such_file.toml"}}),
     [](const ::testing::TestParamInfo<BadCampaign>& info) { return info.param.name; });

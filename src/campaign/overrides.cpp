@@ -80,6 +80,7 @@ struct Walk {
   const toml::table* parent = nullptr;  // the table of the last key
   std::string last_key;
   bool component = false;  // the node is an element of a vector
+  std::size_t index = 0;   // the element's index (component)
 };
 
 // Walks the path; a failure sets *why.
@@ -152,6 +153,7 @@ std::optional<Walk> walk(const toml::table& document, const std::vector<Segment>
       node = a->get(*s.index);
       at += fmt::format("[{}]", *s.index);
       w.component = !node->is_table();
+      w.index = *s.index;
     }
   }
   w.node = node;
@@ -201,7 +203,7 @@ std::optional<KeyTarget> locate_key(const toml::table& document, std::string_vie
   return target;
 }
 
-void set_key(toml::table& document, std::string_view path, const CampaignValue& value) {
+void set_key(toml::table& document, std::string_view path, const CampaignValue& value, bool as_float) {
   std::string why;
   const auto segments = split_path(path);
   const auto w = segments ? walk(document, *segments, &why) : std::nullopt;
@@ -217,10 +219,19 @@ void set_key(toml::table& document, std::string_view path, const CampaignValue& 
   const double x = std::get<double>(value);
   if (n.is_string())
     throw std::invalid_argument(fmt::format("'{}' takes a word, got the number {}", path, format_number(x)));
-  if (n.is_integer()) {
-    if (!(std::nearbyint(x) == x) || std::abs(x) > 9.0e15)
-      throw std::invalid_argument(fmt::format("'{}' takes an integer, got {}", path, format_number(x)));
+  if (n.is_integer() && !as_float && std::nearbyint(x) == x && std::abs(x) <= 9.0e15) {
     *n.as_integer() = static_cast<std::int64_t>(x);
+    return;
+  }
+  if (n.is_integer()) {
+    // An integer in the file may be a number the user wrote without a point (position = [0, 8,
+    // 0]): it becomes a float, and the scenario's parser says whether the key takes one.
+    auto& parent = const_cast<toml::table&>(*w->parent);
+    if (w->component)
+      parent.get(w->last_key)->as_array()->replace(parent.get(w->last_key)->as_array()->cbegin() +
+                                                       static_cast<std::ptrdiff_t>(w->index), x);
+    else
+      parent.insert_or_assign(w->last_key, x);
     return;
   }
   if (n.is_floating_point()) {
@@ -239,6 +250,14 @@ void set_key(toml::table& document, std::string_view path, const CampaignValue& 
     const double c = a.get(i)->value<double>().value_or(0.0) * scale;
     a.replace(a.cbegin() + static_cast<std::ptrdiff_t>(i), c);
   }
+}
+
+std::optional<double> number_at(const toml::table& document, std::string_view path) {
+  std::string why;
+  const auto segments = split_path(path);
+  const auto w = segments ? walk(document, *segments, &why) : std::nullopt;
+  if (!w || w->node == nullptr) return std::nullopt;
+  return w->node->value<double>();
 }
 
 }  // namespace stemdem

@@ -21,7 +21,7 @@ enum class KeyKind { Number, Integer, Word, Vector, Component, KineticEnergy };
 
 struct KeyTarget {
   KeyKind kind = KeyKind::Number;
-  bool integer = false;  // the base value is an integer (a key or a vector's component)
+  bool integer = false;  // the base value is written as an integer (a key or a vector's component)
   std::string body;  // KineticEnergy: the body's name (its table holds `name` and `velocity`)
   std::string velocity_path;  // KineticEnergy: the path of its velocity
 };
@@ -32,8 +32,14 @@ std::optional<KeyTarget> locate_key(const toml::table& document, std::string_vie
                                     std::string* why);
 
 // Sets the value at path (which locate_key accepted). Throws std::invalid_argument with the
-// reason when the value does not fit the key (a word for a number, a fraction for an integer, a
-// length for a zero vector). Not for KineticEnergy keys.
-void set_key(toml::table& document, std::string_view path, const CampaignValue& value);
+// reason when the value does not fit the key (a word for a number, a length for a zero vector).
+// An integer in the document stays one when the value is whole (and as_float is false), else
+// becomes a float: whether the key takes it is the scenario parser's to say. Not for
+// KineticEnergy keys.
+void set_key(toml::table& document, std::string_view path, const CampaignValue& value,
+             bool as_float = false);
+
+// The number at path (a number key or a component), nullopt for anything else.
+std::optional<double> number_at(const toml::table& document, std::string_view path);
 
 }  // namespace stemdem

@@ -119,7 +119,7 @@ CampaignSpec parse_campaign(std::string_view toml_text, const std::string& file_
   const DocumentRules rules{.max_depth = 16, .depth_note = "a campaign needs at most 3",
                             .what = "campaign"};
   return read_document(toml_text, ctx, rules, [&](const Table& root) {
-    root.allow_only({"campaign", "inputs", "binning"});
+    root.allow_only({"campaign", "set", "inputs", "binning"});
     CampaignSpec c;
     c.file = file_name;
     const auto section = root.get("campaign");
@@ -150,6 +150,13 @@ CampaignSpec parse_campaign(std::string_view toml_text, const std::string& file_
       c.outputs.push_back(std::move(name));
     }
 
+    if (const auto f = root.get("set")) {
+      const Table set = read_table(*f, "a table of \"path\" = value");
+      for (const auto& [key, node] : set.raw()) {
+        const Field v = *set.get(key.str());
+        c.fixed.push_back({std::string(key.str()), read_choice_value(v), v.where()});
+      }
+    }
     for_each_entry(root, "inputs", [&](const Table& e) { c.inputs.push_back(read_input(e, c.method)); });
     if (c.inputs.empty())
       root.fail_missing("inputs", "missing [[inputs]]: a campaign varies at least one key of its scenario");
@@ -164,6 +171,11 @@ CampaignSpec parse_campaign(std::string_view toml_text, const std::string& file_
         throw InputError(in.where, fmt::format("inputs[{}].name", i),
                          fmt::format("got {} a second time, expected each input's name once (give "
                                      "'name' to inputs of the same path)", quote(in.name)));
+      for (const auto& f : c.fixed)
+        if (f.path == in.path)
+          throw InputError(in.where, fmt::format("inputs[{}].path", i),
+                           fmt::format("got {}, which [set] fixes already: expected a path that is "
+                                       "not also in [set]", quote(in.path)));
       for (std::size_t j = 0; j < i; ++j)
         if (c.inputs[j].path == in.path)
           throw InputError(in.where, fmt::format("inputs[{}].path", i),

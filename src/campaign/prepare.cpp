@@ -106,6 +106,26 @@ std::unique_ptr<PreparedCampaign> prepare_campaign(CampaignSpec spec, const std:
                                           .what = "scenario"});
   toml::table document = parse_toml(text, ctx);
 
+  // [set]: fixed values, in the base document itself, so that everything after sees them.
+  for (const CampaignFixed& f : spec.fixed) {
+    std::string why;
+    const std::string key = "set." + toml_reader::key_text(f.path);
+    const auto target = locate_key(document, f.path, &why);
+    if (!target)
+      throw InputError(f.where, key, fmt::format("expected a key of the base scenario {}: {}", file, why));
+    if (target->kind == KeyKind::KineticEnergy)
+      throw InputError(f.where, key, "kinetic_energy is derived from the velocity: give [set] the velocity");
+    try {
+      set_key(document, f.path, f.value);
+      (void)parse_scenario_document(document, file);
+    } catch (const std::invalid_argument& e) {
+      throw InputError(f.where, key, e.what());
+    } catch (const InputError& e) {
+      throw InputError(f.where, key, fmt::format("the value {} does not fit the base scenario: {}",
+                                                 show_value(f.value), e.what()));
+    }
+  }
+
   // The paths, before the sampler sees the inputs (it rounds those of integer keys).
   std::vector<KeyTarget> targets;
   for (std::size_t k = 0; k < spec.inputs.size(); ++k) {
@@ -127,7 +147,17 @@ std::unique_ptr<PreparedCampaign> prepare_campaign(CampaignSpec spec, const std:
       if (std::holds_alternative<std::string>(choice) != words)
         throw InputError(in.where, fmt::format("inputs[{}].choices", k),
                          "got numbers and words mixed, expected choices of one kind");
-    in.integer = target->integer;
+    // Written as an integer: the key takes only integers when the parser refuses the same value
+    // as a float (log_count = 3.0); else it was a number written without a point.
+    if (target->integer) {
+      toml::table probe = document;
+      set_key(probe, in.path, *number_at(document, in.path), /*as_float=*/true);
+      try {
+        (void)parse_scenario_document(probe, file);
+      } catch (const InputError& e) {
+        in.integer = std::string_view(e.what()).find("expected an integer") != std::string_view::npos;
+      }
+    }
     targets.push_back(*target);
   }
 

@@ -252,6 +252,9 @@ CampaignCounts write_campaign_results(const std::string& folder, const PreparedC
   j["seed"] = spec.seed;
   j["samples"] = spec.samples;
   if (shard.active()) j["shard"] = fmt::format("{}/{}", shard.index, shard.count);
+  nlohmann::ordered_json fixed = nlohmann::ordered_json::object();
+  for (const auto& f : spec.fixed) fixed[f.path] = json_value(f.value);
+  j["set"] = fixed;
   auto inputs = nlohmann::ordered_json::array();
   for (const auto& in : spec.inputs) inputs.push_back(input_json(in));
   j["inputs"] = inputs;

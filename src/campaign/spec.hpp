@@ -57,6 +57,13 @@ struct CampaignBinning {
   SourceLocation where;
 };
 
+// A value every sample gets: [set] "path" = value (a longer duration for the campaign, ...).
+struct CampaignFixed {
+  std::string path;
+  CampaignValue value;
+  SourceLocation where;
+};
+
 struct CampaignSpec {
   std::string file;      // the campaign file, as given
   std::string name;      // [campaign] name, default the file's stem
@@ -64,6 +71,7 @@ struct CampaignSpec {
   SamplingMethod method = SamplingMethod::Random;
   std::int64_t samples = 0;  // grid: the product of the levels
   std::uint64_t seed = 0;
+  std::vector<CampaignFixed> fixed;  // [set], in the file's order
   std::vector<CampaignInput> inputs;
   std::vector<std::string> outputs;  // names of campaign/outputs.hpp, in the file's order
   std::vector<CampaignBinning> binning;
