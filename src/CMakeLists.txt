@@ -45,8 +45,30 @@ stemdem_module(calibration SOURCES calibration/experiment.cpp calibration/parame
 # distributions (header-only).
 find_package(Boost REQUIRED)
 find_package(Threads REQUIRED)
-stemdem_module(campaign SOURCES campaign/record.cpp
+stemdem_module(campaign SOURCES campaign/record.cpp campaign/execute.cpp campaign/mpi.cpp
   DEPS stemdem_calibration Boost::headers Threads::Threads)
+# MPI transport of campaigns (campaign/mpi.hpp): AUTO uses MPI when CMake finds it, ON requires
+# it, OFF leaves it out (campaign/mpi.cpp then compiles to stubs that throw).
+set(STEMDEM_MPI AUTO CACHE STRING "Build the MPI transport of campaigns: AUTO, ON or OFF")
+set_property(CACHE STEMDEM_MPI PROPERTY STRINGS AUTO ON OFF)
+string(TOUPPER "${STEMDEM_MPI}" stemdem_mpi_choice)
+if(stemdem_mpi_choice STREQUAL "ON")
+  find_package(MPI REQUIRED COMPONENTS CXX)
+elseif(stemdem_mpi_choice STREQUAL "AUTO")
+  find_package(MPI COMPONENTS CXX)
+elseif(NOT stemdem_mpi_choice STREQUAL "OFF")
+  message(FATAL_ERROR "STEMDEM_MPI is '${STEMDEM_MPI}', expected AUTO, ON or OFF")
+endif()
+if(NOT stemdem_mpi_choice STREQUAL "OFF" AND MPI_CXX_FOUND)
+  set(STEMDEM_HAVE_MPI ON)
+  target_link_libraries(stemdem_campaign PUBLIC MPI::MPI_CXX)
+  target_compile_definitions(stemdem_campaign PUBLIC STEMDEM_HAVE_MPI=1)
+  message(STATUS "stemdem: MPI transport of campaigns ON (MPI ${MPI_CXX_VERSION}, ${MPIEXEC_EXECUTABLE})")
+else()
+  set(STEMDEM_HAVE_MPI OFF)
+  message(STATUS "stemdem: MPI transport of campaigns OFF (STEMDEM_MPI=${STEMDEM_MPI})")
+endif()
+set(STEMDEM_HAVE_MPI ${STEMDEM_HAVE_MPI} PARENT_SCOPE)
 
 add_executable(stemdem cli/main.cpp)
 target_link_libraries(stemdem PRIVATE stemdem_validation stemdem_calibration stemdem_campaign stemdem_io CLI11::CLI11 stemdem_flags)

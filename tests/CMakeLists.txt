@@ -96,3 +96,28 @@ stemdem_test(test_contact_geometry)
 stemdem_test(test_esri_grid)
 add_test(NAME Examples.RockfallTerrainIsReproducible
   COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/scripts/make_terrain.py --check)
+# Campaigns: the worker threads, and the MPI transport across real ranks (only in an MPI build;
+# the variables come from find_package(MPI) in src/CMakeLists.txt). OpenMPI refuses to run as
+# root (CI) unless told; --oversubscribe as the ranks outnumber the cores.
+stemdem_test(test_execute)
+stemdem_test(test_mpi)
+if(STEMDEM_HAVE_MPI)
+  add_executable(mpi_dispatch_check mpi_dispatch_check.cpp)
+  target_link_libraries(mpi_dispatch_check PRIVATE stemdem_campaign stemdem_flags)
+  foreach(run "3;1;ok" "2;2;ok" "3;2;run_one_throws" "3;2;on_record_throws")
+    list(GET run 0 ranks)
+    list(GET run 1 jobs)
+    list(GET run 2 mode)
+    set(name MpiDispatch.Ranks${ranks}Jobs${jobs}_${mode})
+    add_test(NAME ${name}
+      COMMAND ${MPIEXEC_EXECUTABLE} --oversubscribe ${MPIEXEC_NUMPROC_FLAG} ${ranks}
+              ${MPIEXEC_PREFLAGS} $<TARGET_FILE:mpi_dispatch_check> ${MPIEXEC_POSTFLAGS} ${jobs} ${mode})
+    set_tests_properties(${name} PROPERTIES TIMEOUT 120
+      ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
+    # LeakSanitizer reports OpenMPI's own allocations (its plugins', unloaded before the check;
+    # no stemdem frame among them): leaks are not checked here, everything else is.
+    if(STEMDEM_SANITIZE)
+      set_property(TEST ${name} APPEND PROPERTY ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
+    endif()
+  endforeach()
+endif()
