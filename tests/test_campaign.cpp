@@ -107,7 +107,14 @@ TEST_F(Campaign, TheTableIsTheSameWhateverRanTheSamples) {
   EXPECT_THAT(table, HasSubstr(",broken,"));
   EXPECT_THAT(table, HasSubstr(",intact,"));
 
-  if (!stemdem::mpi_built()) GTEST_SKIP() << "built without MPI: the 3-rank run is not tested";
+}
+
+TEST_F(Campaign, ThreeMpiRanksGiveTheSameTableAsOneProcess) {
+  if (!stemdem::mpi_built()) GTEST_SKIP() << "built without MPI (-DSTEMDEM_MPI=OFF, or no OpenMPI)";
+  const fs::path file = write_campaign(campaign_text(12));
+  const Outcome one = stemdem({"campaign", file.string(), "--out", "one", "--jobs", "1", "-q"});
+  ASSERT_EQ(one.exit_code(), 0) << one.err;
+  const std::string table = read_text(dir_ / "one/results.csv");
   const Outcome mpi = stemdem::test::finish(stemdem::test::spawn_program(
       dir_, "/usr/bin/mpirun",
       {"--oversubscribe", "-n", "3", STEMDEM_BINARY, "campaign", file.string(), "--out", "mpi"}, kRootOk));
