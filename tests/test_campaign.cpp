@@ -62,7 +62,10 @@ edges = [0.3, 0.6, 0.9, 1.2]
 )";
 }
 
-const std::vector<std::string> kRootOk = {"OMPI_ALLOW_RUN_AS_ROOT=1", "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1"};
+// mpirun as root (CI) must be told; in the sanitizer build LeakSanitizer would report OpenMPI's
+// own allocations (no stemdem frame in them), so leaks are not checked under mpirun.
+const std::vector<std::string> kMpiEnvironment = {"OMPI_ALLOW_RUN_AS_ROOT=1", "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1",
+                                                  "ASAN_OPTIONS=detect_leaks=0"};
 
 class Campaign : public ::testing::Test {
  protected:
@@ -117,7 +120,7 @@ TEST_F(Campaign, ThreeMpiRanksGiveTheSameTableAsOneProcess) {
   const std::string table = read_text(dir_ / "one/results.csv");
   const Outcome mpi = stemdem::test::finish(stemdem::test::spawn_program(
       dir_, "/usr/bin/mpirun",
-      {"--oversubscribe", "-n", "3", STEMDEM_BINARY, "campaign", file.string(), "--out", "mpi"}, kRootOk));
+      {"--oversubscribe", "-n", "3", STEMDEM_BINARY, "campaign", file.string(), "--out", "mpi"}, kMpiEnvironment));
   ASSERT_EQ(mpi.exit_code(), 0) << mpi.out << mpi.err;
   EXPECT_THAT(mpi.out, HasSubstr("on each of 3 MPI ranks"));
   EXPECT_EQ(read_text(dir_ / "mpi/results.csv"), table);
@@ -168,6 +171,32 @@ TEST_F(Campaign, AKilledCampaignResumesToTheSameTableRunningOnlyWhatWasMissing) 
   const Outcome again = stemdem({"campaign", file.string(), "--out", "killed"});
   ASSERT_EQ(again.exit_code(), 0) << again.err;
   EXPECT_THAT(again.out, HasSubstr(fmt::format("{} sample(s) recorded before, 0 run now", samples)));
+}
+
+TEST_F(Campaign, CtrlCStopsItKeepingWhatIsDoneAndTheRerunFinishesIt) {
+  const int samples = 40;
+  const fs::path file = write_campaign(campaign_text(samples));
+  const auto child = stemdem::test::spawn_stemdem(dir_, {"campaign", file.string(), "--out", "c", "-j", "2", "-q"});
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (std::chrono::steady_clock::now() < deadline) {
+    if (fs::exists(dir_ / "c/samples.jsonl") && ledger_rows(dir_ / "c").size() >= 3) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  ::kill(child.pid, SIGINT);
+  const Outcome stopped = stemdem::test::finish(child);
+  ASSERT_EQ(stopped.exit_code(), 130) << stopped.err;
+  EXPECT_THAT(stopped.err, HasSubstr("run the same command again to run the rest"));
+  const auto json = nlohmann::json::parse(read_text(dir_ / "c/campaign.json"));
+  const long recorded = json["counts"]["recorded"].get<long>();
+  EXPECT_EQ(static_cast<std::size_t>(recorded), ledger_rows(dir_ / "c").size())
+      << "the files of what is done are written, the running samples dropped";
+  EXPECT_LT(recorded, samples);
+  const Outcome resumed = stemdem({"campaign", file.string(), "--out", "c", "-j", "2"});
+  ASSERT_EQ(resumed.exit_code(), 0) << resumed.err;
+  EXPECT_THAT(resumed.out, HasSubstr(fmt::format("{} run now", samples - recorded)));
+  const Outcome whole = stemdem({"campaign", file.string(), "--out", "whole", "-q"});
+  ASSERT_EQ(whole.exit_code(), 0) << whole.err;
+  EXPECT_EQ(read_text(dir_ / "c/results.csv"), read_text(dir_ / "whole/results.csv"));
 }
 
 TEST_F(Campaign, ATornLastLineOfTheLedgerIsCutAndItsSampleRunsAgain) {
