@@ -15,6 +15,8 @@
 #include <thread>
 
 #include "campaign/mpi.hpp"
+#include "campaign/parse.hpp"
+#include "campaign/prepare.hpp"
 #include "test_support.hpp"
 
 namespace {
@@ -258,6 +260,50 @@ TEST_F(Campaign, ASetValueReachesEverySample) {
     ASSERT_EQ(cells.size(), 12u) << rows[i];
     EXPECT_NEAR(std::stod(cells[9]), 0.004, 1e-5) << rows[i];
   }
+}
+
+// Every example campaign passes its checks against its base scenario (through the library: the
+// checks alone, no sample runs).
+TEST(ExampleCampaigns, AllPassTheirChecks) {
+  int count = 0;
+  for (const auto& e : fs::directory_iterator(example_path("campaigns"))) {
+    if (e.path().extension() != ".toml") continue;
+    const std::string text = read_text(e.path());
+    EXPECT_NO_THROW((void)stemdem::prepare_campaign(stemdem::parse_campaign(text, e.path().string()), text))
+        << e.path();
+    ++count;
+  }
+  EXPECT_GE(count, 2);
+}
+
+// The drop-weight grid: a stem broken at (height, MOR) is broken from any greater height on a
+// stem no stronger (the energy to break a stem grows with its strength).
+TEST_F(Campaign, TheDropWeightGridBreaksMonotonically) {
+  const Outcome o = stemdem({"campaign", example_path("campaigns/drop_weight_breaking.toml").string(),
+                             "--out", "grid", "-q"});
+  ASSERT_EQ(o.exit_code(), 0) << o.err;
+  struct Row {
+    double height, mor;
+    bool broken;
+  };
+  std::vector<Row> rows;
+  for (const auto& line : lines_of(read_text(dir_ / "grid/results.csv"))) {
+    const auto cells = stemdem::test::cells_of(line);
+    if (cells[0] == "index") continue;
+    ASSERT_EQ(cells.back(), "") << line;
+    rows.push_back({std::stod(cells[2]), std::stod(cells[3]), cells[4] == "broken"});
+  }
+  ASSERT_EQ(rows.size(), 24u);
+  int broken = 0;
+  for (const Row& a : rows) {
+    broken += a.broken ? 1 : 0;
+    for (const Row& b : rows)
+      if (a.broken && b.height >= a.height && b.mor <= a.mor)
+        EXPECT_TRUE(b.broken) << "broken at h = " << a.height << " m, MOR = " << a.mor << " Pa, but not at h = "
+                              << b.height << ", MOR = " << b.mor;
+  }
+  EXPECT_GT(broken, 0);
+  EXPECT_LT(broken, 24) << "the grid spans the threshold";
 }
 
 struct BadCampaign {

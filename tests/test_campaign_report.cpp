@@ -12,6 +12,7 @@
 #include "campaign/parse.hpp"
 #include "campaign/report.hpp"
 #include "campaign/statistics.hpp"
+#include "physics_fixtures.hpp"
 #include "test_support.hpp"
 
 namespace {
@@ -23,21 +24,6 @@ using stemdem::test::read_text;
 using stemdem::test::TempDir;
 using stemdem::test::write_text;
 
-const char* kScenario = R"([simulation]
-duration = 0.01
-[materials.spruce]
-youngs_modulus = 13e9
-density = 900
-modulus_of_rupture = 51e6
-elastic_limit_ratio = 0.6
-[[stems]]
-name = "stem"
-material = "spruce"
-start = [0, 0, 0]
-end = [1, 0, 0]
-diameter = 0.08
-segments = 4
-)";
 
 const char* kCampaign = R"([campaign]
 scenario = "base.toml"
@@ -66,7 +52,7 @@ SampleRecord record(std::int64_t i, double mor, const std::string& failure, doub
 class Report : public ::testing::Test {
  protected:
   void SetUp() override {
-    write_text(dir_ / "base.toml", kScenario);
+    write_text(dir_ / "base.toml", stemdem::test::kSmallScenario);
     // The ends 0 and 30 Pa of MOR do not fit a stem (MOR > 0): the report does not run the
     // scenario, so its checks are skipped here by a campaign of valid ends, then the range is
     // widened for the binning (the report reads only the spec).

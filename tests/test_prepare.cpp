@@ -9,6 +9,7 @@
 
 #include "campaign/parse.hpp"
 #include "campaign/prepare.hpp"
+#include "physics_fixtures.hpp"
 #include "test_support.hpp"
 
 namespace {
@@ -19,30 +20,9 @@ using stemdem::test::replaced;
 using stemdem::test::TempDir;
 using stemdem::test::write_text;
 
-// A granite sphere of radius 0.3 m in free fall, and a stem (for an integer key).
-const char* kScenario = R"([simulation]
-duration = 0.01
-gravity = [0, 0, -9.81]
-
-[materials.spruce]
-youngs_modulus = 13e9
-density = 900
-modulus_of_rupture = 51e6
-elastic_limit_ratio = 0.6
-
-[[stems]]
-name = "stem"
-material = "spruce"
-start = [0, 0, 0]
-end = [1, 0, 0]
-diameter = 0.08
-segments = 10
-
-[[supports]]
-stem = "stem"
-node = 0
-fixed = ["all"]
-
+// The small cantilever of the fixtures (for an integer key), under gravity, with a granite
+// sphere of radius 0.3 m in free fall.
+const std::string kScenario = replaced(stemdem::test::kSmallScenario, "gravity = [0, 0, 0]", "gravity = [0, 0, -9.81]") + R"(
 [[bodies]]
 name = "rock"
 shape = "sphere"
