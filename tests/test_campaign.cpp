@@ -354,6 +354,15 @@ INSTANTIATE_TEST_SUITE_P(
                     {"campaign.scenario", "no_such_file.toml"}}),
     [](const ::testing::TestParamInfo<BadCampaign>& info) { return info.param.name; });
 
+TEST_F(Campaign, ByDefaultItRunsAWorkerOnEachCoreItMayUse) {
+  const fs::path file = write_campaign(campaign_text(2));
+  // taskset leaves it one core, as SLURM's --cpus-per-task=1 would.
+  const Outcome o = stemdem::test::finish(stemdem::test::spawn_program(
+      dir_, "/usr/bin/taskset", {"-c", "0", STEMDEM_BINARY, "campaign", file.string(), "--out", "c"}));
+  ASSERT_EQ(o.exit_code(), 0) << o.err;
+  EXPECT_THAT(o.out, HasSubstr(", 1 worker(s); writing to"));
+}
+
 TEST_F(Campaign, ABadShardIsRefused) {
   const fs::path file = write_campaign(campaign_text(3));
   for (const char* shard : {"0/3", "4/3", "2", "1/0", "a/b"}) {

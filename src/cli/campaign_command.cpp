@@ -3,6 +3,7 @@
 #include "cli/campaign_command.hpp"
 
 #include <fmt/format.h>
+#include <sched.h>
 #include <unistd.h>
 
 #include <cstdio>
@@ -29,6 +30,15 @@ bool started_by_mpirun() {
   for (const char* name : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "PMIX_RANK"})
     if (std::getenv(name) != nullptr) return true;
   return false;
+}
+
+// The cores this process may run on: its CPU affinity (what taskset, SLURM's --cpus-per-task and
+// cgroup cpusets leave it), not the machine's count.
+int available_cores() {
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  if (::sched_getaffinity(0, sizeof set, &set) == 0) return std::max(1, CPU_COUNT(&set));
+  return static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
 }
 
 ShardSelection parse_shard(const std::string& text) {
@@ -108,7 +118,7 @@ int run_command(const CampaignCommand& cmd, const MpiSession* mpi) {
   options.mpi = mpi;
   options.jobs = cmd.jobs > 0 ? cmd.jobs
                  : mpi != nullptr ? 1
-                                  : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+                                  : available_cores();
   options.stop_requested = &g_stop_signal;
   if (root) options.on_progress = progress_printer(cmd.quiet);
   install_stop_handlers();

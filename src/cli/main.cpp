@@ -514,7 +514,7 @@ int main(int argc, char** argv) {
   campaign_cmd->add_option("--out,-o", campaign_args.out_dir,
                            "Output folder (default: out/NAME); rerunning into it runs only what is missing");
   campaign_cmd->add_option("--jobs,-j", campaign_args.jobs,
-                           "Samples run at once (default: all cores; 1 per MPI rank under mpirun)")
+                           "Samples run at once (default: the cores this process may use; 1 per MPI rank under mpirun)")
       ->check(CLI::Range(1, 4096));
   campaign_cmd->add_option("--shard", campaign_args.shard,
                            "Run only shard I of N (samples with index mod N = I - 1), into OUT/shard-I-of-N");
