@@ -47,9 +47,7 @@ std::optional<std::vector<Segment>> split_path(std::string_view path) {
   return out;
 }
 
-std::string keys_of(const toml::table& t) {
-  std::vector<std::string> keys;
-  for (const auto& [k, v] : t) keys.emplace_back(k.str());
+std::string keys_of(const std::vector<std::string>& keys) {
   std::string out;
   for (const auto& k : keys) out += (out.empty() ? "'" : ", '") + k + "'";
   return out.empty() ? "none" : out;
@@ -133,7 +131,7 @@ std::optional<Walk> walk(const toml::table& document, const std::vector<Segment>
       const auto near = nearest_name(s.key, keys);
       *why = fmt::format("{} has no key '{}' ({})", at.empty() ? "the scenario" : "'" + at + "'", s.key,
                          !near.empty() ? fmt::format("did you mean '{}'?", near)
-                              : "its keys: " + keys_of(*table));
+                              : "its keys: " + keys_of(keys));
       return std::nullopt;
     }
     at += (at.empty() ? "" : ".") + s.key;

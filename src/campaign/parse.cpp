@@ -14,18 +14,6 @@ namespace {
 
 using namespace toml_reader;
 
-constexpr std::array<NamedValue<SamplingMethod>, 3> kMethodNames{{
-    {SamplingMethod::Random, "random"},
-    {SamplingMethod::LatinHypercube, "latin_hypercube"},
-    {SamplingMethod::Grid, "grid"},
-}};
-
-constexpr std::array<NamedValue<Distribution>, 4> kDistributionNames{{
-    {Distribution::Uniform, "uniform"},
-    {Distribution::Normal, "normal"},
-    {Distribution::Lognormal, "lognormal"},
-    {Distribution::Choice, "choice"},
-}};
 
 // A choice: a number or a word, as written.
 CampaignValue read_choice_value(const Field& f) {

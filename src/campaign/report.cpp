@@ -43,14 +43,11 @@ nlohmann::ordered_json json_value(const CampaignValue& v) {
   return json_number(std::get<double>(v));
 }
 
-constexpr std::array<const char*, 4> kDistributionNames{"uniform", "normal", "lognormal", "choice"};
-constexpr std::array<const char*, 3> kMethodNames{"random", "latin_hypercube", "grid"};
-
 nlohmann::ordered_json input_json(const CampaignInput& in) {
   nlohmann::ordered_json j;
   j["name"] = in.name;
   j["path"] = in.path;
-  j["distribution"] = kDistributionNames[static_cast<std::size_t>(in.distribution)];
+  j["distribution"] = name_of(kDistributionNames, in.distribution);
   if (in.distribution == Distribution::Choice) {
     auto choices = nlohmann::ordered_json::array();
     for (const auto& c : in.choices) choices.push_back(json_value(c));
@@ -248,7 +245,7 @@ CampaignCounts write_campaign_results(const std::string& folder, const PreparedC
   j["campaign_file"] = spec.file;
   j["scenario"] = spec.scenario;
   j["fingerprint"] = fmt::format("{:016x}", c.fingerprint);
-  j["method"] = kMethodNames[static_cast<std::size_t>(spec.method)];
+  j["method"] = name_of(kMethodNames, spec.method);
   j["seed"] = spec.seed;
   j["samples"] = spec.samples;
   if (shard.active()) j["shard"] = fmt::format("{}/{}", shard.index, shard.count);

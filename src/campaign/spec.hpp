@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "core/error.hpp"
+#include "core/names.hpp"
 
 namespace stemdem {
 
@@ -22,6 +23,14 @@ enum class Distribution {
   Lognormal,  // of the value: mean, sd (> 0); truncated to [min, max] likewise
   Choice,     // one of `choices`, each equally likely
 };
+
+// How the campaign file and campaign.json name them.
+inline constexpr std::array<NamedValue<Distribution>, 4> kDistributionNames{{
+    {Distribution::Uniform, "uniform"},
+    {Distribution::Normal, "normal"},
+    {Distribution::Lognormal, "lognormal"},
+    {Distribution::Choice, "choice"},
+}};
 
 struct CampaignInput {
   std::string name;  // the column in results.csv: `name`, or the path when no name is given
@@ -49,6 +58,12 @@ enum class SamplingMethod {
                    // in each, the strata paired at random between inputs
   Grid,            // full factorial over the inputs' levels: samples = product of the levels
 };
+
+inline constexpr std::array<NamedValue<SamplingMethod>, 3> kMethodNames{{
+    {SamplingMethod::Random, "random"},
+    {SamplingMethod::LatinHypercube, "latin_hypercube"},
+    {SamplingMethod::Grid, "grid"},
+}};
 
 // How the probabilities of a word output (the verdict) are tabulated: per bin of one input.
 struct CampaignBinning {
