@@ -153,31 +153,28 @@ RunResult run(const CompiledScenario& sc, const RunOptions& options) {
 }
 
 RunResult run(const CompiledScenario& sc, RunSnapshot from, const RunOptions& options) {
-  const auto wall_start = clock::now();
-  const Model& m = sc.model;
-  State& s = from.state;
-  RunnerProgress& p = from.runner;
-  const bool resumed = !from.sections.empty();
-  RunResult result;
-  result.start_step = s.step;
-  const double wall_before = p.wall_seconds;
-  auto wall_now = [&] {
-    return wall_before + std::chrono::duration<double>(clock::now() - wall_start).count();
-  };
+  Runner runner(sc, std::move(from), options);
+  runner.advance(std::numeric_limits<std::int64_t>::max());
+  return runner.finish();
+}
 
-  // The recorders, in the order they see each step.
-  HistoryRecorder history(sc);
-  BondSampleRecorder bond_samples(m);
-  ProbeRecorder probe(sc);
-  BodyImpactRecorder impacts(sc);
-  TrajectoryRecorder trajectories(sc);
-  std::vector<Recorder*> recorders = {&history, &probe, &bond_samples, &impacts, &trajectories};
-  recorders.insert(recorders.end(), options.recorders.begin(), options.recorders.end());
-  // Saving: the state, the runner's variables and every recorder's part, as they are now.
-  auto save = [&] {
+struct Runner::Parts {
+  Parts(const CompiledScenario& scenario, RunSnapshot snapshot, const RunOptions& run_options)
+      : sc(scenario), options(run_options), wall_start(clock::now()), from(std::move(snapshot)),
+        wall_before(from.runner.wall_seconds), start_step(from.state.step),
+        resumed(!from.sections.empty()), history(sc),
+        bond_samples(sc.model), probe(sc), impacts(sc), trajectories(sc),
+        checkpoints(options, [this] { options.on_checkpoint(take_snapshot()); }),
+        progress(options, wall_start, sc.model.time_step, from.runner.end_step) {}
+
+  double wall_now() const {
+    return wall_before + std::chrono::duration<double>(clock::now() - wall_start).count();
+  }
+  // The state, the runner's variables and every recorder's part, as they are now.
+  RunSnapshot take_snapshot() {
     RunSnapshot snapshot;
-    snapshot.state = s;
-    snapshot.runner = p;
+    snapshot.state = from.state;
+    snapshot.runner = from.runner;
     snapshot.runner.wall_seconds = wall_now();
     for (Recorder* r : recorders) {
       const std::string name = r->name();
@@ -187,18 +184,41 @@ RunResult run(const CompiledScenario& sc, RunSnapshot from, const RunOptions& op
       r->save(ar);
       snapshot.sections.push_back({name, w.take()});
     }
-    options.on_checkpoint(snapshot);
-  };
-  CheckpointRecorder checkpoints(options, save);
-  ProgressRecorder progress(options, wall_start, m.time_step, p.end_step);
-  recorders.push_back(&checkpoints);
-  recorders.push_back(&progress);
+    return snapshot;
+  }
 
-  if (resumed) {
-    for (Recorder* r : recorders) {
-      const std::string name = r->name();
+  const CompiledScenario& sc;
+  const RunOptions& options;
+  clock::time_point wall_start;
+  RunSnapshot from;  // from.state is the state being stepped, from.runner the loop variables
+  double wall_before;
+  std::int64_t start_step;  // the step it started from (> 0: a resumed run)
+  bool resumed;
+  bool interrupted = false;
+  bool finished = false;
+  // The recorders, in the order they see each step.
+  HistoryRecorder history;
+  BondSampleRecorder bond_samples;
+  ProbeRecorder probe;
+  BodyImpactRecorder impacts;
+  TrajectoryRecorder trajectories;
+  CheckpointRecorder checkpoints;
+  ProgressRecorder progress;
+  std::vector<Recorder*> recorders;
+};
+
+Runner::Runner(const CompiledScenario& sc, RunSnapshot from, const RunOptions& options)
+    : parts_(std::make_unique<Parts>(sc, std::move(from), options)) {
+  Parts& r = *parts_;
+  r.recorders = {&r.history, &r.probe, &r.bond_samples, &r.impacts, &r.trajectories};
+  r.recorders.insert(r.recorders.end(), options.recorders.begin(), options.recorders.end());
+  r.recorders.push_back(&r.checkpoints);
+  r.recorders.push_back(&r.progress);
+  if (r.resumed) {
+    for (Recorder* rec : r.recorders) {
+      const std::string name = rec->name();
       if (name.empty()) continue;
-      const RecorderSection* section = from.section(name);
+      const RecorderSection* section = r.from.section(name);
       if (!section)
         throw InputError(SourceLocation{}, "",
                          fmt::format("cannot resume: the checkpoint has no '{}' part (was it "
@@ -206,7 +226,7 @@ RunResult run(const CompiledScenario& sc, RunSnapshot from, const RunOptions& op
       try {
         ByteReader reader(section->bytes);
         Loader ar(reader);
-        r->load(ar);
+        rec->load(ar);
         if (reader.remaining() != 0)
           throw DecodeError(fmt::format("{} bytes left over", reader.remaining()));
       } catch (const DecodeError& e) {
@@ -216,17 +236,27 @@ RunResult run(const CompiledScenario& sc, RunSnapshot from, const RunOptions& op
       }
     }
   }
-  for (Recorder* r : recorders) r->on_start(s, resumed);
+  for (Recorder* rec : r.recorders) rec->on_start(r.from.state, r.resumed);
+}
 
-  while (s.step < p.end_step) {
-    step(m, s, options.profile);
+Runner::~Runner() = default;
+
+std::int64_t Runner::advance(std::int64_t target_step) {
+  Parts& r = *parts_;
+  const CompiledScenario& sc = r.sc;
+  const Model& m = sc.model;
+  State& s = r.from.state;
+  RunnerProgress& p = r.from.runner;
+  const std::int64_t first = s.step;
+  while (!r.interrupted && !r.finished && s.step < p.end_step && s.step < target_step) {
+    step(m, s, r.options.profile);
     if (s.failures.size() != p.failures_seen) {
       if (p.failures_seen == 0 && sc.stop_after_failure) {
         const auto extra = static_cast<std::int64_t>(std::ceil(*sc.stop_after_failure / m.time_step));
         if (s.step + extra < p.end_step) {
           p.end_step = s.step + extra;
           p.stopped_after_failure = true;
-          progress.set_end_step(p.end_step);
+          r.progress.set_end_step(p.end_step);
         }
       }
       p.failures_seen = s.failures.size();
@@ -238,23 +268,45 @@ RunResult run(const CompiledScenario& sc, RunSnapshot from, const RunOptions& op
       while (p.next_sample <= s.time + 1e-12 * sc.history_interval) p.next_sample += sc.history_interval;
     }
     const StepView view{s, sample, last};
-    for (Recorder* r : recorders) r->on_step(view);
-    if ((s.step & 1023) == 0 && options.stop_requested && *options.stop_requested != 0 && !last) {
-      result.interrupted = true;
-      break;
-    }
+    for (Recorder* rec : r.recorders) rec->on_step(view);
+    if ((s.step & 1023) == 0 && r.options.stop_requested && *r.options.stop_requested != 0 && !last)
+      r.interrupted = true;
   }
-  check_stability(s);
-  for (auto r = recorders.rbegin(); r != recorders.rend(); ++r) (*r)->on_end(s, result.interrupted);
+  return s.step - first;
+}
 
+bool Runner::done() const {
+  return parts_->interrupted || parts_->finished || parts_->from.state.step >= parts_->from.runner.end_step;
+}
+bool Runner::interrupted() const { return parts_->interrupted; }
+std::int64_t Runner::end_step() const { return parts_->from.runner.end_step; }
+const State& Runner::state() const { return parts_->from.state; }
+RunSnapshot Runner::snapshot() const { return parts_->take_snapshot(); }
+
+RunResult Runner::finish() {
+  Parts& r = *parts_;
+  if (r.finished) throw std::logic_error("Runner::finish called twice");
+  r.finished = true;
+  const Model& m = r.sc.model;
+  State& s = r.from.state;
+  const RunnerProgress& p = r.from.runner;
+  // A run ended before its last step (stopped, or a step-by-step run ended early) ends as an
+  // interrupted one.
+  const bool interrupted = r.interrupted || s.step < p.end_step;
+  check_stability(s);
+  for (auto rec = r.recorders.rbegin(); rec != r.recorders.rend(); ++rec) (*rec)->on_end(s, interrupted);
+
+  RunResult result;
+  result.start_step = r.start_step;
+  result.interrupted = interrupted;
   result.steps = s.step;
   result.end_time = s.time;
   result.stopped_after_failure = p.stopped_after_failure;
-  result.wall_seconds = wall_now();
+  result.wall_seconds = r.wall_now();
   result.final_state = std::move(s);
   result.stems = stem_energies(m, result.final_state);
-  for (Recorder* r : recorders) r->finish(result);
-  if (sc.verdict) result.verdicts = judge_rocks(*sc.verdict, result.trajectories);
+  for (Recorder* rec : r.recorders) rec->finish(result);
+  if (r.sc.verdict) result.verdicts = judge_rocks(*r.sc.verdict, result.trajectories);
   return result;
 }
 

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <csignal>
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -47,12 +48,44 @@ struct RunOptions {
   StepProfile* profile = nullptr;
 };
 
+class Runner;
+
 // Throws SimulationError if the run becomes unstable (NaN, or energy appearing from nowhere).
 RunResult run(const CompiledScenario& scenario, const RunOptions& options = {});
 // Continues a run from a snapshot (initial_snapshot, or a checkpoint of the same scenario): the
 // same code path as run(), which starts from initial_snapshot(scenario). Wall times add up.
 // A snapshot that lacks the part of one of the recorders is refused (InputError).
 RunResult run(const CompiledScenario& scenario, RunSnapshot from, const RunOptions& options = {});
+
+// A run taken in parts (the Python API's step by step): the same loop as run(), which is
+// Runner(scenario, from, options).advance(end) then finish(). The scenario and the options must
+// outlive it.
+class Runner {
+ public:
+  // Loads a snapshot's recorder parts (InputError as for run()) and starts the recorders.
+  Runner(const CompiledScenario& scenario, RunSnapshot from, const RunOptions& options);
+  ~Runner();
+  Runner(const Runner&) = delete;
+  Runner& operator=(const Runner&) = delete;
+  // Steps until State::step reaches `target_step` or the run's last step (the planned end, or
+  // earlier after a failure with stop_after_failure), or a stop is requested. Returns the steps
+  // taken. SimulationError as for run().
+  std::int64_t advance(std::int64_t target_step);
+  // The run reached its last step, or was stopped by stop_requested.
+  bool done() const;
+  bool interrupted() const;
+  std::int64_t end_step() const;
+  const State& state() const;
+  // The point reached, to continue from (a Runner of the same scenario and options).
+  RunSnapshot snapshot() const;
+  // Ends the run where it is (interrupted unless the last step was reached) and returns its
+  // result. Once only.
+  RunResult finish();
+
+ private:
+  struct Parts;
+  std::unique_ptr<Parts> parts_;
+};
 
 // Relative energy balance error |stored + dissipated - initial - work_in| / scale, with scale the
 // largest of the input energies seen (used by the instability check and reported in summaries).
