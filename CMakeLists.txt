@@ -10,6 +10,35 @@ option(STEMDEM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSaniti
 option(STEMDEM_BUILD_TESTS "Build the tests" ON)
 option(STEMDEM_BUILD_BENCH "Build the benchmarks" ON)
 
+# The Python module (src/python, docs/python.md): AUTO builds it when Debian's pybind11 and the
+# headers of /usr/bin/python3 are found, ON requires them, OFF leaves it out. Not under the
+# sanitizers: an ASan-built module cannot be loaded into Debian's python3.
+set(STEMDEM_PYTHON AUTO CACHE STRING "Build the Python module: AUTO, ON or OFF")
+set_property(CACHE STEMDEM_PYTHON PROPERTY STRINGS AUTO ON OFF)
+string(TOUPPER "${STEMDEM_PYTHON}" stemdem_python_choice)
+set(STEMDEM_HAVE_PYTHON OFF)
+if(NOT stemdem_python_choice MATCHES "^(AUTO|ON|OFF)$")
+  message(FATAL_ERROR "STEMDEM_PYTHON is '${STEMDEM_PYTHON}', expected AUTO, ON or OFF")
+elseif(stemdem_python_choice STREQUAL "ON" OR (stemdem_python_choice STREQUAL "AUTO" AND NOT STEMDEM_SANITIZE))
+  set(Python_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Debian's Python, which the module is built for")
+  set(PYBIND11_FINDPYTHON ON)
+  if(stemdem_python_choice STREQUAL "ON")
+    find_package(Python 3 REQUIRED COMPONENTS Interpreter Development.Module)
+    find_package(pybind11 2.6 CONFIG REQUIRED)
+  else()
+    find_package(Python 3 COMPONENTS Interpreter Development.Module)
+    if(Python_FOUND)
+      find_package(pybind11 2.6 CONFIG)
+    endif()
+  endif()
+  if(Python_FOUND AND pybind11_FOUND)
+    set(STEMDEM_HAVE_PYTHON ON)
+    # The module links the static libraries of every module into a shared object.
+    set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+  endif()
+endif()
+message(STATUS "stemdem: Python module ${STEMDEM_HAVE_PYTHON} (STEMDEM_PYTHON=${STEMDEM_PYTHON})")
+
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(tomlplusplus REQUIRED)
 find_package(CLI11 REQUIRED)
@@ -20,6 +49,11 @@ find_package(nlohmann_json 3 REQUIRED)
 # errno to set); results are unchanged.
 add_library(stemdem_flags INTERFACE)
 target_compile_options(stemdem_flags INTERFACE -fno-math-errno)
+# Position-independent code (for the Python module) lets calls to global functions be
+# interposed, which stops their inlining; nothing here is interposed.
+if(CMAKE_POSITION_INDEPENDENT_CODE)
+  target_compile_options(stemdem_flags INTERFACE -fno-semantic-interposition)
+endif()
 target_compile_options(stemdem_flags INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
   -Wno-sign-conversion -Wnon-virtual-dtor -Wold-style-cast -Wcast-align -Woverloaded-virtual)
 if(STEMDEM_SANITIZE)

@@ -25,6 +25,10 @@ for m in re.finditer(r"stemdem_module\((\w+)(.*?)\)", cmake, re.S):
 # The command line is the executable: it may use every module it links.
 exe = re.search(r"target_link_libraries\(stemdem PRIVATE(.*?)\)", cmake, re.S)
 deps["cli"] = {d[len("stemdem_"):] for d in exe.group(1).split() if d.startswith("stemdem_")} - {"flags"}
+# So is the Python module (src/python), beside the command line: neither includes the other.
+py = re.search(r"target_link_libraries\(_stemdem PRIVATE(.*?)\)", cmake, re.S)
+if py:
+    deps["python"] = {d[len("stemdem_"):] for d in py.group(1).split() if d.startswith("stemdem_")} - {"flags"}
 
 problems = []
 

@@ -1,5 +1,5 @@
 # One library per module; each depends only on the modules before it:
-# core -> physics -> scenario -> run -> io -> validation -> calibration -> campaign -> cli
+# core -> physics -> scenario -> run -> io -> validation -> calibration -> campaign -> cli, python
 # (scripts/check_layers.py, a test, fails on an #include against these DEPS; tests/CMakeLists.txt
 # links each module's whole archive with its DEPS alone, so a use of an undeclared module fails
 # the build.)
@@ -77,3 +77,18 @@ target_link_libraries(stemdem PRIVATE stemdem_validation stemdem_calibration ste
 set_target_properties(stemdem PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 # `stemdem plot` runs scripts/plot_run.py: next to the executable's folder, else in the source tree.
 target_compile_definitions(stemdem PRIVATE STEMDEM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+
+# The Python module `stemdem` (docs/python.md): the package folder build/<preset>/python/stemdem/
+# holds __init__.py and the compiled _stemdem, so that PYTHONPATH=build/<preset>/python imports it.
+if(STEMDEM_HAVE_PYTHON)
+  set(stemdem_python_dir ${CMAKE_BINARY_DIR}/python/stemdem)
+  pybind11_add_module(_stemdem python/module.cpp python/convert.cpp python/interrupt.cpp
+    python/scenario_binding.cpp python/run_binding.cpp python/simulation_binding.cpp
+    python/studies_binding.cpp)
+  target_link_libraries(_stemdem PRIVATE stemdem_validation stemdem_calibration stemdem_campaign
+    stemdem_io stemdem_flags)
+  set_target_properties(_stemdem PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${stemdem_python_dir})
+  configure_file(python/stemdem/__init__.py ${stemdem_python_dir}/__init__.py COPYONLY)
+  install(TARGETS _stemdem LIBRARY DESTINATION lib/python3/dist-packages/stemdem)
+  install(FILES python/stemdem/__init__.py DESTINATION lib/python3/dist-packages/stemdem)
+endif()

@@ -132,3 +132,20 @@ if(STEMDEM_HAVE_MPI)
     endif()
   endforeach()
 endif()
+
+# The Python module (docs/python.md): one ctest per file of tests/python, run by Debian's pytest
+# on the module this build made, next to the command line it is compared with.
+if(STEMDEM_HAVE_PYTHON)
+  file(GLOB stemdem_python_tests CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/python/test_*.py)
+  foreach(file ${stemdem_python_tests})
+    get_filename_component(name ${file} NAME_WE)
+    add_test(NAME Python.${name}
+      COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider ${file})
+    set_tests_properties(Python.${name} PROPERTIES TIMEOUT 600
+      ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;STEMDEM_BINARY=$<TARGET_FILE:stemdem>;STEMDEM_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
+  endforeach()
+  # Two threads against one: timed, so alone on the machine.
+  if(TEST Python.test_threads)
+    set_tests_properties(Python.test_threads PROPERTIES RUN_SERIAL TRUE)
+  endif()
+endif()

@@ -1,10 +1,15 @@
 #include "calibration/parameters.hpp"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <numbers>
+
+#include "core/error.hpp"
+#include "core/names.hpp"
 
 namespace stemdem {
 
@@ -173,6 +178,25 @@ Bounds search_bounds(Param p, const ParamValues& start) {
       return {0.7, 2.0};
   }
   return {s, s};
+}
+
+std::pair<Param, double> parse_fixed_parameter(const std::string& item) {
+  const std::size_t eq = item.find('=');
+  const std::string name = item.substr(0, eq);
+  const auto q = param_from_name(name);
+  char* end = nullptr;
+  const double value = eq == std::string::npos ? 0.0 : std::strtod(item.c_str() + eq + 1, &end);
+  if (!q) {
+    const std::string near = nearest_name(name, param_names());
+    throw InputError({}, "--fix", fmt::format("got '{}', expected NAME=VALUE with NAME one of {}{}", item,
+                                              fmt::join(param_names(), ", "),
+                                              near.empty() ? "" : fmt::format(" (did you mean '{}'?)", near)));
+  }
+  if (eq == std::string::npos || end == item.c_str() + eq + 1 || *end != '\0' || !std::isfinite(value) ||
+      !(value >= 0.0))
+    throw InputError({}, "--fix", fmt::format("got '{}', expected NAME=VALUE with VALUE a number >= 0 in {} "
+                                              "(SI units)", item, param_info(*q).unit));
+  return {*q, value};
 }
 
 }  // namespace stemdem

@@ -44,6 +44,9 @@ const std::array<ParamInfo, kParamCount>& param_table();
 const ParamInfo& param_info(Param p);
 std::optional<Param> param_from_name(std::string_view name);
 std::vector<std::string> param_names();
+// "NAME=VALUE" (calibrate's --fix, the Python API's fix) -> the parameter and its value [SI];
+// InputError at --fix naming the item and what was expected.
+std::pair<Param, double> parse_fixed_parameter(const std::string& item);
 
 // A full parameter set, indexed by Param.
 struct ParamValues {

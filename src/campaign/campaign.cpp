@@ -5,6 +5,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <limits>
 #include <mutex>
@@ -17,6 +18,19 @@
 #include "io/csv.hpp"
 
 namespace stemdem {
+
+ShardSelection parse_shard(const std::string& text) {
+  ShardSelection s;
+  if (text.empty()) return s;
+  int i = 0, n = 0;
+  char tail = 0;
+  if (std::sscanf(text.c_str(), "%d/%d%c", &i, &n, &tail) != 2 || n < 1 || i < 1 || i > n)
+    throw InputError({}, "--shard", fmt::format("got '{}', expected I/N with 1 <= I <= N (shard I of N: "
+                                                "the samples whose index mod N is I - 1)", text));
+  s.index = i;
+  s.count = n;
+  return s;
+}
 
 std::string shard_folder_name(const ShardSelection& shard) {
   return fmt::format("shard-{}-of-{}", shard.index, shard.count);

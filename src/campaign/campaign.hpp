@@ -49,6 +49,10 @@ CampaignOutcome run_campaign(PreparedCampaign& campaign, const CampaignOptions& 
 // shard is missing, belongs to another campaign, or lacks samples (naming them).
 CampaignCounts merge_campaign_shards(const PreparedCampaign& campaign, const std::string& folder);
 
+// "I/N" (the --shard option, the Python API's shard) -> shard I of N; "" -> none. InputError at
+// --shard otherwise.
+ShardSelection parse_shard(const std::string& text);
+
 // "shard-2-of-8"
 std::string shard_folder_name(const ShardSelection& shard);
 

@@ -4,6 +4,9 @@
 // terminating from a thread.
 #include "campaign/execute.hpp"
 
+#include <sched.h>
+
+#include <algorithm>
 #include <atomic>
 #include <exception>
 #include <mutex>
@@ -13,6 +16,14 @@
 #include <vector>
 
 namespace stemdem {
+
+int available_cores() {
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  if (::sched_getaffinity(0, sizeof set, &set) == 0) return std::max(1, CPU_COUNT(&set));
+  return static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+}
+
 
 void run_workers(int jobs, const SampleDispatch& dispatch, const SampleRunner& run_one) {
   if (jobs < 1) throw std::invalid_argument("run_workers: jobs = " + std::to_string(jobs) + ", expected >= 1");

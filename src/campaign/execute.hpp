@@ -19,6 +19,10 @@ struct SampleDispatch {
   std::function<void(SampleRecord)> done;
 };
 
+// The cores this process may run on: its CPU affinity (what taskset, SLURM's --cpus-per-task and
+// cgroup cpusets leave it), not the machine's count. The default number of workers.
+int available_cores();
+
 // `jobs` threads (>= 1), each: while next() gives an index, run it and hand the record to done().
 // Returns when all threads are done.
 void run_workers(int jobs, const SampleDispatch& dispatch, const SampleRunner& run_one);

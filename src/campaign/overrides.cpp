@@ -250,6 +250,54 @@ void set_key(toml::table& document, std::string_view path, const CampaignValue& 
   }
 }
 
+const toml::node* node_at(const toml::table& document, std::string_view path, std::string* why) {
+  const auto segments = split_path(path);
+  if (!segments) {
+    *why = fmt::format("'{}' is not a key path (keys joined by '.', an index as [i])", path);
+    return nullptr;
+  }
+  const auto w = walk(document, *segments, why);
+  if (w && w->node == nullptr) *why = fmt::format("'{}' is not a key of the scenario", path);
+  return w ? w->node : nullptr;
+}
+
+bool put_node(toml::table& document, std::string_view path, const toml::node& value, std::string* why) {
+  auto segments = split_path(path);
+  if (!segments) {
+    *why = fmt::format("'{}' is not a key path (keys joined by '.', an index as [i])", path);
+    return false;
+  }
+  Segment last = segments->back();
+  segments->pop_back();
+  // walk gives const nodes of the caller's mutable document.
+  const toml::node* holder = &document;
+  if (!segments->empty()) {
+    const auto w = walk(document, *segments, why);
+    if (!w) return false;
+    holder = w->node;
+  }
+  auto* table = const_cast<toml::table*>(holder != nullptr ? holder->as_table() : nullptr);
+  if (table == nullptr) {
+    *why = fmt::format("'{}' is not under a table", path);
+    return false;
+  }
+  if (!last.index) {
+    value.visit([&](const auto& v) { table->insert_or_assign(last.key, v); });
+    return true;
+  }
+  auto* array = table->get(last.key) != nullptr ? table->get(last.key)->as_array() : nullptr;
+  if (array == nullptr || *last.index >= array->size()) {
+    *why = array == nullptr ? fmt::format("'{}' is not an array: it has no element [{}]", last.key, *last.index)
+                            : fmt::format("'{}' has {} element(s): [{}] is past its end", last.key,
+                                          array->size(), *last.index);
+    return false;
+  }
+  value.visit([&](const auto& v) {
+    array->replace(array->cbegin() + static_cast<std::ptrdiff_t>(*last.index), v);
+  });
+  return true;
+}
+
 std::optional<double> number_at(const toml::table& document, std::string_view path) {
   std::string why;
   const auto segments = split_path(path);

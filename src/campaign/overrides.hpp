@@ -39,6 +39,16 @@ std::optional<KeyTarget> locate_key(const toml::table& document, std::string_vie
 void set_key(toml::table& document, std::string_view path, const CampaignValue& value,
              bool as_float = false);
 
+// The node at path, whatever it is (a value, a vector, a table, an entry of an array of
+// tables); null and *why set to the reason when the path names nothing.
+const toml::node* node_at(const toml::table& document, std::string_view path, std::string* why);
+
+// Puts a copy of `value` at path: it replaces the node there, or adds the key to the table that
+// the rest of the path names (the Python API's `scenario[path] = value`). False and *why set when
+// the path's table (or array) is not there. Whether the scenario takes the key is the parser's
+// to say.
+bool put_node(toml::table& document, std::string_view path, const toml::node& value, std::string* why);
+
 // The number at path (a number key or a component), nullopt for anything else.
 std::optional<double> number_at(const toml::table& document, std::string_view path);
 

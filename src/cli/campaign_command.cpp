@@ -32,28 +32,6 @@ bool started_by_mpirun() {
   return false;
 }
 
-// The cores this process may run on: its CPU affinity (what taskset, SLURM's --cpus-per-task and
-// cgroup cpusets leave it), not the machine's count.
-int available_cores() {
-  cpu_set_t set;
-  CPU_ZERO(&set);
-  if (::sched_getaffinity(0, sizeof set, &set) == 0) return std::max(1, CPU_COUNT(&set));
-  return static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-}
-
-ShardSelection parse_shard(const std::string& text) {
-  ShardSelection s;
-  if (text.empty()) return s;
-  int i = 0, n = 0;
-  char tail = 0;
-  if (std::sscanf(text.c_str(), "%d/%d%c", &i, &n, &tail) != 2 || n < 1 || i < 1 || i > n)
-    throw InputError({}, "--shard", fmt::format("got '{}', expected I/N with 1 <= I <= N (shard I of N: "
-                                                "the samples whose index mod N is I - 1)", text));
-  s.index = i;
-  s.count = n;
-  return s;
-}
-
 // One line per word output: the probability of each class over all samples.
 void print_classes(const std::string& folder) {
   std::ifstream in(std::filesystem::path(folder) / "campaign.json");

@@ -340,24 +340,7 @@ int command_calibrate(const CalibrateCommand& c) {
   std::vector<ExperimentSpec> experiments;
   for (const std::string& file : c.experiments) experiments.push_back(parse_experiment_file(file));
   CalibrationOptions options;
-  for (const std::string& item : c.fix) {
-    const std::size_t eq = item.find('=');
-    const std::string name = item.substr(0, eq);
-    const auto q = param_from_name(name);
-    char* end = nullptr;
-    const double value = eq == std::string::npos ? 0.0 : std::strtod(item.c_str() + eq + 1, &end);
-    if (!q) {
-      const std::string near = nearest_name(name, param_names());
-      throw InputError({}, "--fix", fmt::format("got '{}', expected NAME=VALUE with NAME one of {}{}", item,
-                                                fmt::join(param_names(), ", "),
-                                                near.empty() ? "" : fmt::format(" (did you mean '{}'?)", near)));
-    }
-    if (eq == std::string::npos || end == item.c_str() + eq + 1 || *end != '\0' || !std::isfinite(value) ||
-        !(value >= 0.0))
-      throw InputError({}, "--fix", fmt::format("got '{}', expected NAME=VALUE with VALUE a number >= 0 in {} "
-                                                "(SI units)", item, param_info(*q).unit));
-    options.fixed.emplace_back(*q, value);
-  }
+  for (const std::string& item : c.fix) options.fixed.push_back(parse_fixed_parameter(item));
   options.fit_strain_rate_factor = c.strain_rate_factor;
   options.simulation.segments = c.segments;
   options.starts = c.starts;

@@ -65,28 +65,51 @@ std::string trajectory_csv(const std::vector<RockTrajectory>& rocks) {
   return out;
 }
 
-std::string bonds_csv(const CompiledScenario& sc, const State& s) {
+std::vector<BondRow> bond_rows(const CompiledScenario& sc, const State& s) {
   const Model& m = sc.model;
+  std::vector<BondRow> rows;
+  rows.reserve(static_cast<std::size_t>(m.bond_count()));
+  for (int b = 0; b < m.bond_count(); ++b) {
+    const BondParams& p = m.bonds[b];
+    const BondState& st = s.bonds[b];
+    const StemInfo& stem = m.stems[m.node_stem[p.node_i]];
+    BondRow r;
+    r.stem = stem.name;
+    r.bond = b - stem.first_bond;
+    r.node_i = p.node_i - stem.first_node;
+    r.node_j = p.node_j - stem.first_node;
+    r.midpoint = 0.5 * (s.position[p.node_i] + s.position[p.node_j]);
+    r.normal_force = st.normal_force;
+    r.shear_force = st.shear_force;
+    r.twist_moment = st.twist_moment;
+    r.bending_moment = st.bending.moment.norm();
+    r.bending_moment_yz = st.bending.moment;
+    r.envelope = st.bending.envelope;
+    r.m_elast = p.bending.m_elast;
+    r.m_rupt = p.bending.m_rupt;
+    r.utilisation = r.bending_moment / p.bending.m_rupt;
+    r.yielded = st.bending.yielded;
+    r.broken = st.bending.broken;
+    r.broken_time = st.broken_time;
+    r.plastic_work = st.bending.plastic_work;
+    rows.push_back(std::move(r));
+  }
+  return rows;
+}
+
+std::string bonds_csv(const CompiledScenario& sc, const State& s) {
   std::string out =
       "stem,bond,node_i,node_j,midpoint_x [m],midpoint_y [m],midpoint_z [m],normal_force [N],"
       "shear_force_y [N],shear_force_z [N],twist_moment [N*m],bending_moment [N*m],"
       "bending_moment_y [N*m],bending_moment_z [N*m],envelope [N*m],m_elast [N*m],m_rupt [N*m],"
       "utilisation [-],yielded,broken,broken_time [s],plastic_work [J]\n";
-  for (int b = 0; b < m.bond_count(); ++b) {
-    const BondParams& p = m.bonds[b];
-    const BondState& st = s.bonds[b];
-    const StemInfo& stem = m.stems[m.node_stem[p.node_i]];
-    const Vec3 mid = 0.5 * (s.position[p.node_i] + s.position[p.node_j]);
-    const double moment = st.bending.moment.norm();
+  for (const BondRow& r : bond_rows(sc, s))
     out += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
-                       stem.name, b - stem.first_bond, p.node_i - stem.first_node,
-                       p.node_j - stem.first_node, mid.x(), mid.y(), mid.z(), st.normal_force,
-                       st.shear_force.x(), st.shear_force.y(), st.twist_moment, moment,
-                       st.bending.moment.x(), st.bending.moment.y(), st.bending.envelope,
-                       p.bending.m_elast, p.bending.m_rupt, moment / p.bending.m_rupt,
-                       st.bending.yielded ? 1 : 0, st.bending.broken ? 1 : 0, st.broken_time,
-                       st.bending.plastic_work);
-  }
+                       r.stem, r.bond, r.node_i, r.node_j, r.midpoint.x(), r.midpoint.y(),
+                       r.midpoint.z(), r.normal_force, r.shear_force.x(), r.shear_force.y(),
+                       r.twist_moment, r.bending_moment, r.bending_moment_yz.x(),
+                       r.bending_moment_yz.y(), r.envelope, r.m_elast, r.m_rupt, r.utilisation,
+                       r.yielded ? 1 : 0, r.broken ? 1 : 0, r.broken_time, r.plastic_work);
   return out;
 }
 

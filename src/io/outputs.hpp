@@ -15,7 +15,24 @@ std::string history_csv(const HistoryTable& table);
 // trajectory.csv: time, body name, position, velocity, speed, angular velocity, kinetic
 // energies, contact count and the ground's height under it of every rock at the history rows.
 std::string trajectory_csv(const std::vector<RockTrajectory>& rocks);
-// bonds.csv: the final state of every bond.
+// A row of bonds.csv: the state of one bond.
+struct BondRow {
+  std::string stem;
+  int bond = 0, node_i = 0, node_j = 0;  // in the stem
+  Vec3 midpoint = Vec3::Zero();          // [m]
+  double normal_force = 0.0;             // [N] tension positive
+  Vec2 shear_force = Vec2::Zero();       // [N] bond frame y, z
+  double twist_moment = 0.0;             // [N*m]
+  double bending_moment = 0.0;           // [N*m] |M|
+  Vec2 bending_moment_yz = Vec2::Zero(); // [N*m] bond frame y, z
+  double envelope = 0.0, m_elast = 0.0, m_rupt = 0.0;  // [N*m]
+  double utilisation = 0.0;              // [-] |M| / M_Rupt
+  bool yielded = false, broken = false;
+  double broken_time = -1.0;             // [s]
+  double plastic_work = 0.0;             // [J]
+};
+std::vector<BondRow> bond_rows(const CompiledScenario& scenario, const State& state);
+// bonds.csv: the final state of every bond (bond_rows).
 std::string bonds_csv(const CompiledScenario& scenario, const State& state);
 // shape_at_peak.csv: stem, node (in the stem), initial and current position [m] of every node.
 std::string shape_csv(const Model& model, const std::vector<Vec3>& positions);

@@ -769,13 +769,22 @@ ScenarioSpec read_scenario(const toml::table& document, const Context& ctx) {
 
 }  // namespace
 
+namespace {
+const toml_reader::DocumentRules kScenarioDocument{
+    .max_depth = 64, .depth_note = "a scenario needs at most 4", .what = "scenario"};
+}  // namespace
+
 ScenarioSpec parse_scenario(std::string_view toml_text, const std::string& file_name) {
   const toml_reader::Context ctx{file_name};
-  const toml_reader::DocumentRules rules{
-      .max_depth = 64, .depth_note = "a scenario needs at most 4", .what = "scenario"};
-  return toml_reader::read_document(toml_text, ctx, rules, [&](const toml_reader::Table& root) {
+  return toml_reader::read_document(toml_text, ctx, kScenarioDocument, [&](const toml_reader::Table& root) {
     return read_scenario(root.raw(), ctx);
   });
+}
+
+toml::table read_scenario_document(std::string_view toml_text, const std::string& file_name) {
+  const toml_reader::Context ctx{file_name};
+  return toml_reader::read_document(toml_text, ctx, kScenarioDocument,
+                                    [](const toml_reader::Table& root) { return root.raw(); });
 }
 
 ScenarioSpec parse_scenario_document(const toml::table& document, const std::string& file_name) {

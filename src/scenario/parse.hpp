@@ -20,6 +20,9 @@ ScenarioSpec parse_scenario(std::string_view toml_text, const std::string& file_
 // From a document already parsed (a campaign's sample: the base file's document with some values
 // replaced); file_name as above (relative paths in it are relative to that file's folder).
 ScenarioSpec parse_scenario_document(const toml::table& document, const std::string& file_name);
+// The TOML document of a scenario's text, as parse_scenario reads it (its nesting and syntax
+// checked: InputError at the line), for callers that edit it before parsing (the Python API).
+toml::table read_scenario_document(std::string_view toml_text, const std::string& file_name);
 // Reads the file (InputError if it cannot be read) and parses it.
 ScenarioSpec parse_scenario_file(const std::string& path);
 // The text of a scenario file (InputError naming it if it cannot be read).
