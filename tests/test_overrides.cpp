@@ -120,4 +120,57 @@ TEST(SetKey, RefusesValuesThatDoNotFit) {
   }
 }
 
+// --- Any node: node_at and put_node (the Python API's scenario[path]) ----------------------
+
+TEST(NodeAt, NamesTablesEntriesAndValues) {
+  const toml::table d = document();
+  std::string why;
+  ASSERT_NE(node_at(d, "materials.spruce", &why), nullptr);
+  EXPECT_TRUE(node_at(d, "materials.spruce", &why)->is_table());
+  EXPECT_TRUE(node_at(d, "bodies.rock", &why)->is_table());
+  EXPECT_TRUE(node_at(d, "bodies.rock.position", &why)->is_array());
+  EXPECT_EQ(node_at(d, "bodies.rock.position[2]", &why)->value<double>(), 3.0);
+  EXPECT_EQ(node_at(d, "stems[0].segments", &why)->value<std::int64_t>(), 8);
+  EXPECT_EQ(node_at(d, "materials.sprice", &why), nullptr);
+  EXPECT_THAT(why, HasSubstr("did you mean 'spruce'"));
+  EXPECT_EQ(node_at(d, "bodies.rock.kinetic_energy", &why), nullptr);  // derived: no node
+  EXPECT_THAT(why, HasSubstr("not a key of the scenario"));
+  EXPECT_EQ(node_at(d, "a..b", &why), nullptr);
+  EXPECT_THAT(why, HasSubstr("not a key path"));
+}
+
+TEST(PutNode, ReplacesAValueAddsAKeyAndSetsAComponent) {
+  toml::table d = document();
+  std::string why;
+  toml::table holder;
+  holder.insert("word", "granite");
+  holder.insert("vector", toml::array{0.5, 0.0, 1.5});
+  holder.insert("number", 2.5e-3);
+  ASSERT_TRUE(put_node(d, "bodies.rock.shape", *holder.get("word"), &why)) << why;
+  EXPECT_EQ(node_at(d, "bodies.rock.shape", &why)->value<std::string>(), "granite");
+  ASSERT_TRUE(put_node(d, "bodies.rock.velocity", *holder.get("vector"), &why)) << why;
+  EXPECT_EQ(node_at(d, "bodies.rock.velocity[2]", &why)->value<double>(), 1.5);
+  ASSERT_TRUE(put_node(d, "materials.spruce.density", *holder.get("number"), &why)) << why;  // added
+  EXPECT_EQ(node_at(d, "materials.spruce.density", &why)->value<double>(), 2.5e-3);
+  ASSERT_TRUE(put_node(d, "bodies.rock.position[1]", *holder.get("number"), &why)) << why;
+  EXPECT_EQ(node_at(d, "bodies.rock.position[1]", &why)->value<double>(), 2.5e-3);
+  EXPECT_EQ(node_at(d, "bodies.rock.position[0]", &why)->value<double>(), 1.0);  // untouched
+  // The other entries are left as they were.
+  EXPECT_EQ(node_at(d, "bodies.ground.shape", &why)->value<std::string>(), "plane");
+}
+
+TEST(PutNode, RefusesAPathWhoseTableOrElementIsNotThere) {
+  toml::table d = document();
+  std::string why;
+  toml::table holder;
+  holder.insert("number", 1.0);
+  EXPECT_FALSE(put_node(d, "materials.pine.density", *holder.get("number"), &why));
+  EXPECT_THAT(why, HasSubstr("'materials' has no key 'pine'"));
+  EXPECT_FALSE(put_node(d, "bodies.rock.position[3]", *holder.get("number"), &why));
+  EXPECT_THAT(why, HasSubstr("past its end"));
+  EXPECT_FALSE(put_node(d, "bodies.rock.shape.x", *holder.get("number"), &why));
+  EXPECT_THAT(why, HasSubstr("not under a table"));
+  EXPECT_EQ(d, document());  // unchanged by the refusals
+}
+
 }  // namespace

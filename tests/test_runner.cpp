@@ -164,5 +164,76 @@ TEST(Runner, TimeStepThreeTimesTheStabilityLimitThrowsUnstable) {
   EXPECT_NO_THROW(run(good));
 }
 
+
+// --- A run in parts (Runner) -------------------------------------------------------------------
+
+namespace parts {
+
+void expect_same_run(const RunResult& a, const RunResult& b) {
+  EXPECT_EQ(a.steps, b.steps);
+  EXPECT_EQ(a.end_time, b.end_time);
+  EXPECT_EQ(a.history.names, b.history.names);
+  EXPECT_EQ(a.history.values, b.history.values);  // bit for bit
+  EXPECT_EQ(a.bond_history.values, b.bond_history.values);
+  ASSERT_EQ(a.final_state.position.size(), b.final_state.position.size());
+  for (std::size_t n = 0; n < a.final_state.position.size(); ++n)
+    EXPECT_EQ(a.final_state.position[n], b.final_state.position[n]) << "node " << n;
+  ASSERT_EQ(a.failures().size(), b.failures().size());
+  for (std::size_t k = 0; k < a.failures().size(); ++k) EXPECT_EQ(a.failures()[k].time, b.failures()[k].time);
+  EXPECT_EQ(a.stopped_after_failure, b.stopped_after_failure);
+  EXPECT_EQ(a.interrupted, b.interrupted);
+  EXPECT_EQ(a.peak_load, b.peak_load);
+}
+
+}  // namespace parts
+
+TEST(Runner, AdvancedInIrregularPartsGivesTheRunOfOneCall) {
+  ScenarioSpec spec = breaking_bond(0.1);
+  spec.simulation.stop_after_failure = 2e-3;  // the end moves while it is advanced
+  const CompiledScenario sc = compile(spec);
+  const RunResult whole = run(sc);
+  Runner runner(sc, initial_snapshot(sc), {});
+  const std::int64_t parts[] = {0, 1, 7, 1000, 3, 12345, 0, 999};
+  std::int64_t k = 0;
+  while (!runner.done()) {
+    const std::int64_t before = runner.state().step;
+    const std::int64_t n = parts[k++ % std::size(parts)];
+    const std::int64_t taken = runner.advance(before + n);
+    EXPECT_EQ(taken, runner.state().step - before);
+    EXPECT_LE(taken, n);
+  }
+  EXPECT_EQ(runner.advance(runner.state().step + 10), 0);  // nothing past the end
+  EXPECT_FALSE(runner.interrupted());
+  parts::expect_same_run(runner.finish(), whole);
+  EXPECT_TRUE(whole.stopped_after_failure);
+}
+
+TEST(Runner, SnapshotContinuedByAnotherRunnerGivesTheSameRun) {
+  const CompiledScenario sc = compile(breaking_bond(0.05));
+  const RunResult whole = run(sc);
+  Runner first(sc, initial_snapshot(sc), {});
+  first.advance(sc.step_count / 3);
+  Runner second(sc, first.snapshot(), {});
+  EXPECT_EQ(second.state().step, sc.step_count / 3);
+  second.advance(sc.step_count);
+  parts::expect_same_run(second.finish(), whole);
+  // The first goes on by itself to the same end.
+  first.advance(sc.step_count);
+  parts::expect_same_run(first.finish(), whole);
+}
+
+TEST(Runner, FinishedBeforeItsEndIsAnInterruptedRunEndingThere) {
+  const CompiledScenario sc = compile(cantilever(0.01));
+  Runner runner(sc, initial_snapshot(sc), {});
+  const std::int64_t stop = sc.step_count / 2;
+  runner.advance(stop);
+  EXPECT_FALSE(runner.done());
+  const RunResult r = runner.finish();
+  EXPECT_TRUE(r.interrupted);
+  EXPECT_EQ(r.steps, stop);
+  EXPECT_EQ(r.history.series("time").back(), r.end_time);  // the last row is where it stopped
+  EXPECT_THROW(runner.finish(), std::logic_error);
+}
+
 }  // namespace
 }  // namespace stemdem
