@@ -14,6 +14,8 @@
 #include "campaign/campaign.hpp"
 #include "campaign/execute.hpp"
 #include "campaign/parse.hpp"
+#include <pybind11/stl.h>
+
 #include "python/bindings.hpp"
 #include "scenario/toml_reader.hpp"
 #include "validation/cases.hpp"
