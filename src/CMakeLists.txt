@@ -89,6 +89,9 @@ if(STEMDEM_HAVE_PYTHON)
     stemdem_io stemdem_flags)
   set_target_properties(_stemdem PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${stemdem_python_dir})
   configure_file(python/stemdem/__init__.py ${stemdem_python_dir}/__init__.py COPYONLY)
-  install(TARGETS _stemdem LIBRARY DESTINATION lib/python3/dist-packages/stemdem)
-  install(FILES python/stemdem/__init__.py DESTINATION lib/python3/dist-packages/stemdem)
+  # Under the default prefix /usr/local this is a folder on the path of Debian's python3.
+  set(STEMDEM_PYTHON_INSTALL_DIR "lib/python${Python_VERSION_MAJOR}.${Python_VERSION_MINOR}/dist-packages"
+      CACHE STRING "Where `cmake --install` puts the Python package, relative to the prefix")
+  install(TARGETS _stemdem LIBRARY DESTINATION ${STEMDEM_PYTHON_INSTALL_DIR}/stemdem)
+  install(FILES python/stemdem/__init__.py DESTINATION ${STEMDEM_PYTHON_INSTALL_DIR}/stemdem)
 endif()
