@@ -86,6 +86,11 @@ class ProgressBridge {
 // the file reader checks a file.
 class Scenario {
  public:
+  Scenario(const Scenario& other);
+  Scenario& operator=(const Scenario& other);
+  Scenario(Scenario&&) = default;
+  Scenario& operator=(Scenario&&) = default;
+  ~Scenario() = default;
   // The document of `text` (InputError naming `name` if it does not parse); checked.
   static Scenario from_text(std::string text, std::string name);
   static Scenario from_file(const std::string& path);
@@ -96,7 +101,8 @@ class Scenario {
   std::string text() const;
   // The parsed scenario (InputError as from the file).
   ScenarioSpec spec() const;
-  // Parses it and checks the rules across keys (InputError at the first problem).
+  // Parses it and compiles it without its settling, as `stemdem run` checks a file before it
+  // runs (InputError at the first problem).
   void check() const;
   py::object get(const std::string& path) const;
   void set(const std::string& path, py::handle value);
@@ -105,11 +111,24 @@ class Scenario {
   const toml::table& document() const { return document_; }
 
  private:
-  Scenario(toml::table document, std::string name, std::optional<std::string> text)
-      : document_(std::move(document)), name_(std::move(name)), text_(std::move(text)) {}
+  // A value set by path: a number through set_key (a vector's length, integers kept), else the
+  // node in `holder` under "value".
+  struct Edit {
+    std::string path;
+    std::optional<double> number;
+    toml::table holder;
+  };
+  Scenario(toml::table document, std::string name, std::optional<std::string> text);
+  static void apply(toml::table& document, const Edit& edit);
+  // The document as read, with the edits made again: the nodes read from the text keep their
+  // lines for the messages (a copy of a toml++ document loses them).
+  toml::table rebuilt() const;
+
   toml::table document_;
   std::string name_;
-  std::optional<std::string> text_;  // as read; none once edited
+  std::optional<std::string> base_text_;  // the text read (none: built from a dict)
+  toml::table base_document_;             // from a dict: the document built (no lines to keep)
+  std::vector<Edit> edits_;
 };
 
 // --- the parts of the module -------------------------------------------------------------------

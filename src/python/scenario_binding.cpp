@@ -34,6 +34,22 @@ bool is_number_vector(const toml::node& n) {
 
 }  // namespace
 
+Scenario::Scenario(toml::table document, std::string name, std::optional<std::string> text)
+    : document_(std::move(document)), name_(std::move(name)), base_text_(std::move(text)) {
+  if (!base_text_) base_document_ = document_;
+}
+
+Scenario::Scenario(const Scenario& other)
+    : name_(other.name_), base_text_(other.base_text_), base_document_(other.base_document_),
+      edits_(other.edits_) {
+  document_ = rebuilt();
+}
+
+Scenario& Scenario::operator=(const Scenario& other) {
+  if (this != &other) *this = Scenario(other);
+  return *this;
+}
+
 Scenario Scenario::from_text(std::string text, std::string name) {
   toml::table document = read_scenario_document(text, name);
   Scenario s(std::move(document), std::move(name), std::move(text));
@@ -54,7 +70,7 @@ Scenario Scenario::built_in() {
 }
 
 std::string Scenario::text() const {
-  if (text_) return *text_;
+  if (base_text_ && edits_.empty()) return *base_text_;
   std::ostringstream out;
   out << toml::toml_formatter(document_) << "\n";
   return out.str();
@@ -63,8 +79,27 @@ std::string Scenario::text() const {
 ScenarioSpec Scenario::spec() const { return parse_scenario_document(document_, name_); }
 
 void Scenario::check() const {
-  const ScenarioSpec parsed = spec();
-  check_scenario_rules(parsed.structures.empty() ? parsed : expand_structures(parsed));
+  ScenarioSpec parsed = spec();
+  // The checks of compile() (the rules across keys, node selectors, files read, the time step
+  // against the stability limit) without the settling, which can take seconds.
+  parsed.simulation.settling_time.reset();
+  const py::gil_scoped_release release;
+  (void)compile(parsed);
+}
+
+void Scenario::apply(toml::table& document, const Edit& edit) {
+  if (edit.number) {
+    set_key(document, edit.path, *edit.number);
+    return;
+  }
+  std::string why;
+  if (!put_node(document, edit.path, *edit.holder.get("value"), &why)) throw py::key_error(why);
+}
+
+toml::table Scenario::rebuilt() const {
+  toml::table document = base_text_ ? read_scenario_document(*base_text_, name_) : base_document_;
+  for (const Edit& e : edits_) apply(document, e);
+  return document;
 }
 
 py::object Scenario::get(const std::string& path) const {
@@ -80,26 +115,26 @@ bool Scenario::contains(const std::string& path) const {
 }
 
 void Scenario::set(const std::string& path, py::handle value) {
-  toml::table before = document_;
+  Edit edit;
+  edit.path = path;
+  std::string why;
+  const toml::node* node = node_at(document_, path, &why);
+  if (node != nullptr && is_python_number(value) &&
+      (node->is_integer() || node->is_floating_point() || is_number_vector(*node))) {
+    // A number keeps an integer key an integer when it is whole, and sets a vector's length
+    // along its direction, as a campaign's input does.
+    edit.number = py::float_(py::reinterpret_borrow<py::object>(value)).cast<double>();
+  } else {
+    put_python_value(edit.holder, "value", value);
+  }
   try {
-    std::string why;
-    const toml::node* node = node_at(document_, path, &why);
-    if (node != nullptr && is_python_number(value) &&
-        (node->is_integer() || node->is_floating_point() || is_number_vector(*node))) {
-      // A number keeps an integer key an integer when it is whole, and sets a vector's length
-      // along its direction, as a campaign's input does.
-      set_key(document_, path, py::float_(py::reinterpret_borrow<py::object>(value)).cast<double>());
-    } else {
-      toml::table holder;
-      put_python_value(holder, "value", value);
-      if (!put_node(document_, path, *holder.get("value"), &why)) throw py::key_error(why);
-    }
+    apply(document_, edit);
     check();
   } catch (...) {
-    document_ = std::move(before);
+    document_ = rebuilt();  // as it was, without this edit
     throw;
   }
-  text_.reset();
+  edits_.push_back(std::move(edit));
 }
 
 py::object Scenario::to_dict() const { return to_python(document_); }

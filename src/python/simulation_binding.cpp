@@ -95,13 +95,6 @@ class Simulation {
     engine_ = std::make_shared<Engine>(scenario_, cp.snapshot);
   }
 
-  PyCheckpoint checkpoint_from_bytes(const py::bytes& data) const {
-    const std::string bytes = data;
-    const Checkpoint decoded = decode_checkpoint(bytes, "<bytes>", *text_, name_);
-    check_snapshot_fits(*scenario_, decoded.snapshot, "<bytes>");
-    return {decoded.snapshot, text_, name_};
-  }
-
   // A read-only view of `count` rows of `columns` doubles at `data`, `stride` bytes apart,
   // keeping the engine alive.
   py::array view(const void* data, std::size_t count, std::size_t columns, std::size_t stride,
@@ -182,6 +175,15 @@ void bind_simulation(py::module_& m) {
       .def("to_bytes", [](const PyCheckpoint& c) {
              return py::bytes(encode_checkpoint(c.snapshot, *c.text, c.name));
            }, "The checkpoint file's bytes (the format of `stemdem run`'s checkpoint.bin).")
+      .def_static("from_bytes", [](const py::bytes& data, const Scenario& scenario) {
+             const std::string bytes = data;
+             const std::string text = scenario.text();
+             Checkpoint decoded = decode_checkpoint(bytes, "<bytes>", text, scenario.name());
+             return PyCheckpoint{std::move(decoded.snapshot), std::make_shared<const std::string>(text),
+                                 scenario.name()};
+           }, py::arg("data"), py::arg("scenario"),
+           "A checkpoint from to_bytes() (or a checkpoint.bin) of that scenario: checked like "
+           "`stemdem run --resume` checks the file.")
       .def("__bytes__", [](const PyCheckpoint& c) {
         return py::bytes(encode_checkpoint(c.snapshot, *c.text, c.name));
       })
@@ -204,8 +206,6 @@ void bind_simulation(py::module_& m) {
       .def("_result", &Simulation::result)
       .def("checkpoint", &Simulation::checkpoint, "The point reached, to restore() later.")
       .def("restore", &Simulation::restore, py::arg("checkpoint"), "Goes back (or forward) to a checkpoint.")
-      .def("checkpoint_from_bytes", &Simulation::checkpoint_from_bytes, py::arg("data"),
-           "A Checkpoint of this simulation's scenario from Checkpoint.to_bytes() (checked).")
       .def_property_readonly("time", [](const Simulation& s) { return s.state().time; }, "[s]")
       .def_property_readonly("step_count", [](const Simulation& s) { return s.state().step; }, "Steps done.")
       .def_property_readonly("steps_planned", [](const Simulation& s) { return s.scenario().step_count; })

@@ -783,8 +783,14 @@ ScenarioSpec parse_scenario(std::string_view toml_text, const std::string& file_
 
 toml::table read_scenario_document(std::string_view toml_text, const std::string& file_name) {
   const toml_reader::Context ctx{file_name};
-  return toml_reader::read_document(toml_text, ctx, kScenarioDocument,
-                                    [](const toml_reader::Table& root) { return root.raw(); });
+  toml_reader::check_nesting(toml_text, file_name, kScenarioDocument);
+  try {
+    return toml_reader::parse_toml(toml_text, ctx);  // moved: a copy of a toml++ node drops its line
+  } catch (const InputError&) {
+    throw;
+  } catch (const std::exception& e) {
+    toml_reader::fail_unreadable(ctx, kScenarioDocument, e);
+  }
 }
 
 ScenarioSpec parse_scenario_document(const toml::table& document, const std::string& file_name) {

@@ -22,6 +22,7 @@ ScenarioSpec parse_scenario(std::string_view toml_text, const std::string& file_
 ScenarioSpec parse_scenario_document(const toml::table& document, const std::string& file_name);
 // The TOML document of a scenario's text, as parse_scenario reads it (its nesting and syntax
 // checked: InputError at the line), for callers that edit it before parsing (the Python API).
+// Its nodes know their lines; a copy of a toml++ node does not keep them.
 toml::table read_scenario_document(std::string_view toml_text, const std::string& file_name);
 // Reads the file (InputError if it cannot be read) and parses it.
 ScenarioSpec parse_scenario_file(const std::string& path);
