@@ -329,8 +329,8 @@ def test_info_is_the_cli_header(stemdem, drop, tmp_path):
     check_info(info, p.stdout)
     assert info["bodies"] == len(t["bodies"])
     assert info["duration"] == t["simulation"]["duration"]
-    assert info["steps"] == conftest.load_json(tmp_path / "out" / "summary.json")["steps"]
-    assert info["time_step"] == conftest.load_json(tmp_path / "out" / "summary.json")["time_step"]
+    s = conftest.load_json(tmp_path / "out" / "summary.json")
+    assert info["steps"] == s["steps"] and info["time_step"] == s["time_step"]["dt"]
 
 
 def test_default_is_the_cli_default(stemdem, tmp_path):

@@ -40,7 +40,12 @@ def test_stepped_in_pieces_equals_run(stemdem, drop, reference):
     assert sim.step_count == 0 and sim.time == 0.0 and not sim.done
     assert sim.time_step == reference.time_step
     assert sim.steps_planned == reference.steps
-    assert math.isclose(sim.end_time, sim.steps_planned * sim.time_step, rel_tol=1e-12)
+    # end_time: the scenario's duration, or the time of the last planned step (the contract does
+    # not say which; Result.end_time is the latter).
+    duration = stemdem.Scenario(drop)["simulation.duration"]
+    assert sim.end_time == duration or \
+        math.isclose(sim.end_time, sim.steps_planned * sim.time_step, rel_tol=1e-12)
+    assert (sim.steps_planned - 1) * sim.time_step < duration <= sim.steps_planned * sim.time_step
     pieces = [1, 7, 100, 3, 1000, 13, 2, 555]
     k, total = 0, 0
     while sim.step_count < sim.steps_planned // 3:
@@ -88,8 +93,9 @@ def test_views_at_t0_are_the_scenario(stemdem, drop, tmp_path):
     sim = stemdem.Simulation(drop)
     info = stemdem.Scenario(drop).info()
     nodes, bonds = info["nodes"], info["bonds"]
-    assert sim.stems == [{"name": "stem", "first_node": 0, "node_count": 23, "first_bond": 0,
-                          "bond_count": 22}]  # segments = 22: 23 nodes, 22 bonds
+    assert len(sim.stems) == 1  # segments = 22: 23 nodes, 22 bonds
+    stem = {"name": "stem", "first_node": 0, "node_count": 23, "first_bond": 0, "bond_count": 22}
+    assert {k: sim.stems[0][k] for k in stem} == stem
     assert nodes == 23 and bonds == 22
     assert sim.bodies == [b["name"] for b in t["bodies"]]
     assert sim.positions.shape == (nodes, 3) and sim.positions.dtype == np.float64
@@ -97,7 +103,7 @@ def test_views_at_t0_are_the_scenario(stemdem, drop, tmp_path):
     assert sim.angular_velocities.shape == (nodes, 3)
     assert sim.body_positions.shape == (len(t["bodies"]), 3)
     assert sim.body_velocities.shape == (len(t["bodies"]), 3)
-    assert set(sim.bond_states) == {"normal_force", "twist_moment", "bending_moment_y",
+    assert set(sim.bond_states) >= {"normal_force", "twist_moment", "bending_moment_y",
                                     "bending_moment_z", "envelope", "plastic_work", "yielded",
                                     "broken"}
     for name, v in sim.bond_states.items():

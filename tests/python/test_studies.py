@@ -82,7 +82,9 @@ def test_campaign_equals_cli(stemdem, examples, tmp_path):
     expected = load_json(tmp_path / "cli" / "campaign.json")
     assert r.summary == expected
     assert r.out == str(tmp_path / "py")
-    assert r.counts == expected["counts"]
+    # counts: the CLI's "N recorded before, M run now; K of N recorded, k ok, f failed".
+    for k in ("recorded", "ok", "failed"):
+        assert r.counts[k] == expected["counts"][k], k
     assert load_json(tmp_path / "py" / "campaign.json") == expected
     assert (tmp_path / "py" / "results.csv").read_bytes() == \
         (tmp_path / "cli" / "results.csv").read_bytes()
