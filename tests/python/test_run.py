@@ -317,3 +317,51 @@ def test_ctrl_c_raises_keyboard_interrupt(drop, tmp_path, with_out):
     assert stopped_in < 5.0
     if with_out:
         assert (tmp_path / "out" / "checkpoint.bin").is_file()
+
+
+def test_checkpoint_interval_writes_the_cli_checkpoint(stemdem, drop, tmp_path):
+    cli("run", drop, "--out", tmp_path / "cli", "-q", "--checkpoint-interval", "0.01")
+    r = stemdem.run(drop, out=tmp_path / "py", checkpoint_interval=0.01)
+    assert "checkpoint.bin" in r.files
+    # A checkpoint holds the wall time of the run so far (a double, run/recorder.hpp) and ends
+    # with a checksum (8 bytes): two runs of the CLI differ in those bytes alone. Everything else
+    # is the same state.
+    a = (tmp_path / "py" / "checkpoint.bin").read_bytes()
+    b = (tmp_path / "cli" / "checkpoint.bin").read_bytes()
+    assert len(a) == len(b) > 1000
+    differ = np.flatnonzero(np.frombuffer(a, np.uint8) != np.frombuffer(b, np.uint8))
+    body = differ[differ < len(a) - 8]
+    assert body.size == 0 or body[-1] - body[0] < 8, differ
+    assert (tmp_path / "py" / "history.csv").read_bytes() == \
+        (tmp_path / "cli" / "history.csv").read_bytes()
+
+
+def test_an_interrupted_run_resumes_with_the_cli(drop, tmp_path):
+    # Interrupted by SIGINT in Python, continued by `stemdem run --resume DIR`: the outputs are
+    # those of the same scenario run straight through by the CLI.
+    script = CTRL_C.replace("100 * sc", "10 * sc")
+    out = tmp_path / "out"
+    p = subprocess.Popen([sys.executable, "-c", script, str(drop), str(out)],
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        assert p.stdout.readline() == "started\n"
+        time.sleep(0.5)
+        p.send_signal(signal.SIGINT)
+        _, err = p.communicate(timeout=30)
+    finally:
+        if p.poll() is None:
+            p.kill()
+            p.communicate()
+    assert "KeyboardInterrupt" in err, err
+    assert (out / "checkpoint.bin").is_file()
+    interrupted = load_json(out / "summary.json")
+    straight = tmp_path / "straight.toml"
+    straight.write_text((out / "scenario.toml").read_text())
+    cli("run", "--resume", out, "-q")
+    cli("run", straight, "--out", tmp_path / "straight", "-q")
+    resumed, whole = load_json(out / "summary.json"), load_json(tmp_path / "straight" / "summary.json")
+    assert interrupted["steps"] < resumed["steps"] == whole["steps"]
+    not_result = WALL_KEYS + ("inputs.scenario_file",)
+    assert without(resumed, not_result) == without(whole, not_result)
+    for name in ("history.csv", "bonds.csv", "bond_history.csv"):
+        assert (out / name).read_bytes() == (tmp_path / "straight" / name).read_bytes(), name

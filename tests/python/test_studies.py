@@ -39,16 +39,22 @@ def _fix_args(fix):
     return args
 
 
-def test_calibrate_equals_cli(stemdem, examples, tmp_path):
+OPTIONS = [({}, []), ({"segments": 20, "threads": 1}, ["--segments", "20", "--threads", "1"])]
+
+
+@pytest.mark.parametrize("options,args", OPTIONS, ids=["defaults", "segments_20_threads_1"])
+def test_calibrate_equals_cli(stemdem, examples, tmp_path, options, args):
     experiment = str(examples / "calibration" / "spruce_three_point.toml")
-    cli("calibrate", experiment, "--out", tmp_path / "cli", "--quiet", *_fix_args(FIX))
+    cli("calibrate", experiment, "--out", tmp_path / "cli", "--quiet", *_fix_args(FIX), *args)
     expected = load_json(tmp_path / "cli" / "calibration.json")
     calls = []
-    got = stemdem.calibrate([experiment], fix=FIX,
+    got = stemdem.calibrate([experiment], fix=FIX, **options,
                             progress=lambda evaluations, best: calls.append((evaluations, best)))
     strip = lambda d: {k: v for k, v in d.items() if k not in CALIBRATION_MACHINE_KEYS}
     assert strip(got) == strip(expected)
     assert got["fitted"] == ["modulus_of_rupture"]
+    # docs/calibration.md: about span / 25 segments by default, 30 for this 1.2 m stem.
+    assert got["experiments"][0]["segments"] == options.get("segments", 30)
     for name, value in FIX.items():
         assert got["parameters"][name]["value"] == value
         assert got["parameters"][name]["fitted"] is False
