@@ -17,6 +17,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <csignal>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <random>
@@ -178,6 +179,29 @@ TEST(CalibrationRoundTrip, AQuasiStaticCurveWithNoiseGivesItsParametersBack) {
   EXPECT_TRUE(std::filesystem::exists(dir.path() / "calib" / "calibration.png"));
   const std::vector<std::string> lines = test::lines_of(test::read_text(dir.path() / "calib" / "fit_stem_A.csv"));
   EXPECT_EQ(lines.size(), e.curve.size() + 1);
+}
+
+// A stop request: before the first simulation, and after some (as Ctrl-C in the Python API,
+// set from the progress callback): calibrate() throws CalibrationInterrupted, promptly.
+TEST(Calibrate, AStopRequestEndsTheSearchWithCalibrationInterrupted) {
+  ExperimentSpec e = three_point_experiment(20);
+  const SimulatedCurve measured = simulate(prepare_experiment(e, truth(), {}), truth());
+  e.curve.force = measured.sample_force;
+  volatile std::sig_atomic_t stop = 1;
+  CalibrationOptions options;
+  options.threads = 1;
+  options.stop_requested = &stop;
+  int simulations = 0;
+  options.on_progress = [&](int evaluations, double) { simulations = evaluations; };
+  EXPECT_THROW(calibrate({e}, options), CalibrationInterrupted);
+  EXPECT_EQ(simulations, 0);
+  stop = 0;
+  options.on_progress = [&](int evaluations, double) {
+    simulations = evaluations;
+    if (evaluations == 5) stop = 1;
+  };
+  EXPECT_THROW(calibrate({e}, options), CalibrationInterrupted);
+  EXPECT_EQ(simulations, 5);  // one thread: no simulation after the request
 }
 
 // The impact's own parameters with the material held (a single impact does not determine the

@@ -101,7 +101,10 @@ class Problem {
     double failure_spread = 0.0;      // [Pa]
   };
 
+  bool stop_requested() const { return options_.stop_requested && *options_.stop_requested != 0; }
+
   Evaluation evaluate(const ParamValues& p, bool before_failure, bool with_residuals) {
+    if (stop_requested()) throw CalibrationInterrupted();
     Evaluation out;
     double stress_sum = 0.0, stress_weight = 0.0, spread_sum = 0.0;
     try {
@@ -215,6 +218,8 @@ LocalResult local_search(Problem& problem, const Encoding& encoding, std::vector
     opt.optimize(x, f);
   } catch (const std::exception&) {  // NOLINT(bugprone-empty-catch): a roundoff-limited stop
   }                                   // still leaves the best point seen, kept in `best`
+  // NLopt turns an exception of the objective into a stop of its own, caught above.
+  if (problem.stop_requested()) throw CalibrationInterrupted();
   best.evaluations = opt.get_numevals();
   return best;
 }

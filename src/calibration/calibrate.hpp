@@ -14,7 +14,9 @@
 //      s^2 = r.r / (m - p).
 // Every simulation is a pure function of the parameters, and every choice is made from results
 // gathered in a fixed order, so that the result does not depend on the number of threads.
+#include <csignal>
 #include <functional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -41,6 +43,15 @@ struct CalibrationOptions {
   SimulationSettings simulation;
   // Called after every simulation (from any thread, serialised): evaluations so far, best J.
   std::function<void(int evaluations, double best_objective)> on_progress;
+  // Read before every simulation: once non-zero, calibrate() throws CalibrationInterrupted after
+  // the simulations under way (a signal handler may set it; the Python API's Ctrl-C). May be null.
+  const volatile std::sig_atomic_t* stop_requested = nullptr;
+};
+
+// A calibration stopped by CalibrationOptions::stop_requested.
+class CalibrationInterrupted : public std::runtime_error {
+ public:
+  CalibrationInterrupted() : std::runtime_error("the calibration was interrupted") {}
 };
 
 struct ExperimentFit {

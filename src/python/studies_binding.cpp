@@ -69,14 +69,20 @@ py::dict calibrate_experiments(const py::list& experiments, const py::object& ou
   options.starts = starts;
   options.threads = threads;
   std::optional<py::error_already_set> error;
+  const InterruptScope interrupts;
+  // Ctrl-C, or an exception of the progress callable, stops the search.
+  volatile std::sig_atomic_t stop = 0;
+  options.stop_requested = progress.is_none() ? interrupt_flag() : &stop;
   if (!progress.is_none()) {
     options.on_progress = [&](int evaluations, double best) {
+      if (interrupt_requested()) stop = 1;
       const py::gil_scoped_acquire gil;
       if (error) return;
       try {
         progress(evaluations, best);
       } catch (py::error_already_set& e) {
         error.emplace(std::move(e));
+        stop = 1;
       }
     };
   }
@@ -85,10 +91,14 @@ py::dict calibrate_experiments(const py::list& experiments, const py::object& ou
   const std::string dir = out.is_none() ? std::string() : path_text(out);
   {
     const py::gil_scoped_release release;
-    result.emplace(calibrate(specs, options));
-    if (!dir.empty()) written = write_calibration_outputs(dir, *result);
+    try {
+      result.emplace(calibrate(specs, options));
+    } catch (const CalibrationInterrupted&) {
+    }
+    if (result && !dir.empty()) written = write_calibration_outputs(dir, *result);
   }
   if (error) throw std::move(*error);
+  raise_if_interrupted();
   py::dict d;
   d["calibration"] = to_python(calibration_json(*result));
   py::list files;
