@@ -1,4 +1,4 @@
-# Fixtures and helpers of the tests of stemdem's Python API (issue 13, contract /work/pyapi.md).
+# Fixtures and helpers of the tests of stemdem's Python API (issue 13, docs/python.md).
 # The truth of these tests is the CLI: a run in process must give the numbers of
 # `stemdem run SCENARIO --out DIR` bit for bit. The CSV files are read with Python's float(), which
 # is exact on the shortest round-trip text the CLI writes, so `==` (never approx) is the comparison.
@@ -20,7 +20,7 @@ import pytest
 HERE = Path(__file__).resolve().parent
 
 # summary.json keys that measure the machine, not the run: they differ between any two runs
-# (the contract names wall_time and node_steps_per_second; a settled scenario also times its
+# (docs/python.md names wall_time and node_steps_per_second; a settled scenario also times its
 # settling).
 WALL_KEYS = ("wall_time", "node_steps_per_second", "settling.wall_time")
 

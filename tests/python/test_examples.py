@@ -1,5 +1,5 @@
 # Every example scenario run in process by stemdem.run() gives the CLI's outputs bit for bit
-# (contract: "Everything below calls the same C++ library as the CLI"; Result: "the same numbers,
+# (docs/python.md: "Everything below calls the same C++ library as the CLI"; Result: "the same numbers,
 # bit for bit, as the CLI's summary.json"). The truth is the CLI's files of the same scenario file;
 # the comparison is == on the numbers Python's float() reads from the shortest round-trip text.
 # The CLI runs in a subprocess while the same scenario runs in process, so the two take the time

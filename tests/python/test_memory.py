@@ -1,4 +1,4 @@
-# No memory leak across many runs in one process (contract /work/pyapi.md: Results own numpy
+# No memory leak across many runs in one process (docs/python.md: Results own numpy
 # copies; views are "valid until the next step/restore"). The resident set size (RSS,
 # /proc/self/statm) after 50 runs (allocator and caches warm) and after 500 runs must not grow
 # by more than 5 MB.

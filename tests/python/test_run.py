@@ -1,4 +1,4 @@
-# stemdem.run() and its Result (contract /work/pyapi.md, "run", "Result", "Errors"). Truth: the
+# stemdem.run() and its Result (docs/python.md, "run", "Result", "Errors"). Truth: the
 # CLI's summary.json, bonds.csv and messages for the same scenario file; closed forms for the
 # bookkeeping (kinetic energy m g h of a drop, steps x time step = end time).
 #   - Result attributes == the summary's fields, failures == summary["failures"];

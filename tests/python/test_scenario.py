@@ -1,4 +1,4 @@
-# stemdem.Scenario (contract /work/pyapi.md, "Scenario"): the constructors, key paths, edits,
+# stemdem.Scenario (docs/python.md, "Scenario"): the constructors, key paths, edits,
 # errors and round trips. Truth: the TOML text itself (read with Python's tomllib), the same edit
 # made in the text and run, and the CLI's messages and header for the same file.
 #   - sc[path] = v then run  ==  the TOML with the value replaced, run (summaries equal);

@@ -1,4 +1,4 @@
-# stemdem.Simulation, stepped by hand (contract /work/pyapi.md, "Simulation"). Truth: a
+# stemdem.Simulation, stepped by hand (docs/python.md, "Simulation"). Truth: a
 # stepped run ends exactly as stemdem.run (and the CLI) end; the state at t = 0 is the scenario's
 # (node positions x0, y0, z0 of the CLI's shape_at_peak.csv, body positions and drop speeds of the
 # TOML); checkpoints continue bit-identically; time = steps x time step.
@@ -40,7 +40,7 @@ def test_stepped_in_pieces_equals_run(stemdem, drop, reference):
     assert sim.step_count == 0 and sim.time == 0.0 and not sim.done
     assert sim.time_step == reference.time_step
     assert sim.steps_planned == reference.steps
-    # end_time: the scenario's duration, or the time of the last planned step (the contract does
+    # end_time: the scenario's duration, or the time of the last planned step (docs/python.md does
     # not say which; Result.end_time is the latter).
     duration = stemdem.Scenario(drop)["simulation.duration"]
     assert sim.end_time == duration or \

@@ -1,4 +1,4 @@
-# stemdem.validate, calibrate and campaign (contract /work/pyapi.md, "Studies"): each equals
+# stemdem.validate, calibrate and campaign (docs/python.md, "Studies"): each equals
 # the CLI's output of the same command. Truth: `stemdem validate --json --group G`,
 # calibration.json of `stemdem calibrate ... --fix`, campaign.json and results.csv of
 # `stemdem campaign`. Only wall times and thread counts may differ.
@@ -118,7 +118,7 @@ def test_campaign_shard(stemdem, examples, tmp_path):
     cli("campaign", campaign, "--out", tmp_path / "cli", "--jobs", "1", "--shard", "1/3")
     try:
         r = stemdem.campaign(campaign, str(tmp_path / "py"), jobs=1, shard="1/3")
-    except TypeError:  # the contract does not say how a shard is spelt: "I/N" or (I, N)
+    except TypeError:  # docs/python.md does not say how a shard is spelt: "I/N" or (I, N)
         r = stemdem.campaign(campaign, str(tmp_path / "py"), jobs=1, shard=(1, 3))
     cli_shard, py_shard = tmp_path / "cli" / "shard-1-of-3", tmp_path / "py" / "shard-1-of-3"
     assert r.summary == load_json(cli_shard / "campaign.json")

@@ -1,4 +1,4 @@
-# The GIL is released while a simulation runs (contract /work/pyapi.md: "The GIL is released
+# The GIL is released while a simulation runs (docs/python.md: "The GIL is released
 # while it runs: threads run simulations in parallel"). Registered RUN_SERIAL: it measures wall
 # times on the 2 cores of this machine.
 #   (1) while a thread runs a ~1 s simulation, the main thread counts in a Python loop; a held GIL
