@@ -913,6 +913,10 @@ TEST(CompileTimeStep, StepAtOrAboveTheStabilityLimitIsInputErrorGivingTheLimit) 
     EXPECT_EQ(e.key(), "simulation.time_step");
     EXPECT_THAT(e.what(), HasSubstr("stability limit"));
     EXPECT_THAT(e.what(), HasSubstr(fmt::format("{:.6g}", limit)));
+    // What to use is the limit itself, not the automatic step (a fraction of it).
+    EXPECT_THAT(e.what(), HasSubstr(fmt::format("use a step below {:.6g} s", limit)));
+    EXPECT_THAT(e.what(), HasSubstr(fmt::format("automatic step ({:.6g} s: time_step_safety",
+                                                spec.simulation.time_step_safety * limit)));
   }
 }
 

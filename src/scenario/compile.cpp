@@ -481,11 +481,12 @@ CompiledScenario compile(const ScenarioSpec& input) {
     if (*sim.time_step >= dt_limit)
       fail(where_of(sim.where, sim.key_where, "time_step"), "simulation", "time_step",
            fmt::format("got {:.6g} s, above the stability limit {:.6g} s of this model (highest "
-                       "frequency {:.6g} rad/s, {} mode at node {}); use at most {:.6g} s or "
-                       "remove the key for the automatic step",
+                       "frequency {:.6g} rad/s, {} mode at node {}); use a step below {:.6g} s, "
+                       "or remove the key for the automatic step ({:.6g} s: time_step_safety {:.3g} "
+                       "times the limit)",
                        *sim.time_step, dt_limit, out.stability.omega_max,
-                       out.stability.governing_mode, out.stability.governing_node,
-                       sim.time_step_safety * dt_limit));
+                       out.stability.governing_mode, out.stability.governing_node, dt_limit,
+                       sim.time_step_safety * dt_limit, sim.time_step_safety));
     m.time_step = *sim.time_step;
   } else {
     m.time_step = sim.time_step_safety * dt_limit;

@@ -200,7 +200,7 @@ def test_a_bad_value_raises_input_error_and_leaves_the_scenario(stemdem, drop, p
     assert f"'{path}'" in message, message  # the key, as the CLI names it: key 'a.b'
     assert e.value.key == path
     assert f"got {text}" in message or f'got a string "{text}"' in message, message
-    assert "expected" in message or "use at most" in message, message  # what would do
+    assert "expected" in message or "use a step below" in message, message  # what would do
     assert sc.to_dict() == before and sc.to_toml() == toml_before and sc[path] == old
 
 
