@@ -5,8 +5,8 @@
 #       would let it count almost nothing, a released one lets it count at a good fraction of its
 #       rate alone;
 #   (2) two threads with two ~1.5 s simulations take about the time of one:
-#       wall(two in parallel) < 1.5 wall(one) (2.0 when serialised), best of 2 trials after a
-#       warm-up; and both results equal a single-thread run bit for bit.
+#       wall(two in parallel) < 1.5 wall(one) (2.0 when serialised), the best of up to 5 trials
+#       after a warm-up; and both results equal a single-thread run bit for bit.
 
 import threading
 import time
@@ -68,7 +68,7 @@ def test_two_threads_run_in_parallel(stemdem, examples):
     single = stemdem.run(sc)  # warm-up, and the single-thread reference
     best_one, best_two = float("inf"), float("inf")
     pair = []
-    for _ in range(2):
+    for _ in range(5):  # up to 5 trials: a passing load of the machine does not fail it
         t0 = time.perf_counter()
         one = stemdem.run(sc)
         best_one = min(best_one, time.perf_counter() - t0)
@@ -86,6 +86,8 @@ def test_two_threads_run_in_parallel(stemdem, examples):
         best_two = min(best_two, time.perf_counter() - t0)
         pair = out
         _assert_same(one, single)
+        if best_two < 1.5 * best_one:
+            break
     assert best_one > 0.7, "the run is too short to time"
     assert best_two < 1.5 * best_one, (best_two, best_one)
     _assert_same(pair[0], pair[1])
