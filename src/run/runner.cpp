@@ -188,7 +188,7 @@ struct Runner::Parts {
   }
 
   const CompiledScenario& sc;
-  const RunOptions& options;
+  RunOptions options;  // a copy: a caller may pass a temporary
   clock::time_point wall_start;
   RunSnapshot from;  // from.state is the state being stepped, from.runner the loop variables
   double wall_before;

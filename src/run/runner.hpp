@@ -58,8 +58,8 @@ RunResult run(const CompiledScenario& scenario, const RunOptions& options = {});
 RunResult run(const CompiledScenario& scenario, RunSnapshot from, const RunOptions& options = {});
 
 // A run taken in parts (the Python API's step by step): the same loop as run(), which is
-// Runner(scenario, from, options).advance(end) then finish(). The scenario and the options must
-// outlive it.
+// Runner(scenario, from, options).advance(end) then finish(). The scenario must outlive it
+// (the options are copied).
 class Runner {
  public:
   // Loads a snapshot's recorder parts (InputError as for run()) and starts the recorders.
