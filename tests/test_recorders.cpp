@@ -115,6 +115,21 @@ TEST(ProbeRecorder, FirstYieldIsTheStepWhereTheRotationReachesTheElasticLimit) {
   EXPECT_GT(r.failures().front().time, y.time);
 }
 
+// The quasi-static three-point test is linear up to its first yield: the probe's deflection at
+// the first yield is its load then over the elastic stiffness (the slope fitted over 5-50 % of
+// that first loading), to the curvature of the slow, nearly static approach.
+TEST(ProbeRecorder, DeflectionAtFirstYieldIsItsLoadOverTheElasticStiffness) {
+  const std::string path = test::example_path("three_point_bending.toml").string();
+  ScenarioSpec spec = parse_scenario(test::read_text(path), path);
+  spec.simulation.duration = 0.2;  // past the first yield (about 0.14 s), before the peak
+  const RunResult r = run(compile(spec));
+  ASSERT_GE(r.first_yield_time, 0.0) << "it yields";
+  ASSERT_GT(r.elastic_stiffness, 0.0);
+  EXPECT_GT(r.first_yield_deflection, 0.0);
+  EXPECT_NEAR(r.first_yield_deflection, r.first_yield_load / r.elastic_stiffness,
+              0.01 * r.first_yield_deflection);
+}
+
 TEST(ProbeRecorder, ABondYieldsOnceThroughUnloadingAndReloading) {
   const std::string path = test::example_path("single_bond_cyclic.toml").string();
   const RunResult r = run(compile(parse_scenario(test::read_text(path), path)));

@@ -87,8 +87,9 @@ std::vector<std::string> rock_names(const CompiledScenario& sc) {
   return out;
 }
 
-const std::array<const char*, 9> kTopNames{"verdict", "failure", "broken_bonds", "first_failure_time", "peak_load",
+const std::array<const char*, 10> kTopNames{"verdict", "failure", "broken_bonds", "first_failure_time", "peak_load",
                                            "deflection_at_peak", "elastic_stiffness", "first_yield_load",
+                                           "first_yield_deflection",
                                            "end_time"};
 
 }  // namespace
@@ -133,11 +134,12 @@ OutputReader output_reader(const std::string& name, const CompiledScenario& sc) 
     if (name == "end_time")
       return [](const CompiledScenario&, const RunResult& r) -> CampaignValue { return r.end_time; };
     using ResultField = double RunResult::*;
-    const std::array<std::pair<const char*, ResultField>, 4> probe_fields{{
+    const std::array<std::pair<const char*, ResultField>, 5> probe_fields{{
         {"peak_load", &RunResult::peak_load},
         {"deflection_at_peak", &RunResult::deflection_at_peak},
         {"elastic_stiffness", &RunResult::elastic_stiffness},
         {"first_yield_load", &RunResult::first_yield_load},
+        {"first_yield_deflection", &RunResult::first_yield_deflection},
     }};
     for (const auto& [n, member] : probe_fields)
       if (name == n) {

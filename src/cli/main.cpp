@@ -224,7 +224,9 @@ int command_run(const RunCommand& cmd) {
       fmt::print("  peak load {:.4g} N at deflection {:.4g} mm", r.peak_load, 1e3 * r.deflection_at_peak);
       if (r.elastic_stiffness > 0.0)  // a quasi-static curve's initial slope
         fmt::print("; elastic stiffness {:.4g} N/mm", 1e-3 * r.elastic_stiffness);
-      if (r.first_yield_time >= 0.0) fmt::print("; first yield at {:.4g} N", r.first_yield_load);
+      if (r.first_yield_time >= 0.0)
+        fmt::print("; first yield at {:.4g} N, deflection {:.4g} mm", r.first_yield_load,
+                   1e3 * r.first_yield_deflection);
       fmt::print("\n");
     }
     for (const FailureEvent& f : r.failures())

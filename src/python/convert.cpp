@@ -256,6 +256,7 @@ py::dict result_dict(const CompiledScenario& sc, const RunResult& r, const std::
   d["deflection_at_peak"] = r.deflection_at_peak;
   d["elastic_stiffness"] = r.elastic_stiffness;
   d["first_yield_load"] = r.first_yield_load;
+  d["first_yield_deflection"] = r.first_yield_deflection;
   d["first_yield_time"] = r.first_yield_time;
   d["end_time"] = r.end_time;
   d["steps"] = r.steps;

@@ -232,12 +232,14 @@ void ProbeRecorder::on_step(const StepView& v) {
     yielded_ = true;
     first_yield_time_ = s.yields.front().time;
     first_yield_load_ = probe_load(sc_, s);
+    first_yield_deflection_ = probe_deflection(sc_, s);
   }
 }
 
 void ProbeRecorder::finish(RunResult& r) {
   r.first_yield_time = first_yield_time_;
   r.first_yield_load = first_yield_load_;
+  r.first_yield_deflection = first_yield_deflection_;
   if (!sc_.probe) return;
   const SampledCurves& c = r.curves;  // (HistoryRecorder::finish ran before)
   std::size_t peak_row = 0;

@@ -63,7 +63,7 @@ class ProbeRecorder final : public SavedRecorder<ProbeRecorder> {
   template <class Ar>
   void describe_saved(Ar& ar) {
     ar(peak_load_, deflection_at_peak_, positions_at_peak_, yielded_, first_yield_time_,
-       first_yield_load_);
+       first_yield_load_, first_yield_deflection_);
   }
   void on_step(const StepView& view) override;
   void finish(RunResult& result) override;
@@ -76,6 +76,7 @@ class ProbeRecorder final : public SavedRecorder<ProbeRecorder> {
   bool yielded_ = false;
   double first_yield_time_ = -1.0;  // [s]
   double first_yield_load_ = 0.0;   // [N]
+  double first_yield_deflection_ = 0.0;  // [m]
 };
 
 // The impact measures of every free body, at the history rows.

@@ -100,6 +100,7 @@ struct RunResult {
   double elastic_stiffness = 0.0;   // [N/m] slope of load against deflection over 5-50% of the
                                     // deflection of the first loading (to first yield)
   double first_yield_load = 0.0;    // [N] probe load when the first bond first yielded (0: never)
+  double first_yield_deflection = 0.0;  // [m] probe deflection then (0: never)
   double first_yield_time = -1.0;   // [s], -1: never
   std::vector<Vec3> positions_at_peak;  // [m] node positions at the peak load (empty: no probe)
   // The events and the energy ledger, as the step reported them (in final_state).
