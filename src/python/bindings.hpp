@@ -25,6 +25,10 @@ namespace py = pybind11;
 // --- conversions (convert.cpp) ----------------------------------------------------------------
 py::object to_python(const nlohmann::json& value);
 py::object to_python(const toml::node& node);
+// The kind of number a Python value is (numpy scalars included; bool and sequences are not
+// numbers): what both the TOML conversion and the scenario's number edits go by.
+enum class NumberKind { None, Integer, Real };
+NumberKind number_kind(py::handle value);
 // Python value -> the TOML node it is written as (int, float, str, bool, list, dict); TypeError
 // for anything else.
 toml::table to_toml_table(const py::dict& dict);

@@ -49,6 +49,16 @@ py::object to_python(const toml::node& n) {
   return py::str(text.str());
 }
 
+NumberKind number_kind(py::handle value) {
+  if (py::isinstance<py::bool_>(value) || py::isinstance<py::str>(value)) return NumberKind::None;
+  if (py::isinstance<py::int_>(value)) return NumberKind::Integer;
+  if (py::isinstance<py::float_>(value)) return NumberKind::Real;  // numpy.float64 is one
+  if (py::hasattr(value, "__len__")) return NumberKind::None;       // arrays, even of one number
+  if (py::hasattr(value, "__index__")) return NumberKind::Integer;  // numpy integers
+  if (py::hasattr(value, "__float__")) return NumberKind::Real;     // other numpy floats
+  return NumberKind::None;
+}
+
 namespace {
 
 void push_python_value(toml::array& array, py::handle value);
@@ -56,18 +66,15 @@ void push_python_value(toml::array& array, py::handle value);
 // The TOML node a Python value is written as, built in place by `put`.
 template <class Put>
 void convert_value(py::handle value, Put&& put) {
+  const NumberKind kind = number_kind(value);
   if (py::isinstance<py::bool_>(value)) {
     put(value.cast<bool>());
-  } else if (py::isinstance<py::int_>(value)) {
-    put(value.cast<std::int64_t>());
-  } else if (py::isinstance<py::float_>(value)) {  // numpy.float64 is one
-    put(value.cast<double>());
+  } else if (kind == NumberKind::Integer) {
+    put(py::int_(py::reinterpret_borrow<py::object>(value)).cast<std::int64_t>());
+  } else if (kind == NumberKind::Real) {
+    put(py::float_(py::reinterpret_borrow<py::object>(value)).cast<double>());
   } else if (py::isinstance<py::str>(value)) {
     put(value.cast<std::string>());
-  } else if (py::hasattr(value, "__index__")) {  // numpy integers
-    put(value.attr("__index__")().cast<std::int64_t>());
-  } else if (py::hasattr(value, "__float__") && !py::hasattr(value, "__len__")) {  // other numpy floats
-    put(py::float_(py::reinterpret_borrow<py::object>(value)).cast<double>());
   } else if (py::isinstance<py::dict>(value)) {
     put(to_toml_table(value.cast<py::dict>()));
   } else if (py::isinstance<py::list>(value) || py::isinstance<py::tuple>(value) ||

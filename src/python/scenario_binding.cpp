@@ -16,14 +16,6 @@
 namespace stemdem::python {
 namespace {
 
-bool is_python_number(py::handle v) {
-  if (py::isinstance<py::bool_>(v)) return false;
-  if (py::isinstance<py::int_>(v) || py::isinstance<py::float_>(v)) return true;
-  // numpy scalars
-  return !py::isinstance<py::str>(v) && !py::hasattr(v, "__len__") &&
-         (py::hasattr(v, "__index__") || py::hasattr(v, "__float__"));
-}
-
 bool is_number_vector(const toml::node& n) {
   const toml::array* a = n.as_array();
   if (a == nullptr || a->empty()) return false;
@@ -119,7 +111,7 @@ void Scenario::set(const std::string& path, py::handle value) {
   edit.path = path;
   std::string why;
   const toml::node* node = node_at(document_, path, &why);
-  if (node != nullptr && is_python_number(value) &&
+  if (node != nullptr && number_kind(value) != NumberKind::None &&
       (node->is_integer() || node->is_floating_point() || is_number_vector(*node))) {
     // A number keeps an integer key an integer when it is whole, and sets a vector's length
     // along its direction, as a campaign's input does.
