@@ -38,6 +38,8 @@ stemdem_test(test_verdict_line)
 stemdem_test(test_outputs)
 stemdem_test(test_examples)
 stemdem_test(test_cli)
+stemdem_test(test_common)
+target_sources(test_common PRIVATE ${CMAKE_SOURCE_DIR}/src/cli/common.cpp)  # the executable's own sources
 # Checkpoints, resume, signals, the run manifest, determinism
 stemdem_test(test_checkpoint)
 # ParaView output (read back with tinyxml2), the per-bond record, the figures (stemdem plot)

@@ -4,7 +4,6 @@
 
 #include <fmt/format.h>
 #include <sched.h>
-#include <unistd.h>
 
 #include <cstdio>
 #include <cstdlib>
@@ -50,22 +49,17 @@ void print_classes(const std::string& folder) {
 
 std::function<void(const CampaignProgress&)> progress_printer(bool quiet) {
   if (quiet) return {};
-  const bool tty = ::isatty(::fileno(stderr)) != 0;
-  auto last = std::make_shared<double>(-1e9);
-  return [tty, last](const CampaignProgress& p) {
+  auto status = std::make_shared<StatusLine>(0.5, 5.0);
+  return [status](const CampaignProgress& p) {
     const bool end = p.done == p.total;
-    if (!end && p.wall_seconds - *last < (tty ? 0.5 : 5.0)) return;
-    *last = p.wall_seconds;
-    const double rate = p.wall_seconds > 0 ? p.ran_now / p.wall_seconds : 0.0;
-    const std::string line = fmt::format(
-        "campaign: {}/{} samples done ({} failed), {:.3g} samples/min, {} elapsed, about {} left",
-        p.done, p.total, p.failed, 60.0 * rate, format_duration(p.wall_seconds),
-        format_duration(p.seconds_left));
-    if (tty)
-      fmt::print(stderr, "\r{}   {}", line, end ? "\n" : "");
-    else
-      fmt::print(stderr, "{}\n", line);
-    std::fflush(stderr);
+    const double rate = p.wall_seconds > 0 ? static_cast<double>(p.ran_now) / p.wall_seconds : 0.0;
+    status->show(p.wall_seconds,
+                 fmt::format("campaign: {}/{} samples done ({} failed), {:.3g} samples/min, {} "
+                             "elapsed, about {} left",
+                             p.done, p.total, p.failed, 60.0 * rate,
+                             format_duration(p.wall_seconds), format_duration(p.seconds_left)),
+                 end);
+    if (end) status->end();
   };
 }
 

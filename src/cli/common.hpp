@@ -2,6 +2,7 @@
 // What the commands of the command line share: exit codes, the stop signals, durations for people.
 #include <csignal>
 #include <string>
+#include <string_view>
 
 namespace stemdem {
 
@@ -16,5 +17,24 @@ void install_stop_handlers();
 
 // A wall-clock duration for people: "42 s", "12 min 05 s", "3 h 04 min".
 std::string format_duration(double seconds);
+
+// A status line on stderr for long commands: redrawn in place on a terminal (at most every
+// tty_interval [s]), a plain line every plain_interval [s] otherwise (logs, batch jobs). The
+// caller says when: show() at any rate, with the wall time; a final show() is always printed.
+class StatusLine {
+ public:
+  StatusLine(double tty_interval, double plain_interval);
+  // Prints `text` if it is due (or `final`); returns whether it printed.
+  bool show(double wall_seconds, std::string_view text, bool final = false);
+  // Ends a line redrawn in place (nothing when none was drawn or not on a terminal).
+  void end();
+  bool on_terminal() const { return tty_; }
+
+ private:
+  bool tty_;
+  double tty_interval_, plain_interval_;
+  double last_ = -1e300;
+  bool drawn_ = false;
+};
 
 }  // namespace stemdem

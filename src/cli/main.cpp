@@ -100,30 +100,26 @@ void warn_undecided(const CompiledScenario& sc, const RunResult& r) {
 }
 
 // Progress on stderr: a bar redrawn in place on a terminal, a plain line every 5 s otherwise;
-// nothing for runs shorter than 2 s. Sets *bar_drawn once the bar is on screen (the caller ends
-// its line).
-std::function<void(const Progress&)> progress_printer(bool quiet, std::shared_ptr<bool> bar_drawn) {
+// nothing for runs shorter than 2 s. The caller ends the bar's line (status->end()).
+std::function<void(const Progress&)> progress_printer(bool quiet, std::shared_ptr<StatusLine> status) {
   if (quiet) return {};
-  const bool tty = ::isatty(::fileno(stderr)) != 0;
-  auto last_line = std::make_shared<double>(0.0);
-  return [tty, last_line, bar_drawn](const Progress& p) {
+  return [status](const Progress& p) {
     if (p.wall_seconds < 2.0) return;
     const double fraction = p.end_time > 0 ? std::min(1.0, p.time / p.end_time) : 0.0;
     const std::string left = format_duration(p.seconds_left);
-    if (tty) {
+    if (status->on_terminal()) {
       const int width = 30;
       const int filled = static_cast<int>(fraction * width);
-      fmt::print(stderr, "\r[{}{}] {:5.1f}%  t = {:.4g}/{:.4g} s  {:.3g} steps/s  {} left   ",
-                 std::string(static_cast<std::size_t>(filled), '#'),
-                 std::string(static_cast<std::size_t>(width - filled), '.'), 100.0 * fraction,
-                 p.time, p.end_time, p.steps_per_second, left);
-      *bar_drawn = true;
-    } else if (p.wall_seconds - *last_line >= 5.0) {
-      *last_line = p.wall_seconds;
-      fmt::print(stderr, "progress: {:.1f}% t = {:.4g}/{:.4g} s, {:.3g} steps/s, about {} left\n",
-                 100.0 * fraction, p.time, p.end_time, p.steps_per_second, left);
+      status->show(p.wall_seconds,
+                   fmt::format("[{}{}] {:5.1f}%  t = {:.4g}/{:.4g} s  {:.3g} steps/s  {} left",
+                               std::string(static_cast<std::size_t>(filled), '#'),
+                               std::string(static_cast<std::size_t>(width - filled), '.'),
+                               100.0 * fraction, p.time, p.end_time, p.steps_per_second, left));
+    } else {
+      status->show(p.wall_seconds,
+                   fmt::format("progress: {:.1f}% t = {:.4g}/{:.4g} s, {:.3g} steps/s, about {} left",
+                               100.0 * fraction, p.time, p.end_time, p.steps_per_second, left));
     }
-    std::fflush(stderr);
   };
 }
 
@@ -181,18 +177,19 @@ int command_run(const RunCommand& cmd) {
   }
   const double wall_before = checkpoint ? checkpoint->snapshot.runner.wall_seconds : 0.0;
 
-  auto bar_drawn = std::make_shared<bool>(false);
+  // The runner reports about once a second: the bar is redrawn at each report.
+  auto status = std::make_shared<StatusLine>(0.0, 5.0);
   StepProfile profile;
   install_stop_handlers();
   FolderRunResult outcome;
   try {
-    outcome = folder.run(progress_printer(quiet, bar_drawn), &g_stop_signal,
+    outcome = folder.run(progress_printer(quiet, status), &g_stop_signal,
                          cmd.profile ? &profile : nullptr);
   } catch (const std::exception&) {
-    if (*bar_drawn) fmt::print(stderr, "\n");
+    status->end();
     throw;
   }
-  if (*bar_drawn) fmt::print(stderr, "\n");
+  status->end();
   const RunResult& r = outcome.result;
   if (!quiet) {
     const EnergyLedger& e = r.energy();
@@ -347,27 +344,19 @@ int command_calibrate(const CalibrateCommand& c) {
   options.simulation.segments = c.segments;
   options.starts = c.starts;
   options.threads = c.threads;
-  const bool tty = ::isatty(STDERR_FILENO) != 0;
-  auto last = std::chrono::steady_clock::now();
-  const auto start = last;
-  bool line_open = false;
+  StatusLine status(1.0, 5.0);
+  const auto start = std::chrono::steady_clock::now();
   if (!c.quiet) {
     options.on_progress = [&](int evaluations, double best) {
-      const auto now = std::chrono::steady_clock::now();
-      if (now - last < std::chrono::seconds(tty ? 1 : 5)) return;
-      last = now;
-      const double wall = std::chrono::duration<double>(now - start).count();
-      if (tty) {
-        fmt::print(stderr, "\r  calibrating: {} simulations, best J = {:.4g}, {:.0f} s   ", evaluations, best, wall);
-        line_open = true;
-      } else {
-        fmt::print(stderr, "  calibrating: {} simulations, best J = {:.4g}, {:.0f} s\n", evaluations, best, wall);
-      }
+      const double wall =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      status.show(wall, fmt::format("  calibrating: {} simulations, best J = {:.4g}, {:.0f} s",
+                                    evaluations, best, wall));
     };
     fmt::print("stemdem {}: calibrating on {} experiment(s)\n", kVersion, experiments.size());
   }
   const CalibrationResult r = calibrate(experiments, options);
-  if (line_open) fmt::print(stderr, "\n");
+  status.end();
   std::vector<std::string> written = write_calibration_outputs(c.out_dir, r);
   const int figure = run_script("plot_calibration.py", c.out_dir);
   if (figure == kExitOk) written.emplace_back("calibration.png");
