@@ -39,6 +39,7 @@ stemdem_test(test_outputs)
 stemdem_test(test_examples)
 stemdem_test(test_cli)
 stemdem_test(test_common)
+stemdem_test(test_csv)
 target_sources(test_common PRIVATE ${CMAKE_SOURCE_DIR}/src/cli/common.cpp)  # the executable's own sources
 # Checkpoints, resume, signals, the run manifest, determinism
 stemdem_test(test_checkpoint)

@@ -17,17 +17,6 @@
 namespace stemdem {
 namespace {
 
-// RFC 4180: a field with a comma, a quote or a line break is quoted, its quotes doubled; line
-// breaks inside become spaces, so that a row is one line for line-based tools.
-std::string csv_field(std::string s) {
-  std::replace(s.begin(), s.end(), '\n', ' ');
-  std::replace(s.begin(), s.end(), '\r', ' ');
-  if (s.find_first_of(",\"") == std::string::npos) return s;
-  std::string out = "\"";
-  for (const char ch : s) out += ch == '"' ? std::string("\"\"") : std::string(1, ch);
-  return out + "\"";
-}
-
 // A number as the other files write them; NaN (a failed sample, an event that did not happen)
 // as an empty cell.
 std::string csv_value(const CampaignValue& v) {
