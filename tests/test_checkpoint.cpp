@@ -726,7 +726,7 @@ TEST(Resume, AnAnchoredStumpAndACableStoppedAnywhereAreBitIdenticalToTheWholeRun
   ASSERT_LT(c.broken_time, a.yield_time);
   ASSERT_LT(a.yield_time, 0.7 * whole.end_time);
   ASSERT_GT(a.released_time, 0.7 * whole.end_time);
-  ASSERT_LT(a.released_time, 0.85 * whole.end_time);  // (a run stops at a multiple of 1024 steps)
+  ASSERT_LT(a.released_time, 0.85 * whole.end_time);
   const double broken = c.broken_time / whole.end_time;
   expect_resumed_anywhere_as_whole(text, {0.5 * broken, 0.5 * (broken + 0.7), 0.85});
 }
@@ -740,8 +740,8 @@ TEST(Resume, AnInterruptedRunReportsWhereItStopped) {
   options.stop_requested = &stop;
   const RunResult r = run(sc, options);
   EXPECT_TRUE(r.interrupted);
-  EXPECT_EQ(r.steps, 1024) << "the flag is read every 1024 steps";
-  EXPECT_EQ(last.state.step, 1024) << "a checkpoint is written when a run is stopped";
+  EXPECT_EQ(r.steps, 1) << "the flag is read at every step";
+  EXPECT_EQ(last.state.step, 1) << "a checkpoint is written when a run is stopped";
   EXPECT_EQ(r.history.at(r.history.row_count() - 1, 0), r.end_time) << "the curve up to there";
   EXPECT_TRUE(summary_json(sc, r)["interrupted"].get<bool>());
   EXPECT_FALSE(summary_json(sc, run(compile_text(kSmallScenario)))["interrupted"].get<bool>());

@@ -929,6 +929,40 @@ TEST(CompileTimeStep, StepJustBelowTheStabilityLimitIsAccepted) {
   EXPECT_DOUBLE_EQ(sc.model.time_step, 0.99 * limit);
 }
 
+// A run that cannot be carried out as written is refused before it starts, naming the numbers
+// (it used to report success after 0 steps, or plan a step count that overflowed).
+TEST(CompileTimeStep, ADurationShorterThanOneStepIsInputErrorNamingTheStep) {
+  ScenarioSpec spec = beam();
+  const double dt = compile(spec).model.time_step;
+  spec.simulation.duration = 0.5 * dt;
+  const InputError e = compile_error(spec);
+  EXPECT_EQ(e.key(), "simulation.duration");
+  EXPECT_THAT(e.what(), HasSubstr(fmt::format("shorter than one time step ({:.6g} s", dt)));
+  spec.simulation.duration = dt;  // one step exactly
+  EXPECT_EQ(compile(spec).step_count, 1);
+}
+
+TEST(CompileTimeStep, MoreStepsThanADoubleCountsIsInputErrorNamingTheCount) {
+  ScenarioSpec spec = beam();
+  spec.simulation.time_step = 1e-300;  // [s] below the limit, 1e297 steps for a 1 ms run
+  const InputError e = compile_error(spec);
+  EXPECT_EQ(e.key(), "simulation.duration");
+  EXPECT_THAT(e.what(), HasSubstr(fmt::format("{:.6g} steps", std::ceil(spec.simulation.duration / 1e-300))));
+}
+
+TEST(CompileTimeStep, AbsurdMaterialsAreRefusedByTheirStepNotRunInZeroSteps) {
+  ScenarioSpec spec = beam();
+  spec.materials[0].density = 1e-320;  // [kg/m^3] subnormal: node masses round to 0, dt to 0
+  InputError e = compile_error(spec);
+  EXPECT_THAT(e.what(), HasSubstr("the automatic time step came out as 0 s"));
+  EXPECT_THAT(e.what(), HasSubstr("density"));
+  spec = beam();
+  spec.materials[0].youngs_modulus = 1e300;  // [Pa] dt about 1e-150 s
+  e = compile_error(spec);
+  EXPECT_EQ(e.key(), "simulation.duration");
+  EXPECT_THAT(e.what(), HasSubstr("more than the 4.5036e+15 a run can count"));
+}
+
 // --- Initial state --------------------------------------------------------------------------
 
 TEST(CompileInitialState, InitialVelocityOfAStemSetsEveryFreeNodeAndSparesBlockedDofs) {

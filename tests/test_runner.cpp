@@ -128,6 +128,29 @@ TEST(Runner, WithoutStopAfterFailureTheRunGoesOnToTheEnd) {
   EXPECT_EQ(r.steps, sc.step_count);
 }
 
+TEST(Runner, AHugeStopAfterFailureRunsTheWholeDuration) {
+  ScenarioSpec spec = breaking_bond(0.03);
+  spec.simulation.stop_after_failure = 1e300;  // [s] (the step count of it overflowed)
+  const CompiledScenario sc = compile(spec);
+  const RunResult r = run(sc);
+  ASSERT_EQ(r.final_state.failures.size(), 1u);
+  EXPECT_FALSE(r.stopped_after_failure);
+  EXPECT_EQ(r.steps, sc.step_count);
+}
+
+TEST(Runner, AHistoryIntervalFarBelowTheStepGivesARowEveryStepAndEnds) {
+  for (const double interval : {1e-12, 1e-300}) {  // [s] 1e-300: below the time's precision
+    SCOPED_TRACE(interval);
+    ScenarioSpec spec = cantilever(2e-4);
+    spec.output.history_interval = interval;
+    const CompiledScenario sc = compile(spec);
+    const RunResult r = run(sc);
+    EXPECT_EQ(r.steps, sc.step_count);
+    EXPECT_EQ(r.history.row_count(), static_cast<std::size_t>(sc.step_count) + 1)
+        << "the initial row and one per step";
+  }
+}
+
 // --- Energy balance and instability ---------------------------------------------------------
 
 TEST(Runner, EnergyBalanceErrorIsTheImbalanceOverTheInputEnergies) {

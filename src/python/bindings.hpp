@@ -70,7 +70,7 @@ class ProgressBridge {
  public:
   explicit ProgressBridge(py::object progress);
   std::function<void(const Progress&)> callback();
-  // Without a callable, Ctrl-C's flag itself (the run stops within 1024 steps); with one, a flag
+  // Without a callable, Ctrl-C's flag itself (the run stops at its next step); with one, a flag
   // of this run that the callback sets (about once a second) on Ctrl-C or on its exception.
   const volatile std::sig_atomic_t* stop_flag() const { return callable_ ? &stop_ : interrupt_flag(); }
   // With the GIL held: the callable's exception, else KeyboardInterrupt after Ctrl-C.

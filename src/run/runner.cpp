@@ -106,11 +106,23 @@ class ProgressRecorder final : public Recorder {
                    std::int64_t end_step)
       : on_progress_(options.on_progress), wall_start_(wall_start), rate_wall_(wall_start),
         next_(wall_start + std::chrono::seconds(1)), time_step_(time_step), end_step_(end_step) {}
-  void on_start(const State& s, bool) override { start_step_ = rate_step_ = s.step; }
+  void on_start(const State& s, bool) override {
+    start_step_ = rate_step_ = check_step_ = s.step;
+    next_check_ = s.step + 1;
+    check_wall_ = clock::now();
+  }
   void on_step(const StepView& v) override {
     const State& s = v.state;
-    if ((s.step & 1023) != 0 || !on_progress_) return;
+    if (s.step < next_check_ || !on_progress_) return;
     const auto now = clock::now();
+    // The next look at the clock about 10 ms of steps later: every step of a large model, every
+    // thousand of a small one (where reading the clock each step would cost a few per cent).
+    const double since = std::chrono::duration<double>(now - check_wall_).count();
+    const double steps = static_cast<double>(s.step - check_step_);
+    stride_ = static_cast<std::int64_t>(std::clamp(0.01 * steps / std::max(since, 1e-9), 1.0, 1024.0));
+    check_step_ = s.step;
+    check_wall_ = now;
+    next_check_ = s.step + stride_;
     if (now < next_) return;
     const double recent = static_cast<double>(s.step - rate_step_) /
                           std::chrono::duration<double>(now - rate_wall_).count();
@@ -135,6 +147,8 @@ class ProgressRecorder final : public Recorder {
   double time_step_;      // [s]
   std::int64_t end_step_;
   std::int64_t start_step_ = 0, rate_step_ = 0;
+  std::int64_t check_step_ = 0, next_check_ = 0, stride_ = 1;  // when to read the clock
+  clock::time_point check_wall_;
   double rate_ = 0.0;  // [steps/s]
 };
 
@@ -252,8 +266,10 @@ std::int64_t Runner::advance(std::int64_t target_step) {
     step(m, s, r.options.profile);
     if (s.failures.size() != p.failures_seen) {
       if (p.failures_seen == 0 && sc.stop_after_failure) {
-        const auto extra = static_cast<std::int64_t>(std::ceil(*sc.stop_after_failure / m.time_step));
-        if (s.step + extra < p.end_step) {
+        // Compared as doubles: a huge stop_after_failure must not overflow the step count.
+        const double extra_steps = std::ceil(*sc.stop_after_failure / m.time_step);
+        if (extra_steps < static_cast<double>(p.end_step - s.step)) {
+          const auto extra = static_cast<std::int64_t>(extra_steps);
           p.end_step = s.step + extra;
           p.stopped_after_failure = true;
           r.progress.set_end_step(p.end_step);
@@ -265,11 +281,22 @@ std::int64_t Runner::advance(std::int64_t target_step) {
     const bool sample = s.time >= p.next_sample - 1e-12 * sc.history_interval || last;
     if (sample) {
       check_stability(s);
-      while (p.next_sample <= s.time + 1e-12 * sc.history_interval) p.next_sample += sc.history_interval;
+      const double tolerance = 1e-12 * sc.history_interval;
+      if (s.time + tolerance - p.next_sample <= 2.0 * sc.history_interval) {
+        while (p.next_sample <= s.time + tolerance) p.next_sample += sc.history_interval;
+      } else {
+        // An interval shorter than the step (a row every step) or too small to add to the time:
+        // the next multiple, counted, so that the sampling always moves past this step.
+        p.next_sample = (std::floor((s.time + tolerance) / sc.history_interval) + 1.0) *
+                        sc.history_interval;
+        if (!(p.next_sample > s.time) || !std::isfinite(p.next_sample))
+          p.next_sample = std::nextafter(s.time, std::numeric_limits<double>::infinity());
+      }
     }
     const StepView view{s, sample, last};
     for (Recorder* rec : r.recorders) rec->on_step(view);
-    if ((s.step & 1023) == 0 && r.options.stop_requested && *r.options.stop_requested != 0 && !last)
+    // Read at every step (one load): a stop is immediate even when a step takes seconds.
+    if (r.options.stop_requested && *r.options.stop_requested != 0 && !last)
       r.interrupted = true;
   }
   return s.step - first;

@@ -37,7 +37,7 @@ struct RunOptions {
   // Receives the snapshot to save: every checkpoint_interval, at the end of the run when
   // checkpoint_interval > 0, and when the run is stopped by stop_requested. May be empty.
   std::function<void(const RunSnapshot&)> on_checkpoint;
-  // Read every 1024 steps; once it is non-zero the run stops there (after on_checkpoint) and
+  // Read at every step; once it is non-zero the run stops there (after on_checkpoint) and
   // returns with RunResult::interrupted. A signal handler may set it. May be null.
   const volatile std::sig_atomic_t* stop_requested = nullptr;
   // More recorders, after the built-in ones (history, curves, bond samples, probe peak and

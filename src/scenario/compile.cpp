@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <stdexcept>
 
@@ -369,6 +370,36 @@ void add_anchors_and_cables(const ScenarioSpec& spec, Model& m) {
   }
 }
 
+// Most steps a run may plan: beyond 2^52 steps, t + dt no longer moves the time by dt in double
+// precision (and a step count is no longer exact as a double).
+constexpr double kMaxPlannedSteps = 4503599627370496.0;  // 2^52
+
+// The number of steps of the run, refused when the run cannot be carried out as written: a time
+// step of zero, subnormal or not finite (the automatic one, from absurd stiffnesses or masses),
+// longer than the duration, or more steps than a double can count.
+std::int64_t planned_step_count(const SimulationSpec& sim, double time_step, bool automatic,
+                                double stability_limit) {
+  const SourceLocation where = automatic ? sim.where : where_of(sim.where, sim.key_where, "time_step");
+  if (!(time_step >= std::numeric_limits<double>::min()) || !std::isfinite(time_step))
+    fail(where, "simulation", "time_step",
+         fmt::format("the automatic time step came out as {:.6g} s (stability limit {:.6g} s): "
+                     "the model's stiffnesses or masses are out of range (check youngs_modulus, "
+                     "shear_modulus, density, contact stiffness and body masses)",
+                     time_step, stability_limit));
+  if (time_step > sim.duration)
+    fail(where_of(sim.where, sim.key_where, "duration"), "simulation", "duration",
+         fmt::format("got {:.6g} s, shorter than one time step ({:.6g} s, {}): the run would be a "
+                     "single step past its end; give a duration of at least one step",
+                     sim.duration, time_step, automatic ? "automatic" : "time_step"));
+  const double steps = std::ceil(sim.duration / time_step - 1e-9);
+  if (!(steps <= kMaxPlannedSteps))
+    fail(where_of(sim.where, sim.key_where, "duration"), "simulation", "duration",
+         fmt::format("{:.6g} s at a time step of {:.6g} s is {:.6g} steps, more than the {:.6g} a "
+                     "run can count; shorten the duration or coarsen the model",
+                     sim.duration, time_step, steps, kMaxPlannedSteps));
+  return std::max<std::int64_t>(1, static_cast<std::int64_t>(steps));
+}
+
 }  // namespace
 
 NodeIndex resolve_node(const Model& model, const NodeSelectorSpec& sel, const std::string& key) {
@@ -497,7 +528,7 @@ CompiledScenario compile(const ScenarioSpec& input) {
     }
   }
   out.duration = sim.duration;
-  out.step_count = static_cast<std::int64_t>(std::ceil(sim.duration / m.time_step - 1e-9));
+  out.step_count = planned_step_count(sim, m.time_step, out.automatic_time_step, dt_limit);
   out.stop_after_failure = sim.stop_after_failure;
   out.history_interval = spec.output.history_interval.value_or(sim.duration / 2000.0);
 

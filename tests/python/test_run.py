@@ -4,7 +4,7 @@
 #   - Result attributes == the summary's fields, failures == summary["failures"];
 #   - progress: called about once a second of wall time from the calling thread;
 #   - an unstable run raises SimulationError with the CLI's text after "simulation failed: ";
-#   - Ctrl-C (SIGINT) raises KeyboardInterrupt within ~1024 steps, and out= keeps a checkpoint.
+#   - Ctrl-C (SIGINT) raises KeyboardInterrupt at the next step, and out= keeps a checkpoint.
 
 import math
 import os
