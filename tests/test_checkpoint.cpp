@@ -21,6 +21,8 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <functional>
+#include <limits>
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <random>
@@ -577,6 +579,134 @@ TEST_F(RefusedCheckpoint, ASnapshotOfAnotherModelDoesNotFit) {
   } catch (const InputError& e) {
     EXPECT_THAT(e.what(), HasSubstr("c.bin: checkpoint does not fit the scenario: it has 13 nodes"));
   }
+}
+
+// --- Checkpoints with a valid checksum but edited values ----------------------------------------
+
+// A snapshot of `text` stopped at `fraction` of its end (with its recorders' parts).
+RunSnapshot snapshot_at(const CompiledScenario& sc, double fraction) {
+  RunSnapshot saved;
+  volatile std::sig_atomic_t stop = 0;
+  RunOptions options;
+  options.on_checkpoint = [&](const RunSnapshot& s) { saved = s; };
+  options.checkpoint_interval = 1e9;
+  options.stop_requested = &stop;
+  const double end = static_cast<double>(sc.step_count) * sc.model.time_step;
+  options.recorders = {};
+  options.on_progress = {};
+  struct StopAt final : Recorder {
+    StopAt(double t, volatile std::sig_atomic_t& flag) : t_(t), flag_(flag) {}
+    void on_step(const StepView& v) override {
+      if (v.state.time >= t_) flag_ = SIGTERM;
+    }
+    double t_;
+    volatile std::sig_atomic_t& flag_;
+  } stop_at(fraction * end, stop);
+  options.recorders.push_back(&stop_at);
+  run(sc, options);
+  return saved;
+}
+
+// Each edit of one field of a real checkpoint is refused naming that field.
+TEST(EditedCheckpoint, EveryIndexCountAndTimeIsCheckedAgainstTheModel) {
+  const std::string text = rich_scenario();
+  const CompiledScenario sc = compile_text(text);
+  const RunSnapshot after_failure = snapshot_at(sc, 0.99);
+  ASSERT_FALSE(after_failure.state.failures.empty());
+  ASSERT_FALSE(after_failure.state.yields.empty());
+  EXPECT_NO_THROW(check_snapshot_fits(sc, after_failure, "c.bin"));
+  const double inf = std::numeric_limits<double>::infinity();
+  const std::vector<std::pair<std::string, std::function<void(RunSnapshot&)>>> edits = {
+      {"failures[0].stem", [](RunSnapshot& s) { s.state.failures[0].stem = 7; }},
+      {"failures[0].bond", [](RunSnapshot& s) { s.state.failures[0].bond = -1; }},
+      {"yields[0].bond_in_stem", [](RunSnapshot& s) { s.state.yields[0].bond_in_stem = 99; }},
+      {"failures[0].time", [&](RunSnapshot& s) { s.state.failures[0].time = inf; }},
+      {"yields[0].time", [](RunSnapshot& s) { s.state.yields[0].time = s.state.time + 1.0; }},
+      {"next_sample", [](RunSnapshot& s) { s.runner.next_sample = -1.0; }},
+      {"next_sample", [&](RunSnapshot& s) { s.runner.next_sample = inf; }},
+      {"end_step", [&](RunSnapshot& s) { s.runner.end_step = sc.step_count + 1; }},
+      {"failures_seen", [](RunSnapshot& s) { s.runner.failures_seen = 99; }},
+      {"orientation[3]", [](RunSnapshot& s) { s.state.orientation[3].coeffs() *= 2.0; }},
+      {"position[2]", [](RunSnapshot& s) { s.state.position[2].x() = std::nan(""); }},
+      {"bonds[1].envelope", [](RunSnapshot& s) { s.state.bonds[1].bending.envelope = -1.0; }},
+      {"time", [&](RunSnapshot& s) { s.state.time = -inf; }},
+      {"wall_seconds", [](RunSnapshot& s) { s.runner.wall_seconds = -5.0; }},
+      {"energy.plastic_work", [&](RunSnapshot& s) { s.state.energy.plastic_work = inf; }},
+  };
+  for (const auto& [field, edit] : edits) {
+    SCOPED_TRACE(field);
+    RunSnapshot edited = after_failure;
+    edit(edited);
+    // Through the file format, with its checksum recomputed: a valid file.
+    const Checkpoint back =
+        decode_checkpoint(encode_checkpoint(edited, text, "x.toml"), "c.bin", text, "x.toml");
+    try {
+      check_snapshot_fits(sc, back.snapshot, "c.bin");
+      ADD_FAILURE() << "accepted";
+    } catch (const InputError& e) {
+      EXPECT_THAT(e.what(), HasSubstr("c.bin: checkpoint field '" + field + "'"));
+    }
+  }
+}
+
+TEST(EditedCheckpoint, ContactIdsAndBoxesAreCheckedAgainstTheColliders) {
+  const std::string text = read_text(example_path("press_three_point.toml"));
+  const CompiledScenario sc = compile_text(text);
+  const RunSnapshot during = snapshot_at(sc, 0.05);
+  ASSERT_FALSE(during.state.contacts.active.empty());
+  EXPECT_NO_THROW(check_snapshot_fits(sc, during, "c.bin"));
+  RunSnapshot edited = during;
+  edited.state.contacts.active[0].b = 1u << 30;
+  EXPECT_THROW(check_snapshot_fits(sc, edited, "c.bin"), InputError);
+  edited = during;
+  edited.state.contacts.boxes[1].id = edited.state.contacts.boxes[0].id;
+  try {
+    check_snapshot_fits(sc, edited, "c.bin");
+    ADD_FAILURE() << "a collider listed twice was accepted";
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("checkpoint field 'contact boxes[1].id'"));
+    EXPECT_THAT(e.what(), HasSubstr("listed twice"));
+  }
+}
+
+// Random bytes of a real checkpoint changed, the checksum recomputed (a fixed seed): each file is
+// refused with an InputError, or fits and resumes (an unstable one may then throw
+// SimulationError); nothing crashes or hangs (the sanitizer build runs it too).
+TEST(EditedCheckpoint, MutatedBytesWithTheirChecksumRecomputedAreRefusedOrResumeCleanly) {
+  const std::string text = read_text(example_path("press_three_point.toml"));
+  const CompiledScenario sc = compile_text(text);
+  const std::string bytes = encode_checkpoint(snapshot_at(sc, 0.05), text, "x.toml");
+  std::mt19937_64 rng(test_seed(15));
+  constexpr int kTrials = 500;
+  int refused = 0, resumed = 0;
+  for (int trial = 0; trial < kTrials; ++trial) {
+    std::string mutated = bytes;
+    const int changes = 1 + static_cast<int>(rng() % 4);
+    for (int k = 0; k < changes; ++k)
+      mutated[rng() % (mutated.size() - 8)] = static_cast<char>(rng());
+    const std::uint64_t checksum = fnv1a64(std::string_view(mutated).substr(0, mutated.size() - 8));
+    for (int b = 0; b < 8; ++b)
+      mutated[mutated.size() - 8 + static_cast<std::size_t>(b)] = static_cast<char>(checksum >> (8 * b));
+    try {
+      Checkpoint c = decode_checkpoint(mutated, "c.bin", text, "x.toml");
+      check_snapshot_fits(sc, c.snapshot, "c.bin");
+      Runner runner(sc, std::move(c.snapshot), RunOptions{});
+      runner.advance(runner.state().step + 50);
+      const RunResult r = runner.finish();  // and every output of it
+      EXPECT_FALSE(summary_json(sc, r).dump().empty());
+      EXPECT_FALSE((history_csv(r.history) + bonds_csv(sc, r.final_state) +
+                    shape_csv(sc.model, r.positions_at_peak) + trajectory_csv(r.trajectories))
+                       .empty());
+      ++resumed;
+    } catch (const InputError&) {
+      ++refused;
+    } catch (const SimulationError&) {
+      ++resumed;
+    }
+  }
+  EXPECT_EQ(refused + resumed, kTrials);
+  std::cout << refused << " of " << kTrials << " mutated checkpoints refused\n";
+  EXPECT_GT(refused, 0) << "some mutations must be refused";
 }
 
 // --- Stop and resume in-process -----------------------------------------------------------------
