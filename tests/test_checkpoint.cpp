@@ -1132,7 +1132,10 @@ TEST_F(Binary, BadResumeAndIntervalOptionsExitWith2) {
 
 TEST_F(Binary, AFailedRunRecordsItInTheManifest) {
   write_text(path("small.toml"), kSmallScenario);
-  fs::create_directories(path("s") / "history.csv");  // the output cannot be written
+  // The output cannot be written: a folder of that name, with a file in it (a new run removes
+  // the files of an earlier one, and an empty folder with them).
+  fs::create_directories(path("s") / "history.csv");
+  write_text(path("s") / "history.csv" / "keep", "");
   const Outcome o = stemdem({"run", "small.toml", "-q", "--out", "s"});
   EXPECT_EQ(o.exit_code(), 1);
   const nlohmann::json m = nlohmann::json::parse(read_text(path("s") / "manifest.json"));

@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <stdexcept>
 #include <vector>
+#include <fcntl.h>
 #include <unistd.h>
 
 namespace stemdem {
@@ -34,6 +35,16 @@ void write_file_atomically(const std::string& path, const std::string& text) {
     std::remove(tmp.c_str());
     throw std::runtime_error(fmt::format("cannot write '{}': {}", path, reason));
   }
+}
+
+void write_file_in_place(const std::string& path, const std::string& text) {
+  const int fd = ::open(path.c_str(), O_WRONLY | O_CLOEXEC);
+  if (fd < 0) throw std::runtime_error(fmt::format("cannot write '{}': {}", path, std::strerror(errno)));
+  const bool ok = ::pwrite(fd, text.data(), text.size(), 0) == static_cast<ssize_t>(text.size()) &&
+                  ::ftruncate(fd, static_cast<off_t>(text.size())) == 0 && ::fsync(fd) == 0;
+  const std::string reason = std::strerror(errno);
+  ::close(fd);
+  if (!ok) throw std::runtime_error(fmt::format("cannot write '{}': {}", path, reason));
 }
 
 int remove_interrupted_writes(const std::string& folder) {

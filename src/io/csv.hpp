@@ -11,6 +11,10 @@ namespace stemdem {
 // Writes text to path atomically; throws std::runtime_error naming the path on failure.
 void write_file_atomically(const std::string& path, const std::string& text);
 
+// Overwrites the existing file at path in place (no temporary file: it needs no new disk
+// space while the text fits the file's blocks; not atomic). For a last word on a full disk.
+void write_file_in_place(const std::string& path, const std::string& text);
+
 // A text cell of a CSV file (RFC 4180): a field with a comma or a quote is quoted, its quotes
 // doubled; line breaks inside become spaces, so that a row stays one line for line-based tools.
 std::string csv_field(std::string text);

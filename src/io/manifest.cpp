@@ -52,9 +52,14 @@ nlohmann::json manifest_json(const CompiledScenario& sc, const RunManifest& m) {
   return out;
 }
 
-void write_manifest(const std::string& dir, const CompiledScenario& sc, const RunManifest& m) {
-  write_file_atomically((std::filesystem::path(dir) / "manifest.json").string(),
-                        manifest_json(sc, m).dump(2) + "\n");
+void write_manifest(const std::string& dir, const CompiledScenario& sc, const RunManifest& m,
+                    bool in_place) {
+  const std::string path = (std::filesystem::path(dir) / "manifest.json").string();
+  const std::string text = manifest_json(sc, m).dump(2) + "\n";
+  if (in_place)
+    write_file_in_place(path, text);
+  else
+    write_file_atomically(path, text);
 }
 
 }  // namespace stemdem

@@ -30,7 +30,8 @@ struct RunManifest {
 nlohmann::json manifest_json(const CompiledScenario& scenario, const RunManifest& manifest);
 // Writes DIR/manifest.json atomically.
 void write_manifest(const std::string& dir, const CompiledScenario& scenario,
-                    const RunManifest& manifest);
+                    const RunManifest& manifest,
+                    bool in_place = false);
 
 // The current time as ISO 8601 UTC with seconds, "2024-05-01T12:34:56Z".
 std::string iso8601_utc_now();

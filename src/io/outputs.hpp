@@ -1,6 +1,7 @@
 #pragma once
 // The files of a run directory: summary.json, history.csv, bonds.csv, bond_history.csv,
 // shape_at_peak.csv, trajectory.csv.
+#include <array>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -64,6 +65,15 @@ nlohmann::json resolved_inputs_json(const CompiledScenario& scenario);
 std::string generated_scenario_toml(const CompiledScenario& scenario, const std::string& dir);
 // How the settling ended ([simulation] settling_time).
 nlohmann::json settling_json(const SettleReport& settling);
+
+// Every file a run may leave in its folder (outputs, manifest, checkpoint, the figures of
+// `stemdem plot`) but the ParaView folder `paraview/`: what a new run into the folder removes
+// first, so that nothing of an earlier run is left beside its results.
+inline constexpr std::array<const char*, 16> kRunFolderFiles{
+    "history.csv", "bonds.csv", "bond_history.csv", "shape_at_peak.csv", "trajectory.csv",
+    "generated_scenario.toml", "summary.json", "manifest.json", "checkpoint.bin",
+    "load_deflection.png", "load_deflection_time.png", "energy_budget.png", "moment_rotation.png",
+    "shape_at_peak.png", "trajectory.png", "stem_energy.png"};
 
 // Creates dir if needed and writes the files atomically: history.csv, bonds.csv, bond_history.csv
 // (RunResult::bond_history), when there is a peak shape_at_peak.csv, when there are rocks

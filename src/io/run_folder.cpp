@@ -2,7 +2,13 @@
 
 #include <fmt/format.h>
 
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
+
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 
 #include "core/error.hpp"
@@ -16,6 +22,37 @@
 namespace stemdem {
 
 namespace fs = std::filesystem;
+
+namespace {
+
+// Two runs into one folder at once would interleave their files: the folder is locked (flock on
+// the folder itself, so no lock file is left behind; released when the process ends, however it
+// ends) for the time of a run, and a second run is refused.
+class FolderLock {
+ public:
+  explicit FolderLock(const std::string& dir) : fd_(::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC)) {
+    if (fd_ < 0)
+      throw InputError(SourceLocation{}, "--out",
+                       fmt::format("cannot open the run folder '{}': {}", dir, std::strerror(errno)));
+    if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+      const int error = errno;
+      ::close(fd_);
+      throw InputError(SourceLocation{dir, 0, 0}, "--out",
+                       error == EWOULDBLOCK
+                           ? std::string("another stemdem run is writing into this folder; "
+                                         "wait for it to end or choose another --out")
+                           : fmt::format("cannot lock the run folder: {}", std::strerror(error)));
+    }
+  }
+  ~FolderLock() { ::close(fd_); }
+  FolderLock(const FolderLock&) = delete;
+  FolderLock& operator=(const FolderLock&) = delete;
+
+ private:
+  int fd_;
+};
+
+}  // namespace
 
 FolderRun::FolderRun(FolderRunRequest request) : request_(std::move(request)) {
   const std::string& dir = request_.dir;
@@ -56,18 +93,23 @@ FolderRunResult FolderRun::run(std::function<void(const Progress&)> on_progress,
                                StepProfile* profile) {
   const std::string& dir = request_.dir;
   const std::string checkpoint_file = checkpoint_path();
-  // The run folder: the scenario used, the manifest, no checkpoint of an earlier run.
+  // The run folder: the scenario used, the manifest, nothing of an earlier run.
   std::error_code ec;
   fs::create_directories(dir, ec);
-  if (ec) throw std::runtime_error(fmt::format("cannot create output folder '{}': {}", dir, ec.message()));
+  if (ec || !fs::is_directory(dir, ec))
+    throw InputError(SourceLocation{}, "--out",
+                     fmt::format("cannot use '{}' as the run folder: {}", dir,
+                                 ec ? ec.message() : "it is not a folder"));
+  const FolderLock lock(dir);
   remove_interrupted_writes(dir);  // a killed run's half-written files
   if (!checkpoint_) {
+    for (const char* name : kRunFolderFiles) fs::remove(fs::path(dir) / name, ec);
+    fs::remove_all(fs::path(dir) / "paraview", ec);
     write_file_atomically((fs::path(dir) / "scenario.toml").string(), text_);
     // The built-in default's grid beside it, so that DIR/scenario.toml runs as it is.
     if (file_ == kDefaultScenarioName)
       for (const BuiltInFile& f : default_scenario_files())
         write_file_atomically((fs::path(dir) / std::string(f.name)).string(), std::string(f.text));
-    fs::remove(checkpoint_file, ec);
   }
   RunManifest manifest;
   manifest.scenario_file = file_;
@@ -101,7 +143,12 @@ FolderRunResult FolderRun::run(std::function<void(const Progress&)> on_progress,
     manifest.end_time = iso8601_utc_now();
     try {
       write_manifest(dir, scenario_, manifest);
-    } catch (const std::exception&) {  // the first error is the one to report
+    } catch (const std::exception&) {
+      // A full disk: no room for a new file, but the manifest's own blocks can take it.
+      try {
+        write_manifest(dir, scenario_, manifest, /*in_place=*/true);
+      } catch (const std::exception&) {  // the first error is the one to report
+      }
     }
     throw;
   }
