@@ -201,6 +201,34 @@ TEST(SummaryJson, RecordsTheTimeStepStepsCurveAndEnergyOfTheRun) {
   EXPECT_EQ(nlohmann::json::parse(j.dump(2)), j);
 }
 
+// [[output.probes]]: each gets its peak under probes.NAME and its definition under inputs.probes;
+// one defined as the main probe has the main probe's peak. None: no "probes" at all.
+TEST(SummaryJson, ExtraProbesHaveTheirPeaksByName) {
+  ScenarioSpec spec = short_cantilever();
+  const nlohmann::json plain = summary_json(compile(spec), run(compile(spec)));
+  EXPECT_FALSE(plain.contains("probes"));
+  EXPECT_FALSE(plain["inputs"].contains("probes"));
+  ASSERT_TRUE(spec.output.probe);
+  ProbeSpec same = *spec.output.probe;
+  same.name = "same";
+  ProbeSpec root;
+  root.name = "root";
+  root.node.stem = spec.stems[0].name;
+  root.nodes = {0, 1};
+  spec.output.probes = {same, root};
+  const CompiledScenario sc = compile(spec);
+  const RunResult r = run(sc);
+  const nlohmann::json j = summary_json(sc, r);
+  ASSERT_TRUE(j.contains("probes"));
+  EXPECT_EQ(j["probes"]["same"]["peak_load"].get<double>(), r.peak_load);
+  EXPECT_EQ(j["probes"]["same"]["deflection_at_peak"].get<double>(), r.deflection_at_peak);
+  EXPECT_TRUE(j["probes"]["root"].contains("peak_load"));
+  ASSERT_EQ(j["inputs"]["probes"].size(), 2U);
+  EXPECT_EQ(j["inputs"]["probes"][0]["name"], "same");
+  EXPECT_EQ(j["inputs"]["probes"][0]["node"], j["inputs"]["probe"]["node"]);
+  EXPECT_EQ(j["inputs"]["probes"][1]["nodes"].size(), 2U);
+}
+
 TEST(SummaryJson, InputsShowResolvedDefaultsAndTheStemMass) {
   ScenarioSpec spec = short_cantilever();
   spec.materials[0].shear_modulus.reset();

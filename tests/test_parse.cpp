@@ -562,6 +562,28 @@ TEST(Parse, NodeIndexLimitsAreInclusive) {
             1);
 }
 
+// A summed probe (stem and nodes) and named extra probes, in file order.
+TEST(Parse, SummedAndExtraProbes) {
+  const ScenarioSpec s = parse_scenario(
+      appended("[output]\nprobe = { stem = \"stem\", nodes = [9, -10], direction = [0, 0, -1] }\n\n"
+               "[[output.probes]]\nname = \"supports\"\nstem = \"stem\"\nnodes = [0, -1]\n"
+               "direction = [0, 0, 1]\n\n"
+               "[[output.probes]]\nname = \"tip\"\nstem = \"stem\"\nnode = -1\n"),
+      "x.toml");
+  ASSERT_TRUE(s.output.probe);
+  EXPECT_EQ(s.output.probe->name, "");
+  EXPECT_EQ(s.output.probe->nodes, (std::vector<int>{9, -10}));
+  EXPECT_EQ(s.output.probe->node.stem, "stem");
+  ASSERT_EQ(s.output.probes.size(), 2U);
+  EXPECT_EQ(s.output.probes[0].name, "supports");
+  EXPECT_EQ(s.output.probes[0].nodes, (std::vector<int>{0, -1}));
+  EXPECT_EQ(s.output.probes[0].direction, Vec3(0, 0, 1));
+  EXPECT_EQ(s.output.probes[1].name, "tip");
+  EXPECT_TRUE(s.output.probes[1].nodes.empty());
+  EXPECT_EQ(*s.output.probes[1].node.node, -1);
+  EXPECT_EQ(s.output.probes[1].direction, Vec3(0, 0, -1));  // default
+}
+
 TEST(Parse, InlineAndSectionTablesAreEquivalent) {
   const ScenarioSpec s =
       parse_scenario(edit("displacement = { times = [0, 0.1], values = [0, -0.01] }",
@@ -1339,6 +1361,16 @@ std::vector<BadInput> bad_cases() {
           {"key 'output.probe.direction'", "got [0, 0, 0], expected a non-zero vector"}, "probe"),
       bad("ProbeNotTable", appended("[output]\nprobe = \"stem\"\n"),
           {"key 'output.probe'", "got a string \"stem\", expected a table"}, "probe"),
+      bad("ProbeNodesEmpty", appended("[output]\nprobe = { stem = \"stem\", nodes = [] }\n"),
+          {"key 'output.probe.nodes'", "got an empty array, expected a non-empty array of node indices"},
+          "probe"),
+      bad("ProbeNodesNotIntegers",
+          appended("[output]\nprobe = { stem = \"stem\", nodes = [1.5] }\n"),
+          {"key 'output.probe.nodes[0]'"}, "probe"),
+      bad("ProbesWithoutName", appended("[[output.probes]]\nstem = \"stem\"\nnode = 1\n"),
+          {"key 'output.probes[0].name'", "missing required key 'name'"}, "[[output.probes]]"),
+      bad("ProbesNotAnArray", appended("[output.probes]\nname = \"a\"\n"),
+          {"key 'output.probes'", "expected an array of tables"}, "[output.probes]"),
       bad("UnknownOutputKey", appended("[output]\nhistory_intervall = 1\n"),
           {"key 'output.history_intervall'", "did you mean 'history_interval'?"},
           "history_intervall"),
@@ -1924,6 +1956,21 @@ std::vector<BadInput> rule_cases() {
           {"key 'output.probe.stem'", "missing required key 'stem'"}, "probe"),
       bad("ProbeNodeOutOfRange", appended("[output]\nprobe = { stem = \"stem\", node = 21 }\n"),
           {"key 'output.probe.node'", "got 21, expected an integer in [-21, 20]"}, "probe"),
+      bad("ProbeNodesOutOfRange", appended("[output]\nprobe = { stem = \"stem\", nodes = [1, 21] }\n"),
+          {"key 'output.probe.nodes'", "got node 21, expected integers in [-21, 20]"}, "probe"),
+      bad("ProbeNodesTwice", appended("[output]\nprobe = { stem = \"stem\", nodes = [1, -20] }\n"),
+          {"key 'output.probe.nodes'", "got node -20 twice, expected each node once"}, "probe"),
+      bad("ProbeNodesAndNode",
+          appended("[output]\nprobe = { stem = \"stem\", nodes = [1, 2], node = 3 }\n"),
+          {"key 'output.probe.node'", "got both nodes = [1, 2] and node = 3"}, "probe"),
+      bad("ProbesDuplicateName",
+          appended("[[output.probes]]\nname = \"a\"\nstem = \"stem\"\nnode = 1\n\n"
+                   "[[output.probes]]\nstem = \"stem\"\nname = \"a\"\nnode = 2\n"),
+          {"key 'output.probes[1].name'", "got \"a\", expected a probe name not used by an earlier probe"},
+          "name = \"a\"\nnode = 2"),
+      bad("ProbesEntryWithoutStem",
+          appended("[[output.probes]]\nname = \"a\"\nat = 0.5\n"),
+          {"key 'output.probes[0].stem'", "missing required key 'stem'"}, "[[output.probes]]"),
 
       // [[bodies]]
       bad("BodyDuplicateName", body_edit("name = \"ground\"", "name = \"rock\""),

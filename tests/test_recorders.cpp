@@ -188,5 +188,115 @@ TEST(BodyImpactRecorder, TheFiguresAreThoseOfTheBodyColumnsOfTheHistory) {
   EXPECT_NEAR(b.energy_transferred, given, 1e-9 * std::abs(given));
 }
 
+// A simply supported beam pressed at two nodes (4 and 6 of 10 segments) by two drives of the
+// same displacement, relaxed by local damping to rest. At rest the beam is in equilibrium: the
+// drives' summed reaction equals the supports' summed reaction (the summed probe over both
+// supports), and each is the sum of the history's reaction columns of its nodes. The deflection
+// of the pressed pair is the prescribed displacement. An extra probe defined as the main one
+// gives the same column and peak.
+constexpr const char* kTwoPointBending = R"([simulation]
+duration = 0.2
+gravity = [0, 0, 0]
+local_damping = 0.7
+
+[materials.wood]
+youngs_modulus = 13e9
+density = 900
+modulus_of_rupture = 51e6
+elastic_limit_ratio = 0.6
+alpha_nl = 0.2
+alpha_unld = 1.2
+
+[[stems]]
+name = "beam"
+material = "wood"
+start = [0, 0, 0]
+end = [1, 0, 0]
+diameter = 0.08
+segments = 10
+
+[[supports]]
+stem = "beam"
+node = 0
+fixed = ["x", "y", "z", "rx"]
+
+[[supports]]
+stem = "beam"
+node = -1
+fixed = ["y", "z"]
+
+[[motions]]
+stem = "beam"
+node = 4
+dof = "z"
+displacement = { times = [0, 0.05, 0.2], values = [0, -0.001, -0.001] }
+
+[[motions]]
+stem = "beam"
+node = 6
+dof = "z"
+displacement = { times = [0, 0.05, 0.2], values = [0, -0.001, -0.001] }
+
+[output]
+history_interval = 1e-3
+probe = { stem = "beam", nodes = [4, 6], direction = [0, 0, -1] }
+
+[[output.probes]]
+name = "supports"
+stem = "beam"
+nodes = [0, -1]
+direction = [0, 0, 1]
+
+[[output.probes]]
+name = "same"
+stem = "beam"
+nodes = [6, 4]
+direction = [0, 0, -2]
+)";
+
+TEST(ProbeRecorder, ASummedProbeOverTheDrivesCarriesWhatTheSupportsCarry) {
+  const CompiledScenario sc = compile(parse_scenario(kTwoPointBending, "two_point.toml"));
+  const RunResult r = run(sc);
+  const HistoryTable& t = r.history;
+  EXPECT_EQ(t.units[t.column("load_supports")], "N");
+  EXPECT_EQ(t.units[t.column("deflection_supports")], "m");
+  const std::size_t last = t.row_count() - 1;
+  const double drives = t.at(last, t.column("load"));
+  const double supports = t.at(last, t.column("load_supports"));
+  ASSERT_GT(drives, 100.0);  // the beam is loaded
+  EXPECT_NEAR(drives, supports, 1e-6 * drives) << "equilibrium at rest";
+  // Each summed load is the sum of its nodes' reaction columns, along its direction.
+  for (std::size_t row = 0; row < t.row_count(); ++row) {
+    const double z4 = t.at(row, t.column("reaction_beam_node4_z"));
+    const double z6 = t.at(row, t.column("reaction_beam_node6_z"));
+    const double z0 = t.at(row, t.column("reaction_beam_node0_z"));
+    const double z10 = t.at(row, t.column("reaction_beam_node10_z"));
+    EXPECT_NEAR(t.at(row, t.column("load")), -(z4 + z6), 1e-12 * (std::abs(z4) + std::abs(z6)));
+    EXPECT_NEAR(t.at(row, t.column("load_supports")), z0 + z10,
+                1e-12 * (std::abs(z0) + std::abs(z10)));
+  }
+  // The pressed nodes move as driven: their mean displacement is the prescribed one, 1 mm.
+  EXPECT_NEAR(t.at(last, t.column("deflection")), 1e-3, 1e-15);
+  EXPECT_NEAR(t.at(last, t.column("deflection_supports")), 0.0, 1e-15);
+  // Defined alike (other node order, a longer direction): the same curve and peak.
+  EXPECT_EQ(t.series("load_same"), t.series("load"));
+  EXPECT_EQ(t.series("deflection_same"), t.series("deflection"));
+  ASSERT_EQ(r.probes.size(), 2u);
+  EXPECT_EQ(r.probes[0].name, "supports");
+  EXPECT_EQ(r.probes[1].name, "same");
+  EXPECT_EQ(r.probes[1].peak_load, r.peak_load);
+  EXPECT_EQ(r.probes[1].deflection_at_peak, r.deflection_at_peak);
+  EXPECT_GE(r.probes[0].peak_load, supports);
+}
+
+// Without [[output.probes]] there are no extra columns: load and deflection are followed by the
+// reactions, as always.
+TEST(HistoryRecorder, NoExtraProbesNoExtraColumns) {
+  const CompiledScenario sc = compile(cantilever(1e-4));
+  const RunResult r = run(sc);
+  EXPECT_EQ(r.history.names[3].rfind("reaction_", 0), 0u) << r.history.names[3];
+  EXPECT_TRUE(r.probes.empty());
+}
+
 }  // namespace
 }  // namespace stemdem

@@ -12,6 +12,7 @@
 
 #include "scenario/compile.hpp"
 #include "scenario/parse.hpp"
+#include "physics_fixtures.hpp"
 #include "test_support.hpp"
 
 namespace stemdem {
@@ -255,6 +256,39 @@ domain = [-20, 30, -8, 8]
   EXPECT_EQ(scenario_to_toml(parse_scenario(doc.substr(0, doc.find("[verdict]")), "n.toml"), "")
                 .find("verdict"),
             std::string::npos);
+}
+
+// A summed probe and [[output.probes]] read back the same.
+TEST(WriteProbes, SummedAndExtraProbesReadBackTheSame) {
+  const std::string small = test::kSmallScenario;
+  const std::string doc = small.substr(0, small.find("[output]")) + R"(
+[output]
+probe = { stem = "stem", nodes = [1, -1], direction = [0, 0, -1] }
+
+[[output.probes]]
+name = "tip"
+stem = "stem"
+node = -1
+direction = [0, 1, 0]
+
+[[output.probes]]
+name = "pair"
+stem = "stem"
+nodes = [0, 2]
+)";
+  const ScenarioSpec first = parse_scenario(doc, "p.toml");
+  const std::string text = scenario_to_toml(first, "");
+  const ScenarioSpec second = parse_scenario(text, "written.toml");
+  EXPECT_EQ(scenario_to_toml(second, ""), text);
+  ASSERT_TRUE(second.output.probe);
+  EXPECT_EQ(second.output.probe->nodes, first.output.probe->nodes);
+  ASSERT_EQ(second.output.probes.size(), 2U);
+  for (std::size_t k = 0; k < 2; ++k) {
+    EXPECT_EQ(second.output.probes[k].name, first.output.probes[k].name);
+    EXPECT_EQ(second.output.probes[k].nodes, first.output.probes[k].nodes);
+    EXPECT_EQ(second.output.probes[k].node.node, first.output.probes[k].node.node);
+    EXPECT_EQ(second.output.probes[k].direction, first.output.probes[k].direction);
+  }
 }
 
 // Anchors and cables: every key, a cable to a fixed point and one between two nodes.

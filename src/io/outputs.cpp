@@ -228,12 +228,27 @@ nlohmann::json resolved_inputs_json(const CompiledScenario& sc) {
     }
     out["cables"] = cables;
   }
-  if (sc.probe && sc.probe->body >= 0)
-    out["probe"] = {{"body", m.bodies[static_cast<std::size_t>(sc.probe->body)].name},
-                    {"direction", vec_json(sc.probe->direction)}};
-  else if (sc.probe)
-    out["probe"] = {{"node", stem_node_name(m, sc.probe->node)},
-                    {"direction", vec_json(sc.probe->direction)}};
+  const auto probe = [&m](const Probe& p) {
+    json item;
+    if (!p.name.empty()) item["name"] = p.name;
+    if (p.body >= 0) {
+      item["body"] = m.bodies[static_cast<std::size_t>(p.body)].name;
+    } else if (p.nodes.size() > 1) {  // a summed probe; one node keeps today's form
+      json nodes = json::array();
+      for (NodeIndex n : p.nodes) nodes.push_back(stem_node_name(m, n));
+      item["nodes"] = nodes;
+    } else {
+      item["node"] = stem_node_name(m, p.node);
+    }
+    item["direction"] = vec_json(p.direction);
+    return item;
+  };
+  if (sc.probe) out["probe"] = probe(*sc.probe);
+  if (!sc.extra_probes.empty()) {
+    json probes = json::array();
+    for (const Probe& p : sc.extra_probes) probes.push_back(probe(p));
+    out["probes"] = probes;
+  }
   return out;
 }
 
@@ -389,6 +404,12 @@ nlohmann::json summary_json(const CompiledScenario& sc, const RunResult& r) {
       {"units", {{"time", "s"}, {"load", "N"}, {"deflection", "m"}, {"stiffness", "N/m"},
                  {"energy", "J"}, {"moment", "N*m"}}},
   };
+  if (!r.probes.empty()) {  // [[output.probes]]: by name
+    json probes = json::object();
+    for (const ProbePeak& p : r.probes)
+      probes[p.name] = {{"peak_load", p.peak_load}, {"deflection_at_peak", p.deflection_at_peak}};
+    out["probes"] = probes;
+  }
   if (!m.anchors.empty()) out["anchors"] = anchors_summary_json(m, s);
   if (!m.cables.empty()) out["cables"] = cables_summary_json(m, s);
   if (!r.stems.empty()) out["stems"] = stems_summary_json(r.stems);

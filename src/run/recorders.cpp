@@ -93,6 +93,10 @@ HistoryRecorder::HistoryRecorder(const CompiledScenario& sc) : sc_(sc) {
   add_column("time", "s");
   add_column("load", "N");
   add_column("deflection", "m");
+  for (const Probe& p : sc.extra_probes) {  // [[output.probes]], beside the main probe's
+    add_column("load_" + p.name, "N");
+    add_column("deflection_" + p.name, "m");
+  }
   for (const ConstrainedNode& c : m.constrained_nodes) {
     const StemInfo& stem = m.stems[m.node_stem[c.node]];
     const int local = c.node - stem.first_node;
@@ -147,6 +151,10 @@ void HistoryRecorder::record(const State& s) {
   push(s.time);
   push(probe_load(sc_, s));
   push(probe_deflection(sc_, s));
+  for (const Probe& p : sc_.extra_probes) {
+    push(probe_load(p, s));
+    push(probe_deflection(sc_.model, p, s));
+  }
   for (const Vec3& r : s.reaction_force)
     for (int d = 0; d < 3; ++d) push(r(d));
   for (const EnergyTerm& term : kEnergyTerms) push(s.energy.*term.member);
@@ -228,6 +236,14 @@ void ProbeRecorder::on_step(const StepView& v) {
       positions_at_peak_ = s.position;
     }
   }
+  if (s.failures.empty())
+    for (std::size_t k = 0; k < sc_.extra_probes.size(); ++k) {
+      const double load = probe_load(sc_.extra_probes[k], s);
+      if (load > extra_peak_load_[k]) {
+        extra_peak_load_[k] = load;
+        extra_deflection_at_peak_[k] = probe_deflection(sc_.model, sc_.extra_probes[k], s);
+      }
+    }
   if (!yielded_ && !s.yields.empty()) {
     yielded_ = true;
     first_yield_time_ = s.yields.front().time;
@@ -240,6 +256,10 @@ void ProbeRecorder::finish(RunResult& r) {
   r.first_yield_time = first_yield_time_;
   r.first_yield_load = first_yield_load_;
   r.first_yield_deflection = first_yield_deflection_;
+  for (std::size_t k = 0; k < sc_.extra_probes.size(); ++k)
+    r.probes.push_back({sc_.extra_probes[k].name,
+                        std::isfinite(extra_peak_load_[k]) ? extra_peak_load_[k] : 0.0,
+                        extra_deflection_at_peak_[k]});
   if (!sc_.probe) return;
   const SampledCurves& c = r.curves;  // (HistoryRecorder::finish ran before)
   std::size_t peak_row = 0;

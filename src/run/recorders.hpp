@@ -55,15 +55,23 @@ class BondSampleRecorder final : public SavedRecorder<BondSampleRecorder> {
 
 // The peak a press reads (the largest probe load after t = 0 and before the first failure, the
 // deflection and node positions then) and the first yield (from the step's yield events, with
-// the probe load then). Nothing without a probe but the first yield.
+// the probe load then); the peak of each of [[output.probes]] likewise. Nothing without a probe
+// but the first yield.
 class ProbeRecorder final : public SavedRecorder<ProbeRecorder> {
  public:
-  explicit ProbeRecorder(const CompiledScenario& scenario) : sc_(scenario) {}
+  explicit ProbeRecorder(const CompiledScenario& scenario)
+      : sc_(scenario),
+        extra_peak_load_(scenario.extra_probes.size(), -std::numeric_limits<double>::infinity()),
+        extra_deflection_at_peak_(scenario.extra_probes.size(), 0.0) {}
   std::string name() const override { return "probe"; }
   template <class Ar>
   void describe_saved(Ar& ar) {
     ar(peak_load_, deflection_at_peak_, positions_at_peak_, yielded_, first_yield_time_,
-       first_yield_load_, first_yield_deflection_);
+       first_yield_load_, first_yield_deflection_, extra_peak_load_, extra_deflection_at_peak_);
+    ar.check(extra_peak_load_.size() == sc_.extra_probes.size() &&
+                 extra_deflection_at_peak_.size() == sc_.extra_probes.size(),
+             "the checkpoint has " + std::to_string(extra_peak_load_.size()) +
+                 " extra probes, the scenario " + std::to_string(sc_.extra_probes.size()));
   }
   void on_step(const StepView& view) override;
   void finish(RunResult& result) override;
@@ -77,6 +85,8 @@ class ProbeRecorder final : public SavedRecorder<ProbeRecorder> {
   double first_yield_time_ = -1.0;  // [s]
   double first_yield_load_ = 0.0;   // [N]
   double first_yield_deflection_ = 0.0;  // [m]
+  std::vector<double> extra_peak_load_;           // [N] of each of extra_probes, -inf: none yet
+  std::vector<double> extra_deflection_at_peak_;  // [m]
 };
 
 // The impact measures of every free body, at the history rows.

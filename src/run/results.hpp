@@ -78,6 +78,13 @@ struct RockVerdict {
   double upslope_distance = 0.0;  // [m] of the final centre from the line, upslope (< 0: downhill of it)
 };
 
+// The peak of one of [[output.probes]]: as the main probe's (before the first failure, after t = 0).
+struct ProbePeak {
+  std::string name;
+  double peak_load = 0.0;           // [N]
+  double deflection_at_peak = 0.0;  // [m]
+};
+
 struct RunResult {
   State final_state;           // failures and yields: final_state.failures, final_state.yields
   HistoryTable history;        // history.csv
@@ -103,6 +110,7 @@ struct RunResult {
   double first_yield_deflection = 0.0;  // [m] probe deflection then (0: never)
   double first_yield_time = -1.0;   // [s], -1: never
   std::vector<Vec3> positions_at_peak;  // [m] node positions at the peak load (empty: no probe)
+  std::vector<ProbePeak> probes;        // [[output.probes]], in file order
   // The events and the energy ledger, as the step reported them (in final_state).
   const std::vector<FailureEvent>& failures() const { return final_state.failures; }
   const std::vector<YieldEvent>& yields() const { return final_state.yields; }

@@ -27,25 +27,36 @@ double energy_balance_error(const State& s) {
   return scale > 0.0 ? std::abs(imbalance) / scale : std::abs(imbalance);
 }
 
-double probe_load(const CompiledScenario& sc, const State& s) {
-  if (!sc.probe) return 0.0;
-  const Probe& p = *sc.probe;
+// Summing the reactions of several nodes gives the force that crosses a cut around them (both
+// supports of a beam: the whole load it carries), in the order reactions, then point loads, so
+// that a one-node probe adds what it always added.
+double probe_load(const Probe& p, const State& s) {
   if (p.body >= 0)  // what the body pushes on the rest with
     return -s.body_contact_force[static_cast<std::size_t>(p.body)].dot(p.direction);
   Vec3 f = Vec3::Zero();
-  if (p.constrained_index >= 0) f += s.reaction_force[static_cast<std::size_t>(p.constrained_index)];
+  for (int c : p.constrained) f += s.reaction_force[static_cast<std::size_t>(c)];
   for (int l : p.loads) f += s.load_force[static_cast<std::size_t>(l)];
   return f.dot(p.direction);
 }
 
-double probe_deflection(const CompiledScenario& sc, const State& s) {
-  if (!sc.probe) return 0.0;
-  const Probe& p = *sc.probe;
+double probe_deflection(const Model& m, const Probe& p, const State& s) {
   if (p.body >= 0) {
     const auto b = static_cast<std::size_t>(p.body);
-    return (s.body_position[b] - sc.model.body_initial_position[b]).dot(p.direction);
+    return (s.body_position[b] - m.body_initial_position[b]).dot(p.direction);
   }
-  return (s.position[p.node] - sc.model.node_initial_position[p.node]).dot(p.direction);
+  // Begun at the first node, not at 0: a one-node probe keeps the sign of a zero (-0 at rest).
+  auto along = [&](NodeIndex n) { return (s.position[n] - m.node_initial_position[n]).dot(p.direction); };
+  double sum = along(p.nodes.front());  // [m]
+  for (std::size_t k = 1; k < p.nodes.size(); ++k) sum += along(p.nodes[k]);
+  return sum / static_cast<double>(p.nodes.size());
+}
+
+double probe_load(const CompiledScenario& sc, const State& s) {
+  return sc.probe ? probe_load(*sc.probe, s) : 0.0;
+}
+
+double probe_deflection(const CompiledScenario& sc, const State& s) {
+  return sc.probe ? probe_deflection(sc.model, *sc.probe, s) : 0.0;
 }
 
 namespace {

@@ -92,8 +92,10 @@ class Runner {
 double energy_balance_error(const State& state);
 double energy_balance_scale(const State& state);
 
-// Probe load [N] and deflection [m] of a state.
+// Probe load [N] and deflection [m] of a state: of the main probe (0 without one), or of any.
 double probe_load(const CompiledScenario& scenario, const State& state);
 double probe_deflection(const CompiledScenario& scenario, const State& state);
+double probe_load(const Probe& probe, const State& state);
+double probe_deflection(const Model& model, const Probe& probe, const State& state);
 
 }  // namespace stemdem

@@ -371,6 +371,53 @@ void add_anchors_and_cables(const ScenarioSpec& spec, Model& m) {
 
 }  // namespace
 
+namespace {
+
+// A probe's body, node or nodes (`nodes`: indices of one stem, each once), and what acts on them.
+Probe compile_probe(const Model& m, const ProbeSpec& p, const std::string& key) {
+  Probe probe;
+  probe.name = p.name;
+  if (p.body) {
+    for (std::size_t k = 0; k < m.bodies.size(); ++k)
+      if (m.bodies[k].name == *p.body) probe.body = static_cast<int>(k);
+  } else if (!p.nodes.empty()) {
+    const StemInfo& stem =
+        stem_named(m, p.node.stem, where_of(p.node.where, p.node.key_where, "stem"), key, "stem");
+    const int count = stem.node_count;
+    const SourceLocation& where = where_of(p.where, p.key_where, "nodes");
+    for (const int given : p.nodes) {
+      const int k = given < 0 ? count + given : given;
+      if (k < 0 || k >= count)
+        fail(where, key, "nodes",
+             fmt::format("got node {}, expected integers in [{}, {}] (stem {} has {} nodes; "
+                         "negative indices count from the end)",
+                         given, -count, count - 1, quote(p.node.stem), count));
+      const NodeIndex n = stem.first_node + k;
+      if (std::find(probe.nodes.begin(), probe.nodes.end(), n) != probe.nodes.end())
+        fail(where, key, "nodes",
+             fmt::format("got node {} twice, expected each node once", given));
+      probe.nodes.push_back(n);
+    }
+    probe.node = probe.nodes.front();
+  } else {
+    probe.node = resolve_node(m, p.node, key);
+    probe.nodes = {probe.node};
+  }
+  probe.direction = p.direction.normalized();
+  if (probe.body >= 0) return probe;
+  for (std::size_t c = 0; c < m.constrained_nodes.size(); ++c)
+    if (std::find(probe.nodes.begin(), probe.nodes.end(), m.constrained_nodes[c].node) != probe.nodes.end()) {
+      probe.constrained.push_back(static_cast<int>(c));
+      if (m.constrained_nodes[c].node == probe.node) probe.constrained_index = static_cast<int>(c);
+    }
+  for (std::size_t l = 0; l < m.loads.size(); ++l)
+    if (std::find(probe.nodes.begin(), probe.nodes.end(), m.loads[l].node) != probe.nodes.end())
+      probe.loads.push_back(static_cast<int>(l));
+  return probe;
+}
+
+}  // namespace
+
 NodeIndex resolve_node(const Model& model, const NodeSelectorSpec& sel, const std::string& key) {
   const KeyLocations& keys = sel.key_where;
   const std::string stem_key = sel.key_prefix + "stem", node_key = sel.key_prefix + "node",
@@ -534,22 +581,10 @@ CompiledScenario compile(const ScenarioSpec& input) {
   if (sim.settling_time)
     out.settling = settle(m, st, *sim.settling_time, sim.settling_damping.value_or(kDefaultSettlingDamping));
 
-  if (spec.output.probe) {
-    const ProbeSpec& p = *spec.output.probe;
-    Probe probe;
-    if (p.body) {
-      for (std::size_t k = 0; k < m.bodies.size(); ++k)
-        if (m.bodies[k].name == *p.body) probe.body = static_cast<int>(k);
-    } else {
-      probe.node = resolve_node(m, p.node, "output.probe");
-    }
-    probe.direction = p.direction.normalized();
-    for (std::size_t c = 0; c < m.constrained_nodes.size() && probe.body < 0; ++c)
-      if (m.constrained_nodes[c].node == probe.node) probe.constrained_index = static_cast<int>(c);
-    for (std::size_t l = 0; l < m.loads.size() && probe.body < 0; ++l)
-      if (m.loads[l].node == probe.node) probe.loads.push_back(static_cast<int>(l));
-    out.probe = probe;
-  }
+  if (spec.output.probe) out.probe = compile_probe(m, *spec.output.probe, "output.probe");
+  for (std::size_t k = 0; k < spec.output.probes.size(); ++k)
+    out.extra_probes.push_back(
+        compile_probe(m, spec.output.probes[k], fmt::format("output.probes[{}]", k)));
   return out;
 }
 

@@ -17,15 +17,18 @@
 
 namespace stemdem {
 
-// The node reported as "load" and "deflection": load is the force its drive (reaction of its
-// prescribed/blocked DOFs) and its point loads apply to it, along `direction`; deflection is its
-// displacement along `direction`.
+// The node(s) reported as "load" and "deflection": load is the force their drives (reactions of
+// their prescribed/blocked DOFs) and their point loads apply to them, summed, along `direction`;
+// deflection is the mean of their displacements along `direction` (one node: its displacement).
 struct Probe {
+  std::string name;                       // "" for the main probe; [[output.probes]]: its name
   int body = -1;                          // a body probe: index into Model::bodies, else -1
-  NodeIndex node = 0;
+  NodeIndex node = 0;                     // the first of nodes
+  std::vector<NodeIndex> nodes;           // every node summed (node probes: at least one)
   Vec3 direction = Vec3(0.0, 0.0, -1.0);  // unit
-  int constrained_index = -1;             // into Model::constrained_nodes, -1 if none
-  std::vector<int> loads;                 // indices into Model::loads acting on the node
+  int constrained_index = -1;             // of node, into Model::constrained_nodes, -1 if none
+  std::vector<int> constrained;           // of every node, into Model::constrained_nodes
+  std::vector<int> loads;                 // indices into Model::loads acting on the nodes
 };
 
 struct CompiledScenario {
@@ -47,6 +50,7 @@ struct CompiledScenario {
   double contact_resolution_step = 0.0;
   bool step_set_by_contacts = false;
   std::optional<Probe> probe;
+  std::vector<Probe> extra_probes;  // [[output.probes]], in file order
   // How each rock's run is judged (scenario/verdict_line.hpp); none: no verdict.
   std::optional<VerdictRules> verdict;
 };

@@ -653,29 +653,56 @@ ContactLawSpec read_contact_law(const Table& t) {
   return c;
 }
 
-ProbeSpec read_probe(const Field& f) {
-  const Table t = read_table(f,
-                             "a table { stem = \"...\", at = 0.5, direction = [0, 0, -1] } or "
-                             "{ body = \"...\", direction = [0, 0, -1] }");
-  t.allow_only(selector_and(kProbeKeys, {"body"}));
+// `nodes = [i, j, ...]`: node indices of the probe's stem (a summed probe).
+std::vector<int> read_probe_nodes(const Field& f) {
+  const std::string expected =
+      "a non-empty array of node indices of the probe's stem, such as [4, 6] (negative values "
+      "count from the end)";
+  const toml::array& list = read_array(f, expected);
+  if (list.empty()) f.fail(fmt::format("got an empty array, expected {}", expected));
+  std::vector<int> out;
+  for (std::size_t k = 0; k < list.size(); ++k)
+    out.push_back(static_cast<int>(read_integer(f.element(k, list[k]), INT_MIN, INT_MAX,
+                                                " (a node index of the probe's stem)")));
+  return out;
+}
+
+// The main probe (named = false) or one of [[output.probes]] (with its `name`).
+ProbeSpec read_probe(const Table& t, bool named) {
+  t.allow_only(named ? selector_and(kProbeKeys, {"body", "nodes", "name"})
+                      : selector_and(kProbeKeys, {"body", "nodes"}));
   ProbeSpec p;
   p.where = t.where();
+  if (named) p.name = read_name_key(t, "name", "a unique probe name", "probe name", p.key_where);
   if (const auto body = t.get("body")) {
     p.key_where.add("body", body->where());
     p.body = read_name(*body, "body name");
   }
   p.node = read_node_selector(t, /*stem_required=*/false);  // or the body: see rules.cpp
+  if (const auto nodes = t.get("nodes")) {
+    p.key_where.add("nodes", nodes->where());
+    p.nodes = read_probe_nodes(*nodes);
+  }
   read_keys(t, kProbeKeys, p, &p.key_where);
   return p;
 }
 
+ProbeSpec read_probe(const Field& f) {
+  return read_probe(read_table(f,
+                               "a table { stem = \"...\", at = 0.5, direction = [0, 0, -1] }, "
+                               "{ stem = \"...\", nodes = [4, 6], direction = [0, 0, -1] } or "
+                               "{ body = \"...\", direction = [0, 0, -1] }"),
+                    /*named=*/false);
+}
+
 OutputSpec read_output(const Table& t) {
-  t.allow_only(allowed_keys(kOutputKeys, {"probe", "vtk_format"}));
+  t.allow_only(allowed_keys(kOutputKeys, {"probe", "probes", "vtk_format"}));
   OutputSpec o;
   o.where = t.where();
   read_keys(t, kOutputKeys, o, nullptr);
   if (const auto f = t.get("vtk_format")) o.vtk_format = read_named(*f, kVtkFormatNames);
   if (const auto f = t.get("probe")) o.probe = read_probe(*f);
+  for_each_entry(t, "probes", [&](const Table& p) { o.probes.push_back(read_probe(p, /*named=*/true)); });
   return o;
 }
 

@@ -1,6 +1,7 @@
 #include "scenario/rules.hpp"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <algorithm>
 #include <cmath>
@@ -437,14 +438,27 @@ void check_contact_law(const ContactLawSpec& c, std::size_t index, const NameSet
 }
 
 // The probe is a body or a node of a stem (which node: compile(), that knows the stems' nodes).
-void check_probe(const ProbeSpec& p, const NameSet& bodies) {
-  const std::string path = "output.probe";
+// `nodes` (a summed probe) is with `stem` alone. names: of the earlier [[output.probes]].
+void check_probe(const ProbeSpec& p, const std::string& path, const NameSet& bodies, NameSet* names) {
   const NodeSelectorSpec& node = p.node;
+  if (names != nullptr && !names->add(p.name))
+    fail(where_of(p.where, p.key_where, "name"), path, "name",
+         fmt::format("got {}, expected a probe name not used by an earlier probe", quote(p.name)));
+  if (!p.nodes.empty()) {
+    const Shown nodes{"nodes", fmt::format("[{}]", fmt::join(p.nodes, ", ")), p.key_where.find("nodes")};
+    const char* hint = "a summed probe is 'stem' with 'nodes'; a single node is 'stem' with 'node' or 'at'";
+    if (p.body) fail_both(p.where, path, nodes, {"body", quote(*p.body), p.key_where.find("body")}, hint);
+    if (node.node)
+      fail_both(p.where, path, nodes,
+                {"node", fmt::format("{}", *node.node), node.key_where.find("node")}, hint);
+    if (node.at)
+      fail_both(p.where, path, nodes, {"at", format_number(*node.at), node.key_where.find("at")}, hint);
+  }
   if (!p.body) {
     if (node.stem.empty()) {
       fail(p.where, path, "stem",
            "missing required key 'stem' (with 'node' or 'at') or 'body': the probe is a node of a "
-           "stem or a body");
+           "stem or a body (or 'stem' with 'nodes': several nodes of a stem, summed)");
     }
     return;
   }
@@ -527,7 +541,10 @@ void check_scenario_rules(const ScenarioSpec& spec) {
   LawPairs law_pairs;
   for (std::size_t k = 0; k < spec.contact_laws.size(); ++k)
     check_contact_law(spec.contact_laws[k], k, contact_materials, law_pairs);
-  if (spec.output.probe) check_probe(*spec.output.probe, bodies);
+  if (spec.output.probe) check_probe(*spec.output.probe, "output.probe", bodies, nullptr);
+  NameSet probe_names;
+  for (std::size_t k = 0; k < spec.output.probes.size(); ++k)
+    check_probe(spec.output.probes[k], fmt::format("output.probes[{}]", k), bodies, &probe_names);
   if (spec.verdict) check_verdict(*spec.verdict, spec);
 }
 

@@ -283,10 +283,14 @@ struct ContactLawSpec {
 
 // The node or body whose drive force and displacement are reported as "load" and "deflection".
 // A node selector (`stem` + `node`/`at`), or `body = "name"`: then the load is the contact force
-// the body applies to the rest along `direction`, and the deflection its displacement along it.
+// the body applies to the rest along `direction`, and the deflection its displacement along it;
+// or `stem` + `nodes = [i, j, ...]`: the load is the sum of those nodes' reactions and point
+// loads along `direction`, the deflection the mean of their displacements along it.
 struct ProbeSpec {
+  std::string name;  // [[output.probes]] only: a unique name (history load_NAME, deflection_NAME)
   std::optional<std::string> body;
   NodeSelectorSpec node;
+  std::vector<int> nodes;  // node indices of node.stem (negative: from the end); empty: node
   Vec3 direction = Vec3(0.0, 0.0, -1.0);  // non-zero; normalised by compile
   SourceLocation where;
   KeyLocations key_where;
@@ -303,6 +307,7 @@ inline constexpr std::array<NamedValue<VtkFormat>, 2> kVtkFormatNames{{
 struct OutputSpec {
   std::optional<double> history_interval;  // [s], > 0; absent: about 2000 rows over the run
   std::optional<ProbeSpec> probe;          // absent: load and deflection columns are zero
+  std::vector<ProbeSpec> probes;           // [[output.probes]]: more probes, each named
   // Simulated time [s] between checkpoints (DIR/checkpoint.bin), > 0; absent: none.
   std::optional<double> checkpoint_interval;
   // ParaView output (DIR/paraview/stems.pvd + one .vtp per step) every vtk_interval [s] (> 0);

@@ -198,15 +198,24 @@ std::string scenario_to_toml(const ScenarioSpec& spec, const std::string& header
   const OutputSpec& o = spec.output;
   toml::table output = keys_table(kOutputKeys, o);
   if (o.vtk_interval) output.insert("vtk_format", name_of(kVtkFormatNames, o.vtk_format));
-  if (o.probe) {
-    toml::table probe;
-    if (o.probe->body)
-      probe.insert("body", *o.probe->body);
-    else
-      put_selector(probe, o.probe->node);
-    put_keys(probe, kProbeKeys, *o.probe);
-    output.insert("probe", std::move(probe));
-  }
+  const auto probe = [](const ProbeSpec& p) {
+    toml::table t;
+    if (!p.name.empty()) t.insert("name", p.name);
+    if (p.body) {
+      t.insert("body", *p.body);
+    } else if (!p.nodes.empty()) {
+      t.insert("stem", p.node.stem);
+      toml::array nodes;
+      for (const int n : p.nodes) nodes.push_back(n);
+      t.insert("nodes", std::move(nodes));
+    } else {
+      put_selector(t, p.node);
+    }
+    put_keys(t, kProbeKeys, p);
+    return t;
+  };
+  if (o.probe) output.insert("probe", probe(*o.probe));
+  put_entries(output, "probes", o.probes, probe);
   if (!output.empty()) root.insert("output", std::move(output));
   if (spec.verdict) root.insert("verdict", verdict(*spec.verdict));
 
