@@ -609,6 +609,20 @@ int contacts_on(const Model& m, const State& s, std::size_t b) {
   return n;
 }
 
+// [output] bond_history = false: no bond_history.csv in the folder nor in the written list.
+TEST_F(WriteFile, NoBondHistoryWhenSwitchedOff) {
+  ScenarioSpec spec = short_cantilever();
+  spec.output.bond_history = false;
+  const CompiledScenario sc = compile(spec);
+  const RunResult r = run(sc);
+  EXPECT_TRUE(r.bond_history.names.empty());
+  EXPECT_TRUE(r.bond_history.values.empty());
+  const std::vector<std::string> written = write_run_outputs(dir_.string(), sc, r);
+  EXPECT_EQ(std::count(written.begin(), written.end(), "bond_history.csv"), 0);
+  EXPECT_FALSE(fs::exists(dir_ / "bond_history.csv"));
+  EXPECT_TRUE(fs::exists(dir_ / "history.csv"));
+}
+
 TEST_F(WriteFile, TrajectoryOfEveryRockAtEveryHistoryRow) {
   const CompiledScenario sc = compile(rocks_on_a_plane(true));
   const RunResult r = run(sc);

@@ -562,6 +562,17 @@ TEST(Parse, NodeIndexLimitsAreInclusive) {
             1);
 }
 
+// bond_history: on by default, every history row; switched off, or thinned to an interval.
+TEST(Parse, BondHistoryKeys) {
+  const ScenarioSpec plain = parse_scenario(base(), "x.toml");
+  EXPECT_TRUE(plain.output.bond_history);
+  EXPECT_FALSE(plain.output.bond_history_interval);
+  EXPECT_FALSE(parse_scenario(appended("[output]\nbond_history = false\n"), "x.toml").output.bond_history);
+  const ScenarioSpec thin = parse_scenario(appended("[output]\nbond_history_interval = 0.01\n"), "x.toml");
+  EXPECT_TRUE(thin.output.bond_history);
+  EXPECT_EQ(thin.output.bond_history_interval, 0.01);
+}
+
 // A summed probe (stem and nodes) and named extra probes, in file order.
 TEST(Parse, SummedAndExtraProbes) {
   const ScenarioSpec s = parse_scenario(
@@ -1367,6 +1378,14 @@ std::vector<BadInput> bad_cases() {
       bad("ProbeNodesNotIntegers",
           appended("[output]\nprobe = { stem = \"stem\", nodes = [1.5] }\n"),
           {"key 'output.probe.nodes[0]'"}, "probe"),
+      bad("BondHistoryNotBoolean", appended("[output]\nbond_history = \"no\"\n"),
+          {"key 'output.bond_history'", "got a string \"no\", expected true"}, "bond_history"),
+      bad("BondHistoryIntervalNotPositive", appended("[output]\nbond_history_interval = 0\n"),
+          {"key 'output.bond_history_interval'", "got 0"}, "bond_history_interval"),
+      bad("BondHistoryIntervalWhenOff",
+          appended("[output]\nbond_history = false\nbond_history_interval = 0.1\n"),
+          {"key 'output.bond_history_interval'", "got 0.1 s with bond_history = false"},
+          "bond_history_interval"),
       bad("ProbesWithoutName", appended("[[output.probes]]\nstem = \"stem\"\nnode = 1\n"),
           {"key 'output.probes[0].name'", "missing required key 'name'"}, "[[output.probes]]"),
       bad("ProbesNotAnArray", appended("[output.probes]\nname = \"a\"\n"),

@@ -298,5 +298,42 @@ TEST(HistoryRecorder, NoExtraProbesNoExtraColumns) {
   EXPECT_TRUE(r.probes.empty());
 }
 
+// [output] bond_history_interval: a bond sample at t = 0 and at the first history row at or
+// after each multiple of the interval; a run of 10 intervals has 11 rows, 1 ms apart (to within
+// the time step where the history rows fall), whatever the history rows. Absent: one per history
+// row, as the history.
+TEST(BondSampleRecorder, AnIntervalThinsTheRowsToDurationOverInterval) {
+  for (const double history_interval : {1e-4, 2.5e-4}) {
+    ScenarioSpec spec = cantilever(1e-2);
+    spec.output.history_interval = history_interval;
+    const CompiledScenario plain = compile(spec);
+    const double dt = plain.model.time_step;  // [s]
+    const RunResult every = run(plain);
+    EXPECT_EQ(every.bond_history.row_count(), every.history.row_count());
+    spec.output.bond_history_interval = 1e-3;
+    const RunResult r = run(compile(spec));
+    const HistoryTable& t = r.bond_history;
+    ASSERT_EQ(t.row_count(), 11u) << "history every " << history_interval << " s";
+    for (std::size_t row = 0; row < t.row_count(); ++row)
+      EXPECT_NEAR(t.at(row, 0), 1e-3 * static_cast<double>(row), dt) << row;
+    // The samples are those of the full record at the same times.
+    for (std::size_t row = 0; row < t.row_count(); ++row)
+      for (std::size_t k = 0; k < every.bond_history.row_count(); ++k)
+        if (every.bond_history.at(k, 0) == t.at(row, 0))
+          for (std::size_t c = 1; c < t.column_count(); ++c)
+            EXPECT_EQ(t.at(row, c), every.bond_history.at(k, c));
+  }
+}
+
+// Switched off: no samples, an empty table.
+TEST(BondSampleRecorder, SwitchedOffRecordsNothing) {
+  ScenarioSpec spec = cantilever(1e-3);
+  spec.output.bond_history = false;
+  const RunResult r = run(compile(spec));
+  EXPECT_EQ(r.bond_history.column_count(), 0u);
+  EXPECT_TRUE(r.bond_history.values.empty());
+  EXPECT_GT(r.history.row_count(), 1u);  // the rest is recorded as always
+}
+
 }  // namespace
 }  // namespace stemdem

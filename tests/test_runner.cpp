@@ -222,6 +222,31 @@ TEST(Runner, SnapshotContinuedByAnotherRunnerGivesTheSameRun) {
   parts::expect_same_run(first.finish(), whole);
 }
 
+// The recorders' own state goes with the snapshot: the next bond sample time of a thinned
+// bond_history and the peaks of [[output.probes]].
+TEST(Runner, SnapshotKeepsTheBondIntervalAndTheExtraProbes) {
+  ScenarioSpec spec = test::probed_cantilever(0.02);
+  spec.output.bond_history_interval = 3.3e-3;
+  ASSERT_TRUE(spec.output.probe);
+  ProbeSpec extra = *spec.output.probe;
+  extra.name = "again";
+  spec.output.probes = {extra};
+  const CompiledScenario sc = compile(spec);
+  const RunResult whole = run(sc);
+  ASSERT_GT(whole.bond_history.row_count(), 2u);
+  ASSERT_LT(whole.bond_history.row_count(), whole.history.row_count());
+  Runner first(sc, initial_snapshot(sc), {});
+  first.advance(sc.step_count / 3);
+  Runner second(sc, first.snapshot(), {});
+  second.advance(sc.step_count);
+  const RunResult resumed = second.finish();
+  parts::expect_same_run(resumed, whole);
+  ASSERT_EQ(resumed.probes.size(), 1u);
+  EXPECT_EQ(resumed.probes[0].peak_load, whole.probes[0].peak_load);
+  EXPECT_EQ(resumed.probes[0].deflection_at_peak, whole.probes[0].deflection_at_peak);
+  EXPECT_EQ(whole.probes[0].peak_load, whole.peak_load);
+}
+
 TEST(Runner, FinishedBeforeItsEndIsAnInterruptedRunEndingThere) {
   const CompiledScenario sc = compile(cantilever(0.01));
   Runner runner(sc, initial_snapshot(sc), {});

@@ -291,6 +291,19 @@ nodes = [0, 2]
   }
 }
 
+// bond_history = false and bond_history_interval read back the same; the default writes neither.
+TEST(WriteOutput, BondHistoryKeysReadBackTheSame) {
+  const std::string small = test::kSmallScenario;
+  for (const char* keys : {"bond_history = false\n", "bond_history_interval = 0.002\n", ""}) {
+    const ScenarioSpec first = parse_scenario(small + keys, "b.toml");
+    const std::string text = scenario_to_toml(first, "");
+    const ScenarioSpec second = parse_scenario(text, "written.toml");
+    EXPECT_EQ(second.output.bond_history, first.output.bond_history) << keys;
+    EXPECT_EQ(second.output.bond_history_interval, first.output.bond_history_interval) << keys;
+    if (*keys == '\0') EXPECT_EQ(text.find("bond_history"), std::string::npos);
+  }
+}
+
 // Anchors and cables: every key, a cable to a fixed point and one between two nodes.
 TEST(WriteStructures, AnchorsAndCablesReadBackTheSame) {
   const std::string doc = R"([simulation]

@@ -462,7 +462,7 @@ std::vector<std::string> write_run_outputs(const std::string& dir, const Compile
   };
   write("history.csv", history_csv(r.history));
   write("bonds.csv", bonds_csv(sc, r.final_state));
-  write("bond_history.csv", history_csv(r.bond_history));
+  if (!r.bond_history.names.empty()) write("bond_history.csv", history_csv(r.bond_history));  // [output] bond_history = false: none
   if (!r.positions_at_peak.empty()) write("shape_at_peak.csv", shape_csv(sc.model, r.positions_at_peak));
   if (!r.trajectories.empty()) write("trajectory.csv", trajectory_csv(r.trajectories));
   if (sc.structure_count > 0) write("generated_scenario.toml", generated_scenario_toml(sc, dir));

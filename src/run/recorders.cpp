@@ -211,15 +211,25 @@ void HistoryRecorder::finish(RunResult& r) {
 // --- BondSampleRecorder ---------------------------------------------------------------------------
 
 void BondSampleRecorder::on_start(const State& s, bool resumed) {
-  if (!resumed) samples_.record(s, /*last=*/false);
+  if (!enabled_ || resumed) return;
+  samples_.record(s, /*last=*/false);
+  next_ = s.time + interval_;
 }
 
+// The tolerance is the history rows' own (runner.cpp): a row that falls on a multiple of the
+// interval up to rounding takes the sample.
 void BondSampleRecorder::on_step(const StepView& v) {
-  if (v.sample) samples_.record(v.state, v.last);
+  if (!enabled_ || !v.sample) return;
+  const double t = v.state.time;  // [s]
+  if (interval_ > 0.0 && t < next_ - 1e-12 * interval_ && !v.last) return;
+  samples_.record(v.state, v.last);
+  if (interval_ > 0.0)
+    while (next_ <= t + 1e-12 * interval_) next_ += interval_;
 }
 
+// Switched off: an empty table (no columns), which write_run_outputs does not write.
 void BondSampleRecorder::finish(RunResult& r) {
-  r.bond_history = bond_history_table(model_, r.final_state, samples_);
+  if (enabled_) r.bond_history = bond_history_table(model_, r.final_state, samples_);
 }
 
 // --- ProbeRecorder --------------------------------------------------------------------------------

@@ -34,14 +34,18 @@ class HistoryRecorder final : public SavedRecorder<HistoryRecorder> {
   std::size_t max_utilisation_column_ = 0;
 };
 
-// bond_history.csv: |M| and |theta| of every bond at the history rows (thinned for long runs).
+// bond_history.csv: |M| and |theta| of every bond at the history rows (thinned for long runs);
+// with [output] bond_history_interval at the first history row at or after each multiple of it
+// (and the last row), none with bond_history = false.
 class BondSampleRecorder final : public SavedRecorder<BondSampleRecorder> {
  public:
-  explicit BondSampleRecorder(const Model& model) : model_(model) {}
+  explicit BondSampleRecorder(const CompiledScenario& scenario)
+      : model_(scenario.model), enabled_(scenario.bond_history),
+        interval_(scenario.bond_history_interval) {}
   std::string name() const override { return "bond_samples"; }
   template <class Ar>
   void describe_saved(Ar& ar) {
-    ar(samples_.values, samples_.stride, samples_.offered);
+    ar(samples_.values, samples_.stride, samples_.offered, next_);
     ar.check(samples_.stride >= 1, "bond sample stride " + std::to_string(samples_.stride));
   }
   void on_start(const State& state, bool resumed) override;
@@ -50,6 +54,9 @@ class BondSampleRecorder final : public SavedRecorder<BondSampleRecorder> {
 
  private:
   const Model& model_;
+  bool enabled_;
+  double interval_;     // [s], 0: every history row
+  double next_ = 0.0;   // [s] the time from which the next sample is taken (with an interval)
   BondSamples samples_;
 };
 

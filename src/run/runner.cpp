@@ -174,7 +174,7 @@ struct Runner::Parts {
       : sc(scenario), options(run_options), wall_start(clock::now()), from(std::move(snapshot)),
         wall_before(from.runner.wall_seconds), start_step(from.state.step),
         resumed(!from.sections.empty()), history(sc),
-        bond_samples(sc.model), probe(sc), impacts(sc), trajectories(sc),
+        bond_samples(sc), probe(sc), impacts(sc), trajectories(sc),
         checkpoints(options, [this] { options.on_checkpoint(take_snapshot()); }),
         progress(options, wall_start, sc.model.time_step, from.runner.end_step) {}
 

@@ -547,6 +547,8 @@ CompiledScenario compile(const ScenarioSpec& input) {
   out.step_count = static_cast<std::int64_t>(std::ceil(sim.duration / m.time_step - 1e-9));
   out.stop_after_failure = sim.stop_after_failure;
   out.history_interval = spec.output.history_interval.value_or(sim.duration / 2000.0);
+  out.bond_history = spec.output.bond_history;
+  out.bond_history_interval = spec.output.bond_history_interval.value_or(0.0);
 
   State& st = out.initial_state;
   st = make_initial_state(m);

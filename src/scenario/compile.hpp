@@ -43,6 +43,8 @@ struct CompiledScenario {
   std::int64_t step_count = 0;
   double history_interval = 0.0;             // [s]
   std::optional<double> stop_after_failure;  // [s]
+  bool bond_history = true;           // [output] bond_history: bond samples taken, bond_history.csv
+  double bond_history_interval = 0.0;  // [s] between bond samples, at least; 0: every history row
   StabilityLimit stability;
   bool automatic_time_step = true;
   // [s] the automatic step's bound from resolving contacts (contact_resolution_time_step), and

@@ -266,13 +266,15 @@ inline constexpr auto kStructureKeys = std::to_array<KeyRow<StructureSpec>>({
      .unit = "N", .range = keys::kPositive},
 });
 
-// [output]; and by hand: vtk_format, probe.
+// [output]; and by hand: vtk_format, probe, probes, bond_history.
 inline constexpr auto kOutputKeys = std::to_array<KeyRow<OutputSpec>>({
     {.name = "history_interval", .member = &OutputSpec::history_interval, .unit = "s",
      .range = keys::kPositive},
     {.name = "checkpoint_interval", .member = &OutputSpec::checkpoint_interval, .unit = "s",
      .range = keys::kPositive},
     {.name = "vtk_interval", .member = &OutputSpec::vtk_interval, .unit = "s",
+     .range = keys::kPositive},
+    {.name = "bond_history_interval", .member = &OutputSpec::bond_history_interval, .unit = "s",
      .range = keys::kPositive},
 });
 

@@ -696,10 +696,22 @@ ProbeSpec read_probe(const Field& f) {
 }
 
 OutputSpec read_output(const Table& t) {
-  t.allow_only(allowed_keys(kOutputKeys, {"probe", "probes", "vtk_format"}));
+  t.allow_only(allowed_keys(kOutputKeys, {"probe", "probes", "vtk_format", "bond_history"}));
   OutputSpec o;
   o.where = t.where();
   read_keys(t, kOutputKeys, o, nullptr);
+  if (const auto f = t.get("bond_history")) {
+    const auto* value = f->node->as_boolean();
+    if (value == nullptr)
+      f->fail(fmt::format("got {}, expected true (write bond_history.csv, the default) or false "
+                          "(no bond_history.csv)",
+                          describe(*f->node)));
+    o.bond_history = value->get();
+    if (const auto interval = t.get("bond_history_interval"); interval && !o.bond_history)
+      interval->fail(fmt::format("got {} s with bond_history = false, expected no interval: there "
+                                 "is no bond_history.csv to thin",
+                                 format_number(*o.bond_history_interval)));
+  }
   if (const auto f = t.get("vtk_format")) o.vtk_format = read_named(*f, kVtkFormatNames);
   if (const auto f = t.get("probe")) o.probe = read_probe(*f);
   for_each_entry(t, "probes", [&](const Table& p) { o.probes.push_back(read_probe(p, /*named=*/true)); });

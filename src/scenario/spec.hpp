@@ -314,6 +314,9 @@ struct OutputSpec {
   // absent: none.
   std::optional<double> vtk_interval;
   VtkFormat vtk_format = VtkFormat::Binary;  // "binary" (default) or "ascii"
+  bool bond_history = true;  // false: no bond_history.csv, no bond samples taken
+  // Simulated time [s] between bond_history.csv rows, at least (> 0); absent: every history row.
+  std::optional<double> bond_history_interval;
   SourceLocation where;
 };
 

@@ -198,6 +198,7 @@ std::string scenario_to_toml(const ScenarioSpec& spec, const std::string& header
   const OutputSpec& o = spec.output;
   toml::table output = keys_table(kOutputKeys, o);
   if (o.vtk_interval) output.insert("vtk_format", name_of(kVtkFormatNames, o.vtk_format));
+  if (!o.bond_history) output.insert("bond_history", false);
   const auto probe = [](const ProbeSpec& p) {
     toml::table t;
     if (!p.name.empty()) t.insert("name", p.name);
