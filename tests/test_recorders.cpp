@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <numbers>
 #include <string>
 #include <vector>
 
@@ -174,9 +175,14 @@ TEST(BodyImpactRecorder, TheFiguresAreThoseOfTheBodyColumnsOfTheHistory) {
     deepest = std::max(deepest, under[k]);
   }
   EXPECT_NEAR(b.peak_contact_force, peak, 1e-12 * peak);
-  EXPECT_EQ(b.contact_start, start);
-  EXPECT_EQ(b.contact_end, end);
-  EXPECT_EQ(b.contact_duration, end - start);
+  // The contact is timed at every step: it starts at or before the first row with a force (within
+  // a history interval) and ends after the last one (within a history interval).
+  const double interval = sc.history_interval;  // [s]
+  EXPECT_LE(b.contact_start, start);
+  EXPECT_GT(b.contact_start, start - interval - 1e-12);
+  EXPECT_GE(b.contact_end, end);
+  EXPECT_LT(b.contact_end, end + interval + 1e-12);
+  EXPECT_EQ(b.contact_duration, b.contact_end - b.contact_start);
   EXPECT_EQ(b.max_stem_deflection_under, deepest);
   EXPECT_GT(b.contact_duration, 0.0);
   // The energy it gave: kinetic energy lost plus gravity's work on it, 0.5 m v^2 from the
@@ -333,6 +339,59 @@ TEST(BondSampleRecorder, SwitchedOffRecordsNothing) {
   EXPECT_EQ(r.bond_history.column_count(), 0u);
   EXPECT_TRUE(r.bond_history.values.empty());
   EXPECT_GT(r.history.row_count(), 1u);  // the rest is recorded as always
+}
+
+// A sphere thrown at 1 m/s onto a plane without gravity, on a linear undamped contact: it touches
+// for half a period of the contact spring, pi sqrt(m / k) (m = 4/3 pi r^3 rho = 11.31 kg,
+// k = 1e7 N/m: 3.341 ms). Timed at the steps, the measured duration is that within one time step,
+// whether the history has 3 rows during the contact or 300.
+TEST(BodyImpactRecorder, ContactDurationIsHalfThePeriodOfTheContactSpring) {
+  const std::string doc = R"([simulation]
+duration = 0.01
+gravity = [0, 0, 0]
+
+[[bodies]]
+name = "ground"
+shape = "plane"
+material = "soil"
+position = [0, 0, 0]
+normal = [0, 0, 1]
+
+[[bodies]]
+name = "ball"
+shape = "sphere"
+material = "granite"
+position = [0, 0, 0.102]
+radius = 0.1
+motion = "free"
+density = 2700
+velocity = [0, 0, -1]
+
+[[contact_laws]]
+materials = ["granite", "soil"]
+law = "linear"
+stiffness = 1e7
+restitution = 1
+
+[output]
+history_interval = HISTORY
+)";
+  const double mass = 4.0 / 3.0 * std::numbers::pi * 0.1 * 0.1 * 0.1 * 2700.0;  // [kg]
+  const double closed_form = std::numbers::pi * std::sqrt(mass / 1e7);          // [s]
+  for (const char* history : {"1e-3", "1e-5"}) {
+    const CompiledScenario sc =
+        compile(parse_scenario(test::replaced(doc, "HISTORY", history), "ball.toml"));
+    const RunResult r = run(sc);
+    ASSERT_EQ(r.bodies.size(), 1u);
+    const BodyImpact& b = r.bodies.front();
+    const double dt = sc.model.time_step;  // [s]
+    ASSERT_LT(dt, 0.05 * closed_form);
+    EXPECT_NEAR(b.contact_duration, closed_form, dt) << "history every " << history << " s";
+    // It meets the plane after falling the 2 mm gap at 1 m/s.
+    EXPECT_NEAR(b.contact_start, 2e-3, dt) << history;
+    EXPECT_EQ(b.contact_end - b.contact_start, b.contact_duration);
+    EXPECT_NEAR(r.final_state.body_velocity[1].z(), 1.0, 1e-3) << "it rebounds elastically";
+  }
 }
 
 }  // namespace

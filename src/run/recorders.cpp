@@ -299,15 +299,22 @@ BodyImpactRecorder::BodyImpactRecorder(const CompiledScenario& sc) : sc_(sc) {
   }
 }
 
+// A force whose squares underflow counts as none, as it always did at the rows.
+void BodyImpactRecorder::observe(const State& s) {
+  for (Track& t : tracks_) {
+    const Vec3& f = s.body_contact_force[static_cast<std::size_t>(t.body)];
+    const bool touching = f.x() * f.x() + f.y() * f.y() + f.z() * f.z() > 0.0;
+    if (touching && t.start < 0.0) t.start = s.time;
+    if (touching || t.touching) t.end = s.time;  // still touching, or the step it let go
+    t.touching = touching;
+  }
+}
+
 void BodyImpactRecorder::record(const State& s) {
   for (Track& t : tracks_) {
     const Vec3& f = s.body_contact_force[static_cast<std::size_t>(t.body)];
     const double force = std::sqrt(f.x() * f.x() + f.y() * f.y() + f.z() * f.z());
     t.peak = std::max(t.peak, force);
-    if (force > 0.0) {
-      if (t.start < 0.0) t.start = s.time;
-      t.end = s.time;
-    }
     if (t.node_under >= 0)
       t.max_deflection = std::max(t.max_deflection, deflection_along_gravity(sc_.model, s, t.node_under));
     t.last_time = s.time;
@@ -315,10 +322,13 @@ void BodyImpactRecorder::record(const State& s) {
 }
 
 void BodyImpactRecorder::on_start(const State& s, bool resumed) {
-  if (!resumed) record(s);
+  if (resumed) return;
+  observe(s);
+  record(s);
 }
 
 void BodyImpactRecorder::on_step(const StepView& v) {
+  observe(v.state);
   if (v.sample) record(v.state);
 }
 

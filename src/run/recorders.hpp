@@ -96,14 +96,17 @@ class ProbeRecorder final : public SavedRecorder<ProbeRecorder> {
   std::vector<double> extra_deflection_at_peak_;  // [m]
 };
 
-// The impact measures of every free body, at the history rows.
+// The impact measures of every free body: the peak force and the deflection under it at the
+// history rows; when its contact started and ended at every step (a contact shorter than the
+// history interval is timed to the step: start at the first step with a contact force, end at the
+// first step without one after the last contact, or at the last step of a run that ends touching).
 class BodyImpactRecorder final : public SavedRecorder<BodyImpactRecorder> {
  public:
   explicit BodyImpactRecorder(const CompiledScenario& scenario);
   std::string name() const override { return "body_impacts"; }
   template <class Ar>
   void describe_saved(Ar& ar) {
-    for (Track& t : tracks_) ar(t.peak, t.start, t.end, t.max_deflection, t.last_time);
+    for (Track& t : tracks_) ar(t.peak, t.start, t.end, t.max_deflection, t.last_time, t.touching);
   }
   void on_start(const State& state, bool resumed) override;
   void on_step(const StepView& view) override;
@@ -116,8 +119,10 @@ class BodyImpactRecorder final : public SavedRecorder<BodyImpactRecorder> {
     NodeIndex node_under = 0;  // the stem node nearest to where it started
     double peak = 0.0, start = -1.0, end = -1.0, max_deflection = 0.0;
     double last_time = -1.0;  // [s] of the last row seen
+    bool touching = false;    // a contact force at the last step seen
   };
   void record(const State& state);
+  void observe(const State& state);  // every step: the contact timing
 
   const CompiledScenario& sc_;
   std::vector<Track> tracks_;

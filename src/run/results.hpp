@@ -30,8 +30,9 @@ struct BodyImpact {
   Vec3 impact_velocity = Vec3::Zero(); // [m/s] at the start
   Vec3 final_velocity = Vec3::Zero();  // [m/s] at the end
   double peak_contact_force = 0.0;     // [N] largest |contact force| on it
-  double contact_start = -1.0;         // [s] first row with a contact force, -1: none
-  double contact_end = -1.0;           // [s] last row with a contact force
+  double contact_start = -1.0;         // [s] first step with a contact force, -1: none
+  double contact_end = -1.0;           // [s] first step without one after the last contact
+                                       // (the last step of a run that ends touching)
   double contact_duration = 0.0;       // [s] end - start
   double max_stem_deflection_under = 0.0;  // [m] of the stem node nearest to its start, along gravity
   double kinetic_energy_initial = 0.0;     // [J]
