@@ -93,6 +93,10 @@ HistoryRecorder::HistoryRecorder(const CompiledScenario& sc) : sc_(sc) {
   add_column("time", "s");
   add_column("load", "N");
   add_column("deflection", "m");
+  for (const Probe& p : sc.extra_probes) {  // [[output.probes]], beside the main probe's
+    add_column("load_" + p.name, "N");
+    add_column("deflection_" + p.name, "m");
+  }
   for (const ConstrainedNode& c : m.constrained_nodes) {
     const StemInfo& stem = m.stems[m.node_stem[c.node]];
     const int local = c.node - stem.first_node;
@@ -147,6 +151,10 @@ void HistoryRecorder::record(const State& s) {
   push(s.time);
   push(probe_load(sc_, s));
   push(probe_deflection(sc_, s));
+  for (const Probe& p : sc_.extra_probes) {
+    push(probe_load(p, s));
+    push(probe_deflection(sc_.model, p, s));
+  }
   for (const Vec3& r : s.reaction_force)
     for (int d = 0; d < 3; ++d) push(r(d));
   for (const EnergyTerm& term : kEnergyTerms) push(s.energy.*term.member);
@@ -203,15 +211,25 @@ void HistoryRecorder::finish(RunResult& r) {
 // --- BondSampleRecorder ---------------------------------------------------------------------------
 
 void BondSampleRecorder::on_start(const State& s, bool resumed) {
-  if (!resumed) samples_.record(s, /*last=*/false);
+  if (!enabled_ || resumed) return;
+  samples_.record(s, /*last=*/false);
+  next_ = s.time + interval_;
 }
 
+// The tolerance is the history rows' own (runner.cpp): a row that falls on a multiple of the
+// interval up to rounding takes the sample.
 void BondSampleRecorder::on_step(const StepView& v) {
-  if (v.sample) samples_.record(v.state, v.last);
+  if (!enabled_ || !v.sample) return;
+  const double t = v.state.time;  // [s]
+  if (interval_ > 0.0 && t < next_ - 1e-12 * interval_ && !v.last) return;
+  samples_.record(v.state, v.last);
+  if (interval_ > 0.0)
+    while (next_ <= t + 1e-12 * interval_) next_ += interval_;
 }
 
+// Switched off: an empty table (no columns), which write_run_outputs does not write.
 void BondSampleRecorder::finish(RunResult& r) {
-  r.bond_history = bond_history_table(model_, r.final_state, samples_);
+  if (enabled_) r.bond_history = bond_history_table(model_, r.final_state, samples_);
 }
 
 // --- ProbeRecorder --------------------------------------------------------------------------------
@@ -228,6 +246,14 @@ void ProbeRecorder::on_step(const StepView& v) {
       positions_at_peak_ = s.position;
     }
   }
+  if (s.failures.empty())
+    for (std::size_t k = 0; k < sc_.extra_probes.size(); ++k) {
+      const double load = probe_load(sc_.extra_probes[k], s);
+      if (load > extra_peak_load_[k]) {
+        extra_peak_load_[k] = load;
+        extra_deflection_at_peak_[k] = probe_deflection(sc_.model, sc_.extra_probes[k], s);
+      }
+    }
   if (!yielded_ && !s.yields.empty()) {
     yielded_ = true;
     first_yield_time_ = s.yields.front().time;
@@ -240,6 +266,10 @@ void ProbeRecorder::finish(RunResult& r) {
   r.first_yield_time = first_yield_time_;
   r.first_yield_load = first_yield_load_;
   r.first_yield_deflection = first_yield_deflection_;
+  for (std::size_t k = 0; k < sc_.extra_probes.size(); ++k)
+    r.probes.push_back({sc_.extra_probes[k].name,
+                        std::isfinite(extra_peak_load_[k]) ? extra_peak_load_[k] : 0.0,
+                        extra_deflection_at_peak_[k]});
   if (!sc_.probe) return;
   const SampledCurves& c = r.curves;  // (HistoryRecorder::finish ran before)
   std::size_t peak_row = 0;
@@ -269,15 +299,22 @@ BodyImpactRecorder::BodyImpactRecorder(const CompiledScenario& sc) : sc_(sc) {
   }
 }
 
+// A force whose squares underflow counts as none, as it always did at the rows.
+void BodyImpactRecorder::observe(const State& s) {
+  for (Track& t : tracks_) {
+    const Vec3& f = s.body_contact_force[static_cast<std::size_t>(t.body)];
+    const bool touching = f.x() * f.x() + f.y() * f.y() + f.z() * f.z() > 0.0;
+    if (touching && t.start < 0.0) t.start = s.time;
+    if (touching || t.touching) t.end = s.time;  // still touching, or the step it let go
+    t.touching = touching;
+  }
+}
+
 void BodyImpactRecorder::record(const State& s) {
   for (Track& t : tracks_) {
     const Vec3& f = s.body_contact_force[static_cast<std::size_t>(t.body)];
     const double force = std::sqrt(f.x() * f.x() + f.y() * f.y() + f.z() * f.z());
     t.peak = std::max(t.peak, force);
-    if (force > 0.0) {
-      if (t.start < 0.0) t.start = s.time;
-      t.end = s.time;
-    }
     if (t.node_under >= 0)
       t.max_deflection = std::max(t.max_deflection, deflection_along_gravity(sc_.model, s, t.node_under));
     t.last_time = s.time;
@@ -285,10 +322,13 @@ void BodyImpactRecorder::record(const State& s) {
 }
 
 void BodyImpactRecorder::on_start(const State& s, bool resumed) {
-  if (!resumed) record(s);
+  if (resumed) return;
+  observe(s);
+  record(s);
 }
 
 void BodyImpactRecorder::on_step(const StepView& v) {
+  observe(v.state);
   if (v.sample) record(v.state);
 }
 

@@ -34,14 +34,18 @@ class HistoryRecorder final : public SavedRecorder<HistoryRecorder> {
   std::size_t max_utilisation_column_ = 0;
 };
 
-// bond_history.csv: |M| and |theta| of every bond at the history rows (thinned for long runs).
+// bond_history.csv: |M| and |theta| of every bond at the history rows (thinned for long runs);
+// with [output] bond_history_interval at the first history row at or after each multiple of it
+// (and the last row), none with bond_history = false.
 class BondSampleRecorder final : public SavedRecorder<BondSampleRecorder> {
  public:
-  explicit BondSampleRecorder(const Model& model) : model_(model) {}
+  explicit BondSampleRecorder(const CompiledScenario& scenario)
+      : model_(scenario.model), enabled_(scenario.bond_history),
+        interval_(scenario.bond_history_interval) {}
   std::string name() const override { return "bond_samples"; }
   template <class Ar>
   void describe_saved(Ar& ar) {
-    ar(samples_.values, samples_.stride, samples_.offered);
+    ar(samples_.values, samples_.stride, samples_.offered, next_);
     ar.check(samples_.stride >= 1, "bond sample stride " + std::to_string(samples_.stride));
   }
   void on_start(const State& state, bool resumed) override;
@@ -50,20 +54,31 @@ class BondSampleRecorder final : public SavedRecorder<BondSampleRecorder> {
 
  private:
   const Model& model_;
+  bool enabled_;
+  double interval_;     // [s], 0: every history row
+  double next_ = 0.0;   // [s] the time from which the next sample is taken (with an interval)
   BondSamples samples_;
 };
 
 // The peak a press reads (the largest probe load after t = 0 and before the first failure, the
 // deflection and node positions then) and the first yield (from the step's yield events, with
-// the probe load then). Nothing without a probe but the first yield.
+// the probe load then); the peak of each of [[output.probes]] likewise. Nothing without a probe
+// but the first yield.
 class ProbeRecorder final : public SavedRecorder<ProbeRecorder> {
  public:
-  explicit ProbeRecorder(const CompiledScenario& scenario) : sc_(scenario) {}
+  explicit ProbeRecorder(const CompiledScenario& scenario)
+      : sc_(scenario),
+        extra_peak_load_(scenario.extra_probes.size(), -std::numeric_limits<double>::infinity()),
+        extra_deflection_at_peak_(scenario.extra_probes.size(), 0.0) {}
   std::string name() const override { return "probe"; }
   template <class Ar>
   void describe_saved(Ar& ar) {
     ar(peak_load_, deflection_at_peak_, positions_at_peak_, yielded_, first_yield_time_,
-       first_yield_load_, first_yield_deflection_);
+       first_yield_load_, first_yield_deflection_, extra_peak_load_, extra_deflection_at_peak_);
+    ar.check(extra_peak_load_.size() == sc_.extra_probes.size() &&
+                 extra_deflection_at_peak_.size() == sc_.extra_probes.size(),
+             "the checkpoint has " + std::to_string(extra_peak_load_.size()) +
+                 " extra probes, the scenario " + std::to_string(sc_.extra_probes.size()));
   }
   void on_step(const StepView& view) override;
   void finish(RunResult& result) override;
@@ -77,16 +92,21 @@ class ProbeRecorder final : public SavedRecorder<ProbeRecorder> {
   double first_yield_time_ = -1.0;  // [s]
   double first_yield_load_ = 0.0;   // [N]
   double first_yield_deflection_ = 0.0;  // [m]
+  std::vector<double> extra_peak_load_;           // [N] of each of extra_probes, -inf: none yet
+  std::vector<double> extra_deflection_at_peak_;  // [m]
 };
 
-// The impact measures of every free body, at the history rows.
+// The impact measures of every free body: the peak force and the deflection under it at the
+// history rows; when its contact started and ended at every step (a contact shorter than the
+// history interval is timed to the step: start at the first step with a contact force, end at the
+// first step without one after the last contact, or at the last step of a run that ends touching).
 class BodyImpactRecorder final : public SavedRecorder<BodyImpactRecorder> {
  public:
   explicit BodyImpactRecorder(const CompiledScenario& scenario);
   std::string name() const override { return "body_impacts"; }
   template <class Ar>
   void describe_saved(Ar& ar) {
-    for (Track& t : tracks_) ar(t.peak, t.start, t.end, t.max_deflection, t.last_time);
+    for (Track& t : tracks_) ar(t.peak, t.start, t.end, t.max_deflection, t.last_time, t.touching);
   }
   void on_start(const State& state, bool resumed) override;
   void on_step(const StepView& view) override;
@@ -99,8 +119,10 @@ class BodyImpactRecorder final : public SavedRecorder<BodyImpactRecorder> {
     NodeIndex node_under = 0;  // the stem node nearest to where it started
     double peak = 0.0, start = -1.0, end = -1.0, max_deflection = 0.0;
     double last_time = -1.0;  // [s] of the last row seen
+    bool touching = false;    // a contact force at the last step seen
   };
   void record(const State& state);
+  void observe(const State& state);  // every step: the contact timing
 
   const CompiledScenario& sc_;
   std::vector<Track> tracks_;

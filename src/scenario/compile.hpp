@@ -17,15 +17,18 @@
 
 namespace stemdem {
 
-// The node reported as "load" and "deflection": load is the force its drive (reaction of its
-// prescribed/blocked DOFs) and its point loads apply to it, along `direction`; deflection is its
-// displacement along `direction`.
+// The node(s) reported as "load" and "deflection": load is the force their drives (reactions of
+// their prescribed/blocked DOFs) and their point loads apply to them, summed, along `direction`;
+// deflection is the mean of their displacements along `direction` (one node: its displacement).
 struct Probe {
+  std::string name;                       // "" for the main probe; [[output.probes]]: its name
   int body = -1;                          // a body probe: index into Model::bodies, else -1
-  NodeIndex node = 0;
+  NodeIndex node = 0;                     // the first of nodes
+  std::vector<NodeIndex> nodes;           // every node summed (node probes: at least one)
   Vec3 direction = Vec3(0.0, 0.0, -1.0);  // unit
-  int constrained_index = -1;             // into Model::constrained_nodes, -1 if none
-  std::vector<int> loads;                 // indices into Model::loads acting on the node
+  int constrained_index = -1;             // of node, into Model::constrained_nodes, -1 if none
+  std::vector<int> constrained;           // of every node, into Model::constrained_nodes
+  std::vector<int> loads;                 // indices into Model::loads acting on the nodes
 };
 
 struct CompiledScenario {
@@ -40,6 +43,8 @@ struct CompiledScenario {
   std::int64_t step_count = 0;
   double history_interval = 0.0;             // [s]
   std::optional<double> stop_after_failure;  // [s]
+  bool bond_history = true;           // [output] bond_history: bond samples taken, bond_history.csv
+  double bond_history_interval = 0.0;  // [s] between bond samples, at least; 0: every history row
   StabilityLimit stability;
   bool automatic_time_step = true;
   // [s] the automatic step's bound from resolving contacts (contact_resolution_time_step), and
@@ -47,6 +52,7 @@ struct CompiledScenario {
   double contact_resolution_step = 0.0;
   bool step_set_by_contacts = false;
   std::optional<Probe> probe;
+  std::vector<Probe> extra_probes;  // [[output.probes]], in file order
   // How each rock's run is judged (scenario/verdict_line.hpp); none: no verdict.
   std::optional<VerdictRules> verdict;
 };
