@@ -1130,6 +1130,22 @@ TEST_F(Binary, BadResumeAndIntervalOptionsExitWith2) {
   EXPECT_THAT(o.out, HasSubstr("--checkpoint-interval"));
 }
 
+// The stop handlers are in place before the set-up: a signal while a large model compiles (200 000
+// segments: about 0.5 s in the release build) ends the command at once with nothing written.
+TEST_F(Binary, ASignalDuringTheCompilationEndsTheRunWithNothingWritten) {
+  std::string text = read_text(example_path("three_point_bending.toml"));
+  text = replaced(text, "segments = 20 ", "segments = 200000 ");
+  write_text(path("big.toml"), text);
+  const Child c = spawn({"run", "big.toml", "--out", "big"});
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  ::kill(c.pid, SIGTERM);
+  const Outcome o = finish(c);
+  ASSERT_TRUE(o.exited()) << "status " << o.status;
+  EXPECT_EQ(o.exit_code(), 128 + SIGTERM) << o.err;
+  EXPECT_THAT(o.err, HasSubstr("stopped by signal 15 before the run started: nothing written"));
+  EXPECT_FALSE(fs::exists(path("big")));
+}
+
 TEST_F(Binary, AFailedRunRecordsItInTheManifest) {
   write_text(path("small.toml"), kSmallScenario);
   // The output cannot be written: a folder of that name, with a file in it (a new run removes

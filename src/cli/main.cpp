@@ -135,6 +135,8 @@ struct RunCommand {
 };
 
 int command_run(const RunCommand& cmd) {
+  // Before the set-up: a stop while a large model compiles ends the command cleanly too.
+  install_stop_handlers();
   FolderRunRequest request;
   request.resume = !cmd.resume_dir.empty();
   request.dir = request.resume ? cmd.resume_dir : cmd.out_dir;
@@ -148,6 +150,11 @@ int command_run(const RunCommand& cmd) {
   if (cmd.checkpoint_interval_given) request.checkpoint_interval = cmd.checkpoint_interval;
   request.command_line = cmd.command_line;
   FolderRun folder(std::move(request));
+  if (g_stop_signal != 0) {
+    fmt::print(stderr, "stopped by signal {} before the run started: nothing written\n",
+               static_cast<int>(g_stop_signal));
+    return 128 + g_stop_signal;
+  }
   const CompiledScenario& sc = folder.scenario();
   const Checkpoint* checkpoint = folder.checkpoint();
   const std::string& dir = folder.request().dir;
@@ -180,7 +187,6 @@ int command_run(const RunCommand& cmd) {
   // The runner reports about once a second: the bar is redrawn at each report.
   auto status = std::make_shared<StatusLine>(0.0, 5.0);
   StepProfile profile;
-  install_stop_handlers();
   FolderRunResult outcome;
   try {
     outcome = folder.run(progress_printer(quiet, status), &g_stop_signal,
