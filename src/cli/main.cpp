@@ -204,6 +204,7 @@ int command_run(const RunCommand& cmd) {
                r.wall_seconds, steps_per_second * std::max(1, m.node_count()),
                m.node_count() > 0 ? "node-steps/s" : "steps/s",
                r.interrupted ? ", interrupted" : r.stopped_after_failure ? ", stopped after failure" : "");
+    if (!r.stop_reason.empty()) fmt::print("  stopped: {}\n", r.stop_reason);
     for (const BodyImpact& b : r.bodies) {
       const auto rock = std::find_if(r.trajectories.begin(), r.trajectories.end(),
                                      [&](const RockTrajectory& t) { return t.body == b.body; });

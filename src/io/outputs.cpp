@@ -389,6 +389,8 @@ nlohmann::json summary_json(const CompiledScenario& sc, const RunResult& r) {
       {"units", {{"time", "s"}, {"load", "N"}, {"deflection", "m"}, {"stiffness", "N/m"},
                  {"energy", "J"}, {"moment", "N*m"}}},
   };
+  if (sc.solver == SolverKind::Static) out["solver"] = name_of(kSolverNames, sc.solver);
+  if (!r.stop_reason.empty()) out["stop_reason"] = r.stop_reason;
   if (!m.anchors.empty()) out["anchors"] = anchors_summary_json(m, s);
   if (!m.cables.empty()) out["cables"] = cables_summary_json(m, s);
   if (!r.stems.empty()) out["stems"] = stems_summary_json(r.stems);

@@ -93,6 +93,10 @@ struct RunResult {
   double wall_seconds = 0.0;    // [s] the whole run, earlier parts of a resumed run included
   double end_time = 0.0;        // [s]
   bool stopped_after_failure = false;
+  // Why the run ended before its duration when no option asked for it: the static solver's "no
+  // equilibrium after the failure of bond B at t = ..." (stopped_after_failure is then true);
+  // "" otherwise.
+  std::string stop_reason;
   bool interrupted = false;     // stopped by RunOptions::stop_requested before the end
   // Probe curve summaries (zero without a probe).
   double peak_load = 0.0;           // [N] largest load before the first failure

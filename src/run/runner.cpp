@@ -9,6 +9,7 @@
 
 #include "core/error.hpp"
 #include "physics/step.hpp"
+#include "run/equilibrium.hpp"
 #include "run/recorders.hpp"
 #include "run/verdict.hpp"
 
@@ -145,6 +146,27 @@ RunSnapshot initial_snapshot(const CompiledScenario& sc) {
   start.state = sc.initial_state;
   start.runner.next_sample = sc.history_interval;
   start.runner.end_step = sc.step_count;
+  if (sc.solver == SolverKind::Static) {
+    // A static run's steps are its load times; it starts from the unloaded configuration, with
+    // no reaction yet (initialize_dynamics gave the drives their impulsive start).
+    start.runner.end_step = static_cast<std::int64_t>(static_load_times(sc).times.size());
+    State& s = start.state;
+    std::fill(s.reaction_force.begin(), s.reaction_force.end(), Vec3::Zero());
+    std::fill(s.reaction_torque.begin(), s.reaction_torque.end(), Vec3::Zero());
+    std::fill(s.body_contact_force.begin(), s.body_contact_force.end(), Vec3::Zero());
+    std::fill(s.body_force.begin(), s.body_force.end(), Vec3::Zero());
+    // At rest: a drive that starts at speed gave its node a velocity, which no equilibrium has.
+    std::fill(s.velocity.begin(), s.velocity.end(), Vec3::Zero());
+    std::fill(s.angular_velocity.begin(), s.angular_velocity.end(), Vec3::Zero());
+    std::fill(s.angular_momentum.begin(), s.angular_momentum.end(), Vec3::Zero());
+    std::fill(s.body_velocity.begin(), s.body_velocity.end(), Vec3::Zero());
+    s.initial_energy -= s.energy.kinetic();
+    s.energy.kinetic_translation = s.energy.kinetic_rotation = s.energy.kinetic_bodies = 0.0;
+    for (std::size_t l = 0; l < sc.model.loads.size(); ++l) {
+      s.load_force[l] = sc.model.loads[l].factor(0.0) * sc.model.loads[l].force;
+      s.load_moment[l] = sc.model.loads[l].factor(0.0) * sc.model.loads[l].moment;
+    }
+  }
   return start;
 }
 
@@ -205,6 +227,10 @@ struct Runner::Parts {
   CheckpointRecorder checkpoints;
   ProgressRecorder progress;
   std::vector<Recorder*> recorders;
+  // The static solver (solver = "static"), its load times, why it stopped early ("": it did not).
+  std::unique_ptr<EquilibriumSolver> equilibrium;
+  LoadTimes load_times;
+  std::string stop_reason;
 };
 
 Runner::Runner(const CompiledScenario& sc, RunSnapshot from, const RunOptions& options)
@@ -236,6 +262,11 @@ Runner::Runner(const CompiledScenario& sc, RunSnapshot from, const RunOptions& o
       }
     }
   }
+  if (sc.solver == SolverKind::Static) {
+    r.equilibrium = std::make_unique<EquilibriumSolver>(sc);
+    r.load_times = static_load_times(sc);
+    if (!r.resumed && r.from.state.step == 0) r.equilibrium->start(r.from.state);
+  }
   for (Recorder* rec : r.recorders) rec->on_start(r.from.state, r.resumed);
 }
 
@@ -248,6 +279,42 @@ std::int64_t Runner::advance(std::int64_t target_step) {
   State& s = r.from.state;
   RunnerProgress& p = r.from.runner;
   const std::int64_t first = s.step;
+  if (r.equilibrium) {
+    // Static: one equilibrium per load time, the recorders also called at the equilibria of the
+    // events between them (first yields, a bond reaching M_Rupt).
+    const auto on_event = [&r](const State& at) {
+      const StepView view{at, false, false};
+      for (Recorder* rec : r.recorders) rec->on_step(view);
+    };
+    while (!r.interrupted && !r.finished && s.step < p.end_step && s.step < target_step) {
+      const auto k = static_cast<std::size_t>(s.step);
+      const std::string reason = r.equilibrium->advance(s, r.load_times.times[k], on_event);
+      s.step += 1;
+      if (!reason.empty()) {
+        r.stop_reason = reason;
+        p.end_step = s.step;
+        p.stopped_after_failure = true;
+      } else if (s.failures.size() != p.failures_seen && p.failures_seen == 0 && sc.stop_after_failure) {
+        const double t_end = s.failures.front().time + *sc.stop_after_failure;
+        const auto& times = r.load_times.times;
+        const auto end = static_cast<std::int64_t>(
+            std::lower_bound(times.begin(), times.end(), t_end - 1e-12 * sc.duration) - times.begin()) + 1;
+        if (end < p.end_step) {
+          p.end_step = std::max(end, s.step);
+          p.stopped_after_failure = true;
+          r.progress.set_end_step(p.end_step);
+        }
+      }
+      p.failures_seen = s.failures.size();
+      const bool last = s.step >= p.end_step;
+      const bool sample = r.load_times.row[k] != 0 || last;
+      if (sample) check_stability(s);
+      const StepView view{s, sample, last};
+      for (Recorder* rec : r.recorders) rec->on_step(view);
+      if (r.options.stop_requested && *r.options.stop_requested != 0 && !last) r.interrupted = true;
+    }
+    return s.step - first;
+  }
   while (!r.interrupted && !r.finished && s.step < p.end_step && s.step < target_step) {
     step(m, s, r.options.profile);
     if (s.failures.size() != p.failures_seen) {
@@ -302,6 +369,7 @@ RunResult Runner::finish() {
   result.steps = s.step;
   result.end_time = s.time;
   result.stopped_after_failure = p.stopped_after_failure;
+  result.stop_reason = r.stop_reason;
   result.wall_seconds = r.wall_now();
   result.final_state = std::move(s);
   result.stems = stem_energies(m, result.final_state);

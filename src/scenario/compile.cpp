@@ -410,6 +410,35 @@ NodeIndex resolve_node(const Model& model, const NodeSelectorSpec& sel, const st
        fmt::format("missing required key '{}' or '{}': {}", node_key, at_key, hint));
 }
 
+namespace {
+
+// What the static solver (run/equilibrium.hpp) can solve: stems with supports, motions and loads,
+// and fixed or prescribed cylinders and spheres in contact; everything whose state depends on
+// inertia or on a history of its own is refused (docs/model.md, "Static solver").
+void check_static_scenario(const ScenarioSpec& spec) {
+  const SimulationSpec& sim = spec.simulation;
+  const SourceLocation& at = where_of(sim.where, sim.key_where, "solver");
+  auto refuse = [&](const std::string& what) {
+    fail(at, "simulation", "solver",
+         fmt::format("got \"static\" with {}, expected a scenario without it: the static solver "
+                     "finds equilibria of stems under supports, motions, loads and fixed or "
+                     "prescribed cylinders and spheres (use solver = \"dynamic\")", what));
+  };
+  if (!spec.initial_velocities.empty()) refuse("[[initial_velocities]] (no inertia in a static run)");
+  if (sim.settling_time) refuse("settling_time (settling is a dynamic run)");
+  if (!spec.anchors.empty()) refuse("[[anchors]] (not handled by the static solver)");
+  if (!spec.cables.empty()) refuse("[[cables]] (not handled by the static solver)");
+  for (const BodySpec& b : spec.bodies) {
+    if (b.motion == BodyMotionSpec::Free)
+      refuse(fmt::format("the free body '{}' (a free rigid body has no equilibrium of its own)", b.name));
+    if (b.shape != BodyShapeSpec::Cylinder && b.shape != BodyShapeSpec::Sphere)
+      refuse(fmt::format("the {} body '{}' (static contacts: cylinders and spheres only)",
+                         name_of(kBodyShapeNames, b.shape), b.name));
+  }
+}
+
+}  // namespace
+
 CompiledScenario compile(const ScenarioSpec& input) {
   if (!input.structures.empty()) {
     CompiledScenario out = compile(expand_structures(input));
@@ -499,6 +528,8 @@ CompiledScenario compile(const ScenarioSpec& input) {
   out.duration = sim.duration;
   out.step_count = static_cast<std::int64_t>(std::ceil(sim.duration / m.time_step - 1e-9));
   out.stop_after_failure = sim.stop_after_failure;
+  out.solver = sim.solver;
+  if (sim.solver == SolverKind::Static) check_static_scenario(spec);
   out.history_interval = spec.output.history_interval.value_or(sim.duration / 2000.0);
 
   State& st = out.initial_state;

@@ -40,6 +40,7 @@ struct CompiledScenario {
   std::int64_t step_count = 0;
   double history_interval = 0.0;             // [s]
   std::optional<double> stop_after_failure;  // [s]
+  SolverKind solver = SolverKind::Dynamic;   // [simulation] solver (run/equilibrium.hpp: static)
   StabilityLimit stability;
   bool automatic_time_step = true;
   // [s] the automatic step's bound from resolving contacts (contact_resolution_time_step), and

@@ -266,10 +266,14 @@ NodeSelectorSpec read_node_selector(const Table& t, bool stem_required = true,
 }
 
 SimulationSpec read_simulation(const Table& t) {
-  t.allow_only(allowed_keys(kSimulationKeys, {"time_step"}));
+  t.allow_only(allowed_keys(kSimulationKeys, {"time_step", "solver"}));
   SimulationSpec s;
   s.where = t.where();
   read_keys(t, kSimulationKeys, s, &s.key_where);
+  if (const auto f = t.get("solver")) {
+    s.key_where.add("solver", f->where());
+    s.solver = read_named(*f, kSolverNames);
+  }
   if (const auto f = t.get("time_step")) {
     s.key_where.add("time_step", f->where());
     const auto* text = f->node->as_string();

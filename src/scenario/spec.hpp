@@ -177,7 +177,17 @@ struct CableSpec {
 // come to rest within a few tenths of a second of settling.
 inline constexpr double kDefaultSettlingDamping = 0.8;
 
+// How the model is solved (docs/model.md, "Static solver"): explicit dynamics, or a sequence of
+// equilibria along the load and displacement histories (Newton iterations, run/equilibrium.hpp).
+enum class SolverKind { Dynamic, Static };
+
+inline constexpr std::array<NamedValue<SolverKind>, 2> kSolverNames{{
+    {SolverKind::Dynamic, "dynamic"},
+    {SolverKind::Static, "static"},
+}};
+
 struct SimulationSpec {
+  SolverKind solver = SolverKind::Dynamic;     // "dynamic" (default) or "static"
   double duration = 0.0;                       // [s], > 0, required
   std::optional<double> time_step;             // [s], > 0; absent or "auto": automatic
   double time_step_safety = 0.2;               // fraction of the stability limit, in (0, 1]

@@ -140,6 +140,7 @@ std::string scenario_to_toml(const ScenarioSpec& spec, const std::string& header
     simulation.insert("time_step", *s.time_step);
   else
     simulation.insert("time_step", "auto");
+  if (s.solver != SolverKind::Dynamic) simulation.insert("solver", name_of(kSolverNames, s.solver));
   root.insert("simulation", std::move(simulation));
 
   // A scenario of rigid bodies alone has none, and an empty [materials] would not read back.

@@ -1,0 +1,561 @@
+// The static solver: Newton iterations on the equilibrium at each load time (equilibrium.hpp).
+#include "run/equilibrium.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <limits>
+
+#include <Eigen/SparseLU>
+
+#include "core/error.hpp"
+#include "physics/body.hpp"
+#include "physics/contact_geometry.hpp"
+#include "physics/contact_law.hpp"
+#include "physics/tangent.hpp"
+
+namespace stemdem {
+
+namespace {
+
+constexpr double kTolerance = 1e-9;    // of the force scale
+constexpr int kMaxIterations = 50;     // per load step
+constexpr int kMaxCuts = 10;           // halvings of a load step
+constexpr double kEventTime = 1e-9;    // of the duration: bisection of an event
+constexpr double kRegularisation = 1e-9;
+
+// The elastic (loading) part of the normal law: force [N], stored energy [J]. The hysteretic law
+// is taken on its loading branch: a static contact has no memory of deeper overlaps.
+double normal_force_of(const ContactLaw& law, double delta, double r_eff) {
+  if (law.normal == NormalLaw::Hertz)
+    return 4.0 / 3.0 * law.effective_modulus * std::sqrt(r_eff) * delta * std::sqrt(delta);
+  return law.stiffness * delta;
+}
+double normal_energy_of(const ContactLaw& law, double delta, double r_eff) {
+  if (law.normal == NormalLaw::Hertz)
+    return 8.0 / 15.0 * law.effective_modulus * std::sqrt(r_eff) * delta * delta * std::sqrt(delta);
+  return 0.5 * law.stiffness * delta * delta;
+}
+
+BondEvent make_event(const Model& m, const State& s, BondIndex b, double moment) {
+  const BondParams& bp = m.bonds[static_cast<std::size_t>(b)];
+  BondEvent ev;
+  ev.bond = b;
+  ev.stem = m.node_stem[bp.node_i];
+  ev.bond_in_stem = b - m.stems[static_cast<std::size_t>(ev.stem)].first_bond;
+  ev.time = s.time;
+  ev.position = 0.5 * (s.position[bp.node_i] + s.position[bp.node_j]);
+  ev.moment = moment;
+  return ev;
+}
+
+double bond_elastic_energy(const BondParams& b, const BondState& s) {
+  if (s.bending.broken) return 0.0;
+  double e = bending_energy(b.bending, s.bending);
+  if (b.k_normal > 0.0) e += 0.5 * s.normal_force * s.normal_force / b.k_normal;
+  if (b.k_shear > 0.0) e += 0.5 * s.shear_force.squaredNorm() / b.k_shear;
+  if (b.k_twist > 0.0) e += 0.5 * s.twist_moment * s.twist_moment / b.k_twist;
+  return e;
+}
+
+}  // namespace
+
+LoadTimes static_load_times(const CompiledScenario& sc) {
+  const double duration = sc.duration;
+  const double h = sc.history_interval;
+  std::vector<std::pair<double, char>> all;
+  const auto rows = static_cast<std::int64_t>(std::floor(duration / h + 1e-9));
+  for (std::int64_t k = 1; k <= rows; ++k) all.emplace_back(static_cast<double>(k) * h, 1);
+  all.emplace_back(duration, 1);  // the last row of a run is its end
+  auto breakpoints = [&](const PiecewiseLinear& f) {
+    for (double t : f.times())
+      if (t > 0.0 && t < duration) all.emplace_back(t, 0);
+  };
+  for (const PrescribedMotion& mo : sc.model.motions) breakpoints(mo.history);
+  for (const PointLoad& l : sc.model.loads)
+    if (l.ramped) breakpoints(l.ramp);
+  for (const PiecewiseLinear& v : sc.model.body_velocity_histories) breakpoints(v);
+  std::sort(all.begin(), all.end());
+  LoadTimes out;
+  const double merge = 1e-12 * duration;
+  for (const auto& [t, row] : all) {
+    if (!out.times.empty() && t - out.times.back() <= merge) {
+      out.row.back() = static_cast<char>(out.row.back() | row);
+      continue;
+    }
+    out.times.push_back(t);
+    out.row.push_back(row);
+  }
+  return out;
+}
+
+EquilibriumSolver::EquilibriumSolver(const CompiledScenario& sc) : sc_(sc), m_(sc.model) {
+  const int n = m_.node_count();
+  dofs_ = kNodeDofs * n;
+  free_of_.assign(static_cast<std::size_t>(dofs_), 0);
+  for (const ConstrainedNode& c : m_.constrained_nodes)
+    for (int d = 0; d < kDofCount; ++d)
+      if (c.mask & (1u << d)) free_of_[static_cast<std::size_t>(kNodeDofs * c.node + d)] = -1;
+  for (int k = 0; k < dofs_; ++k) {
+    if (free_of_[static_cast<std::size_t>(k)] < 0) {
+      constrained_dofs_.push_back(k);
+      continue;
+    }
+    free_of_[static_cast<std::size_t>(k)] = static_cast<int>(free_dofs_.size());
+    free_dofs_.push_back(k);
+  }
+  double k_max = 0.0, x_max = 0.0, l_sum = 0.0;
+  l_min_ = std::numeric_limits<double>::infinity();
+  for (const BondParams& b : m_.bonds) {
+    k_max = std::max({k_max, b.k_normal, b.k_shear});
+    l_min_ = std::min(l_min_, b.rest_length);
+    l_sum += b.rest_length;
+  }
+  if (m_.bonds.empty()) l_min_ = 1.0;
+  l_mean_ = m_.bonds.empty() ? 1.0 : l_sum / static_cast<double>(m_.bonds.size());
+  for (const Vec3& x : m_.node_initial_position) x_max = std::max(x_max, x.cwiseAbs().maxCoeff());
+  for (const ContactLaw& law : m_.contact_laws) k_max = std::max(k_max, law.stiffness);
+  force_floor_ = 64.0 * std::numeric_limits<double>::epsilon() * k_max * std::max(x_max, l_mean_);
+  for (int b = 0; b < m_.bond_count(); ++b) {
+    const BondParams& bp = m_.bonds[static_cast<std::size_t>(b)];
+    const std::int32_t stem_material =
+        m_.stem_contact_material[static_cast<std::size_t>(m_.node_stem[bp.node_i])];
+    for (int k = 0; k < m_.body_count(); ++k) {
+      const BodyParams& body = m_.bodies[static_cast<std::size_t>(k)];
+      if (body.shape != BodyShape::Cylinder && body.shape != BodyShape::Sphere) continue;
+      const std::int32_t law = m_.law_between(body.material, stem_material);
+      if (law >= 0) pairs_.push_back({b, k, law});
+    }
+  }
+  contact_energy_.assign(pairs_.size(), 0.0);
+  force_.assign(static_cast<std::size_t>(n), Vec3::Zero());
+  torque_.assign(static_cast<std::size_t>(n), Vec3::Zero());
+  body_position_.assign(m_.bodies.size(), Vec3::Zero());
+  body_force_.assign(m_.bodies.size(), Vec3::Zero());
+  trial_.resize(m_.bonds.size());
+  r_.setZero(dofs_);
+  du_total_.setZero(dofs_);
+  du_c_.setZero(dofs_);
+}
+
+double EquilibriumSolver::prescribed(std::size_t ci, int d, double t) const {
+  const std::int32_t motion = m_.constrained_nodes[ci].motion[d];
+  return motion >= 0 ? m_.motions[static_cast<std::size_t>(motion)].displacement(t) : 0.0;
+}
+
+void EquilibriumSolver::body_positions(double t) {
+  for (std::size_t k = 0; k < m_.bodies.size(); ++k)
+    body_position_[k] = m_.body_initial_position[k] +
+                        kinematic_displacement(m_.bodies[k], m_.body_velocity_histories, t);
+}
+
+void EquilibriumSolver::evaluate(std::span<const BondState> committed, double t, bool tangent) {
+  std::fill(force_.begin(), force_.end(), Vec3::Zero());
+  std::fill(torque_.begin(), torque_.end(), Vec3::Zero());
+  bond_forces_at(m_, cfg_, committed, trial_, force_, torque_);
+  force_scale_ = 0.0;
+  torque_scale_ = 0.0;
+  for (std::size_t k = 0; k < force_.size(); ++k) {
+    force_scale_ = std::max(force_scale_, force_[k].cwiseAbs().maxCoeff());
+    torque_scale_ = std::max(torque_scale_, torque_[k].cwiseAbs().maxCoeff());
+  }
+  for (std::size_t k = 0; k < force_.size(); ++k) {
+    const Vec3 w = m_.node_mass[k] * m_.gravity;
+    force_[k] += w;
+    force_scale_ = std::max(force_scale_, w.cwiseAbs().maxCoeff());
+  }
+  for (const PointLoad& l : m_.loads) {
+    const double f = l.factor(t);
+    force_[static_cast<std::size_t>(l.node)] += f * l.force;
+    torque_[static_cast<std::size_t>(l.node)] += f * l.moment;
+    force_scale_ = std::max(force_scale_, (f * l.force).cwiseAbs().maxCoeff());
+    torque_scale_ = std::max(torque_scale_, (f * l.moment).cwiseAbs().maxCoeff());
+  }
+  std::fill(body_force_.begin(), body_force_.end(), Vec3::Zero());
+  contact_triplets_.clear();
+  for (std::size_t p = 0; p < pairs_.size(); ++p) {
+    contact_energy_[p] = 0.0;
+    const Pair& pair = pairs_[p];
+    const auto b = static_cast<std::size_t>(pair.bond);
+    if (committed[b].bending.broken) continue;  // a broken segment is no collider (contact.cpp)
+    const BondParams& bp = m_.bonds[b];
+    const BodyParams& body = m_.bodies[static_cast<std::size_t>(pair.body)];
+    const Vec3& xb = body_position_[static_cast<std::size_t>(pair.body)];
+    const Vec3 half = body.shape == BodyShape::Cylinder ? Vec3(0.5 * body.length * body.axis) : Vec3::Zero();
+    const Vec3 &xi = cfg_.position[bp.node_i], &xj = cfg_.position[bp.node_j];
+    const SegmentPair st = closest_between_segments(xi, xj, xb - half, xb + half);
+    // The joint belongs to the segment that starts there (contact.cpp, ends_at_live_joint).
+    if (st.s >= 1.0 && b + 1 < m_.bonds.size() && m_.bonds[b + 1].node_i == bp.node_j &&
+        !committed[b + 1].bending.broken && m_.bonds[b + 1].radius == bp.radius)
+      continue;
+    const Vec3 d = (xi + st.s * (xj - xi)) - (xb - half + st.t * (2.0 * half));
+    const double dist = d.norm();
+    const double reach = bp.radius + body.radius;
+    const double overlap = reach - dist;
+    // Touching to round-off: a stem laid on its supports starts with overlap 0, and its weight
+    // needs their stiffness in the first iteration. An open contact stays out of the tangent (a
+    // stiff spring that is not there would make Newton crawl).
+    if (dist <= 0.0 || overlap <= -1e-12 * reach) continue;
+    const ContactLaw& law = m_.contact_laws[static_cast<std::size_t>(pair.law)];
+    const double r_eff = bp.radius * body.radius / reach;
+    const Vec3 n = d / dist;  // from the body to the segment
+    if (overlap > 0.0) {
+      const double fn = normal_force_of(law, overlap, r_eff);
+      const Vec3 f = fn * n;
+      force_[bp.node_i] += (1.0 - st.s) * f;
+      force_[bp.node_j] += st.s * f;
+      body_force_[static_cast<std::size_t>(pair.body)] -= f;
+      force_scale_ = std::max(force_scale_, fn);
+      contact_energy_[p] = normal_energy_of(law, overlap, r_eff);
+    }
+    if (tangent) {
+      const double k = normal_stiffness(law, std::max(overlap, 1e-6 * r_eff), r_eff);
+      const Mat3 knn = k * n * n.transpose();
+      const NodeIndex nodes[2] = {bp.node_i, bp.node_j};
+      const double w[2] = {1.0 - st.s, st.s};
+      for (int a = 0; a < 2; ++a)
+        for (int c = 0; c < 2; ++c)
+          for (int r = 0; r < 3; ++r)
+            for (int q = 0; q < 3; ++q)
+              contact_triplets_.emplace_back(kNodeDofs * nodes[a] + r, kNodeDofs * nodes[c] + q,
+                                             w[a] * w[c] * knn(r, q));
+    }
+  }
+  torque_scale_ = std::max(torque_scale_, force_scale_ * l_mean_);
+  for (std::size_t k = 0; k < force_.size(); ++k) {
+    r_.segment<3>(static_cast<Eigen::Index>(kNodeDofs * k)) = force_[k];
+    r_.segment<3>(static_cast<Eigen::Index>(kNodeDofs * k + 3)) = torque_[k];
+  }
+  if (!tangent) return;
+  k_ff_.clear();
+  k_fc_.clear();
+  const Eigen::SparseMatrix<double> kb = bond_tangent(m_, cfg_, committed);
+  auto add = [&](int row, int col, double v) {
+    const int fr = free_of_[static_cast<std::size_t>(row)];
+    if (fr < 0) return;
+    const int fc = free_of_[static_cast<std::size_t>(col)];
+    if (fc >= 0)
+      k_ff_.emplace_back(fr, fc, v);
+    else
+      k_fc_.emplace_back(fr, col, v);
+  };
+  for (int col = 0; col < kb.outerSize(); ++col)
+    for (Eigen::SparseMatrix<double>::InnerIterator it(kb, col); it; ++it)
+      add(static_cast<int>(it.row()), static_cast<int>(it.col()), it.value());
+  for (const Eigen::Triplet<double>& tr : contact_triplets_) add(tr.row(), tr.col(), tr.value());
+}
+
+bool EquilibriumSolver::converged() const {
+  const double tol_f = std::max(kTolerance * force_scale_, force_floor_);
+  const double tol_t = std::max(kTolerance * torque_scale_, force_floor_ * l_mean_);
+  for (int dof : free_dofs_) {
+    const double r = std::abs(r_(dof));
+    if (!std::isfinite(r)) return false;
+    if (r > ((dof % kNodeDofs) < 3 ? tol_f : tol_t)) return false;
+  }
+  return true;
+}
+
+bool EquilibriumSolver::solve_linear(const Eigen::VectorXd& rhs, Eigen::VectorXd& du) {
+  const auto nf = static_cast<Eigen::Index>(free_dofs_.size());
+  if (nf == 0) {
+    du.resize(0);
+    return true;
+  }
+  Eigen::SparseMatrix<double> a(nf, nf);
+  a.setFromTriplets(k_ff_.begin(), k_ff_.end());
+  double diag_t = 0.0, diag_r = 0.0;
+  for (Eigen::Index i = 0; i < nf; ++i) {
+    const double v = std::abs(a.coeff(i, i));
+    (free_dofs_[static_cast<std::size_t>(i)] % kNodeDofs < 3 ? diag_t : diag_r) =
+        std::max(v, free_dofs_[static_cast<std::size_t>(i)] % kNodeDofs < 3 ? diag_t : diag_r);
+  }
+  std::vector<Eigen::Triplet<double>> reg;
+  reg.reserve(static_cast<std::size_t>(nf));
+  for (Eigen::Index i = 0; i < nf; ++i) {
+    const bool translation = free_dofs_[static_cast<std::size_t>(i)] % kNodeDofs < 3;
+    const double scale = translation ? diag_t : diag_r;
+    reg.emplace_back(static_cast<int>(i), static_cast<int>(i),
+                     kRegularisation * (scale > 0.0 ? scale : 1.0));
+  }
+  Eigen::SparseMatrix<double> e(nf, nf);
+  e.setFromTriplets(reg.begin(), reg.end());
+  a += e;
+  a.makeCompressed();
+  Eigen::SparseLU<Eigen::SparseMatrix<double>, Eigen::COLAMDOrdering<int>> lu;
+  lu.compute(a);
+  if (lu.info() != Eigen::Success) return false;
+  du = lu.solve(rhs);
+  return lu.info() == Eigen::Success && du.allFinite();
+}
+
+// A Newton step moves no node by more than a tenth of the shortest bond, nor turns one by more
+// than 0.1 rad: beyond that the tangent says nothing, and an unloaded mechanism cannot run away.
+void EquilibriumSolver::limit(Eigen::VectorXd& du) const {
+  double ratio = 1.0;
+  for (int dof = 0; dof < dofs_; ++dof) {
+    const double cap = (dof % kNodeDofs) < 3 ? 0.1 * l_min_ : 0.1;
+    const double v = std::abs(du(dof));
+    if (v > cap) ratio = std::min(ratio, cap / v);
+  }
+  if (ratio < 1.0) du *= ratio;
+}
+
+bool EquilibriumSolver::solve(const State& base, double t0, double t, int max_iterations) {
+  cfg_.position = base.position;
+  cfg_.orientation = base.orientation;
+  body_positions(t);
+  du_total_.setZero();
+  du_c_.setZero();
+  for (std::size_t ci = 0; ci < m_.constrained_nodes.size(); ++ci) {
+    const ConstrainedNode& c = m_.constrained_nodes[ci];
+    for (int d = 0; d < kDofCount; ++d)
+      if (c.mask & (1u << d))
+        du_c_(kNodeDofs * c.node + d) = prescribed(ci, d, t) - prescribed(ci, d, t0);
+  }
+  const auto nf = static_cast<Eigen::Index>(free_dofs_.size());
+  Eigen::VectorXd rhs(nf), du_f, du(dofs_);
+  // Predictor: the tangent at the base with the new loads and the prescribed increments.
+  evaluate(base.bonds, t, true);
+  for (Eigen::Index i = 0; i < nf; ++i) rhs(i) = r_(free_dofs_[static_cast<std::size_t>(i)]);
+  for (const Eigen::Triplet<double>& tr : k_fc_) rhs(tr.row()) -= tr.value() * du_c_(tr.col());
+  for (int it = 0; it <= max_iterations; ++it) {
+    ++iterations_;
+    if (!solve_linear(rhs, du_f)) return false;
+    du.setZero();
+    for (Eigen::Index i = 0; i < nf; ++i) du(free_dofs_[static_cast<std::size_t>(i)]) = du_f(i);
+    limit(du);
+    if (it == 0)
+      for (int dof : constrained_dofs_) du(dof) = du_c_(dof);
+    apply_increment(cfg_, du);
+    du_total_ += du;
+    evaluate(base.bonds, t, false);
+    if (converged()) return true;
+    evaluate(base.bonds, t, true);
+    for (Eigen::Index i = 0; i < nf; ++i) rhs(i) = r_(free_dofs_[static_cast<std::size_t>(i)]);
+  }
+  return false;
+}
+
+int EquilibriumSolver::event_in(std::span<const BondState> committed) const {
+  int event = 0;
+  for (std::size_t b = 0; b < trial_.size(); ++b) {
+    if (committed[b].bending.broken) continue;
+    if (trial_[b].bending.moment.norm() >= m_.bonds[b].bending.m_rupt) return 2;
+    if (trial_[b].bending.yielded && !committed[b].bending.yielded) event = 1;
+  }
+  return event;
+}
+
+void EquilibriumSolver::commit(State& s, double t0, double t) {
+  EnergyLedger& e = s.energy;
+  for (std::size_t ci = 0; ci < m_.constrained_nodes.size(); ++ci) {
+    const ConstrainedNode& c = m_.constrained_nodes[ci];
+    const auto n = static_cast<std::size_t>(c.node);
+    Vec3 rf = Vec3::Zero(), rt = Vec3::Zero();
+    for (int d = 0; d < 3; ++d) {
+      if (c.mask & (1u << d)) rf(d) = -r_(kNodeDofs * c.node + d);
+      if (c.mask & (1u << (3 + d))) rt(d) = -r_(kNodeDofs * c.node + 3 + d);
+    }
+    (void)n;
+    for (int d = 0; d < 3; ++d) {
+      if (c.mask & (1u << d))
+        e.work_prescribed += 0.5 * (s.reaction_force[ci](d) + rf(d)) *
+                             (prescribed(ci, d, t) - prescribed(ci, d, t0));
+      if (c.mask & (1u << (3 + d)))
+        e.work_prescribed += 0.5 * (s.reaction_torque[ci](d) + rt(d)) *
+                             (prescribed(ci, 3 + d, t) - prescribed(ci, 3 + d, t0));
+    }
+    s.reaction_force[ci] = rf;
+    s.reaction_torque[ci] = rt;
+  }
+  for (std::size_t l = 0; l < m_.loads.size(); ++l) {
+    const PointLoad& load = m_.loads[l];
+    const double f = load.factor(t);
+    const Vec3 fn = f * load.force, mn = f * load.moment;
+    const auto k = static_cast<Eigen::Index>(kNodeDofs * load.node);
+    e.work_external_loads += 0.5 * (s.load_force[l] + fn).dot(du_total_.segment<3>(k)) +
+                             0.5 * (s.load_moment[l] + mn).dot(du_total_.segment<3>(k + 3));
+    s.load_force[l] = fn;
+    s.load_moment[l] = mn;
+  }
+  for (std::size_t k = 0; k < m_.bodies.size(); ++k) {
+    e.work_prescribed -=
+        0.5 * (s.body_contact_force[k] + body_force_[k]).dot(body_position_[k] - s.body_position[k]);
+    s.body_position[k] = body_position_[k];
+    s.body_contact_force[k] = body_force_[k];
+    s.body_force[k] = body_force_[k];
+    for (int d = 0; d < 3; ++d) {
+      const std::int32_t h = m_.bodies[k].velocity_history[d];
+      s.body_velocity[k](d) = h >= 0 ? m_.body_velocity_histories[static_cast<std::size_t>(h)](t) : 0.0;
+    }
+  }
+  s.position = cfg_.position;
+  s.orientation = cfg_.orientation;
+  s.force = force_;
+  s.torque = torque_;
+  s.time = t;
+  double normal = 0.0, shear = 0.0, twist = 0.0, bending = 0.0, plastic = 0.0;
+  for (std::size_t b = 0; b < trial_.size(); ++b) {
+    const bool broken = s.bonds[b].bending.broken;
+    if (!broken) {
+      const double broken_time = s.bonds[b].broken_time;
+      s.bonds[b] = trial_[b];
+      s.bonds[b].broken_time = broken_time;
+    }
+    const BondState& bs = s.bonds[b];
+    const BondParams& bp = m_.bonds[b];
+    plastic += bs.bending.plastic_work;
+    if (broken) continue;
+    if (bp.k_normal > 0.0) normal += 0.5 * bs.normal_force * bs.normal_force / bp.k_normal;
+    if (bp.k_shear > 0.0) shear += 0.5 * bs.shear_force.squaredNorm() / bp.k_shear;
+    if (bp.k_twist > 0.0) twist += 0.5 * bs.twist_moment * bs.twist_moment / bp.k_twist;
+    bending += bending_energy(bp.bending, bs.bending);
+  }
+  e.elastic_normal = normal;
+  e.elastic_shear = shear;
+  e.elastic_twist = twist;
+  e.elastic_bending = bending;
+  e.plastic_work = plastic;
+  double contact = 0.0;
+  for (double c : contact_energy_) contact += c;
+  e.contact_elastic = contact;
+  double gravity = 0.0;
+  for (std::size_t k = 0; k < s.position.size(); ++k)
+    gravity += m_.node_mass[k] * m_.gravity.dot(s.position[k] - m_.node_initial_position[k]);
+  e.work_gravity = gravity;
+}
+
+void EquilibriumSolver::start(State& s) {
+  if (cfg_.position.empty()) cfg_ = s;
+  if (!solve(s, s.time, s.time, 4 * kMaxIterations))
+    throw SimulationError(fmt::format(
+        "the static solver found no equilibrium at the start (t = {:.9g} s) under the weights and "
+        "the loads then: the residual is {:.3g} N (tolerance {:.3g} N). Is a stem unsupported?",
+        s.time, r_.cwiseAbs().maxCoeff(), std::max(kTolerance * force_scale_, force_floor_)));
+  std::vector<BondIndex> yielded;
+  for (std::size_t b = 0; b < trial_.size(); ++b)
+    if (trial_[b].bending.yielded && !s.bonds[b].bending.yielded) yielded.push_back(static_cast<BondIndex>(b));
+  commit(s, s.time, s.time);
+  for (BondIndex b : yielded)
+    s.yields.push_back(make_event(m_, s, b, m_.bonds[static_cast<std::size_t>(b)].bending.m_elast));
+  // The loads present at the start act at once: the ledger starts from this equilibrium.
+  s.initial_energy = s.energy.stored() + s.energy.dissipated() - s.energy.work_in();
+}
+
+std::string EquilibriumSolver::advance(State& s, double t,
+                                       const std::function<void(const State&)>& on_event) {
+  if (cfg_.position.empty()) cfg_ = s;  // the arrays evaluate_bond reads besides the positions
+  const double t_resolution = kEventTime * sc_.duration;
+  while (t - s.time > 1e-12 * sc_.duration) {
+    const double t0 = s.time;
+    double t_try = t;
+    int cuts = 0;
+    while (!solve(s, t0, t_try, kMaxIterations)) {
+      if (++cuts > kMaxCuts)
+        throw SimulationError(fmt::format(
+            "the static solver found no equilibrium at t = {:.9g} s (from the one at t = {:.9g} s, "
+            "the load step halved {} times): the residual is {:.3g} N after {} Newton iterations "
+            "(tolerance {:.3g} N). A load beyond what the structure can carry, or a mechanism "
+            "(an unsupported stem) that is loaded?",
+            t_try, t0, kMaxCuts, r_.cwiseAbs().maxCoeff(), kMaxIterations,
+            std::max(kTolerance * force_scale_, force_floor_)));
+      t_try = t0 + 0.5 * (t_try - t0);
+    }
+    int event = event_in(s.bonds);
+    if (event != 0) {
+      // Bisection on the load time to the equilibrium where the first event happens.
+      State hi_cfg = cfg_;
+      std::vector<BondState> hi_bonds = trial_;
+      Eigen::VectorXd hi_r = r_, hi_du = du_total_;
+      std::vector<Vec3> hi_force = force_, hi_torque = torque_, hi_body_force = body_force_,
+                        hi_body_position = body_position_;
+      std::vector<double> hi_energy = contact_energy_;
+      double lo = t0, hi = t_try;
+      while (hi - lo > t_resolution) {
+        const double mid = 0.5 * (lo + hi);
+        if (!solve(s, t0, mid, kMaxIterations)) {
+          lo = mid;  // cannot happen below an equilibrium that was found; keep the bracket
+          continue;
+        }
+        const int e_mid = event_in(s.bonds);
+        if (e_mid != 0) {
+          hi = mid;
+          event = e_mid;
+          hi_cfg.position = cfg_.position;
+          hi_cfg.orientation = cfg_.orientation;
+          hi_bonds = trial_;
+          hi_r = r_;
+          hi_du = du_total_;
+          hi_force = force_;
+          hi_torque = torque_;
+          hi_body_force = body_force_;
+          hi_body_position = body_position_;
+          hi_energy = contact_energy_;
+        } else {
+          lo = mid;
+        }
+      }
+      cfg_.position = hi_cfg.position;
+      cfg_.orientation = hi_cfg.orientation;
+      trial_ = hi_bonds;
+      r_ = hi_r;
+      du_total_ = hi_du;
+      force_ = hi_force;
+      torque_ = hi_torque;
+      body_force_ = hi_body_force;
+      body_position_ = hi_body_position;
+      contact_energy_ = hi_energy;
+      t_try = hi;
+    }
+    // Which bonds yield and fail here (before commit overwrites the committed states).
+    std::vector<BondIndex> yielded, failed;
+    if (event != 0)
+      for (std::size_t b = 0; b < trial_.size(); ++b) {
+        if (s.bonds[b].bending.broken) continue;
+        if (trial_[b].bending.yielded && !s.bonds[b].bending.yielded)
+          yielded.push_back(static_cast<BondIndex>(b));
+        if (trial_[b].bending.moment.norm() >= m_.bonds[b].bending.m_rupt)
+          failed.push_back(static_cast<BondIndex>(b));
+      }
+    commit(s, t0, t_try);
+    for (BondIndex b : yielded) s.yields.push_back(make_event(m_, s, b, m_.bonds[static_cast<std::size_t>(b)].bending.m_elast));
+    if (failed.empty()) {
+      if (event != 0) on_event(s);
+      continue;
+    }
+    on_event(s);  // the peak: the last equilibrium with every bond intact
+    const double imbalance_before =
+        s.energy.stored() + s.energy.dissipated() - s.initial_energy - s.energy.work_in();
+    for (BondIndex b : failed) {
+      BondState& bs = s.bonds[static_cast<std::size_t>(b)];
+      const BondParams& bp = m_.bonds[static_cast<std::size_t>(b)];
+      s.energy.fracture_released += bond_elastic_energy(bp, bs);
+      bs.bending.broken = true;
+      bs.bending.moment.setZero();
+      bs.broken_time = s.time;
+      bs.normal_force = 0.0;
+      bs.shear_force.setZero();
+      bs.twist_moment = 0.0;
+      s.failures.push_back(make_event(m_, s, b, bp.bending.m_rupt));
+    }
+    // The equilibrium at the same load without the failed bonds.
+    if (!solve(s, s.time, s.time, 4 * kMaxIterations)) {
+      std::string names;
+      for (BondIndex b : failed)
+        names += fmt::format("{}{}", names.empty() ? "" : ", ", b);
+      return fmt::format("no equilibrium after the failure of bond {} at t = {:.9g} s", names, s.time);
+    }
+    commit(s, s.time, s.time);
+    // What the jump between the two equilibria lost (a dynamic run would see it vibrate away) is
+    // released by the failure: the balance holds across it.
+    const double imbalance_after =
+        s.energy.stored() + s.energy.dissipated() - s.initial_energy - s.energy.work_in();
+    s.energy.fracture_released += imbalance_before - imbalance_after;
+  }
+  return {};
+}
+
+}  // namespace stemdem

@@ -1,0 +1,101 @@
+#pragma once
+// The static solver ([simulation] solver = "static"; docs/model.md, "Static solver"): the model
+// solved as a sequence of equilibria along its load and displacement histories.
+//
+// At each load time t the free DOFs u satisfy R(u) = f_ext(t) + f_bonds(u) + f_contacts(u, t) = 0:
+// f_ext the point loads F_l factor_l(t) and the weights m_n g; f_bonds the bonds' forces from the
+// last equilibrium's (committed) states (physics/tangent.hpp); f_contacts frictionless penalty
+// contacts of the stem segments with the fixed and prescribed cylinders and spheres,
+// F = F_n(delta) n (the normal law's elastic part), shared by the segment's nodes with the
+// barycentric weights (1 - s, s). Blocked DOFs stay, prescribed ones are set to displacement(t),
+// kinematic bodies are at their velocity histories integrated to t. Newton iterations
+//   (K_ff + eps I) du_f = R_f - K_fc du_c,   K = K_bonds (tangent.hpp) + k_n w w^T n n^T (contacts)
+// (eps = 1e-9 of the largest diagonal term of each kind: a rigid motion nothing loads, as a stem
+// on rollers along their axes, does not make K singular; a loaded one still finds no equilibrium)
+// until |R_f| <= 1e-9 of the force scale (a floor of the round-off of the stiffest spring). A load
+// step that does not converge in 50 iterations is halved, up to 10 times, then SimulationError.
+// Events are found exactly: a step in which a bond first yields or reaches M_Rupt is bisected on
+// the load time (to 1e-9 of the duration) to the equilibrium where the first does; a failing bond
+// is then broken and the equilibrium solved again at that load without it; when there is none the
+// run stops there ("no equilibrium after the failure of bond B"), which is no error.
+#include <functional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include <Eigen/SparseCore>
+
+#include "physics/state.hpp"
+#include "scenario/compile.hpp"
+
+namespace stemdem {
+
+// The load times of a static run, ascending, the last the duration: the history rows (multiples
+// of output.history_interval) and every breakpoint of the motion, load-ramp and body-velocity
+// histories, so that each leg of a piecewise-linear history is exact. row[k]: times[k] is a row.
+struct LoadTimes {
+  std::vector<double> times;  // [s]
+  std::vector<char> row;
+};
+LoadTimes static_load_times(const CompiledScenario& scenario);
+
+class EquilibriumSolver {
+ public:
+  explicit EquilibriumSolver(const CompiledScenario& scenario);
+  // Replaces the initial state of a static run by the equilibrium at its time under the weights
+  // and the loads then; its energy is the ledger's start (initial_energy). SimulationError if none.
+  void start(State& state);
+  // Advances `state` from the equilibrium at state.time to the one at t (> state.time). on_event
+  // receives the state at each intermediate equilibrium where a bond first yields or reaches
+  // M_Rupt (the latter before it is broken). Returns "" or, when the run must stop, why.
+  // SimulationError when a load step finds no equilibrium before a failure.
+  std::string advance(State& state, double t, const std::function<void(const State&)>& on_event);
+
+  int newton_iterations() const { return iterations_; }  // in all, so far
+
+ private:
+  struct Pair {  // a stem segment (bond) and a body that may touch it
+    BondIndex bond;
+    int body;
+    std::int32_t law;
+  };
+  double prescribed(std::size_t constrained, int d, double t) const;
+  void body_positions(double t);
+  // Residual at cfg_ (into r_), trial bond states; with K: the tangent's free-free and free-
+  // constrained parts (triplets into k_).
+  void evaluate(std::span<const BondState> committed, double t, bool tangent);
+  bool converged() const;
+  // Newton from `base` (an equilibrium at t0) to t: cfg_, trial_ hold the result when true.
+  bool solve(const State& base, double t0, double t, int max_iterations);
+  bool solve_linear(const Eigen::VectorXd& rhs_free, Eigen::VectorXd& du_free);
+  void limit(Eigen::VectorXd& du) const;
+  void commit(State& state, double t0, double t);
+  // 0: none, 1: a first yield, 2: a bond beyond M_Rupt (from base to trial_).
+  int event_in(std::span<const BondState> committed) const;
+
+  const CompiledScenario& sc_;
+  const Model& m_;
+  int dofs_ = 0;
+  std::vector<int> free_of_;                   // dof -> free index, -1: constrained
+  std::vector<int> free_dofs_;                 // free index -> dof
+  std::vector<int> constrained_dofs_;          // dofs set by supports and motions
+  std::vector<Pair> pairs_;
+  double l_min_ = 1.0;                         // [m] shortest bond
+  double l_mean_ = 1.0;                        // [m]
+  double force_floor_ = 0.0;                   // [N] round-off of the stiffest spring
+  State cfg_;                                  // the iterate
+  std::vector<BondState> trial_;
+  std::vector<Vec3> force_, torque_;           // [N], [N·m]
+  std::vector<Vec3> body_position_;            // [m] at the load being solved
+  std::vector<Vec3> body_force_;               // [N] contact forces on the bodies
+  std::vector<double> contact_energy_;         // [J] per pair, stored
+  Eigen::VectorXd r_;                          // residual (all dofs)
+  Eigen::VectorXd du_total_;                   // increment from the base (all dofs)
+  std::vector<Eigen::Triplet<double>> k_ff_, k_fc_;
+  Eigen::VectorXd du_c_;                       // prescribed increment of the constrained dofs
+  double force_scale_ = 0.0, torque_scale_ = 0.0;
+  int iterations_ = 0;
+  std::vector<Eigen::Triplet<double>> contact_triplets_;
+};
+
+}  // namespace stemdem
