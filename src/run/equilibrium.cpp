@@ -10,6 +10,7 @@
 
 #include <Eigen/SparseLU>
 
+#include <cstdlib>
 #include "core/error.hpp"
 #include "physics/body.hpp"
 #include "physics/contact_geometry.hpp"
@@ -140,6 +141,12 @@ EquilibriumSolver::EquilibriumSolver(const CompiledScenario& sc) : sc_(sc), m_(s
   du_c_.setZero(dofs_);
 }
 
+bool EquilibriumSolver::live_joint_after(std::span<const BondState> committed, BondIndex b) const {
+  const auto k = static_cast<std::size_t>(b);
+  return k + 1 < m_.bonds.size() && m_.bonds[k + 1].node_i == m_.bonds[k].node_j &&
+         !committed[k + 1].bending.broken && m_.bonds[k + 1].radius == m_.bonds[k].radius;
+}
+
 double EquilibriumSolver::prescribed(std::size_t ci, int d, double t) const {
   const std::int32_t motion = m_.constrained_nodes[ci].motion[d];
   return motion >= 0 ? m_.motions[static_cast<std::size_t>(motion)].displacement(t) : 0.0;
@@ -175,8 +182,9 @@ void EquilibriumSolver::evaluate(std::span<const BondState> committed, double t,
   }
   std::fill(body_force_.begin(), body_force_.end(), Vec3::Zero());
   contact_triplets_.clear();
+  touches_.clear();
+  std::fill(contact_energy_.begin(), contact_energy_.end(), 0.0);
   for (std::size_t p = 0; p < pairs_.size(); ++p) {
-    contact_energy_[p] = 0.0;
     const Pair& pair = pairs_[p];
     const auto b = static_cast<std::size_t>(pair.bond);
     if (committed[b].bending.broken) continue;  // a broken segment is no collider (contact.cpp)
@@ -187,9 +195,7 @@ void EquilibriumSolver::evaluate(std::span<const BondState> committed, double t,
     const Vec3 &xi = cfg_.position[bp.node_i], &xj = cfg_.position[bp.node_j];
     const SegmentPair st = closest_between_segments(xi, xj, xb - half, xb + half);
     // The joint belongs to the segment that starts there (contact.cpp, ends_at_live_joint).
-    if (st.s >= 1.0 && b + 1 < m_.bonds.size() && m_.bonds[b + 1].node_i == bp.node_j &&
-        !committed[b + 1].bending.broken && m_.bonds[b + 1].radius == bp.radius)
-      continue;
+    if (st.s >= 1.0 && live_joint_after(committed, pair.bond)) continue;
     const Vec3 d = (xi + st.s * (xj - xi)) - (xb - half + st.t * (2.0 * half));
     const double dist = d.norm();
     const double reach = bp.radius + body.radius;
@@ -198,23 +204,29 @@ void EquilibriumSolver::evaluate(std::span<const BondState> committed, double t,
     // needs their stiffness in the first iteration. An open contact stays out of the tangent (a
     // stiff spring that is not there would make Newton crawl).
     if (dist <= 0.0 || overlap <= -1e-12 * reach) continue;
+    touches_.push_back({p, st.s, overlap, d / dist, bp.radius * body.radius / reach, true});
+  }
+  for (const Touch& touch : touches_) {
+    if (!touch.keep) continue;
+    const Pair& pair = pairs_[touch.pair];
+    const BondParams& bp = m_.bonds[static_cast<std::size_t>(pair.bond)];
     const ContactLaw& law = m_.contact_laws[static_cast<std::size_t>(pair.law)];
-    const double r_eff = bp.radius * body.radius / reach;
-    const Vec3 n = d / dist;  // from the body to the segment
+    const Vec3& n = touch.normal;  // from the body to the segment
+    const double overlap = touch.overlap;
     if (overlap > 0.0) {
-      const double fn = normal_force_of(law, overlap, r_eff);
+      const double fn = normal_force_of(law, overlap, touch.r_eff);
       const Vec3 f = fn * n;
-      force_[bp.node_i] += (1.0 - st.s) * f;
-      force_[bp.node_j] += st.s * f;
+      force_[bp.node_i] += (1.0 - touch.s) * f;
+      force_[bp.node_j] += touch.s * f;
       body_force_[static_cast<std::size_t>(pair.body)] -= f;
       force_scale_ = std::max(force_scale_, fn);
-      contact_energy_[p] = normal_energy_of(law, overlap, r_eff);
+      contact_energy_[touch.pair] = normal_energy_of(law, overlap, touch.r_eff);
     }
     if (tangent) {
-      const double k = normal_stiffness(law, std::max(overlap, 1e-6 * r_eff), r_eff);
+      const double k = normal_stiffness(law, std::max(overlap, 1e-6 * touch.r_eff), touch.r_eff);
       const Mat3 knn = k * n * n.transpose();
       const NodeIndex nodes[2] = {bp.node_i, bp.node_j};
-      const double w[2] = {1.0 - st.s, st.s};
+      const double w[2] = {1.0 - touch.s, touch.s};
       for (int a = 0; a < 2; ++a)
         for (int c = 0; c < 2; ++c)
           for (int r = 0; r < 3; ++r)
@@ -247,15 +259,17 @@ void EquilibriumSolver::evaluate(std::span<const BondState> committed, double t,
   for (const Eigen::Triplet<double>& tr : contact_triplets_) add(tr.row(), tr.col(), tr.value());
 }
 
-bool EquilibriumSolver::converged() const {
+// Largest free residual in units of its tolerance: <= 1 is converged.
+double EquilibriumSolver::residual_measure() const {
   const double tol_f = std::max(kTolerance * force_scale_, force_floor_);
   const double tol_t = std::max(kTolerance * torque_scale_, force_floor_ * l_mean_);
+  double worst = 0.0;
   for (int dof : free_dofs_) {
     const double r = std::abs(r_(dof));
-    if (!std::isfinite(r)) return false;
-    if (r > ((dof % kNodeDofs) < 3 ? tol_f : tol_t)) return false;
+    if (!std::isfinite(r)) return std::numeric_limits<double>::infinity();
+    worst = std::max(worst, r / ((dof % kNodeDofs) < 3 ? tol_f : tol_t));
   }
-  return true;
+  return worst;
 }
 
 bool EquilibriumSolver::solve_linear(const Eigen::VectorXd& rhs, Eigen::VectorXd& du) {
@@ -321,6 +335,7 @@ bool EquilibriumSolver::solve(const State& base, double t0, double t, int max_it
   evaluate(base.bonds, t, true);
   for (Eigen::Index i = 0; i < nf; ++i) rhs(i) = r_(free_dofs_[static_cast<std::size_t>(i)]);
   for (const Eigen::Triplet<double>& tr : k_fc_) rhs(tr.row()) -= tr.value() * du_c_(tr.col());
+  double previous = std::numeric_limits<double>::infinity();
   for (int it = 0; it <= max_iterations; ++it) {
     ++iterations_;
     if (!solve_linear(rhs, du_f)) return false;
@@ -329,10 +344,24 @@ bool EquilibriumSolver::solve(const State& base, double t0, double t, int max_it
     limit(du);
     if (it == 0)
       for (int dof : constrained_dofs_) du(dof) = du_c_(dof);
+    saved_position_ = cfg_.position;
+    saved_orientation_ = cfg_.orientation;
     apply_increment(cfg_, du);
-    du_total_ += du;
     evaluate(base.bonds, t, false);
-    if (converged()) return true;
+    double measure = residual_measure();
+    // Backtracking: a full step that raises the residual (a contact changing segment at a joint,
+    // the trilinear law changing branch) is halved, a few times at most, the prescribed part kept.
+    for (int tries = 0; it > 0 && measure > previous && tries < 6; ++tries) {
+      du *= 0.5;
+      cfg_.position = saved_position_;
+      cfg_.orientation = saved_orientation_;
+      apply_increment(cfg_, du);
+      evaluate(base.bonds, t, false);
+      measure = residual_measure();
+    }
+    du_total_ += du;
+    if (measure <= 1.0) return true;
+    previous = measure;
     evaluate(base.bonds, t, true);
     for (Eigen::Index i = 0; i < nf; ++i) rhs(i) = r_(free_dofs_[static_cast<std::size_t>(i)]);
   }

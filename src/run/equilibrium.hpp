@@ -59,12 +59,21 @@ class EquilibriumSolver {
     int body;
     std::int32_t law;
   };
+  struct Touch {  // a pair in contact at the iterate
+    std::size_t pair;
+    double s;        // on the segment, in [0, 1]
+    double overlap;  // [m]
+    Vec3 normal;     // from the body to the segment
+    double r_eff;    // [m]
+    bool keep;
+  };
+  bool live_joint_after(std::span<const BondState> committed, BondIndex b) const;
   double prescribed(std::size_t constrained, int d, double t) const;
   void body_positions(double t);
   // Residual at cfg_ (into r_), trial bond states; with K: the tangent's free-free and free-
   // constrained parts (triplets into k_).
   void evaluate(std::span<const BondState> committed, double t, bool tangent);
-  bool converged() const;
+  double residual_measure() const;
   // Newton from `base` (an equilibrium at t0) to t: cfg_, trial_ hold the result when true.
   bool solve(const State& base, double t0, double t, int max_iterations);
   bool solve_linear(const Eigen::VectorXd& rhs_free, Eigen::VectorXd& du_free);
@@ -84,10 +93,13 @@ class EquilibriumSolver {
   double l_mean_ = 1.0;                        // [m]
   double force_floor_ = 0.0;                   // [N] round-off of the stiffest spring
   State cfg_;                                  // the iterate
+  std::vector<Vec3> saved_position_;           // before a Newton step (backtracking)
+  std::vector<Quat> saved_orientation_;
   std::vector<BondState> trial_;
   std::vector<Vec3> force_, torque_;           // [N], [N·m]
   std::vector<Vec3> body_position_;            // [m] at the load being solved
   std::vector<Vec3> body_force_;               // [N] contact forces on the bodies
+  std::vector<Touch> touches_;
   std::vector<double> contact_energy_;         // [J] per pair, stored
   Eigen::VectorXd r_;                          // residual (all dofs)
   Eigen::VectorXd du_total_;                   // increment from the base (all dofs)
