@@ -410,6 +410,8 @@ nlohmann::json summary_json(const CompiledScenario& sc, const RunResult& r) {
       probes[p.name] = {{"peak_load", p.peak_load}, {"deflection_at_peak", p.deflection_at_peak}};
     out["probes"] = probes;
   }
+  if (sc.solver == SolverKind::Static) out["solver"] = name_of(kSolverNames, sc.solver);
+  if (!r.stop_reason.empty()) out["stop_reason"] = r.stop_reason;
   if (!m.anchors.empty()) out["anchors"] = anchors_summary_json(m, s);
   if (!m.cables.empty()) out["cables"] = cables_summary_json(m, s);
   if (!r.stems.empty()) out["stems"] = stems_summary_json(r.stems);

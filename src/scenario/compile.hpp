@@ -45,6 +45,7 @@ struct CompiledScenario {
   std::optional<double> stop_after_failure;  // [s]
   bool bond_history = true;           // [output] bond_history: bond samples taken, bond_history.csv
   double bond_history_interval = 0.0;  // [s] between bond samples, at least; 0: every history row
+  SolverKind solver = SolverKind::Dynamic;   // [simulation] solver (run/equilibrium.hpp: static)
   StabilityLimit stability;
   bool automatic_time_step = true;
   // [s] the automatic step's bound from resolving contacts (contact_resolution_time_step), and
