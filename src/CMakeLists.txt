@@ -16,6 +16,7 @@ stemdem_module(physics SOURCES physics/trilinear.cpp physics/bond.cpp physics/mo
   physics/step.cpp physics/step_profile.cpp physics/timestep.cpp
   physics/contact_law.cpp physics/contact.cpp physics/terrain.cpp physics/clump.cpp
   physics/anchor.cpp physics/structures.cpp physics/stem_impacts.cpp physics/settle.cpp
+  physics/tangent.cpp
   DEPS stemdem_core)
 # The default scenario is the example file, embedded with the terrain grid it reads (re-run
 # CMake when either changes).
