@@ -102,14 +102,18 @@ Eigen::SparseMatrix<double> bond_tangent(const Model& model, const State& config
       const Vec3 x0 = scratch.position[static_cast<std::size_t>(node)];
       const Quat q0 = scratch.orientation[static_cast<std::size_t>(node)];
       perturb(scratch, node, d, h);
+      // The step a translation really took: x + h is rounded to about 1e-16 |x|, which is 1e-8
+      // of h for a node 1 m from the origin (it would scale the whole column by that much).
+      const double taken_plus = d < 3 ? scratch.position[static_cast<std::size_t>(node)][d] - x0[d] : h;
       forces(plus);
       scratch.position[static_cast<std::size_t>(node)] = x0;
       scratch.orientation[static_cast<std::size_t>(node)] = q0;
       perturb(scratch, node, d, -h);
+      const double taken_minus = d < 3 ? x0[d] - scratch.position[static_cast<std::size_t>(node)][d] : h;
       forces(minus);
       scratch.position[static_cast<std::size_t>(node)] = x0;
       scratch.orientation[static_cast<std::size_t>(node)] = q0;
-      const Eigen::Matrix<double, 12, 1> column = -(plus - minus) / (2.0 * h);
+      const Eigen::Matrix<double, 12, 1> column = -(plus - minus) / (taken_plus + taken_minus);
       const int col = kNodeDofs * node + d;
       for (int r = 0; r < 12; ++r)
         triplets.emplace_back(kNodeDofs * nodes[r / 6] + r % 6, col, column[r]);
