@@ -27,7 +27,7 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
 configure_file(scenario/default_scenario.cpp.in ${CMAKE_BINARY_DIR}/generated/default_scenario.cpp @ONLY)
 stemdem_module(scenario SOURCES scenario/toml_reader.cpp scenario/parse.cpp scenario/rules.cpp scenario/write.cpp scenario/compile.cpp scenario/esri_grid.cpp scenario/verdict_line.cpp scenario/layout.cpp ${CMAKE_BINARY_DIR}/generated/default_scenario.cpp
   DEPS stemdem_physics tomlplusplus::tomlplusplus)
-stemdem_module(run SOURCES run/runner.cpp run/recorders.cpp run/verdict.cpp run/history_table.cpp run/bond_history.cpp
+stemdem_module(run SOURCES run/runner.cpp run/recorders.cpp run/verdict.cpp run/history_table.cpp run/bond_history.cpp run/modes.cpp
   DEPS stemdem_scenario)
 stemdem_module(io SOURCES io/csv.cpp io/outputs.cpp io/checkpoint.cpp io/manifest.cpp io/vtk.cpp
   io/vtk_recorder.cpp io/run_folder.cpp
