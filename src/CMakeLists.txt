@@ -30,7 +30,7 @@ stemdem_module(scenario SOURCES scenario/toml_reader.cpp scenario/parse.cpp scen
 stemdem_module(run SOURCES run/runner.cpp run/recorders.cpp run/verdict.cpp run/history_table.cpp run/bond_history.cpp run/modes.cpp
   DEPS stemdem_scenario)
 stemdem_module(io SOURCES io/csv.cpp io/outputs.cpp io/checkpoint.cpp io/manifest.cpp io/vtk.cpp
-  io/vtk_recorder.cpp io/run_folder.cpp
+  io/vtk_recorder.cpp io/run_folder.cpp io/mode_outputs.cpp
   DEPS stemdem_run nlohmann_json::nlohmann_json)
 stemdem_module(validation SOURCES validation/cases.cpp validation/static_solve.cpp
   validation/contact_cases.cpp validation/rock_cases.cpp

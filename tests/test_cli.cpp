@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <set>
@@ -248,6 +249,53 @@ TEST_F(Cli, HelpOfValidateExits0AndListsItsOptions) {
 }
 
 // --- stemdem validate ------------------------------------------------------------------------
+
+// --- stemdem modes ---------------------------------------------------------------------------
+
+TEST_F(Cli, ModesOfTheFreeVibrationExampleWriteTheTablesAndTheParaViewSeries) {
+  const Outcome o = stemdem({"modes", example_path("free_vibration.toml").string(), "--count", "4",
+                             "--out", "m"});
+  ASSERT_EQ(o.exit_code(), 0) << o.err;
+  EXPECT_THAT(o.out, HasSubstr("| mode | frequency [Hz] | period [s] | motion |"));
+  EXPECT_THAT(o.out, HasSubstr("bending_vertical"));
+  EXPECT_THAT(o.out, HasSubstr("120 free DOFs, 6 held"));
+  const std::vector<std::string> rows = lines_of(read_text(dir_ / "m" / "modes.csv"));
+  ASSERT_EQ(rows.size(), 5u);  // header + 4 modes
+  EXPECT_EQ(rows[0], "mode,frequency_hz,period_s,motion,axial_share,bending_vertical_share,"
+                     "bending_horizontal_share,twist_share");
+  // Mode 1 against Euler-Bernoulli for the example's inputs (E 13 GPa, rho 900, L 2 m, D 5 cm):
+  // 1.8751^2 / (2 pi L^2) sqrt(E I / (rho A)), within the 20-segment chain's 1 %.
+  const double pi = 3.141592653589793, d = 0.05, l = 2.0;
+  const double f1 = std::pow(1.875104068711961, 2) / (2.0 * pi * l * l) *
+                    std::sqrt(13e9 * pi * std::pow(d, 4) / 64.0 / (900.0 * pi * d * d / 4.0));
+  for (const int row : {1, 2}) {  // both planes of the round stem
+    const std::vector<std::string> c = cells_of(rows[static_cast<std::size_t>(row)]);
+    ASSERT_EQ(c.size(), 8u);
+    EXPECT_NEAR(std::stod(c[1]) / f1, 1.0, 0.01) << rows[static_cast<std::size_t>(row)];
+    EXPECT_NEAR(std::stod(c[1]) * std::stod(c[2]), 1.0, 1e-12);
+  }
+  EXPECT_EQ(cells_of(rows[1])[3], "bending_vertical");
+  EXPECT_EQ(cells_of(rows[2])[3], "bending_horizontal");
+  // Shapes: 4 modes x 21 nodes, the clamped node still, the largest translation 1.
+  const std::vector<std::string> shapes = lines_of(read_text(dir_ / "m" / "mode_shapes.csv"));
+  ASSERT_EQ(shapes.size(), 1u + 4u * 21u);
+  EXPECT_EQ(shapes[0], "mode,node,stem,dx,dy,dz,rx,ry,rz");
+  EXPECT_EQ(shapes[1], "1,0,stem,0,0,0,0,0,0");
+  EXPECT_EQ(cells_of(shapes[21])[5], "1");  // mode 1 at the tip: dz = 1
+  // The ParaView collection lists one file per mode, each of which exists.
+  const std::string pvd = read_text(dir_ / "m" / "paraview" / "modes.pvd");
+  for (int k = 1; k <= 4; ++k) {
+    const std::string file = "modes_00" + std::to_string(k) + ".vtp";
+    EXPECT_THAT(pvd, HasSubstr(file));
+    EXPECT_THAT(read_text(dir_ / "m" / "paraview" / file), HasSubstr("Name=\"mode_shape\""));
+  }
+}
+
+TEST_F(Cli, ModesOfAScenarioWithoutAFileIsRefused) {
+  const Outcome o = stemdem({"modes", "no_such_file.toml"});
+  EXPECT_EQ(o.exit_code(), 2);
+  EXPECT_THAT(o.err, HasSubstr("no_such_file.toml"));
+}
 
 TEST_F(Cli, ValidateJsonOfOneGroupPrintsCasesWithExactlyTheDocumentedKeys) {
   const Outcome o = stemdem({"validate", "--json", "--group", "cyclic_bond"});

@@ -8,7 +8,8 @@
 //  - a slender cantilever against Euler-Bernoulli, f = (beta L)^2 / (2 pi L^2) sqrt(EI / (rho A)),
 //    beta_1 L = 1.8751, beta_2 L = 4.6941, within the chain's discretisation error, which falls as
 //    1/N^2 (checked: f(40) - f(20) is 4 times f(80) - f(40));
-//  - the classification: each of these modes is pure (share 1 of its motion).
+//  - the classification: each of these modes is pure (share 1 of its motion);
+//  - the dynamic solver: examples/free_vibration.toml swings at the first mode's period.
 #include "run/modes.hpp"
 
 #include <gtest/gtest.h>
@@ -16,7 +17,10 @@
 #include <cmath>
 #include <numbers>
 
+#include "run/runner.hpp"
 #include "scenario/compile.hpp"
+#include "scenario/parse.hpp"
+#include "test_support.hpp"
 #include "validation/cases.hpp"
 
 namespace stemdem {
@@ -152,6 +156,19 @@ TEST(Modes, SlenderCantileverBendingIsEulerBernoulliWithinTheDiscretisation) {
     EXPECT_GT(ratio, 3.8) << k;
     EXPECT_LT(ratio, 4.2) << k;
   }
+}
+
+TEST(Modes, FreeVibrationExampleSwingsAtTheFirstModalPeriod) {
+  const CompiledScenario sc = compile(parse_scenario_file(test::example_path("free_vibration.toml").string()));
+  const ModalResult modes = modal_analysis(sc, 2);
+  ASSERT_EQ(modes.modes[0].motion, ModeMotion::BendingVertical);  // the kick is vertical
+  const RunResult r = run(sc);
+  const std::vector<double> t = r.history.series("time");
+  const std::vector<double> deflection = r.history.series("deflection");
+  // The tip swings +-2 mm; the higher modes the uniform kick also excites (3 and 5: a few % of
+  // the tip's amplitude) shift single zero crossings, less so their mean over 6 periods.
+  const double period = period_from_zero_crossings(t, deflection, 2e-4);
+  EXPECT_NEAR(period / modes.modes[0].period, 1.0, 1e-3) << period << " vs " << modes.modes[0].period;
 }
 
 TEST(Modes, TooManyDofsOrNoneFreeAreRefused) {

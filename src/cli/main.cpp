@@ -1,4 +1,5 @@
-// stemdem command line: run a scenario, run the validation suite, draw the figures of a run.
+// stemdem command line: run a scenario, run the validation suite, draw the figures of a run, the
+// natural modes of a scenario's stems.
 // Exit codes: 0 success, 1 simulation failure (or a failed validation case), 2 bad input,
 // 130 / 143 a run interrupted by SIGINT / SIGTERM (it wrote a checkpoint to resume from).
 #include <CLI/CLI.hpp>
@@ -26,8 +27,10 @@
 #include "core/error.hpp"
 #include "core/version.hpp"
 #include "io/checkpoint.hpp"
+#include "io/mode_outputs.hpp"
 #include "io/run_folder.hpp"
 #include "physics/contact.hpp"
+#include "run/modes.hpp"
 #include "run/runner.hpp"
 #include "run/verdict.hpp"
 #include "scenario/compile.hpp"
@@ -393,6 +396,42 @@ int command_calibrate(const CalibrateCommand& c) {
   return kExitOk;
 }
 
+struct ModesCommand {
+  std::string scenario;
+  std::string out_dir = "out";
+  int count = 10;
+  bool quiet = false;
+};
+
+// stemdem modes SCENARIO.toml: the natural frequencies and shapes of the stems about the
+// scenario's initial state (run/modes.hpp), their files (io/mode_outputs.hpp) and a table.
+int command_modes(const ModesCommand& c) {
+  const CompiledScenario sc = compile(parse_scenario(read_scenario_text(c.scenario), c.scenario));
+  const ModalResult r = modal_analysis(sc, c.count);
+  const std::vector<std::string> written = write_modal_outputs(c.out_dir, sc, r);
+  if (c.quiet) return kExitOk;
+  const Model& m = sc.model;
+  fmt::print("stemdem {}: modes of {}\n  {} stem(s), {} nodes; {} free DOFs, {} held (fixed, "
+             "prescribed, anchored translations){}\n",
+             kVersion, sc.spec.name.empty() ? sc.spec.file : sc.spec.name, m.stems.size(),
+             m.node_count(), r.free_dofs, r.held_dofs,
+             m.body_count() > 0 ? fmt::format("; {} rigid bod{} and contacts left out", m.body_count(),
+                                              m.body_count() == 1 ? "y" : "ies")
+                                : std::string());
+  if (static_cast<int>(r.modes.size()) < c.count)
+    fmt::print("  only {} modes: the stems have {} free DOFs\n", r.modes.size(), r.free_dofs);
+  fmt::print("| mode | frequency [Hz] | period [s] | motion | axial | bending_vertical | "
+             "bending_horizontal | twist |\n|---|---|---|---|---|---|---|---|\n");
+  for (std::size_t k = 0; k < r.modes.size(); ++k) {
+    const Mode& mode = r.modes[k];
+    fmt::print("| {} | {:.6g} | {:.6g} | {} | {:.3f} | {:.3f} | {:.3f} | {:.3f} |\n", k + 1,
+               mode.frequency, mode.period, name_of(kModeMotionNames, mode.motion), mode.shares[0],
+               mode.shares[1], mode.shares[2], mode.shares[3]);
+  }
+  fmt::print("  wrote in {}/: {}\n", c.out_dir, fmt::join(written, ", "));
+  return kExitOk;
+}
+
 int command_validate(bool json, const std::string& group) {
   std::vector<ValidationCase> cases;
   if (group.empty()) {
@@ -461,6 +500,21 @@ int main(int argc, char** argv) {
   validate_cmd->add_option("--group", group, "Run one group only")
       ->check(CLI::IsMember(stemdem::validation_case_groups()));
 
+  ModesCommand modes_args;
+  CLI::App* modes_cmd = app.add_subcommand(
+      "modes", "Natural frequencies and mode shapes of the stems about the scenario's initial state "
+               "(linearised bonds, lumped masses; docs/modes.md)");
+  modes_cmd->add_option("scenario", modes_args.scenario, "Scenario file (TOML)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  modes_cmd->add_option("--count,-n", modes_args.count, "Number of modes, the lowest")
+      ->capture_default_str()
+      ->check(CLI::Range(1, stemdem::kMaxModalDofs));
+  modes_cmd->add_option("--out,-o", modes_args.out_dir, "Output folder for modes.csv, mode_shapes.csv, "
+                        "paraview/modes.pvd")
+      ->capture_default_str();
+  modes_cmd->add_flag("--quiet,-q", modes_args.quiet, "Print nothing but errors");
+
   std::string plot_dir;
   CLI::App* plot_cmd = app.add_subcommand(
       "plot", "Draw the figures of a run or campaign folder into DIR/figures/ (PNG; needs python3-matplotlib)");
@@ -524,6 +578,7 @@ int main(int argc, char** argv) {
       run_args.checkpoint_interval_given = interval_option->count() > 0;
       return command_run(run_args);
     }
+    if (*modes_cmd) return command_modes(modes_args);
     if (*validate_cmd) return command_validate(json, group);
     if (*plot_cmd) return command_plot(plot_dir);
     if (*calibrate_cmd) return command_calibrate(calibrate_args);

@@ -196,6 +196,7 @@ ModalResult modal_analysis(const CompiledScenario& scenario, int count) {
       if (g % 6 < 3 && std::abs(shape[g]) > size) size = std::abs(shape[largest = g]);
     if (size <= 1e-6 * shape.cwiseAbs().maxCoeff()) shape.cwiseAbs().maxCoeff(&largest);
     shape /= shape[largest];
+    shape.array() += 0.0;  // -0 (a held DOF of a mode scaled by a negative number) -> 0
     mode.shape = std::move(shape);
     result.modes.push_back(std::move(mode));
   }

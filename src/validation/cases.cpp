@@ -11,6 +11,7 @@
 
 #include "physics/bond.hpp"
 #include "physics/step.hpp"
+#include "run/modes.hpp"
 #include "run/runner.hpp"
 #include "scenario/compile.hpp"
 #include "validation/contact_cases.hpp"
@@ -273,6 +274,23 @@ double measured_bending_frequency(BeamSupport support, int mode, int segments) {
       [=](double x) { return mode_slope(support, mode, x, kLength); }, false,
       1.0 / bending_frequency_theory(support, mode));
   return 1.0 / period;
+}
+
+double modal_bending_frequency(BeamSupport support, int mode, int segments) {
+  ScenarioSpec spec = beam_scenario(
+      validation_wood(), straight_stem("beam", kLength, kSlenderDiameter, segments), 1.0);
+  if (support == BeamSupport::Cantilever) {
+    spec.supports.push_back(fixed_dofs("beam", 0, kAll));
+  } else {
+    spec.supports.push_back(fixed_dofs("beam", 0, kPinned));
+    spec.supports.push_back(fixed_dofs("beam", segments, kRoller));
+  }
+  // Each bending frequency comes twice (both planes of the round rod) below mode 3's.
+  const ModalResult r = modal_analysis(compile(spec), 4 * mode);
+  int seen = 0;
+  for (const Mode& m : r.modes)
+    if (m.motion == ModeMotion::BendingVertical && ++seen == mode) return m.frequency;
+  throw std::runtime_error("modal_bending_frequency: no such vertical bending mode");
 }
 
 double measured_axial_wave_speed(int segments) {
@@ -547,6 +565,7 @@ std::vector<std::string> validation_case_groups() {
                                      "three_point", "cyclic_bond", "objectivity", "energy"};
   for (const std::string& g : contact_validation_groups()) groups.push_back(g);
   for (const std::string& g : rock_validation_groups()) groups.push_back(g);
+  groups.push_back("modes");  // last: the earlier groups keep their place in the table
   return groups;
 }
 
@@ -601,6 +620,28 @@ std::vector<ValidationCase> run_validation_group(const std::string& group) {
                         name_of(kBeamSupportNames, support), mode),
             measured_bending_frequency(support, mode, 20), bending_frequency_theory(support, mode),
             0.02, "Hz", "lambda^2/(2 pi L^2) sqrt(EI/(rho A)), slender rod L/D = 100"));
+  } else if (group == "modes") {
+    // Modal analysis (stemdem modes). Against Euler-Bernoulli at 40 segments: the chain's error
+    // falls as 1/N^2 (-1.4e-3 at 20, -5.6e-4 at 40 segments for the cantilever's mode 1) towards
+    // Timoshenko's beam, 3e-4 (mode 1) to 2e-3 (mode 2) below Euler-Bernoulli for L/D = 100:
+    // 1 % holds both with room.
+    for (BeamSupport support : {BeamSupport::Cantilever, BeamSupport::SimplySupported})
+      for (int mode : {1, 2})
+        out.push_back(make_case(
+            fmt::format("{} modal frequency, mode {}, 40 segments", name_of(kBeamSupportNames, support),
+                        mode),
+            modal_bending_frequency(support, mode, 40), bending_frequency_theory(support, mode), 0.01,
+            "Hz", "K phi = omega^2 M phi vs lambda^2/(2 pi L^2) sqrt(EI/(rho A)), L/D = 100"));
+    // Against the dynamic solver's free vibration of the same 20-segment chain (the `frequencies`
+    // cases' measurement): the same discrete system, so only the measurement's error remains
+    // (zero crossings interpolated linearly over about 3 periods, and the time step's O((omega dt)^2),
+    // both far below 1e-6 for these slow modes; measured 3e-8).
+    for (BeamSupport support : {BeamSupport::Cantilever, BeamSupport::SimplySupported})
+      out.push_back(make_case(
+          fmt::format("{} modal frequency, mode 1, vs free vibration, 20 segments",
+                      name_of(kBeamSupportNames, support)),
+          modal_bending_frequency(support, 1, 20), measured_bending_frequency(support, 1, 20), 1e-6,
+          "Hz", "modal analysis vs zero crossings of the dynamic run's modal coordinate"));
   } else if (group == "axial_wave") {
     out.push_back(make_case("axial wave speed, fixed-free bar, 20 segments",
                             measured_axial_wave_speed(20), std::sqrt(e / mat.density), 0.02, "m/s",

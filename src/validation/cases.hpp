@@ -60,6 +60,8 @@ inline constexpr std::array<NamedValue<BeamSupport>, 2> kBeamSupportNames = {{
 // Frequency [Hz] of bending mode `mode` (1 or 2), measured from a free vibration started with the
 // mode's velocity shape, by zero crossings of the modal coordinate.
 double measured_bending_frequency(BeamSupport support, int mode, int segments);
+// Frequency [Hz] of vertical bending mode `mode` of the same beam by modal analysis (run/modes.hpp).
+double modal_bending_frequency(BeamSupport support, int mode, int segments);
 // Euler-Bernoulli frequency [Hz] of the same beam.
 double bending_frequency_theory(BeamSupport support, int mode);
 // Axial wave speed [m/s] from the first axial mode of a fixed-free bar, c = 4 L f.
