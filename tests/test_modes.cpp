@@ -171,6 +171,35 @@ TEST(Modes, FreeVibrationExampleSwingsAtTheFirstModalPeriod) {
   EXPECT_NEAR(period / modes.modes[0].period, 1.0, 1e-3) << period << " vs " << modes.modes[0].period;
 }
 
+TEST(Modes, AnAnchorHoldsItsNodesTranslationsAndSpringsItsRotations) {
+  // One bond, node 0 anchored (k_root), node 1 free. Twist: rx0, rx1 with
+  //   K = [k_t + k_root, -k_t; -k_t, k_t],  M = diag(I_axial,0, I_axial,1) (I0 = I1 = I),
+  // omega^2 = (k_t + k_root/2 -+ sqrt(k_t^2 + k_root^2/4)) / I.
+  const double l0 = 0.1, radius = 0.04, k_root = 2e4;  // [m], [m], [N·m/rad]
+  ScenarioSpec spec = beam_scenario(validation_wood(), straight_stem("beam", l0, 2.0 * radius, 1), 1.0);
+  AnchorSpec anchor;
+  anchor.node = node_of("beam", 0);
+  anchor.stiffness = k_root;
+  anchor.yield_moment = 1e3;  // [N·m] yield at 0.05 rad
+  anchor.failure_rotation = 1.0;
+  spec.anchors.push_back(anchor);
+  const CompiledScenario sc = compile(spec);
+  const std::vector<std::uint8_t> held = held_dofs(sc.model, sc.initial_state);
+  EXPECT_EQ(held, (std::vector<std::uint8_t>{1, 1, 1, 0, 0, 0, 0, 0, 0, 0, 0, 0}));
+  const ModalResult r = modal_analysis(sc, 9);
+  EXPECT_EQ(r.free_dofs, 9);
+  const MaterialSpec wood = validation_wood();
+  const double k_t = *wood.shear_modulus * kPi * std::pow(radius, 4) / 2.0 / l0;
+  const double i = 0.5 * wood.density * kPi * radius * radius * l0 * radius * radius / 2.0;
+  const double root = std::sqrt(k_t * k_t + k_root * k_root / 4.0);
+  const double low = std::sqrt((k_t + k_root / 2.0 - root) / i) / (2.0 * kPi);
+  const double high = std::sqrt((k_t + k_root / 2.0 + root) / i) / (2.0 * kPi);
+  const std::vector<Mode> tw = of_motion(r, ModeMotion::Twist);
+  ASSERT_EQ(tw.size(), 2u);
+  EXPECT_NEAR(tw[0].frequency / low, 1.0, 1e-6);
+  EXPECT_NEAR(tw[1].frequency / high, 1.0, 1e-6);
+}
+
 TEST(Modes, TooManyDofsOrNoneFreeAreRefused) {
   ScenarioSpec spec = beam_scenario(validation_wood(), straight_stem("beam", 1.0, 0.08, 600), 1.0);
   try {
