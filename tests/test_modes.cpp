@@ -200,6 +200,19 @@ TEST(Modes, AnAnchorHoldsItsNodesTranslationsAndSpringsItsRotations) {
   EXPECT_NEAR(tw[1].frequency / high, 1.0, 1e-6);
 }
 
+TEST(Modes, AStemHeldByNothingHasSixRigidBodyModes) {
+  const ModalResult r = modal_analysis(
+      compile(beam_scenario(validation_wood(), straight_stem("beam", 1.0, 0.08, 10), 1.0)), 8);
+  ASSERT_EQ(r.modes.size(), 8u);
+  EXPECT_EQ(r.held_dofs, 0);
+  for (int k = 0; k < 6; ++k) EXPECT_LT(r.modes[static_cast<std::size_t>(k)].frequency, 1e-5 * r.modes[6].frequency);
+  // The first elastic pair: free-free bending (Euler-Bernoulli 4.730^2/(2 pi L^2) sqrt(EI/(rho A))
+  // = 260 Hz; this stocky stem, L/D = 12.5, lies below it by shear and rotary inertia).
+  EXPECT_GT(r.modes[6].frequency, 200.0);
+  EXPECT_LT(r.modes[6].frequency, 260.0);
+  EXPECT_NEAR(r.modes[7].frequency, r.modes[6].frequency, 1e-6 * r.modes[6].frequency);
+}
+
 TEST(Modes, TooManyDofsOrNoneFreeAreRefused) {
   ScenarioSpec spec = beam_scenario(validation_wood(), straight_stem("beam", 1.0, 0.08, 600), 1.0);
   try {
