@@ -22,6 +22,7 @@
 // (rotation about x). Within a group of equal frequencies (a round stem bends alike in both
 // planes) the modes are combined so that each is as pure as the group allows.
 #include <array>
+#include <cstdint>
 #include <string>
 #include <vector>
 
