@@ -604,6 +604,9 @@ CompiledScenario compile(const ScenarioSpec& input) {
     }
   }
   out.duration = sim.duration;
+  // Nothing that moves or vibrates (fixed bodies alone): no limit, the run is one step.
+  if (out.automatic_time_step && m.time_step == std::numeric_limits<double>::infinity())
+    m.time_step = sim.duration;
   out.step_count = planned_step_count(sim, m.time_step, out.automatic_time_step, dt_limit);
   out.stop_after_failure = sim.stop_after_failure;
   out.solver = sim.solver;
