@@ -21,6 +21,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <functional>
 #include <limits>
 #include <iostream>
@@ -1131,13 +1132,25 @@ TEST_F(Binary, BadResumeAndIntervalOptionsExitWith2) {
 }
 
 // The stop handlers are in place before the set-up: a signal while a large model compiles (200 000
-// segments: about 0.5 s in the release build) ends the command at once with nothing written.
+// segments: about 0.5 s in the release build; the handler is installed before the scenario is even
+// read) ends the command at once with nothing written.
 TEST_F(Binary, ASignalDuringTheCompilationEndsTheRunWithNothingWritten) {
   std::string text = read_text(example_path("three_point_bending.toml"));
   text = replaced(text, "segments = 20 ", "segments = 200000 ");
   write_text(path("big.toml"), text);
   const Child c = spawn({"run", "big.toml", "--out", "big"});
-  std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  // The signal goes once the child catches SIGTERM (its handler is in place: /proc's SigCgt
+  // mask), not after a guessed delay: a sanitizer build takes longer than that to reach main().
+  const auto caught = [&] {
+    std::ifstream status("/proc/" + std::to_string(c.pid) + "/status");
+    for (std::string line; std::getline(status, line);)
+      if (line.rfind("SigCgt:", 0) == 0)
+        return ((std::stoull(line.substr(7), nullptr, 16) >> (SIGTERM - 1)) & 1u) != 0;
+    return false;
+  };
+  const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (!caught() && std::chrono::steady_clock::now() < give_up)
+    std::this_thread::sleep_for(std::chrono::microseconds(200));
   ::kill(c.pid, SIGTERM);
   const Outcome o = finish(c);
   ASSERT_TRUE(o.exited()) << "status " << o.status;
