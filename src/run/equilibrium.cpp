@@ -378,6 +378,24 @@ int EquilibriumSolver::event_in(std::span<const BondState> committed) const {
   return event;
 }
 
+EquilibriumSolver::Iterate EquilibriumSolver::iterate() const {
+  return {cfg_.position, cfg_.orientation, trial_, r_, du_total_, force_, torque_, body_force_,
+          body_position_, contact_energy_};
+}
+
+void EquilibriumSolver::restore(const Iterate& it) {
+  cfg_.position = it.position;
+  cfg_.orientation = it.orientation;
+  trial_ = it.trial;
+  r_ = it.r;
+  du_total_ = it.du_total;
+  force_ = it.force;
+  torque_ = it.torque;
+  body_force_ = it.body_force;
+  body_position_ = it.body_position;
+  contact_energy_ = it.contact_energy;
+}
+
 void EquilibriumSolver::commit(State& s, double t0, double t) {
   EnergyLedger& e = s.energy;
   for (std::size_t ci = 0; ci < m_.constrained_nodes.size(); ++ci) {
@@ -496,12 +514,7 @@ std::string EquilibriumSolver::advance(State& s, double t,
     int event = event_in(s.bonds);
     if (event != 0) {
       // Bisection on the load time to the equilibrium where the first event happens.
-      State hi_cfg = cfg_;
-      std::vector<BondState> hi_bonds = trial_;
-      Eigen::VectorXd hi_r = r_, hi_du = du_total_;
-      std::vector<Vec3> hi_force = force_, hi_torque = torque_, hi_body_force = body_force_,
-                        hi_body_position = body_position_;
-      std::vector<double> hi_energy = contact_energy_;
+      Iterate upper = iterate();
       double lo = t0, hi = t_try;
       while (hi - lo > t_resolution) {
         const double mid = 0.5 * (lo + hi);
@@ -513,30 +526,12 @@ std::string EquilibriumSolver::advance(State& s, double t,
         if (e_mid != 0) {
           hi = mid;
           event = e_mid;
-          hi_cfg.position = cfg_.position;
-          hi_cfg.orientation = cfg_.orientation;
-          hi_bonds = trial_;
-          hi_r = r_;
-          hi_du = du_total_;
-          hi_force = force_;
-          hi_torque = torque_;
-          hi_body_force = body_force_;
-          hi_body_position = body_position_;
-          hi_energy = contact_energy_;
+          upper = iterate();
         } else {
           lo = mid;
         }
       }
-      cfg_.position = hi_cfg.position;
-      cfg_.orientation = hi_cfg.orientation;
-      trial_ = hi_bonds;
-      r_ = hi_r;
-      du_total_ = hi_du;
-      force_ = hi_force;
-      torque_ = hi_torque;
-      body_force_ = hi_body_force;
-      body_position_ = hi_body_position;
-      contact_energy_ = hi_energy;
+      restore(upper);
       t_try = hi;
     }
     // Which bonds yield and fail here (before commit overwrites the committed states).

@@ -81,6 +81,18 @@ class EquilibriumSolver {
   void commit(State& state, double t0, double t);
   // 0: none, 1: a first yield, 2: a bond beyond M_Rupt (from base to trial_).
   int event_in(std::span<const BondState> committed) const;
+  // What a converged solve leaves behind: the bisection of an event keeps the one at its upper
+  // bracket and puts it back at the end.
+  struct Iterate {
+    std::vector<Vec3> position;
+    std::vector<Quat> orientation;
+    std::vector<BondState> trial;
+    Eigen::VectorXd r, du_total;
+    std::vector<Vec3> force, torque, body_force, body_position;
+    std::vector<double> contact_energy;
+  };
+  Iterate iterate() const;
+  void restore(const Iterate& it);
 
   const CompiledScenario& sc_;
   const Model& m_;

@@ -258,9 +258,9 @@ double measured_period(ScenarioSpec spec, const std::function<double(double)>& s
   return period;
 }
 
-}  // namespace
-
-double measured_bending_frequency(BeamSupport support, int mode, int segments) {
+// The slender rod of the frequency cases, clamped at x = 0 or pinned there and on a roller at
+// its far end.
+ScenarioSpec supported_rod(BeamSupport support, int segments) {
   ScenarioSpec spec = beam_scenario(
       validation_wood(), straight_stem("beam", kLength, kSlenderDiameter, segments), 1.0);
   if (support == BeamSupport::Cantilever) {
@@ -269,6 +269,13 @@ double measured_bending_frequency(BeamSupport support, int mode, int segments) {
     spec.supports.push_back(fixed_dofs("beam", 0, kPinned));
     spec.supports.push_back(fixed_dofs("beam", segments, kRoller));
   }
+  return spec;
+}
+
+}  // namespace
+
+double measured_bending_frequency(BeamSupport support, int mode, int segments) {
+  const ScenarioSpec spec = supported_rod(support, segments);
   const double period = measured_period(
       spec, [=](double x) { return mode_shape(support, mode, x, kLength); },
       [=](double x) { return mode_slope(support, mode, x, kLength); }, false,
@@ -277,14 +284,7 @@ double measured_bending_frequency(BeamSupport support, int mode, int segments) {
 }
 
 double modal_bending_frequency(BeamSupport support, int mode, int segments) {
-  ScenarioSpec spec = beam_scenario(
-      validation_wood(), straight_stem("beam", kLength, kSlenderDiameter, segments), 1.0);
-  if (support == BeamSupport::Cantilever) {
-    spec.supports.push_back(fixed_dofs("beam", 0, kAll));
-  } else {
-    spec.supports.push_back(fixed_dofs("beam", 0, kPinned));
-    spec.supports.push_back(fixed_dofs("beam", segments, kRoller));
-  }
+  const ScenarioSpec spec = supported_rod(support, segments);
   // Each bending frequency comes twice (both planes of the round rod) below mode 3's.
   const ModalResult r = modal_analysis(compile(spec), 4 * mode);
   int seen = 0;
