@@ -12,7 +12,11 @@
 //    of the positions, 1e-16 m, would be felt in the deflections);
 //  - the same chain under a point load past failure stops with the reason, no error;
 //  - a loaded mechanism gives a clear SimulationError; the key's parsing and the refusals;
-//  - three_point_bending.toml: the static peak against the dynamic run's, within 0.1 %.
+//  - three_point_bending.toml: the static peak against the dynamic run's, within 0.1 %;
+//  - a rigid straight stem pressed by a cylinder: the contact force is the law's k delta, once,
+//    whether the cylinder is over a node (two segments and their joint) or over a segment;
+//  - press_three_point.toml (cylinder supports and nose): the static peak against the dynamic
+//    run's, within 0.1 %, and the same failing bonds.
 #include "run/equilibrium.hpp"
 
 #include <fmt/format.h>
@@ -321,6 +325,80 @@ TEST(Equilibrium, ThreePointBendingPeakMatchesTheDynamicRun) {
   ASSERT_GT(dynamic.peak_load, 0.0);
   EXPECT_NEAR(stat.peak_load, dynamic.peak_load, 1e-3 * dynamic.peak_load);
   ASSERT_FALSE(stat.failures().empty());
+  EXPECT_EQ(stat.failures().front().bond_in_stem, dynamic.failures().front().bond_in_stem);
+}
+
+// A stem made rigid (E = 1e15 Pa) and held at both ends, with a cylinder across it pushed down by
+// delta = 1 mm: the stem's surface is the union of its capsules, so the contact force is
+// k delta, at a node (two segments and the sphere they share) as between nodes.
+TEST(Equilibrium, ACylinderOverANodePushesOnceWithTheLawsForce) {
+  for (const double x_nose : {0.5, 0.55}) {  // over node 5; over the middle of segment 5
+    const std::string text = fmt::format(R"(
+[simulation]
+duration = 1.0
+solver = "static"
+gravity = [0, 0, 0]
+[materials.wood]
+youngs_modulus = 1e15
+density = 500
+modulus_of_rupture = 1e12
+elastic_limit_ratio = 0.6
+[[stems]]
+name = "s"
+material = "wood"
+start = [0, 0, 0]
+end = [1, 0, 0]
+diameter = 0.1
+segments = 10
+[[supports]]
+stem = "s"
+node = 0
+fixed = ["x", "y", "z", "rx", "ry", "rz"]
+[[supports]]
+stem = "s"
+node = -1
+fixed = ["x", "y", "z", "rx", "ry", "rz"]
+[[bodies]]
+name = "nose"
+shape = "cylinder"
+material = "steel"
+position = [{}, 0, 0.07]
+radius = 0.02
+axis = [0, 1, 0]
+length = 0.2
+motion = "prescribed"
+velocity_z = {{ times = [0, 1], values = [-0.001, -0.001] }}
+[[contact_laws]]
+materials = ["steel", "wood"]
+law = "linear"
+stiffness = 1e6
+restitution = 0.5
+friction = 0.0
+[output]
+history_interval = 0.5
+probe = {{ body = "nose", direction = [0, 0, -1] }}
+)",
+                                         x_nose);
+    const RunResult r = run(compile_text(text));
+    // delta = 1 mm less the stem's deflection under 1 kN: P L^3 / (192 E I) = 1.1e-9 m in bending
+    // and about as much in shear, 1e-6 of delta at most; counted twice at the node it would be 2 kN.
+    EXPECT_NEAR(load_at(r, 1.0), 1e6 * 1e-3, 1e-5 * 1e3) << "nose at x = " << x_nose;
+  }
+}
+
+// The press: supports and nose are cylinders, the stem held only by the contacts along z (the
+// load node is held along x and y, as calibration/simulate.cpp does, to take out the rigid
+// motions the frictionless rollers leave free).
+TEST(Equilibrium, PressThreePointPeakMatchesTheDynamicRun) {
+  ScenarioSpec spec = parse_scenario_file(std::string(STEMDEM_SOURCE_DIR) + "/examples/press_three_point.toml");
+  spec.output.vtk_interval.reset();
+  const RunResult dynamic = run(compile(spec));
+  spec.simulation.solver = SolverKind::Static;
+  const RunResult stat = run(compile(spec));
+  ASSERT_GT(dynamic.peak_load, 0.0);
+  EXPECT_NEAR(stat.peak_load, dynamic.peak_load, 1e-3 * dynamic.peak_load);
+  ASSERT_FALSE(stat.failures().empty());
+  ASSERT_FALSE(dynamic.failures().empty());
   EXPECT_EQ(stat.failures().front().bond_in_stem, dynamic.failures().front().bond_in_stem);
 }
 

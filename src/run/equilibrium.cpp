@@ -40,6 +40,55 @@ double normal_energy_of(const ContactLaw& law, double delta, double r_eff) {
   return 0.5 * law.stiffness * delta * delta;
 }
 
+// Where a segment [xi, xj] (a joint: xi = xj) is closest to a cylinder's axis [b0, b1] (a
+// sphere: b0 = b1): the parameters on both, the overlap for the sum of the radii `reach` [m],
+// the normal from the body to the segment.
+struct TouchGeometry {
+  double s = 0.0, t = 0.0;
+  double overlap = 0.0;  // [m]
+  double dist = 0.0;     // [m] between the axes
+  Vec3 normal = Vec3::Zero();
+};
+TouchGeometry geometry_at(const Vec3& xi, const Vec3& xj, const Vec3& b0, const Vec3& b1,
+                          double reach, double s, double t) {
+  const Vec3 d = (xi + s * (xj - xi)) - (b0 + t * (b1 - b0));
+  TouchGeometry g;
+  g.s = s;
+  g.t = t;
+  g.dist = d.norm();
+  g.overlap = reach - g.dist;
+  if (g.dist > 0.0) g.normal = d / g.dist;
+  return g;
+}
+TouchGeometry touch_geometry(const Vec3& xi, const Vec3& xj, const Vec3& b0, const Vec3& b1,
+                             double reach) {
+  const SegmentPair st = closest_between_segments(xi, xj, b0, b1);
+  return geometry_at(xi, xj, b0, b1, reach, st.s, st.t);
+}
+// The same closest points with the clamping of the touch `at` held (a parameter at an end of its
+// segment stays there, a free one is the unclamped minimiser): a smooth function of the node
+// positions, whose derivatives are the one-sided ones of the branch the touch is on. The
+// distance is C1 across a change of branch but the weights are not, and a tangent averaged
+// over both branches makes Newton converge only linearly near a joint.
+TouchGeometry touch_geometry_on(const Vec3& xi, const Vec3& xj, const Vec3& b0, const Vec3& b1,
+                                double reach, const TouchGeometry& at) {
+  const bool s_free = at.s > 0.0 && at.s < 1.0, t_free = at.t > 0.0 && at.t < 1.0;
+  const Vec3 d1 = xj - xi, d2 = b1 - b0, r = xi - b0;
+  const double a = d1.squaredNorm(), e = d2.squaredNorm(), b = d1.dot(d2);
+  const double c = d1.dot(r), f = d2.dot(r);
+  double s = at.s, t = at.t;
+  if (s_free && t_free) {
+    const double denom = a * e - b * b;
+    s = (b * f - c * e) / denom;
+    t = (b * s + f) / e;
+  } else if (s_free) {
+    s = (b * t - c) / a;
+  } else if (t_free) {
+    t = (b * s + f) / e;
+  }
+  return geometry_at(xi, xj, b0, b1, reach, s, t);
+}
+
 BondEvent make_event(const Model& m, const State& s, BondIndex b, double moment) {
   const BondParams& bp = m.bonds[static_cast<std::size_t>(b)];
   BondEvent ev;
@@ -144,7 +193,7 @@ EquilibriumSolver::EquilibriumSolver(const CompiledScenario& sc) : sc_(sc), m_(s
 bool EquilibriumSolver::live_joint_after(std::span<const BondState> committed, BondIndex b) const {
   const auto k = static_cast<std::size_t>(b);
   return k + 1 < m_.bonds.size() && m_.bonds[k + 1].node_i == m_.bonds[k].node_j &&
-         !committed[k + 1].bending.broken && m_.bonds[k + 1].radius == m_.bonds[k].radius;
+         !committed[k + 1].bending.broken;
 }
 
 double EquilibriumSolver::prescribed(std::size_t ci, int d, double t) const {
@@ -156,6 +205,24 @@ void EquilibriumSolver::body_positions(double t) {
   for (std::size_t k = 0; k < m_.bodies.size(); ++k)
     body_position_[k] = m_.body_initial_position[k] +
                         kinematic_displacement(m_.bodies[k], m_.body_velocity_histories, t);
+}
+
+void EquilibriumSolver::add_touch(std::size_t p, NodeIndex node_i, NodeIndex node_j, double sign,
+                                  double radius) {
+  const Pair& pair = pairs_[p];
+  const BodyParams& body = m_.bodies[static_cast<std::size_t>(pair.body)];
+  const Vec3& xb = body_position_[static_cast<std::size_t>(pair.body)];
+  const Vec3 half = body.shape == BodyShape::Cylinder ? Vec3(0.5 * body.length * body.axis) : Vec3::Zero();
+  const Vec3& xi = cfg_.position[node_i];
+  const Vec3& xj = cfg_.position[node_j < 0 ? node_i : node_j];
+  const double reach = radius + body.radius;
+  const TouchGeometry g = touch_geometry(xi, xj, xb - half, xb + half, reach);
+  // Touching to round-off: a stem laid on its supports starts with overlap 0, and its weight
+  // needs their stiffness in the first iteration. An open contact stays out of the tangent (a
+  // stiff spring that is not there would make Newton crawl).
+  if (g.dist <= 0.0 || g.overlap <= -1e-12 * reach) return;
+  touches_.push_back({p, node_i, node_j, sign, reach, g.s, g.overlap, g.normal,
+                      radius * body.radius / reach});
 }
 
 void EquilibriumSolver::evaluate(std::span<const BondState> committed, double t, bool tangent) {
@@ -184,56 +251,66 @@ void EquilibriumSolver::evaluate(std::span<const BondState> committed, double t,
   contact_triplets_.clear();
   touches_.clear();
   std::fill(contact_energy_.begin(), contact_energy_.end(), 0.0);
+  // The stem's surface is the union of its capsules: each segment's touch counts, and where two
+  // live segments meet, their common sphere's touch is taken off once (inclusion-exclusion), so
+  // that a body at a node is pushed once and the force is continuous as a touch leaves a joint.
   for (std::size_t p = 0; p < pairs_.size(); ++p) {
     const Pair& pair = pairs_[p];
     const auto b = static_cast<std::size_t>(pair.bond);
     if (committed[b].bending.broken) continue;  // a broken segment is no collider (contact.cpp)
     const BondParams& bp = m_.bonds[b];
+    add_touch(p, bp.node_i, bp.node_j, 1.0, bp.radius);
+    if (live_joint_after(committed, pair.bond))
+      add_touch(p, bp.node_j, -1, -1.0, std::min(bp.radius, m_.bonds[b + 1].radius));
+  }
+  for (const Touch& touch : touches_) {
+    const Pair& pair = pairs_[touch.pair];
+    const ContactLaw& law = m_.contact_laws[static_cast<std::size_t>(pair.law)];
+    const Vec3& n = touch.normal;
+    const bool joint = touch.node_j < 0;
+    const double fn = touch.overlap > 0.0 ? normal_force_of(law, touch.overlap, touch.r_eff) : 0.0;
+    const Vec3 f = touch.sign * fn * n;
+    if (joint) {
+      force_[touch.node_i] += f;
+    } else {
+      force_[touch.node_i] += (1.0 - touch.s) * f;
+      force_[touch.node_j] += touch.s * f;
+    }
+    body_force_[static_cast<std::size_t>(pair.body)] -= f;
+    force_scale_ = std::max(force_scale_, fn);
+    if (touch.overlap > 0.0)
+      contact_energy_[touch.pair] += touch.sign * normal_energy_of(law, touch.overlap, touch.r_eff);
+    if (!tangent) continue;
+    // K = -d f / d x: the normal stiffness along n, the turning of n and the sliding of the
+    // touch along the segment (its weights), by central differences of the geometry (exact
+    // functions of the node positions; the step 1e-6 of the reach keeps both errors ~1e-9).
+    const double kn = normal_stiffness(law, std::max(touch.overlap, 1e-6 * touch.r_eff), touch.r_eff);
     const BodyParams& body = m_.bodies[static_cast<std::size_t>(pair.body)];
     const Vec3& xb = body_position_[static_cast<std::size_t>(pair.body)];
     const Vec3 half = body.shape == BodyShape::Cylinder ? Vec3(0.5 * body.length * body.axis) : Vec3::Zero();
-    const Vec3 &xi = cfg_.position[bp.node_i], &xj = cfg_.position[bp.node_j];
-    const SegmentPair st = closest_between_segments(xi, xj, xb - half, xb + half);
-    // The joint belongs to the segment that starts there (contact.cpp, ends_at_live_joint).
-    if (st.s >= 1.0 && live_joint_after(committed, pair.bond)) continue;
-    const Vec3 d = (xi + st.s * (xj - xi)) - (xb - half + st.t * (2.0 * half));
-    const double dist = d.norm();
-    const double reach = bp.radius + body.radius;
-    const double overlap = reach - dist;
-    // Touching to round-off: a stem laid on its supports starts with overlap 0, and its weight
-    // needs their stiffness in the first iteration. An open contact stays out of the tangent (a
-    // stiff spring that is not there would make Newton crawl).
-    if (dist <= 0.0 || overlap <= -1e-12 * reach) continue;
-    touches_.push_back({p, st.s, overlap, d / dist, bp.radius * body.radius / reach, true});
-  }
-  for (const Touch& touch : touches_) {
-    if (!touch.keep) continue;
-    const Pair& pair = pairs_[touch.pair];
-    const BondParams& bp = m_.bonds[static_cast<std::size_t>(pair.bond)];
-    const ContactLaw& law = m_.contact_laws[static_cast<std::size_t>(pair.law)];
-    const Vec3& n = touch.normal;  // from the body to the segment
-    const double overlap = touch.overlap;
-    if (overlap > 0.0) {
-      const double fn = normal_force_of(law, overlap, touch.r_eff);
-      const Vec3 f = fn * n;
-      force_[bp.node_i] += (1.0 - touch.s) * f;
-      force_[bp.node_j] += touch.s * f;
-      body_force_[static_cast<std::size_t>(pair.body)] -= f;
-      force_scale_ = std::max(force_scale_, fn);
-      contact_energy_[touch.pair] = normal_energy_of(law, overlap, touch.r_eff);
-    }
-    if (tangent) {
-      const double k = normal_stiffness(law, std::max(overlap, 1e-6 * touch.r_eff), touch.r_eff);
-      const Mat3 knn = k * n * n.transpose();
-      const NodeIndex nodes[2] = {bp.node_i, bp.node_j};
-      const double w[2] = {1.0 - touch.s, touch.s};
-      for (int a = 0; a < 2; ++a)
-        for (int c = 0; c < 2; ++c)
+    const int count = joint ? 1 : 2;
+    const NodeIndex nodes[2] = {touch.node_i, joint ? touch.node_i : touch.node_j};
+    const double h = 1e-6 * touch.reach;
+    const TouchGeometry at = touch_geometry(cfg_.position[nodes[0]], cfg_.position[nodes[1]],
+                                            xb - half, xb + half, touch.reach);
+    for (int c = 0; c < count; ++c)
+      for (int q = 0; q < 3; ++q) {
+        Vec3 x[2] = {cfg_.position[nodes[0]], cfg_.position[nodes[1]]};
+        x[c](q) += h;
+        const TouchGeometry up = touch_geometry_on(x[0], x[1], xb - half, xb + half, touch.reach, at);
+        x[c](q) -= 2.0 * h;
+        const TouchGeometry down = touch_geometry_on(x[0], x[1], xb - half, xb + half, touch.reach, at);
+        const double d_s = joint ? 0.0 : (up.s - down.s) / (2.0 * h);
+        const double d_overlap = (up.overlap - down.overlap) / (2.0 * h);
+        const Vec3 d_n = (up.normal - down.normal) / (2.0 * h);
+        for (int a = 0; a < count; ++a) {
+          const double w = joint ? 1.0 : (a == 0 ? 1.0 - touch.s : touch.s);
+          const double d_w = a == 0 ? -d_s : d_s;
+          const Vec3 df = touch.sign * (w * kn * d_overlap * n + w * fn * d_n + d_w * fn * n);
           for (int r = 0; r < 3; ++r)
-            for (int q = 0; q < 3; ++q)
-              contact_triplets_.emplace_back(kNodeDofs * nodes[a] + r, kNodeDofs * nodes[c] + q,
-                                             w[a] * w[c] * knn(r, q));
-    }
+            contact_triplets_.emplace_back(kNodeDofs * nodes[a] + r, kNodeDofs * nodes[c] + q, -df(r));
+        }
+      }
   }
   torque_scale_ = std::max(torque_scale_, force_scale_ * l_mean_);
   for (std::size_t k = 0; k < force_.size(); ++k) {

@@ -59,14 +59,17 @@ class EquilibriumSolver {
     int body;
     std::int32_t law;
   };
-  struct Touch {  // a pair in contact at the iterate
-    std::size_t pair;
-    double s;        // on the segment, in [0, 1]
-    double overlap;  // [m]
-    Vec3 normal;     // from the body to the segment
-    double r_eff;    // [m]
-    bool keep;
+  struct Touch {  // a segment in contact with a body at the iterate, or a joint's sphere
+    std::size_t pair;  // the segment's pair (for a joint: the segment that ends there)
+    NodeIndex node_i, node_j;  // node_j < 0: a joint (one node)
+    double sign;       // +1 a segment, -1 a joint (counted once: inclusion-exclusion)
+    double reach;      // [m] sum of the radii
+    double s;          // on the segment, in [0, 1]
+    double overlap;    // [m]
+    Vec3 normal;       // from the body to the segment
+    double r_eff;      // [m]
   };
+  void add_touch(std::size_t pair, NodeIndex node_i, NodeIndex node_j, double sign, double radius);
   bool live_joint_after(std::span<const BondState> committed, BondIndex b) const;
   double prescribed(std::size_t constrained, int d, double t) const;
   void body_positions(double t);

@@ -143,7 +143,9 @@ class ProgressRecorder final : public Recorder {
     rate_wall_ = now;
     Progress p;
     p.time = s.time;
-    p.end_time = static_cast<double>(end_step_) * time_step_;
+    p.end_time = load_times_ && end_step_ > 0
+                     ? (*load_times_)[static_cast<std::size_t>(end_step_ - 1)]
+                     : static_cast<double>(end_step_) * time_step_;
     p.step = s.step;
     p.wall_seconds = std::chrono::duration<double>(now - wall_start_).count();
     p.steps_per_second = static_cast<double>(s.step - start_step_) / p.wall_seconds;
@@ -152,12 +154,15 @@ class ProgressRecorder final : public Recorder {
     next_ = now + std::chrono::seconds(1);
   }
   void set_end_step(std::int64_t end_step) { end_step_ = end_step; }
+  // A static run's steps are its load times (equilibrium.hpp), not multiples of the time step.
+  void use_load_times(const std::vector<double>* times) { load_times_ = times; }
 
  private:
   std::function<void(const Progress&)> on_progress_;
   clock::time_point wall_start_, rate_wall_, next_;
   double time_step_;      // [s]
   std::int64_t end_step_;
+  const std::vector<double>* load_times_ = nullptr;
   std::int64_t start_step_ = 0, rate_step_ = 0;
   std::int64_t check_step_ = 0, next_check_ = 0, stride_ = 1;  // when to read the clock
   clock::time_point check_wall_;
@@ -290,6 +295,7 @@ Runner::Runner(const CompiledScenario& sc, RunSnapshot from, const RunOptions& o
   if (sc.solver == SolverKind::Static) {
     r.equilibrium = std::make_unique<EquilibriumSolver>(sc);
     r.load_times = static_load_times(sc);
+    r.progress.use_load_times(&r.load_times.times);
     if (!r.resumed && r.from.state.step == 0) r.equilibrium->start(r.from.state);
   }
   for (Recorder* rec : r.recorders) rec->on_start(r.from.state, r.resumed);
