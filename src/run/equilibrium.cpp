@@ -10,7 +10,6 @@
 
 #include <Eigen/SparseLU>
 
-#include <cstdlib>
 #include "core/error.hpp"
 #include "physics/body.hpp"
 #include "physics/contact_geometry.hpp"
@@ -349,37 +348,55 @@ double EquilibriumSolver::residual_measure() const {
   return worst;
 }
 
-bool EquilibriumSolver::solve_linear(const Eigen::VectorXd& rhs, Eigen::VectorXd& du) {
+bool EquilibriumSolver::factorize_tangent() {
   const auto nf = static_cast<Eigen::Index>(free_dofs_.size());
-  if (nf == 0) {
-    du.resize(0);
-    return true;
-  }
-  Eigen::SparseMatrix<double> a(nf, nf);
-  a.setFromTriplets(k_ff_.begin(), k_ff_.end());
+  if (nf == 0) return true;
+  // The regularisation, eps of the largest diagonal term of each kind, as more triplets.
+  diagonal_.assign(static_cast<std::size_t>(nf), 0.0);
+  for (const Eigen::Triplet<double>& tr : k_ff_)
+    if (tr.row() == tr.col()) diagonal_[static_cast<std::size_t>(tr.row())] += tr.value();
   double diag_t = 0.0, diag_r = 0.0;
   for (Eigen::Index i = 0; i < nf; ++i) {
-    const double v = std::abs(a.coeff(i, i));
-    (free_dofs_[static_cast<std::size_t>(i)] % kNodeDofs < 3 ? diag_t : diag_r) =
-        std::max(v, free_dofs_[static_cast<std::size_t>(i)] % kNodeDofs < 3 ? diag_t : diag_r);
+    const double v = std::abs(diagonal_[static_cast<std::size_t>(i)]);
+    double& largest = free_dofs_[static_cast<std::size_t>(i)] % kNodeDofs < 3 ? diag_t : diag_r;
+    largest = std::max(largest, v);
   }
-  std::vector<Eigen::Triplet<double>> reg;
-  reg.reserve(static_cast<std::size_t>(nf));
+  const std::size_t assembled = k_ff_.size();
   for (Eigen::Index i = 0; i < nf; ++i) {
     const bool translation = free_dofs_[static_cast<std::size_t>(i)] % kNodeDofs < 3;
     const double scale = translation ? diag_t : diag_r;
-    reg.emplace_back(static_cast<int>(i), static_cast<int>(i),
-                     kRegularisation * (scale > 0.0 ? scale : 1.0));
+    k_ff_.emplace_back(static_cast<int>(i), static_cast<int>(i),
+                       kRegularisation * (scale > 0.0 ? scale : 1.0));
   }
-  Eigen::SparseMatrix<double> e(nf, nf);
-  e.setFromTriplets(reg.begin(), reg.end());
-  a += e;
-  a.makeCompressed();
-  Eigen::SparseLU<Eigen::SparseMatrix<double>, Eigen::COLAMDOrdering<int>> lu;
-  lu.compute(a);
-  if (lu.info() != Eigen::Success) return false;
-  du = lu.solve(rhs);
-  return lu.info() == Eigen::Success && du.allFinite();
+  matrix_.resize(nf, nf);
+  matrix_.setFromTriplets(k_ff_.begin(), k_ff_.end());
+  k_ff_.resize(assembled);
+  matrix_.makeCompressed();
+  // The ordering and symbolic analysis are kept while the sparsity pattern is the same (the
+  // bonds' blocks; contacts only add to them): a solve is then one numeric factorisation.
+  const auto nnz = static_cast<std::size_t>(matrix_.nonZeros());
+  const bool same_pattern =
+      analysed_ && pattern_outer_.size() == static_cast<std::size_t>(nf) + 1 &&
+      pattern_inner_.size() == nnz &&
+      std::equal(pattern_outer_.begin(), pattern_outer_.end(), matrix_.outerIndexPtr()) &&
+      std::equal(pattern_inner_.begin(), pattern_inner_.end(), matrix_.innerIndexPtr());
+  if (!same_pattern) {
+    lu_.analyzePattern(matrix_);
+    pattern_outer_.assign(matrix_.outerIndexPtr(), matrix_.outerIndexPtr() + nf + 1);
+    pattern_inner_.assign(matrix_.innerIndexPtr(), matrix_.innerIndexPtr() + nnz);
+    analysed_ = true;
+  }
+  lu_.factorize(matrix_);
+  return lu_.info() == Eigen::Success;
+}
+
+bool EquilibriumSolver::solve_linear(const Eigen::VectorXd& rhs, Eigen::VectorXd& du) {
+  if (free_dofs_.empty()) {
+    du.resize(0);
+    return true;
+  }
+  du = lu_.solve(rhs);
+  return lu_.info() == Eigen::Success && du.allFinite();
 }
 
 // A Newton step moves no node by more than a tenth of the shortest bond, nor turns one by more
@@ -410,9 +427,11 @@ bool EquilibriumSolver::solve(const State& base, double t0, double t, int max_it
   Eigen::VectorXd rhs(nf), du_f, du(dofs_);
   // Predictor: the tangent at the base with the new loads and the prescribed increments.
   evaluate(base.bonds, t, true);
+  if (!factorize_tangent()) return false;
   for (Eigen::Index i = 0; i < nf; ++i) rhs(i) = r_(free_dofs_[static_cast<std::size_t>(i)]);
   for (const Eigen::Triplet<double>& tr : k_fc_) rhs(tr.row()) -= tr.value() * du_c_(tr.col());
   double previous = std::numeric_limits<double>::infinity();
+  bool fresh = true;  // the factorised tangent is the one at the iterate
   for (int it = 0; it <= max_iterations; ++it) {
     ++iterations_;
     if (!solve_linear(rhs, du_f)) return false;
@@ -426,6 +445,16 @@ bool EquilibriumSolver::solve(const State& base, double t0, double t, int max_it
     apply_increment(cfg_, du);
     evaluate(base.bonds, t, false);
     double measure = residual_measure();
+    if (!fresh && measure > 0.5 * previous) {
+      // The kept tangent no longer contracts: back to the iterate, a new tangent there.
+      cfg_.position = saved_position_;
+      cfg_.orientation = saved_orientation_;
+      evaluate(base.bonds, t, true);
+      if (!factorize_tangent()) return false;
+      fresh = true;
+      for (Eigen::Index i = 0; i < nf; ++i) rhs(i) = r_(free_dofs_[static_cast<std::size_t>(i)]);
+      continue;
+    }
     // Backtracking: a full step that raises the residual (a contact changing segment at a joint,
     // the trilinear law changing branch) is halved, a few times at most, the prescribed part kept.
     for (int tries = 0; it > 0 && measure > previous && tries < 6; ++tries) {
@@ -438,8 +467,18 @@ bool EquilibriumSolver::solve(const State& base, double t0, double t, int max_it
     }
     du_total_ += du;
     if (measure <= 1.0) return true;
+    // Modified Newton: a step that cut the residual tenfold keeps its tangent (one back-
+    // substitution per iteration instead of a tangent and a factorisation); one that did not
+    // gets a new tangent at the new iterate.
+    const bool contracting = measure < 0.1 * previous;
     previous = measure;
-    evaluate(base.bonds, t, true);
+    if (contracting) {
+      fresh = false;
+    } else {
+      evaluate(base.bonds, t, true);
+      if (!factorize_tangent()) return false;
+      fresh = true;
+    }
     for (Eigen::Index i = 0; i < nf; ++i) rhs(i) = r_(free_dofs_[static_cast<std::size_t>(i)]);
   }
   return false;

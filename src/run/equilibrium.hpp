@@ -24,6 +24,7 @@
 #include <vector>
 
 #include <Eigen/SparseCore>
+#include <Eigen/SparseLU>
 
 #include "physics/state.hpp"
 #include "scenario/compile.hpp"
@@ -79,6 +80,7 @@ class EquilibriumSolver {
   double residual_measure() const;
   // Newton from `base` (an equilibrium at t0) to t: cfg_, trial_ hold the result when true.
   bool solve(const State& base, double t0, double t, int max_iterations);
+  bool factorize_tangent();  // of k_ff_ (with the regularisation)
   bool solve_linear(const Eigen::VectorXd& rhs_free, Eigen::VectorXd& du_free);
   void limit(Eigen::VectorXd& du) const;
   void commit(State& state, double t0, double t);
@@ -123,6 +125,12 @@ class EquilibriumSolver {
   double force_scale_ = 0.0, torque_scale_ = 0.0;
   int iterations_ = 0;
   std::vector<Eigen::Triplet<double>> contact_triplets_;
+  // The linear solver of the Newton steps, its symbolic analysis kept with the pattern it is for.
+  Eigen::SparseMatrix<double> matrix_;
+  Eigen::SparseLU<Eigen::SparseMatrix<double>, Eigen::COLAMDOrdering<int>> lu_;
+  std::vector<int> pattern_outer_, pattern_inner_;
+  bool analysed_ = false;
+  std::vector<double> diagonal_;
 };
 
 }  // namespace stemdem
