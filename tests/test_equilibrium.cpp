@@ -16,7 +16,7 @@
 //  - a rigid straight stem pressed by a cylinder: the contact force is the law's k delta, once,
 //    whether the cylinder is over a node (two segments and their joint) or over a segment;
 //  - press_three_point.toml (cylinder supports and nose): the static peak against the dynamic
-//    run's, within 0.1 %, and the same failing bonds.
+//    run's, within 0.1 %, and the failure under the nose.
 #include "run/equilibrium.hpp"
 
 #include <fmt/format.h>
@@ -324,8 +324,12 @@ TEST(Equilibrium, ThreePointBendingPeakMatchesTheDynamicRun) {
   const RunResult stat = run(compile(spec));
   ASSERT_GT(dynamic.peak_load, 0.0);
   EXPECT_NEAR(stat.peak_load, dynamic.peak_load, 1e-3 * dynamic.peak_load);
+  // The driven node is at mid-span (x = 0.5 m, node 10 of 20): the stem breaks in one of the two
+  // segments there (which one first is a tie that round-off decides).
   ASSERT_FALSE(stat.failures().empty());
-  EXPECT_EQ(stat.failures().front().bond_in_stem, dynamic.failures().front().bond_in_stem);
+  ASSERT_FALSE(dynamic.failures().empty());
+  for (const RunResult* r : {&stat, &dynamic})
+    EXPECT_THAT(r->failures().front().bond_in_stem, ::testing::AnyOf(9, 10));
 }
 
 // A stem made rigid (E = 1e15 Pa) and held at both ends, with a cylinder across it pushed down by
@@ -397,9 +401,12 @@ TEST(Equilibrium, PressThreePointPeakMatchesTheDynamicRun) {
   const RunResult stat = run(compile(spec));
   ASSERT_GT(dynamic.peak_load, 0.0);
   EXPECT_NEAR(stat.peak_load, dynamic.peak_load, 1e-3 * dynamic.peak_load);
+  // The largest moment is under the nose (x = 0.6 m, node 12): the stem breaks in one of the
+  // two segments there (which one first is a tie that round-off decides).
   ASSERT_FALSE(stat.failures().empty());
   ASSERT_FALSE(dynamic.failures().empty());
-  EXPECT_EQ(stat.failures().front().bond_in_stem, dynamic.failures().front().bond_in_stem);
+  for (const RunResult* r : {&stat, &dynamic})
+    EXPECT_THAT(r->failures().front().bond_in_stem, ::testing::AnyOf(11, 12));
 }
 
 }  // namespace

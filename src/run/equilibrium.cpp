@@ -387,7 +387,8 @@ bool EquilibriumSolver::factorize_tangent() {
     analysed_ = true;
   }
   lu_.factorize(matrix_);
-  return lu_.info() == Eigen::Success;
+  factorized_ = lu_.info() == Eigen::Success;
+  return factorized_;
 }
 
 bool EquilibriumSolver::solve_linear(const Eigen::VectorXd& rhs, Eigen::VectorXd& du) {
@@ -425,13 +426,15 @@ bool EquilibriumSolver::solve(const State& base, double t0, double t, int max_it
   }
   const auto nf = static_cast<Eigen::Index>(free_dofs_.size());
   Eigen::VectorXd rhs(nf), du_f, du(dofs_);
-  // Predictor: the tangent at the base with the new loads and the prescribed increments.
-  evaluate(base.bonds, t, true);
-  if (!factorize_tangent()) return false;
+  // Predictor: the residual at the base with the new loads, the prescribed increments, and the
+  // last factorised tangent (of the previous solve: the load steps are small; it is replaced
+  // as soon as it stops contracting), or the tangent at the base when there is none.
+  bool fresh = !factorized_;  // the factorised tangent is the one at the iterate
+  evaluate(base.bonds, t, fresh);
+  if (fresh && !factorize_tangent()) return false;
   for (Eigen::Index i = 0; i < nf; ++i) rhs(i) = r_(free_dofs_[static_cast<std::size_t>(i)]);
   for (const Eigen::Triplet<double>& tr : k_fc_) rhs(tr.row()) -= tr.value() * du_c_(tr.col());
   double previous = std::numeric_limits<double>::infinity();
-  bool fresh = true;  // the factorised tangent is the one at the iterate
   for (int it = 0; it <= max_iterations; ++it) {
     ++iterations_;
     if (!solve_linear(rhs, du_f)) return false;
@@ -492,6 +495,19 @@ int EquilibriumSolver::event_in(std::span<const BondState> committed) const {
     if (trial_[b].bending.yielded && !committed[b].bending.yielded) event = 1;
   }
   return event;
+}
+
+double EquilibriumSolver::event_distance(std::span<const BondState> states,
+                                         std::span<const BondState> committed) const {
+  double g = -std::numeric_limits<double>::infinity();
+  for (std::size_t b = 0; b < states.size(); ++b) {
+    if (committed[b].bending.broken) continue;
+    const TrilinearParams& p = m_.bonds[b].bending;
+    const double moment = states[b].bending.moment.norm();
+    if (!committed[b].bending.yielded && p.m_elast > 0.0) g = std::max(g, moment / p.m_elast - 1.0);
+    if (p.m_rupt > 0.0) g = std::max(g, moment / p.m_rupt - 1.0);
+  }
+  return g;
 }
 
 EquilibriumSolver::Iterate EquilibriumSolver::iterate() const {
@@ -629,22 +645,36 @@ std::string EquilibriumSolver::advance(State& s, double t,
     }
     int event = event_in(s.bonds);
     if (event != 0) {
-      // Bisection on the load time to the equilibrium where the first event happens.
+      // The load time of the first event, bracketed [lo, hi] (no event at lo, one at hi), by
+      // regula falsi on the event distance with the Illinois halving (bisection when the
+      // secant leaves the bracket): a few solves instead of the thirty of a bisection to
+      // 1e-9 of the duration; it stops when the bracket is that narrow or the equilibrium at
+      // hi is past its event by 1e-12 of the moment.
       Iterate upper = iterate();
       double lo = t0, hi = t_try;
-      while (hi - lo > t_resolution) {
-        const double mid = 0.5 * (lo + hi);
+      double g_lo = event_distance(s.bonds, s.bonds), g_hi = event_distance(trial_, s.bonds);
+      int kept = 0;  // +1: hi moved last, -1: lo moved last
+      while (hi - lo > t_resolution && g_hi > 1e-12) {
+        double mid = g_hi > g_lo ? hi - g_hi * (hi - lo) / (g_hi - g_lo) : 0.5 * (lo + hi);
+        if (!(mid > lo && mid < hi)) mid = 0.5 * (lo + hi);
         if (!solve(s, t0, mid, kMaxIterations)) {
           lo = mid;  // cannot happen below an equilibrium that was found; keep the bracket
           continue;
         }
         const int e_mid = event_in(s.bonds);
+        const double g_mid = event_distance(trial_, s.bonds);
         if (e_mid != 0) {
           hi = mid;
+          g_hi = std::max(g_mid, 0.0);
           event = e_mid;
           upper = iterate();
+          if (kept == 1) g_lo *= 0.5;
+          kept = 1;
         } else {
           lo = mid;
+          g_lo = std::min(g_mid, 0.0);
+          if (kept == -1) g_hi *= 0.5;
+          kept = -1;
         }
       }
       restore(upper);
@@ -681,7 +711,9 @@ std::string EquilibriumSolver::advance(State& s, double t,
       bs.twist_moment = 0.0;
       s.failures.push_back(make_event(m_, s, b, bp.bending.m_rupt));
     }
-    // The equilibrium at the same load without the failed bonds.
+    // The equilibrium at the same load without the failed bonds (whose stiffness the kept
+    // tangent still has).
+    factorized_ = false;
     if (!solve(s, s.time, s.time, 4 * kMaxIterations)) {
       std::string names;
       for (BondIndex b : failed)

@@ -86,6 +86,9 @@ class EquilibriumSolver {
   void commit(State& state, double t0, double t);
   // 0: none, 1: a first yield, 2: a bond beyond M_Rupt (from base to trial_).
   int event_in(std::span<const BondState> committed) const;
+  // How far `states` are past the next event: the largest of |M| / M_Elast - 1 over the bonds
+  // not yielded in `committed` and |M| / M_Rupt - 1 over the intact ones (>= 0 at an event).
+  double event_distance(std::span<const BondState> states, std::span<const BondState> committed) const;
   // What a converged solve leaves behind: the bisection of an event keeps the one at its upper
   // bracket and puts it back at the end.
   struct Iterate {
@@ -130,6 +133,7 @@ class EquilibriumSolver {
   Eigen::SparseLU<Eigen::SparseMatrix<double>, Eigen::COLAMDOrdering<int>> lu_;
   std::vector<int> pattern_outer_, pattern_inner_;
   bool analysed_ = false;
+  bool factorized_ = false;  // lu_ holds a tangent (of an earlier iterate, maybe)
   std::vector<double> diagonal_;
 };
 
