@@ -7,17 +7,20 @@
 // last equilibrium's (committed) states (physics/tangent.hpp); f_contacts frictionless penalty
 // contacts of the stem segments with the fixed and prescribed cylinders and spheres,
 // F = F_n(delta) n (the normal law's elastic part), shared by the segment's nodes with the
-// barycentric weights (1 - s, s). Blocked DOFs stay, prescribed ones are set to displacement(t),
-// kinematic bodies are at their velocity histories integrated to t. Newton iterations
-//   (K_ff + eps I) du_f = R_f - K_fc du_c,   K = K_bonds (tangent.hpp) + k_n w w^T n n^T (contacts)
+// barycentric weights (1 - s, s), the joints' shared spheres taken off once (inclusion-exclusion
+// over the stem's capsules: a continuous force). Blocked DOFs stay, prescribed ones are set to
+// displacement(t), kinematic bodies are at their velocity histories integrated to t. Newton
+//   (K_ff + eps I) du_f = R_f - K_fc du_c,   K = K_bonds (tangent.hpp) + K_contacts
 // (eps = 1e-9 of the largest diagonal term of each kind: a rigid motion nothing loads, as a stem
 // on rollers along their axes, does not make K singular; a loaded one still finds no equilibrium)
-// until |R_f| <= 1e-9 of the force scale (a floor of the round-off of the stiffest spring). A load
-// step that does not converge in 50 iterations is halved, up to 10 times, then SimulationError.
-// Events are found exactly: a step in which a bond first yields or reaches M_Rupt is bisected on
-// the load time (to 1e-9 of the duration) to the equilibrium where the first does; a failing bond
-// is then broken and the equilibrium solved again at that load without it; when there is none the
-// run stops there ("no equilibrium after the failure of bond B"), which is no error.
+// until |R_f| <= 1e-9 of the force scale (a floor of the round-off of the stiffest spring); the
+// factorised tangent is kept while it contracts the residual tenfold (modified Newton), across
+// load steps too. A load step that does not converge in 50 iterations is halved, up to 10 times,
+// then SimulationError. Events are found exactly: a step in which a bond first yields or reaches
+// M_Rupt is searched on the load time (regula falsi on the event distance, to 1e-9 of the
+// duration) for the equilibrium where the first does; a failing bond is then broken and the
+// equilibrium solved again at that load without it; when there is none the run stops there
+// ("no equilibrium after the failure of bond B"), which is no error.
 #include <functional>
 #include <span>
 #include <string>
