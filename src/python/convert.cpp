@@ -269,7 +269,17 @@ py::dict result_dict(const CompiledScenario& sc, const RunResult& r, const std::
   d["steps"] = r.steps;
   d["wall_seconds"] = r.wall_seconds;
   d["stopped_after_failure"] = r.stopped_after_failure;
+  d["stop_reason"] = r.stop_reason;
   d["interrupted"] = r.interrupted;
+  py::list probes;
+  for (const ProbePeak& p : r.probes) {
+    py::dict probe;
+    probe["name"] = p.name;
+    probe["peak_load"] = p.peak_load;
+    probe["deflection_at_peak"] = p.deflection_at_peak;
+    probes.append(probe);
+  }
+  d["probes"] = probes;
   d["time_step"] = sc.model.time_step;
   d["out"] = out ? py::object(py::str(*out)) : py::object(py::none());
   py::list written;

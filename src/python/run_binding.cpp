@@ -1,8 +1,12 @@
 // stemdem._run: a whole run, in memory or into a folder as `stemdem run --out DIR` does it
-// (io/run_folder.hpp), with the GIL released; stemdem.Progress.
+// (io/run_folder.hpp), with the GIL released; stemdem.Progress; stemdem._modes: the modal
+// analysis of `stemdem modes` (run/modes.hpp), its files too when given a folder.
 #include <fmt/format.h>
 
+#include "core/names.hpp"
+#include "io/mode_outputs.hpp"
 #include "io/run_folder.hpp"
+#include "run/modes.hpp"
 #include "python/bindings.hpp"
 
 namespace stemdem::python {
@@ -44,6 +48,48 @@ py::dict run_scenario(const Scenario& scenario, const py::object& out, const py:
   return result_dict(folder->scenario(), outcome.result, request.dir, outcome.written);
 }
 
+py::dict modes_of(const Scenario& scenario, int count, const py::object& out) {
+  const ScenarioSpec spec = scenario.spec();
+  std::optional<CompiledScenario> compiled;
+  ModalResult result;
+  std::vector<std::string> written;
+  const std::string dir =
+      out.is_none() ? std::string() : py::str(py::module_::import("os").attr("fspath")(out)).cast<std::string>();
+  {
+    const py::gil_scoped_release release;
+    compiled.emplace(compile(spec));
+    result = modal_analysis(*compiled, count);
+    if (!dir.empty()) written = write_modal_outputs(dir, *compiled, result);
+  }
+  const auto nodes = static_cast<py::ssize_t>(compiled->model.node_count());
+  py::list modes;
+  for (const Mode& mode : result.modes) {
+    py::dict d;
+    d["frequency"] = mode.frequency;
+    d["period"] = mode.period;
+    d["motion"] = std::string(name_of(kModeMotionNames, mode.motion));
+    py::dict shares;
+    for (const NamedValue<ModeMotion>& motion : kModeMotionNames)
+      shares[py::str(std::string(motion.name))] = mode.shares[static_cast<std::size_t>(motion.value)];
+    d["shares"] = shares;
+    py::array_t<double> shape({nodes, static_cast<py::ssize_t>(6)});
+    auto view = shape.mutable_unchecked<2>();
+    for (py::ssize_t n = 0; n < nodes; ++n)
+      for (py::ssize_t k = 0; k < 6; ++k) view(n, k) = mode.shape(6 * n + k);
+    d["shape"] = shape;
+    modes.append(d);
+  }
+  py::dict d;
+  d["modes"] = modes;
+  d["free_dofs"] = result.free_dofs;
+  d["held_dofs"] = result.held_dofs;
+  d["out"] = dir.empty() ? py::object(py::none()) : py::object(py::str(dir));
+  py::list files;
+  for (const std::string& f : written) files.append(f);
+  d["files"] = files;
+  return d;
+}
+
 }  // namespace
 
 void bind_run(py::module_& m) {
@@ -60,6 +106,7 @@ void bind_run(py::module_& m) {
       });
   m.def("_run", &run_scenario, py::arg("scenario"), py::arg("out") = py::none(),
         py::arg("progress") = py::none(), py::arg("checkpoint_interval") = py::none());
+  m.def("_modes", &modes_of, py::arg("scenario"), py::arg("count"), py::arg("out") = py::none());
 }
 
 }  // namespace stemdem::python

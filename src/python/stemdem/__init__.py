@@ -25,7 +25,7 @@ from . import _stemdem
 from ._stemdem import (Checkpoint, InputError, Progress, Scenario, SimulationError, __version__,
                        validation_groups)
 
-__all__ = ["Scenario", "run", "Result", "Simulation", "Checkpoint", "Progress", "validate",
+__all__ = ["Scenario", "run", "Result", "Simulation", "Checkpoint", "Progress", "modes", "validate",
            "calibrate", "campaign", "CampaignResult", "InputError", "SimulationError",
            "validation_groups", "__version__"]
 
@@ -60,7 +60,10 @@ class Result:
     bodies, energy, verdicts, verdict   from the summary
     peak_load [N], deflection_at_peak [m], elastic_stiffness [N/m], first_yield_load [N],
     first_yield_time [s] (-1: never), end_time [s], steps, time_step [s], wall_seconds [s],
-    stopped_after_failure, broken (any failure), out (the folder or None), files (written there)
+    stopped_after_failure, stop_reason (why a run ended early by itself, e.g. the static solver's
+    "no equilibrium after the failure of bond B at t = ...", else ""), broken (any failure),
+    probes (list of dicts of [[output.probes]]: name, peak_load [N], deflection_at_peak [m]),
+    out (the folder or None), files (written there)
     """
 
     def __init__(self, fields):
@@ -121,6 +124,15 @@ class Simulation(_stemdem.Simulation):
         """Runs to the end and returns the Result (the same as stemdem.run's)."""
         self.step(_sys.maxsize)
         return self.result()
+
+
+def modes(scenario, count=10, out=None):
+    """Natural frequencies and mode shapes of a scenario's stems (a Scenario or a file's path),
+    as `stemdem modes SCENARIO --count K [--out DIR]` (docs/modes.md): a dict with modes (list of
+    dicts by increasing frequency: frequency [Hz], period [s], motion, shares (dict motion ->
+    share of the kinetic energy), shape (numpy (nodes, 6): translations [m], rotations [rad],
+    largest translation 1)), free_dofs, held_dofs, out and files (written there, out given)."""
+    return _stemdem._modes(_scenario_of(scenario), int(count), out)
 
 
 def validate(group=None):
