@@ -26,6 +26,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -223,6 +224,31 @@ ramp = {{ times = [0, 3.5], values = [0, 1] }}
   EXPECT_EQ(r.failures().front().bond, 4);
   // Stopped at the failure: t = 3.5 s * P_f / P_max.
   EXPECT_NEAR(r.end_time, 3.5 / 1.2, 1e-6);
+}
+
+// The reason is part of the run's checkpoint: resumed from the one written at its end, the run
+// reports it again (it ran no step and found no failure of its own).
+TEST(Equilibrium, AResumedRunKeepsItsStopReason) {
+  const Chain c;
+  const std::string load = fmt::format(R"(
+[[loads]]
+stem = "stem"
+node = {}
+force = [0, 0, {:.17g}]
+ramp = {{ times = [0, 3.5], values = [0, 1] }}
+)",
+                                       kLoadNode, -1.2 * c.failure_load());
+  const CompiledScenario sc = compile_text(chain_toml(load));
+  std::optional<RunSnapshot> last;
+  RunOptions options;
+  options.checkpoint_interval = 0.5;
+  options.on_checkpoint = [&last](const RunSnapshot& snapshot) { last = snapshot; };
+  const RunResult first = run(sc, options);
+  ASSERT_FALSE(first.stop_reason.empty());
+  ASSERT_TRUE(last.has_value());
+  const RunResult resumed = run(sc, *last);
+  EXPECT_EQ(resumed.stop_reason, first.stop_reason);
+  EXPECT_EQ(resumed.end_time, first.end_time);
 }
 
 TEST(Equilibrium, ALoadedMechanismIsAClearError) {

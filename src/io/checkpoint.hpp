@@ -33,7 +33,7 @@
 namespace stemdem {
 
 inline constexpr char kCheckpointMagic[8] = {'S', 'D', 'M', 'C', 'H', 'K', 'P', 'T'};
-inline constexpr std::uint32_t kCheckpointFormatVersion = 10;  // 8: the probe part holds the peaks of [[output.probes]]; 9: the bond samples' next time; 10: whether each body touches
+inline constexpr std::uint32_t kCheckpointFormatVersion = 11;  // 8: the probe part holds the peaks of [[output.probes]]; 9: the bond samples' next time; 10: whether each body touches; 11: the runner's stop_reason
 inline constexpr const char* kCheckpointFileName = "checkpoint.bin";
 
 // A decode error of a checkpoint's data (core/archive.hpp's).

@@ -59,11 +59,14 @@ struct RunnerProgress {
   bool stopped_after_failure = false;  // end_step was brought forward by stop_after_failure
   std::uint64_t failures_seen = 0;     // size of State::failures after the previous step
   double wall_seconds = 0.0;      // [s] wall time of the earlier parts of a resumed run
+  // Why the run ended early by itself (RunResult::stop_reason), "" while it has not: kept so
+  // that a run resumed from its last checkpoint reports it too.
+  std::string stop_reason;
 };
 
 template <class Ar>
 void describe(Ar& ar, RunnerProgress& v) {
-  ar(v.next_sample, v.end_step, v.stopped_after_failure, v.failures_seen, v.wall_seconds);
+  ar(v.next_sample, v.end_step, v.stopped_after_failure, v.failures_seen, v.wall_seconds, v.stop_reason);
 }
 
 // A recorder's saved part, by name.

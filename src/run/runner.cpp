@@ -257,10 +257,9 @@ struct Runner::Parts {
   CheckpointRecorder checkpoints;
   ProgressRecorder progress;
   std::vector<Recorder*> recorders;
-  // The static solver (solver = "static"), its load times, why it stopped early ("": it did not).
+  // The static solver (solver = "static") and its load times.
   std::unique_ptr<EquilibriumSolver> equilibrium;
   LoadTimes load_times;
-  std::string stop_reason;
 };
 
 Runner::Runner(const CompiledScenario& sc, RunSnapshot from, const RunOptions& options)
@@ -322,7 +321,7 @@ std::int64_t Runner::advance(std::int64_t target_step) {
       const std::string reason = r.equilibrium->advance(s, r.load_times.times[k], on_event);
       s.step += 1;
       if (!reason.empty()) {
-        r.stop_reason = reason;
+        p.stop_reason = reason;
         p.end_step = s.step;
         p.stopped_after_failure = true;
       } else if (s.failures.size() != p.failures_seen && p.failures_seen == 0 && sc.stop_after_failure) {
@@ -413,7 +412,7 @@ RunResult Runner::finish() {
   result.steps = s.step;
   result.end_time = s.time;
   result.stopped_after_failure = p.stopped_after_failure;
-  result.stop_reason = r.stop_reason;
+  result.stop_reason = p.stop_reason;
   result.wall_seconds = r.wall_now();
   result.final_state = std::move(s);
   result.stems = stem_energies(m, result.final_state);
