@@ -1,7 +1,8 @@
 // Tests of the calibration (calibration/calibrate.hpp, simulate.hpp, misfit.hpp, report.hpp,
 // `stemdem calibrate`):
 //   - the quasi-static loading path passes every measured displacement at its sample time, and
-//     a failure is found where the force falls;
+//     a failure is found where the force falls at non-decreasing displacement, not where an
+//     unloading (of the trilinear law's shape, or of the model) takes it below half the peak;
 //   - the misfit of exact expectations (a constant offset gives NRMSE = offset / peak);
 //   - the round trip: a curve made by the model with known parameters, with a finer
 //     discretisation (36 segments instead of the 30 the calibration uses), slower loading and
@@ -32,9 +33,9 @@ namespace {
 
 using ::testing::HasSubstr;
 
-// The quasi-static experiment of the round trip: 1.2 m x 8 cm stem, span 1 m, loaded to 15 mm,
-// unloaded to 8 mm, reloaded to 45 mm (it breaks on the way), `per_leg` samples per leg.
-ExperimentSpec three_point_experiment(int per_leg) {
+// A quasi-static experiment on a 1.2 m x 8 cm stem, span 1 m, whose nose goes through the
+// displacements `knots` [m] (from 0), `per_leg` samples per leg; the forces are 0.
+ExperimentSpec three_point_path(const std::vector<double>& knots, int per_leg) {
   ExperimentSpec e;
   e.file = "three_point.toml";
   e.name = "three_point";
@@ -45,12 +46,17 @@ ExperimentSpec three_point_experiment(int per_leg) {
   e.support_radius = 0.02;
   e.nose_radius = 0.02;
   e.rate = 0.001;
-  const double knots[] = {0.0, 0.015, 0.008, 0.045};
-  for (int j = 0; j < 3; ++j)
+  for (std::size_t j = 0; j + 1 < knots.size(); ++j)
     for (int i = j == 0 ? 0 : 1; i <= per_leg; ++i)
       e.curve.displacement.push_back(knots[j] + (knots[j + 1] - knots[j]) * i / per_leg);
   e.curve.force.assign(e.curve.displacement.size(), 0.0);
   return e;
+}
+
+// The quasi-static experiment of the round trip: loaded to 15 mm, unloaded to 8 mm, reloaded to
+// 45 mm (it breaks on the way).
+ExperimentSpec three_point_experiment(int per_leg) {
+  return three_point_path({0.0, 0.015, 0.008, 0.045}, per_leg);
 }
 
 ParamValues truth() {
@@ -85,6 +91,89 @@ TEST(LoadingPath, AFailureIsWhereTheForceFirstFallsBelowHalfThePeak) {
   const PreparedExperiment prep = prepare_experiment(e, truth());
   EXPECT_EQ(prep.measured_failure_time, 0.5 * (prep.sample_time[24] + prep.sample_time[25]));
   EXPECT_EQ(prep.intact_until, prep.sample_time[24]);
+}
+
+// The force-displacement shape of the trilinear law (docs/model.md) of a mid-span load on the
+// Euler-Bernoulli beam: stiffness K = 48 E I / L^3 up to the elastic-limit force
+// F_el = 4 sigma_el W / L, then alpha_NL K; unloading and reloading on a line of alpha_Unld K
+// from the largest displacement reached, the force never below 0 (the nose leaves the stem).
+// A break at displacement `breaks_at` [m] (0: none) drops the force to 2 % of what it was.
+std::vector<double> trilinear_forces(const ExperimentSpec& e, const ParamValues& p,
+                                     double breaks_at = 0.0) {
+  const double d = *e.diameter, L = e.span;
+  const double K = 48.0 * p[Param::YoungsModulus] * circle_second_moment(d) / (L * L * L);
+  const double f_el = 4.0 * p[Param::ElasticLimit] * circle_section_modulus(d) / L;
+  auto envelope = [&](double x) {
+    return x <= f_el / K ? K * x : f_el + p[Param::AlphaNl] * K * (x - f_el / K);
+  };
+  std::vector<double> force;
+  double reached = 0.0;
+  bool broken = false;
+  for (const double x : e.curve.displacement) {
+    reached = std::max(reached, x);
+    broken = broken || (breaks_at > 0.0 && x >= breaks_at);
+    const double f = std::max(0.0, envelope(reached) - p[Param::AlphaUnld] * K * (reached - x));
+    force.push_back(broken ? 0.02 * f : f);
+  }
+  return force;
+}
+
+// Issue 16: a load-unload test that does not break was taken as breaking where the unloading
+// took the force below half the peak (and MOR came from there, 23 % low).
+TEST(LoadingPath, ALoadUnloadCurveOfTheTrilinearLawThatDoesNotBreakHasNoFailure) {
+  ExperimentSpec e = three_point_path({0.0, 0.015, 0.003}, 40);
+  e.curve.force = trilinear_forces(e, truth());
+  const auto peak = std::max_element(e.curve.force.begin(), e.curve.force.end());
+  ASSERT_EQ(peak - e.curve.force.begin(), 40) << "the peak at the turning point";
+  ASSERT_LT(e.curve.force.back(), 0.5 * *peak) << "the unloading goes below half the peak";
+  const PreparedExperiment prep = prepare_experiment(e, truth());
+  EXPECT_EQ(prep.measured_failure_time, -1.0);
+  EXPECT_EQ(prep.intact_until, prep.sample_time.back());
+}
+
+// The same with a reload that stays below the first peak: its start, below half the peak at
+// increasing displacement, is not a fall either.
+TEST(LoadingPath, AReloadFromBelowHalfThePeakIsNotAFailure) {
+  ExperimentSpec e = three_point_path({0.0, 0.015, 0.003, 0.012}, 40);
+  e.curve.force = trilinear_forces(e, truth());
+  const PreparedExperiment prep = prepare_experiment(e, truth());
+  EXPECT_EQ(prep.measured_failure_time, -1.0);
+}
+
+// The model's own load-unload curve (no failure, MOR not reached): no failure either.
+TEST(LoadingPath, AModelMadeLoadUnloadCurveThatDoesNotBreakHasNoFailure) {
+  ExperimentSpec e = three_point_path({0.0, 0.015, 0.003}, 20);
+  const SimulatedCurve made = simulate(prepare_experiment(e, truth()), truth());
+  ASSERT_FALSE(made.broke);
+  e.curve.force = made.sample_force;
+  ASSERT_LT(e.curve.force.back(), 0.25 * made.peak_force);
+  const PreparedExperiment prep = prepare_experiment(e, truth());
+  EXPECT_EQ(prep.measured_failure_time, -1.0);
+  EXPECT_EQ(prep.intact_until, prep.sample_time.back());
+}
+
+// A break on the reload after an unloading below half the peak is still found, at the drop:
+// loading to 15 mm, unloading to 3 mm, reloading past the first peak to 30 mm, breaking at 25 mm.
+TEST(LoadingPath, ABreakOnTheReloadAfterAnUnloadingBelowHalfThePeakIsFound) {
+  ExperimentSpec e = three_point_path({0.0, 0.015, 0.003, 0.030}, 60);
+  e.curve.force = trilinear_forces(e, truth(), 0.025);
+  // Reload samples 121..180 go from 3 mm to 30 mm in steps of 0.45 mm: 25 mm is sample
+  // 121 + (25 - 3.45) / 0.45 = 168.9 -> the first broken sample is 169.
+  ASSERT_LT(e.curve.displacement[168], 0.025);
+  ASSERT_GE(e.curve.displacement[169], 0.025);
+  const PreparedExperiment prep = prepare_experiment(e, truth());
+  EXPECT_EQ(prep.measured_failure_time, 0.5 * (prep.sample_time[168] + prep.sample_time[169]));
+  EXPECT_EQ(prep.intact_until, prep.sample_time[168]);
+}
+
+// A drop recorded at a held displacement (the nose does not move back) is a break.
+TEST(LoadingPath, AFallAtAHeldDisplacementIsAFailure) {
+  ExperimentSpec e = three_point_path({0.0, 0.015}, 30);
+  e.curve.force = trilinear_forces(e, truth());
+  e.curve.displacement.push_back(e.curve.displacement.back());
+  e.curve.force.push_back(0.01 * e.curve.force.back());
+  const PreparedExperiment prep = prepare_experiment(e, truth());
+  EXPECT_EQ(prep.measured_failure_time, 0.5 * (prep.sample_time[30] + prep.sample_time[31]));
 }
 
 TEST(Misfit, AConstantOffsetGivesItsRatioToThePeakAndTheMeasuredCurveZero) {

@@ -524,8 +524,9 @@ std::string data_path(const std::string& experiment_file, const std::string& csv
 void read_data_section(const Table& t, ExperimentSpec& e) {
   t.allow_only({"file", "failure_time"});
   if (const auto f = t.get("failure_time"); f && e.kind != ExperimentKind::Impact)
-    f->fail("a quasi-static failure is found in the curve (the first fall below half the peak "
-            "force after the peak): 'failure_time' is only for impact experiments");
+    f->fail("a quasi-static failure is found in the curve (the first fall through half the peak "
+            "force after the peak while the displacement does not decrease): 'failure_time' is "
+            "only for impact experiments");
   e.failure_time = t.opt_number("failure_time", kNonNegative, "s");
   const Field f = t.require(
       "file", {}, "the path of the CSV file of the measured curve (relative to this file)");

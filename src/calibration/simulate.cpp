@@ -145,16 +145,26 @@ PreparedExperiment prepare_experiment(const ExperimentSpec& e, const ParamValues
     }
     prep.sample_time[k] = 0.5 * (lo + hi);
   }
-  // The failure: the first fall below half the peak force after the peak.
+  // The failure: the first fall below half the peak force after the peak, in a leg where the
+  // nose advances (or holds). An unloading leg drops the force as far without breaking anything,
+  // and a reload starts below half the peak: neither is a fall through that level at
+  // non-decreasing displacement.
   prep.intact_until = prep.sample_time.back();
   const auto peak = static_cast<std::size_t>(
       std::max_element(c.force.begin(), c.force.end()) - c.force.begin());
-  for (std::size_t k = peak + 1; k < c.size(); ++k)
-    if (c.force[k] < 0.5 * c.force[peak]) {
+  const double half_peak = 0.5 * c.force[peak];
+  std::size_t leg_of_k = 0;
+  for (std::size_t k = 1; k < c.size(); ++k) {
+    while (leg_of_k + 1 < legs.last_sample.size() && k > legs.last_sample[leg_of_k]) ++leg_of_k;
+    if (k <= peak) continue;
+    const bool advancing =
+        prep.turning_displacement[leg_of_k + 1] >= prep.turning_displacement[leg_of_k];
+    if (advancing && c.force[k] < half_peak && c.force[k - 1] >= half_peak) {
       prep.measured_failure_time = 0.5 * (prep.sample_time[k - 1] + prep.sample_time[k]);
       prep.intact_until = prep.sample_time[k - 1];
       break;
     }
+  }
   return prep;
 }
 

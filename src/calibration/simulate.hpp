@@ -51,8 +51,9 @@ struct PreparedExperiment {
   double history_interval = 0.0;  // [s]
   std::vector<double> sample_time;  // [s] simulated time of each measured sample
   // [s] simulated time of the measured failure, -1: the stem did not break. Quasi-static: the
-  // middle of the first sample interval after the peak force in which the force falls below
-  // half of it; impact: ExperimentSpec::failure_time.
+  // middle of the first sample interval after the peak force in which the force falls through
+  // half of it in a leg of the path where the displacement does not decrease (an unloading is
+  // not a failure); impact: ExperimentSpec::failure_time.
   double measured_failure_time = -1.0;
   // [s] the end of the measured curve before the failure (quasi-static: the last sample before
   // the fall; impact: the failure time); the whole curve when it did not break.
