@@ -73,6 +73,8 @@ stemdem_test(test_layout)
 stemdem_test(test_settle)
 stemdem_test(test_calibrate)
 target_link_libraries(test_calibrate PRIVATE stemdem_calibration)
+stemdem_test(test_parameters)
+target_link_libraries(test_parameters PRIVATE stemdem_calibration)
 # Every example's outputs, byte for byte, against tests/output_hashes.txt (scripts/output_hashes.py;
 # regenerate the list with --update only when an issue asks for changed outputs).
 # The sanitizer build skips them: the bytes are the release build's to keep, and the rockfall

@@ -336,6 +336,14 @@ TEST(CalibrateCommand, BadOptionsAndFilesExitWith2NamingTheProblem) {
       dir.path(), {"calibrate", test::example_path("calibration/spruce_three_point.toml").string(), "--fix", "alpha_unld=abc"});
   EXPECT_EQ(value.exit_code(), 2);
   EXPECT_THAT(value.err, HasSubstr("expected NAME=VALUE with VALUE a number"));
+  // Issue 16 §4: a value meant in GPa, refused before the search.
+  const test::Outcome pascals = test::run_stemdem(
+      dir.path(), {"calibrate", test::example_path("calibration/spruce_three_point.toml").string(), "--fix", "youngs_modulus=12"});
+  EXPECT_EQ(pascals.exit_code(), 2);
+  EXPECT_THAT(pascals.err, HasSubstr("got '--fix youngs_modulus=12', that is 12 Pa, expected youngs_modulus (MOE) in "
+                                     "[0.1, 100] GPa; a value without a unit is in Pa: for 12 GPa write "
+                                     "--fix youngs_modulus=12GPa"));
+  EXPECT_EQ(pascals.out, "") << "nothing run";
   const test::Outcome rate = test::run_stemdem(
       dir.path(), {"calibrate", test::example_path("calibration/spruce_three_point.toml").string(), "--strain-rate-factor"});
   EXPECT_EQ(rate.exit_code(), 2);

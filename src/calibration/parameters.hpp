@@ -44,8 +44,15 @@ const std::array<ParamInfo, kParamCount>& param_table();
 const ParamInfo& param_info(Param p);
 std::optional<Param> param_from_name(std::string_view name);
 std::vector<std::string> param_names();
-// "NAME=VALUE" (calibrate's --fix, the Python API's fix) -> the parameter and its value [SI];
-// InputError at --fix naming the item and what was expected.
+// "NAME=VALUE" (calibrate's --fix, the Python API's fix) -> the parameter and its value [SI].
+// VALUE is a number in SI units or followed by a unit (blanks allowed between): stresses Pa,
+// kPa, MPa, GPa (youngs_modulus=12GPa); the contact stiffness N/m, N/mm, kN/m, kN/mm, MN/m; the
+// others are dimensionless. The value must be in the parameter's range: plausibility bounds
+// for the dimensional ones (MOE 0.1-100 GPa, sigma_el and MOR 0.1-1000 MPa, contact stiffness
+// 1e3-1e12 N/m: a value meant in GPa or MPa but written without its unit is refused), the
+// scenario file's ranges for the others (alpha_NL in [0, 1), alpha_Unld > 0, damping ratio in
+// [0, 1], restitution in (0, 1], strain-rate factor in (0, 10]). InputError at --fix quoting
+// the item as given ("--fix youngs_modulus=12"), what was expected and how to write it.
 std::pair<Param, double> parse_fixed_parameter(const std::string& item);
 
 // A full parameter set, indexed by Param.
