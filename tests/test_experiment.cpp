@@ -426,6 +426,17 @@ TEST(CurveCsv, CommentsBlankLinesSpacesAndAnyColumnOrder) {
   EXPECT_TRUE(c.time.empty());
 }
 
+// Issue 16 §4: column names in any case (units keep theirs: [MN] is mega, not milli).
+TEST(CurveCsv, ColumnNamesAreReadInAnyCase) {
+  const MeasuredCurve c = parse_curve_csv("Time [ms], DISPLACEMENT [mm], Force [MN]\n0, 0, 0\n1, 2, 0.5\n",
+                                          "c.csv", ExperimentKind::QuasiStatic);
+  EXPECT_EQ(c.time, (std::vector<double>{0.0, 0.001}));
+  EXPECT_EQ(c.displacement, (std::vector<double>{0.0, 0.002}));
+  EXPECT_EQ(c.force, (std::vector<double>{0.0, 500000.0}));
+  EXPECT_EQ(si_factor("Force", "kN"), std::optional<double>(1000.0));
+  EXPECT_EQ(si_factor("force", "KN"), std::nullopt);
+}
+
 TEST(CurveCsv, TimeIsCheckedInQuasiStaticCurvesToo) {
   EXPECT_THROW(parse_curve_csv("time [s], displacement [m], force [N]\n1, 0, 0\n1, 1, 1\n", "c.csv",
                                ExperimentKind::QuasiStatic),
@@ -722,9 +733,12 @@ std::vector<BadCsv> bad_csvs() {
                "\u00B5m"}),
       bad_csv("UnknownColumnSuggested", "displacement [mm], forse [kN]\n", kQs, 1, 20, "forse [kN]",
               {"unknown column \"forse\"; did you mean \"force\"?"}),
-      bad_csv("ColumnNamesAreCaseSensitive", "Displacement [mm], force [kN]\n", kQs, 1, 1,
-              "Displacement [mm]",
-              {"unknown column \"Displacement\"; did you mean \"displacement\"?"}),
+      bad_csv("ColumnNamesInAnyCaseAreTheSameColumn", "Force [kN], displacement [mm], force [N]\n",
+              kQs, 1, 32, "force [N]",
+              {"got a second \"force\" column (the first is \"Force [kN]\", cell 1), expected "
+               "each column once"}),
+      bad_csv("UnknownColumnInUpperCaseSuggested", "DISPLACEMENT [mm], FORSE [kN]\n", kQs, 1, 20,
+              "FORSE [kN]", {"unknown column \"FORSE\""}),
       bad_csv(
           "UnknownColumnListed", "displacement [mm], force [kN], pressure [Pa]\n", kQs, 1, 32,
           "pressure [Pa]",

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cctype>
 #include <charconv>
 #include <climits>
 #include <cmath>
@@ -65,9 +66,18 @@ const std::vector<ColumnKind>& column_kinds() {
   return kinds;
 }
 
+// Column names are read without regard to (ASCII) case: "Force [kN]" and "FORCE [kN]" are what
+// spreadsheets and test machines write. Units keep their case (mN is not MN).
+bool same_ignoring_case(std::string_view a, std::string_view b) {
+  return a.size() == b.size() && std::equal(a.begin(), a.end(), b.begin(), [](char x, char y) {
+           return std::tolower(static_cast<unsigned char>(x)) ==
+                  std::tolower(static_cast<unsigned char>(y));
+         });
+}
+
 const ColumnKind* find_column_kind(std::string_view name) {
   for (const auto& c : column_kinds()) {
-    if (c.name == name) return &c;
+    if (same_ignoring_case(c.name, name)) return &c;
   }
   return nullptr;
 }

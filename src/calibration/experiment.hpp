@@ -11,7 +11,8 @@
 //                 impactor_length (cylinder), drop_height | impact_velocity
 //   [data]        file (CSV, relative to the experiment file)
 //
-// CSV: a header of `name [unit]` cells, then one row of numbers per sample. Columns: `time`
+// CSV: a header of `name [unit]` cells (names in any case: `Force [kN]`; units as written),
+// then one row of numbers per sample. Columns: `time`
 // (s, ms, us), `displacement` (m, cm, mm, um), `force` (N, kN, MN). Quasi-static: displacement and
 // force, time optional. Impact: time and force, displacement optional. Displacement is the
 // loading point's (nose's, impactor's) travel into the stem, force the load it applies, both
@@ -135,8 +136,8 @@ MeasuredCurve parse_curve_csv(const std::string& text, const std::string& file_n
                               ExperimentKind kind);
 
 // Factor from `unit` to SI for a CSV column (time: s, ms, us, µs; displacement: m, cm, mm, um,
-// µm; force: N, kN, MN); nullopt for a unit not known for that column. Units are case-sensitive
-// (mN is not MN); micro may be written u, µ (U+00B5) or μ (U+03BC).
+// µm; force: N, kN, MN); nullopt for a unit not known for that column. Column names are not
+// case-sensitive, units are (mN is not MN); micro may be written u, µ (U+00B5) or μ (U+03BC).
 std::optional<double> si_factor(const std::string& column, const std::string& unit);
 
 }  // namespace stemdem
