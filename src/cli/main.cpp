@@ -367,9 +367,7 @@ int command_calibrate(const CalibrateCommand& c) {
   }
   const CalibrationResult r = calibrate(experiments, options);
   status.end();
-  std::vector<std::string> written = write_calibration_outputs(c.out_dir, r);
-  const int figure = run_script("plot_calibration.py", c.out_dir);
-  if (figure == kExitOk) written.emplace_back("calibration.png");
+  // The results first, then what was written (the figure script prints its own "wrote" line).
   if (!c.quiet) {
     fmt::print("  {} simulations on {} thread(s) in {:.1f} s; J = {:.4g}\n", r.evaluations, r.threads,
                r.wall_seconds, r.objective);
@@ -386,8 +384,11 @@ int command_calibrate(const CalibrateCommand& c) {
                  f.misfit.displacement_nrmse >= 0.0 ? fmt::format(", displacement NRMSE {:.3g}", f.misfit.displacement_nrmse) : "",
                  1e-3 * f.misfit.peak_force_measured, 1e-3 * f.misfit.peak_force_simulated,
                  100.0 * f.misfit.peak_force_error);
-    fmt::print("  wrote in {}/: {}\n", c.out_dir, fmt::join(written, ", "));
   }
+  std::vector<std::string> written = write_calibration_outputs(c.out_dir, r);
+  const int figure = run_script("plot_calibration.py", c.out_dir);
+  if (figure == kExitOk) written.emplace_back("calibration.png");
+  if (!c.quiet) fmt::print("  wrote in {}/: {}\n", c.out_dir, fmt::join(written, ", "));
   for (const std::string& w : r.warnings) fmt::print(stderr, "warning: {}\n", w);
   return kExitOk;
 }
@@ -528,8 +529,8 @@ int main(int argc, char** argv) {
                             "Output folder for calibration.json, the fits, the calibrated scenarios, the figure")
       ->capture_default_str();
   calibrate_cmd->add_option("--fix", calibrate_args.fix,
-                            "Hold a parameter at a value instead of fitting it: NAME=VALUE in SI units "
-                            "(e.g. alpha_unld=1.2); repeatable");
+                            "Hold a parameter at a value instead of fitting it: NAME=VALUE in SI units or "
+                            "with a unit (e.g. alpha_unld=1.2, youngs_modulus=12GPa); repeatable");
   calibrate_cmd->add_flag("--strain-rate-factor", calibrate_args.strain_rate_factor,
                           "Also fit a factor on MOE, sigma_el and MOR of impacts (needs quasi-static and impact experiments)");
   calibrate_cmd->add_option("--segments", calibrate_args.segments,
