@@ -10,7 +10,8 @@
 //     line: MOE and MOR within 2 %, alpha_NL and alpha_Unld within 10 %, with the report,
 //     the fit, the calibrated scenario (which runs) and the figure;
 //   - an impact's own parameters (contact, damping) with the material held;
-//   - command-line errors.
+//   - command-line errors, and errors of the generated scenarios (a scenario rule broken by the
+//     parameters, an unstable run) reported at the experiment file in its keys.
 #include "calibration/calibrate.hpp"
 
 #include <fmt/format.h>
@@ -176,6 +177,50 @@ TEST(LoadingPath, AFallAtAHeldDisplacementIsAFailure) {
   EXPECT_EQ(prep.measured_failure_time, 0.5 * (prep.sample_time[30] + prep.sample_time[31]));
 }
 
+// Issue 16 §4: the simulations of a calibration run generated scenarios; their errors name the
+// experiment file and its keys, not the scenario's (materials[0], simulation.time_step).
+TEST(SimulateErrors, AScenarioRuleBrokenByTheParametersIsReportedAtTheExperimentFile) {
+  ExperimentSpec e = three_point_experiment(10);
+  e.where = SourceLocation{"stem.toml", 0, 0};
+  ParamValues p = truth();
+  p[Param::AlphaUnld] = 0.1;  // below alpha_nl = 0.25: the trilinear law has no such unloading
+  const PreparedExperiment prep = prepare_experiment(e, truth());
+  try {
+    simulate(prep, p);
+    FAIL() << "simulated";
+  } catch (const InputError& err) {
+    const std::string what = err.what();
+    EXPECT_THAT(what, ::testing::StartsWith("stem.toml: experiment 'three_point' cannot be simulated (MOE 12 GPa, "
+                                            "sigma_el 30 MPa, MOR 52 MPa): "));
+    EXPECT_THAT(what, HasSubstr("alpha_unld (0.1) must be greater than alpha_nl (0.25)"));
+    EXPECT_THAT(what, HasSubstr("check stem.density and the parameters (youngs_modulus"));
+    EXPECT_THAT(what, ::testing::Not(HasSubstr("materials[")));
+    EXPECT_EQ(err.key(), "");
+  }
+}
+
+TEST(SimulateErrors, AnUnstableRunNamesTheExperimentNotTheScenarioTimeStep) {
+  ExperimentSpec e = three_point_experiment(10);
+  e.file = "stem.toml";
+  SimulationSettings unstable;
+  unstable.time_step_safety = 3.0;  // three times the stability limit
+  const PreparedExperiment prep = prepare_experiment(e, truth(), unstable);
+  try {
+    simulate(prep, truth());
+    FAIL() << "simulated";
+  } catch (const SimulationError& err) {
+    const std::string what = err.what();
+    EXPECT_THAT(what, ::testing::StartsWith("stem.toml: experiment 'three_point' (MOE 12 GPa, sigma_el 30 MPa, "
+                                            "MOR 52 MPa): the run became unstable at t = "));
+    EXPECT_THAT(what, HasSubstr("The calibration chooses the time step (3 of the stability limit): check "
+                                "stem.length, stem.diameter, stem.density, setup.span, setup.nose_radius, "
+                                "setup.rate and the parameters"));
+    EXPECT_THAT(what, ::testing::Not(HasSubstr("simulation.time_step")));
+  } catch (const InputError& err) {
+    FAIL() << err.what();
+  }
+}
+
 TEST(Misfit, AConstantOffsetGivesItsRatioToThePeakAndTheMeasuredCurveZero) {
   ExperimentSpec e = three_point_experiment(20);
   for (std::size_t k = 0; k < e.curve.size(); ++k) e.curve.force[k] = 4000.0 * e.curve.displacement[k] / 0.045;
@@ -236,6 +281,11 @@ TEST(CalibrationRoundTrip, AQuasiStaticCurveWithNoiseGivesItsParametersBack) {
   const test::Outcome o = test::run_stemdem(dir.path(), {"calibrate", "stem.toml", "--out", "calib"});
   ASSERT_EQ(o.exit_code(), 0) << o.err;
   EXPECT_THAT(o.out, HasSubstr("wrote in calib/: fit_stem_A.csv, calibrated_stem_A.toml, calibration.json"));
+  // Issue 16 §4: the results, then what was written (the figure's line included).
+  const std::size_t results = o.out.find("stem A: force NRMSE");
+  ASSERT_NE(results, std::string::npos) << o.out;
+  EXPECT_LT(results, o.out.find("  wrote ")) << o.out;
+  EXPECT_LT(o.out.find("youngs_modulus"), results) << o.out;
   const nlohmann::json j = nlohmann::json::parse(test::read_text(dir.path() / "calib" / "calibration.json"));
   const ParamValues t = truth();
   auto relative_error = [&](Param q) {

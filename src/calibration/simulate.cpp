@@ -5,7 +5,10 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <string>
+#include <string_view>
 
+#include "core/error.hpp"
 #include "core/piecewise_linear.hpp"
 #include "scenario/compile.hpp"
 
@@ -288,9 +291,79 @@ double SimulatedCurve::force_at(double t) const {
 
 double SimulatedCurve::displacement_at(double t) const { return interpolate_linear(time, displacement, t); }
 
+namespace {
+
+// The experiment's keys (and options) behind a key of the scenario built from it: an error in
+// the generated scenario must send the user to what they wrote.
+std::string experiment_keys_behind(const ExperimentSpec& e, std::string_view scenario_key) {
+  const bool impact = e.kind == ExperimentKind::Impact;
+  const std::string diameter =
+      e.diameter ? "stem.diameter" : "stem.base_diameter, stem.top_diameter";
+  const std::string loader = impact ? "setup.impactor_radius, setup.impactor_mass" : "setup.nose_radius";
+  if (scenario_key.starts_with("stems") || scenario_key.starts_with("supports"))
+    return fmt::format("stem.length, {}, setup.span, setup.load_position (and --segments)", diameter);
+  if (scenario_key.starts_with("bodies"))
+    return fmt::format("setup.span, setup.support_radius, {}, {}", loader, diameter);
+  if (scenario_key.starts_with("contact_laws"))
+    return impact ? "the contact parameters (contact_stiffness, contact_restitution)"
+                  : "setup.support_radius, setup.nose_radius";
+  if (scenario_key.starts_with("materials"))
+    return "stem.density and the parameters (youngs_modulus, elastic_limit, modulus_of_rupture, "
+           "alpha_nl, alpha_unld, damping_ratio)";
+  return fmt::format("stem.length, {}, stem.density, setup.span, {}{} and the parameters "
+                     "(youngs_modulus first)",
+                     diameter, loader, impact ? "" : ", setup.rate");
+}
+
+std::string parameters_tried(const ParamValues& p, bool impact) {
+  std::string out = fmt::format("MOE {:.4g} GPa, sigma_el {:.4g} MPa, MOR {:.4g} MPa",
+                                1e-9 * p[Param::YoungsModulus], 1e-6 * p[Param::ElasticLimit],
+                                1e-6 * p[Param::ModulusOfRupture]);
+  if (impact)
+    out += fmt::format(", contact stiffness {:.4g} MN/m", 1e-6 * p[Param::ContactStiffness]);
+  return out;
+}
+
+// The message of e without its location and key prefix ("file:line:column: key 'k': ").
+std::string bare_message(const InputError& err) {
+  std::string prefix = format_location(err.where()) + ": ";
+  if (!err.key().empty()) prefix += fmt::format("key '{}': ", err.key());
+  const std::string text = err.what();
+  return text.starts_with(prefix) ? text.substr(prefix.size()) : text;
+}
+
+}  // namespace
+
 SimulatedCurve simulate(const PreparedExperiment& prep, const ParamValues& p, bool allow_failure) {
-  const CompiledScenario sc = compile(experiment_scenario(prep, p, allow_failure));
-  RunResult r = run(sc);
+  const ExperimentSpec& e = prep.experiment;
+  const bool impact = e.kind == ExperimentKind::Impact;
+  // The scenario is generated: its errors are reported at the experiment file, in its keys.
+  const CompiledScenario sc = [&] {
+    try {
+      return compile(experiment_scenario(prep, p, allow_failure));
+    } catch (const InputError& err) {
+      throw InputError(e.where, "",
+                       fmt::format("experiment '{}' cannot be simulated ({}): {}; check {}", e.name,
+                                   parameters_tried(p, impact), bare_message(err),
+                                   experiment_keys_behind(e, err.key())));
+    }
+  }();
+  RunResult r = [&] {
+    try {
+      return run(sc);
+    } catch (const SimulationError& err) {
+      // The calibration sets the time step itself: the runner's hint (simulation.time_step)
+      // names keys the experiment file does not have.
+      std::string what = err.what();
+      const std::string_view scenario_hint = " Reduce simulation.time_step or time_step_safety.";
+      if (what.ends_with(scenario_hint)) what.resize(what.size() - scenario_hint.size());
+      throw SimulationError(fmt::format(
+          "{}: experiment '{}' ({}): {} The calibration chooses the time step ({} of the stability "
+          "limit): check {}",
+          e.file, e.name, parameters_tried(p, impact), what, prep.time_step_safety,
+          experiment_keys_behind(e, "")));
+    }
+  }();
   SimulatedCurve out;
   out.broke = !r.final_state.failures.empty();
   if (out.broke) out.failure_time = r.final_state.failures.front().time;
