@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cctype>
 #include <charconv>
 #include <climits>
 #include <cmath>
@@ -65,9 +66,18 @@ const std::vector<ColumnKind>& column_kinds() {
   return kinds;
 }
 
+// Column names are read without regard to (ASCII) case: "Force [kN]" and "FORCE [kN]" are what
+// spreadsheets and test machines write. Units keep their case (mN is not MN).
+bool same_ignoring_case(std::string_view a, std::string_view b) {
+  return a.size() == b.size() && std::equal(a.begin(), a.end(), b.begin(), [](char x, char y) {
+           return std::tolower(static_cast<unsigned char>(x)) ==
+                  std::tolower(static_cast<unsigned char>(y));
+         });
+}
+
 const ColumnKind* find_column_kind(std::string_view name) {
   for (const auto& c : column_kinds()) {
-    if (c.name == name) return &c;
+    if (same_ignoring_case(c.name, name)) return &c;
   }
   return nullptr;
 }
@@ -524,8 +534,9 @@ std::string data_path(const std::string& experiment_file, const std::string& csv
 void read_data_section(const Table& t, ExperimentSpec& e) {
   t.allow_only({"file", "failure_time"});
   if (const auto f = t.get("failure_time"); f && e.kind != ExperimentKind::Impact)
-    f->fail("a quasi-static failure is found in the curve (the first fall below half the peak "
-            "force after the peak): 'failure_time' is only for impact experiments");
+    f->fail("a quasi-static failure is found in the curve (the first fall through half the peak "
+            "force after the peak while the displacement does not decrease): 'failure_time' is "
+            "only for impact experiments");
   e.failure_time = t.opt_number("failure_time", kNonNegative, "s");
   const Field f = t.require(
       "file", {}, "the path of the CSV file of the measured curve (relative to this file)");
