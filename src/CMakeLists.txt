@@ -25,7 +25,7 @@ file(READ ${CMAKE_SOURCE_DIR}/examples/rockfall/terrain.asc STEMDEM_DEFAULT_TERR
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
   ${CMAKE_SOURCE_DIR}/examples/rockfall/felled_logs_stop.toml ${CMAKE_SOURCE_DIR}/examples/rockfall/terrain.asc)
 configure_file(scenario/default_scenario.cpp.in ${CMAKE_BINARY_DIR}/generated/default_scenario.cpp @ONLY)
-stemdem_module(scenario SOURCES scenario/toml_reader.cpp scenario/parse.cpp scenario/rules.cpp scenario/write.cpp scenario/compile.cpp scenario/esri_grid.cpp scenario/verdict_line.cpp scenario/layout.cpp ${CMAKE_BINARY_DIR}/generated/default_scenario.cpp
+stemdem_module(scenario SOURCES scenario/toml_reader.cpp scenario/parse.cpp scenario/rules.cpp scenario/write.cpp scenario/compile.cpp scenario/esri_grid.cpp scenario/verdict_line.cpp scenario/layout.cpp scenario/sanity.cpp ${CMAKE_BINARY_DIR}/generated/default_scenario.cpp
   DEPS stemdem_physics tomlplusplus::tomlplusplus)
 stemdem_module(run SOURCES run/runner.cpp run/recorders.cpp run/verdict.cpp run/history_table.cpp run/bond_history.cpp run/equilibrium.cpp run/modes.cpp
   DEPS stemdem_scenario)

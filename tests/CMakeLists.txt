@@ -34,6 +34,7 @@ stemdem_test(test_validation)
 stemdem_test(test_rock_cases)
 # Command line, examples, compile, outputs and runner
 stemdem_test(test_compile)
+stemdem_test(test_sanity)
 stemdem_test(test_runner)
 stemdem_test(test_modes)
 stemdem_test(test_verdict)

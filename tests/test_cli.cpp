@@ -230,6 +230,51 @@ TEST_F(Cli, TimeStepAboveStabilityLimitExitsWith2) {
   EXPECT_THAT(o.err, HasSubstr("simulation.time_step"));
 }
 
+// --- Memory and sanity (scenario/sanity.hpp) --------------------------------------------------
+
+TEST_F(Cli, ATinyMaxMemoryRefusesANormalScenarioWith2AndTheEstimateNothingWritten) {
+  const fs::path scenario = write_scenario("small.toml", kSmallScenario);
+  const Outcome o = stemdem({"run", scenario.string(), "--out", "result", "--max-memory", "1K"});
+  EXPECT_EQ(o.exit_code(), 2);
+  EXPECT_THAT(o.err, HasSubstr("stems[0].segments"));
+  EXPECT_THAT(o.err, HasSubstr("the model needs about"));
+  EXPECT_THAT(o.err, HasSubstr("(11 nodes, 10 bonds, 0 bodies"));
+  EXPECT_THAT(o.err, HasSubstr("more than the 1024 bytes that --max-memory allows"));
+  EXPECT_FALSE(fs::exists(dir_ / "result"));
+  // A generous limit runs it; so does none (the machine's available memory).
+  EXPECT_EQ(stemdem({"run", scenario.string(), "--out", "big", "--max-memory", "64G", "-q"}).exit_code(), 0);
+  // The same option on modes.
+  const Outcome modes = stemdem({"modes", scenario.string(), "--out", "modes", "--max-memory", "1k"});
+  EXPECT_EQ(modes.exit_code(), 2);
+  EXPECT_THAT(modes.err, HasSubstr("the model needs about"));
+}
+
+TEST_F(Cli, AMaxMemoryThatIsNotASizeExitsWith2NamingTheOption) {
+  const fs::path scenario = write_scenario("small.toml", kSmallScenario);
+  const Outcome o = stemdem({"run", scenario.string(), "--out", "result", "--max-memory", "lots"});
+  EXPECT_EQ(o.exit_code(), 2);
+  EXPECT_THAT(o.err, HasSubstr("--max-memory"));
+  EXPECT_THAT(o.err, HasSubstr("got 'lots'"));
+}
+
+TEST_F(Cli, WarningsArePrintedOnStderrEvenQuietAndListedInTheSummary) {
+  // A stem of 10 segments 8 cm thick and 5 cm long.
+  const fs::path scenario =
+      write_scenario("small.toml", replaced(kSmallScenario, "end = [1, 0, 0]", "end = [0.05, 0, 0]"));
+  const Outcome o = stemdem({"run", scenario.string(), "--out", "result", "-q"});
+  ASSERT_EQ(o.exit_code(), 0) << o.err;
+  EXPECT_THAT(o.err, HasSubstr("warning: stem 'stem' (line 11 of "));
+  EXPECT_THAT(o.err, HasSubstr("has a diameter of 0.08 m, larger than its length 0.05 m"));
+  const nlohmann::json summary = nlohmann::json::parse(read_text(dir_ / "result" / "summary.json"));
+  ASSERT_TRUE(summary.contains("warnings"));
+  ASSERT_EQ(summary["warnings"].size(), 1u);
+  EXPECT_THAT(summary["warnings"][0].get<std::string>(), HasSubstr("larger than its length 0.05 m"));
+  // Without warnings, no key.
+  const fs::path plain = write_scenario("plain.toml", kSmallScenario);
+  ASSERT_EQ(stemdem({"run", plain.string(), "--out", "plain", "-q"}).exit_code(), 0);
+  EXPECT_FALSE(nlohmann::json::parse(read_text(dir_ / "plain" / "summary.json")).contains("warnings"));
+}
+
 // --- Help ------------------------------------------------------------------------------------
 
 TEST_F(Cli, HelpOfRunExits0AndListsItsOptions) {

@@ -36,6 +36,7 @@
 #include "scenario/compile.hpp"
 #include "scenario/default_scenario.hpp"
 #include "scenario/parse.hpp"
+#include "scenario/sanity.hpp"
 #include "validation/cases.hpp"
 #include "cli/common.hpp"
 #include "cli/campaign_command.hpp"
@@ -134,8 +135,20 @@ struct RunCommand {
   bool profile = false;     // --profile: the wall time of each stage of the step
   bool checkpoint_interval_given = false;
   double checkpoint_interval = 0.0;  // [s] --checkpoint-interval
+  std::string max_memory;            // --max-memory BYTES, "" : the machine's available memory
   std::string command_line;
 };
+
+// --max-memory: bytes with an optional K, M, G, T suffix; "" : none given.
+std::optional<double> max_memory_option(const std::string& text) {
+  if (text.empty()) return std::nullopt;
+  return parse_memory_size(text, "--max-memory");
+}
+
+// Warnings of the compiled scenario (scenario/sanity.hpp), said even with --quiet.
+void print_warnings(const CompiledScenario& sc) {
+  for (const std::string& w : sc.warnings) fmt::print(stderr, "warning: {}\n", w);
+}
 
 int command_run(const RunCommand& cmd) {
   // Before the set-up: a stop while a large model compiles ends the command cleanly too.
@@ -151,6 +164,7 @@ int command_run(const RunCommand& cmd) {
     request.scenario_file = cmd.scenario;
   }
   if (cmd.checkpoint_interval_given) request.checkpoint_interval = cmd.checkpoint_interval;
+  request.max_memory = max_memory_option(cmd.max_memory);
   request.command_line = cmd.command_line;
   FolderRun folder(std::move(request));
   if (g_stop_signal != 0) {
@@ -163,6 +177,7 @@ int command_run(const RunCommand& cmd) {
   const std::string& dir = folder.request().dir;
   const bool quiet = cmd.quiet;
   const Model& m = sc.model;
+  print_warnings(sc);
   if (!quiet) {
     fmt::print("stemdem {}: {}\n  {} stem(s), {} nodes, {} bonds; dt = {:.4g} s ({}, stability limit "
                "{:.4g} s); {} steps planned\n",
@@ -396,13 +411,16 @@ struct ModesCommand {
   std::string scenario;
   std::string out_dir = "out";
   int count = 10;
+  std::string max_memory;  // --max-memory BYTES
   bool quiet = false;
 };
 
 // stemdem modes SCENARIO.toml: the natural frequencies and shapes of the stems about the
 // scenario's initial state (run/modes.hpp), their files (io/mode_outputs.hpp) and a table.
 int command_modes(const ModesCommand& c) {
-  const CompiledScenario sc = compile(parse_scenario(read_scenario_text(c.scenario), c.scenario));
+  const CompiledScenario sc = compile(parse_scenario(read_scenario_text(c.scenario), c.scenario),
+                                      CompileOptions{max_memory_option(c.max_memory)});
+  print_warnings(sc);
   const ModalResult r = modal_analysis(sc, c.count);
   const std::vector<std::string> written = write_modal_outputs(c.out_dir, sc, r);
   if (c.quiet) return kExitOk;
@@ -489,6 +507,10 @@ int main(int argc, char** argv) {
                       "Continue the run in DIR from DIR/checkpoint.bin, with DIR/scenario.toml")
       ->excludes(scenario_option)
       ->excludes(out_option);
+  const char* max_memory_help =
+      "Memory the model may need, in bytes with an optional K, M, G or T suffix (powers of 1024), "
+      "e.g. 8G; default: the machine's available memory (a model estimated to need more is refused)";
+  run_cmd->add_option("--max-memory", run_args.max_memory, max_memory_help);
 
   CLI::App* validate_cmd = app.add_subcommand(
       "validate", "Run the validation suite against beam theory and exact expectations");
@@ -510,6 +532,7 @@ int main(int argc, char** argv) {
                         "paraview/modes.pvd")
       ->capture_default_str();
   modes_cmd->add_flag("--quiet,-q", modes_args.quiet, "Print nothing but errors");
+  modes_cmd->add_option("--max-memory", modes_args.max_memory, max_memory_help);
 
   std::string plot_dir;
   CLI::App* plot_cmd = app.add_subcommand(

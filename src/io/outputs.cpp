@@ -421,6 +421,8 @@ nlohmann::json summary_json(const CompiledScenario& sc, const RunResult& r) {
     out["time_step"]["steps_per_contact"] = kStepsPerContact;
   }
   add_verdict_summary(out, sc, r);
+  // Only when there are some: the summaries of runs without warnings keep their bytes.
+  if (!sc.warnings.empty()) out["warnings"] = sc.warnings;
   return out;
 }
 

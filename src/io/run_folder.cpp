@@ -69,7 +69,7 @@ FolderRun::FolderRun(FolderRunRequest request) : request_(std::move(request)) {
     text_ = request_.scenario_text;
     file_ = request_.scenario_file;
   }
-  scenario_ = compile(parse_scenario(text_, file_));
+  scenario_ = compile(parse_scenario(text_, file_), CompileOptions{request_.max_memory});
   if (checkpoint_) check_snapshot_fits(scenario_, checkpoint_->snapshot, checkpoint_path());
   // The interval: the request's, else that of the run resumed, else the scenario's.
   interval_ = scenario_.spec.output.checkpoint_interval;

@@ -25,6 +25,8 @@ struct FolderRunRequest {
   std::string scenario_file;
   // Simulated time between checkpoints [s]; absent: that of the resumed run, else the scenario's.
   std::optional<double> checkpoint_interval;
+  // [bytes] the memory the model may need (--max-memory); absent: what the machine has available.
+  std::optional<double> max_memory;
   std::string command_line;   // for the manifest
 };
 

@@ -7,8 +7,12 @@
 #include <tuple>
 
 #include "run/history_table.hpp"
+#include "scenario/sanity.hpp"
 
 namespace stemdem {
+
+// The memory estimate counts the samples up to this budget.
+static_assert(static_cast<double>(BondSamples::kValueBudget) == kBondSampleBudget);
 
 void BondSamples::record(const State& s, bool last) {
   const std::int64_t row = offered++;

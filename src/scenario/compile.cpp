@@ -14,6 +14,7 @@
 #include "scenario/keys.hpp"
 #include "scenario/layout.hpp"
 #include "scenario/rules.hpp"
+#include "scenario/sanity.hpp"
 #include "scenario/toml_reader.hpp"
 
 // compile() first checks the rules that the spec alone decides (check_scenario_rules, rules.hpp);
@@ -517,14 +518,27 @@ void check_static_scenario(const ScenarioSpec& spec) {
 
 }  // namespace
 
-CompiledScenario compile(const ScenarioSpec& input) {
+CompiledScenario compile(const ScenarioSpec& input, const CompileOptions& options) {
   if (!input.structures.empty()) {
-    CompiledScenario out = compile(expand_structures(input));
+    CompiledScenario out = compile(expand_structures(input), options);
     out.structure_count = input.structures.size();
     return out;
   }
   const ScenarioSpec& spec = input;
   check_scenario_rules(spec);
+  // Before anything is allocated: the message points at the stem of most segments.
+  ModelCounts counts = model_counts(spec);
+  std::size_t largest = 0;
+  for (std::size_t k = 0; k < spec.stems.size(); ++k)
+    if (spec.stems[k].segments.value_or(0) > spec.stems[largest].segments.value_or(0)) largest = k;
+  const SourceLocation memory_where =
+      spec.stems.empty() ? SourceLocation{spec.file, 0, 0}
+                         : where_of(spec.stems[largest].where, spec.stems[largest].key_where,
+                                    spec.stems[largest].segments ? "segments" : "segment_length");
+  const std::string memory_path = spec.stems.empty() ? "" : fmt::format("stems[{}]", largest);
+  const std::string_view memory_key =
+      spec.stems.empty() ? "" : spec.stems[largest].segments ? "segments" : "segment_length";
+  check_memory(counts, options.max_memory, memory_where, memory_path, memory_key);
   CompiledScenario out;
   out.spec = spec;
   Model& m = out.model;
@@ -578,6 +592,8 @@ CompiledScenario compile(const ScenarioSpec& input) {
   add_anchors_and_cables(spec, m);
   add_bodies_and_laws(spec, m);
   check_terrain_placement(spec, m);
+  check_body_placement(spec, m);
+  out.warnings = geometry_warnings(spec, m);
   out.verdict = compile_verdict(spec, m);
 
   // Time step: automatic from the stability limit, or the user's, refused above the limit.
@@ -614,6 +630,22 @@ CompiledScenario compile(const ScenarioSpec& input) {
   out.history_interval = spec.output.history_interval.value_or(sim.duration / 2000.0);
   out.bond_history = spec.output.bond_history;
   out.bond_history_interval = spec.output.bond_history_interval.value_or(0.0);
+  // The history the run will keep: a row per interval, at most one per step.
+  counts.history_rows =
+      1 + std::min<std::int64_t>(out.step_count,
+                                 static_cast<std::int64_t>(std::min(
+                                     sim.duration / out.history_interval, kMaxPlannedSteps)));
+  if (out.bond_history) {  // BondSamples: (1 + 2 bonds) values a row, thinned past its budget
+    const double row = 1.0 + 2.0 * static_cast<double>(counts.bonds);
+    counts.bond_samples = static_cast<std::int64_t>(
+        std::min(static_cast<double>(counts.history_rows) * row, kBondSampleBudget + row));
+  }
+  counts.history_columns = kHistoryColumnsBase + kHistoryColumnsPerBody * counts.bodies +
+                           kHistoryColumnsPerProbe * static_cast<std::int64_t>(spec.output.probes.size());
+  check_memory(counts, options.max_memory,
+               spec.output.where, "output",
+               "history_interval");
+  for (std::string& w : plan_warnings(spec, m, out.step_count)) out.warnings.push_back(std::move(w));
 
   State& st = out.initial_state;
   st = make_initial_state(m);

@@ -56,11 +56,22 @@ struct CompiledScenario {
   std::vector<Probe> extra_probes;  // [[output.probes]], in file order
   // How each rock's run is judged (scenario/verdict_line.hpp); none: no verdict.
   std::optional<VerdictRules> verdict;
+  // What is well-formed but most likely not meant (scenario/sanity.hpp): printed by the command
+  // line, listed in summary.json "warnings".
+  std::vector<std::string> warnings;
+};
+
+struct CompileOptions {
+  // [bytes] the memory a model may need (scenario/sanity.hpp: its estimate); absent: what the
+  // machine has available (--max-memory).
+  std::optional<double> max_memory;
 };
 
 // Expands the [[structures]] first (expand_structures), then compiles the plain entries; with a
-// settling_time, the initial state is the settled state (physics/settle.hpp).
-CompiledScenario compile(const ScenarioSpec& spec);
+// settling_time, the initial state is the settled state (physics/settle.hpp). A model whose
+// memory estimate exceeds options.max_memory (else the machine's available memory) is refused
+// before it is allocated, and again once the history's rows are known.
+CompiledScenario compile(const ScenarioSpec& spec, const CompileOptions& options = {});
 
 // Node index of a selector on a compiled model: its stem by name, and exactly one of `node` (in
 // range of the stem's nodes) or `at`. InputError at key.stem, key.node or key.at otherwise.
