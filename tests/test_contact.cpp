@@ -15,6 +15,7 @@
 #include <numbers>
 #include <random>
 #include <set>
+#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -22,6 +23,7 @@
 #include "physics/step.hpp"
 #include "run/runner.hpp"
 #include "scenario/compile.hpp"
+#include "scenario/sanity.hpp"
 #include "scenario/parse.hpp"
 #include "validation/cases.hpp"
 
@@ -67,6 +69,20 @@ TEST(ContactDetection, BroadPhaseFindsWhatAllPairsFind) {
     ball.material = "steel";
     ball.position = Vec3(u(rng), u(rng) - 0.5, 0.12 * u(rng) - 0.02);
     ball.radius = 0.02 + 0.03 * u(rng);
+    // compile() refuses a body deeper in a stem than half the smaller radius (scenario/
+    // sanity.hpp): such a ball is drawn again; shallow overlaps remain, for the broad phase.
+    auto deep = [&](const Vec3& c, double r) {
+      for (const auto& [p, q, rs] : {std::tuple{Vec3(0.0, 0.0, 0.0), Vec3(1.0, 0.0, 0.0), 0.04},
+                                     std::tuple{Vec3(0.5, -0.5, 0.05), Vec3(0.5, 0.5, 0.05), 0.03}}) {
+        const Vec3 x = p + closest_on_segment(c, p, q) * (q - p);
+        if (r + rs - (c - x).norm() > kDeepOverlapFraction * std::min(r, rs)) return true;
+      }
+      return false;
+    };
+    while (deep(ball.position, *ball.radius)) {
+      ball.position = Vec3(u(rng), u(rng) - 0.5, 0.12 * u(rng) - 0.02);
+      ball.radius = 0.02 + 0.03 * u(rng);
+    }
     ball.mass = 1.0;
     ball.motion = BodyMotionSpec::Free;
     spec.bodies.push_back(ball);

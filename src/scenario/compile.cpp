@@ -530,7 +530,7 @@ CompiledScenario compile(const ScenarioSpec& input, const CompileOptions& option
   ModelCounts counts = model_counts(spec);
   std::size_t largest = 0;
   for (std::size_t k = 0; k < spec.stems.size(); ++k)
-    if (spec.stems[k].segments.value_or(0) > spec.stems[largest].segments.value_or(0)) largest = k;
+    if (stem_segment_count(spec.stems[k]) > stem_segment_count(spec.stems[largest])) largest = k;
   const SourceLocation memory_where =
       spec.stems.empty() ? SourceLocation{spec.file, 0, 0}
                          : where_of(spec.stems[largest].where, spec.stems[largest].key_where,

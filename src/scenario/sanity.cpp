@@ -43,13 +43,17 @@ std::string gigabytes(double bytes) {
   return fmt::format("{:.0f} bytes", bytes);
 }
 
-std::int64_t segments_of(const StemSpec& s) {
+}  // namespace
+
+std::int64_t stem_segment_count(const StemSpec& s) {
   if (s.segments) return *s.segments;
   const Vec3 end = s.end ? *s.end : s.start + s.direction->normalized() * *s.length;
   const double count = std::round((end - s.start).norm() / *s.segment_length);
   // compile() refuses a count beyond the bound; here it only has to stay countable.
   return std::max<std::int64_t>(1, static_cast<std::int64_t>(std::min(count, keys::kSegmentCount.hi)));
 }
+
+namespace {
 
 // A stem, a body sphere or a cylinder as contact sees it: an axis with a radius at each end.
 struct Capsule {
@@ -115,7 +119,7 @@ std::string wall_time(double seconds) {
 ModelCounts model_counts(const ScenarioSpec& spec) {
   ModelCounts c;
   for (const StemSpec& s : spec.stems) {
-    const std::int64_t n = segments_of(s);
+    const std::int64_t n = stem_segment_count(s);
     c.bonds += n;
     c.nodes += n + 1;
   }

@@ -49,6 +49,10 @@ inline constexpr std::int64_t kHistoryColumnsPerProbe = 4;
 // its kValueBudget is this).
 inline constexpr double kBondSampleBudget = 4194304.0;  // 2^22
 
+// Segments of a stem as compile() will make them (segment_length: the nearest whole number, at
+// least 1; capped at the bound compile() refuses beyond).
+std::int64_t stem_segment_count(const StemSpec& stem);
+
 // Counts of the model a (structure-expanded) spec compiles to, before it is built; history rows
 // are left at 0 (they need the time step).
 ModelCounts model_counts(const ScenarioSpec& spec);
