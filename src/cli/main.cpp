@@ -510,7 +510,7 @@ int main(int argc, char** argv) {
   const char* max_memory_help =
       "Memory the model may need, in bytes with an optional K, M, G or T suffix (powers of 1024), "
       "e.g. 8G; default: the machine's available memory (a model estimated to need more is refused)";
-  run_cmd->add_option("--max-memory", run_args.max_memory, max_memory_help);
+  run_cmd->add_option("--max-memory", run_args.max_memory, max_memory_help)->type_name("BYTES");
 
   CLI::App* validate_cmd = app.add_subcommand(
       "validate", "Run the validation suite against beam theory and exact expectations");
@@ -532,7 +532,7 @@ int main(int argc, char** argv) {
                         "paraview/modes.pvd")
       ->capture_default_str();
   modes_cmd->add_flag("--quiet,-q", modes_args.quiet, "Print nothing but errors");
-  modes_cmd->add_option("--max-memory", modes_args.max_memory, max_memory_help);
+  modes_cmd->add_option("--max-memory", modes_args.max_memory, max_memory_help)->type_name("BYTES");
 
   std::string plot_dir;
   CLI::App* plot_cmd = app.add_subcommand(
