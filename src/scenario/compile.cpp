@@ -21,7 +21,10 @@
 // the ones here need the model as it is being built: node selectors (the stem by name, the node
 // against the stem's node count), a degree of freedom driven twice, the segment count that
 // segment_length gives, the time step against the stability limit. The ranges of single keys are
-// the parser's (spec.hpp lists them); a spec built in code must keep to them.
+// the parser's (spec.hpp lists them); a spec built in code must keep to them. The checks of
+// scenario/sanity.hpp come in too: the memory estimate before the model is allocated (and again
+// with the history's rows once the step is known), bodies deep in a stem or the ground, and the
+// warnings (CompiledScenario::warnings).
 
 namespace stemdem {
 
@@ -642,9 +645,7 @@ CompiledScenario compile(const ScenarioSpec& input, const CompileOptions& option
   }
   counts.history_columns = kHistoryColumnsBase + kHistoryColumnsPerBody * counts.bodies +
                            kHistoryColumnsPerProbe * static_cast<std::int64_t>(spec.output.probes.size());
-  check_memory(counts, options.max_memory,
-               spec.output.where, "output",
-               "history_interval");
+  check_memory(counts, options.max_memory, spec.output.where, "output", "history_interval");
   for (std::string& w : plan_warnings(spec, m, out.step_count)) out.warnings.push_back(std::move(w));
 
   State& st = out.initial_state;
