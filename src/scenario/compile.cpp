@@ -14,13 +14,17 @@
 #include "scenario/keys.hpp"
 #include "scenario/layout.hpp"
 #include "scenario/rules.hpp"
+#include "scenario/sanity.hpp"
 #include "scenario/toml_reader.hpp"
 
 // compile() first checks the rules that the spec alone decides (check_scenario_rules, rules.hpp);
 // the ones here need the model as it is being built: node selectors (the stem by name, the node
 // against the stem's node count), a degree of freedom driven twice, the segment count that
 // segment_length gives, the time step against the stability limit. The ranges of single keys are
-// the parser's (spec.hpp lists them); a spec built in code must keep to them.
+// the parser's (spec.hpp lists them); a spec built in code must keep to them. The checks of
+// scenario/sanity.hpp come in too: the memory estimate before the model is allocated (and again
+// with the history's rows once the step is known), bodies deep in a stem or the ground, and the
+// warnings (CompiledScenario::warnings).
 
 namespace stemdem {
 
@@ -517,14 +521,27 @@ void check_static_scenario(const ScenarioSpec& spec) {
 
 }  // namespace
 
-CompiledScenario compile(const ScenarioSpec& input) {
+CompiledScenario compile(const ScenarioSpec& input, const CompileOptions& options) {
   if (!input.structures.empty()) {
-    CompiledScenario out = compile(expand_structures(input));
+    CompiledScenario out = compile(expand_structures(input), options);
     out.structure_count = input.structures.size();
     return out;
   }
   const ScenarioSpec& spec = input;
   check_scenario_rules(spec);
+  // Before anything is allocated: the message points at the stem of most segments.
+  ModelCounts counts = model_counts(spec);
+  std::size_t largest = 0;
+  for (std::size_t k = 0; k < spec.stems.size(); ++k)
+    if (stem_segment_count(spec.stems[k]) > stem_segment_count(spec.stems[largest])) largest = k;
+  const SourceLocation memory_where =
+      spec.stems.empty() ? SourceLocation{spec.file, 0, 0}
+                         : where_of(spec.stems[largest].where, spec.stems[largest].key_where,
+                                    spec.stems[largest].segments ? "segments" : "segment_length");
+  const std::string memory_path = spec.stems.empty() ? "" : fmt::format("stems[{}]", largest);
+  const std::string_view memory_key =
+      spec.stems.empty() ? "" : spec.stems[largest].segments ? "segments" : "segment_length";
+  check_memory(counts, options.max_memory, memory_where, memory_path, memory_key);
   CompiledScenario out;
   out.spec = spec;
   Model& m = out.model;
@@ -578,6 +595,8 @@ CompiledScenario compile(const ScenarioSpec& input) {
   add_anchors_and_cables(spec, m);
   add_bodies_and_laws(spec, m);
   check_terrain_placement(spec, m);
+  check_body_placement(spec, m);
+  out.warnings = geometry_warnings(spec, m);
   out.verdict = compile_verdict(spec, m);
 
   // Time step: automatic from the stability limit, or the user's, refused above the limit.
@@ -614,6 +633,20 @@ CompiledScenario compile(const ScenarioSpec& input) {
   out.history_interval = spec.output.history_interval.value_or(sim.duration / 2000.0);
   out.bond_history = spec.output.bond_history;
   out.bond_history_interval = spec.output.bond_history_interval.value_or(0.0);
+  // The history the run will keep: a row per interval, at most one per step.
+  counts.history_rows =
+      1 + std::min<std::int64_t>(out.step_count,
+                                 static_cast<std::int64_t>(std::min(
+                                     sim.duration / out.history_interval, kMaxPlannedSteps)));
+  if (out.bond_history) {  // BondSamples: (1 + 2 bonds) values a row, thinned past its budget
+    const double row = 1.0 + 2.0 * static_cast<double>(counts.bonds);
+    counts.bond_samples = static_cast<std::int64_t>(
+        std::min(static_cast<double>(counts.history_rows) * row, kBondSampleBudget + row));
+  }
+  counts.history_columns = kHistoryColumnsBase + kHistoryColumnsPerBody * counts.bodies +
+                           kHistoryColumnsPerProbe * static_cast<std::int64_t>(spec.output.probes.size());
+  check_memory(counts, options.max_memory, spec.output.where, "output", "history_interval");
+  for (std::string& w : plan_warnings(spec, m, out.step_count)) out.warnings.push_back(std::move(w));
 
   State& st = out.initial_state;
   st = make_initial_state(m);
