@@ -5,8 +5,8 @@
 //     unloading (of the trilinear law's shape, or of the model) takes it below half the peak;
 //   - the misfit of exact expectations (a constant offset gives NRMSE = offset / peak);
 //   - the round trip: a curve made by the model with known parameters, with a finer
-//     discretisation (36 segments instead of the 30 the calibration uses), slower loading and
-//     2 % Gaussian noise, written as a CSV in mm and kN, is calibrated back by the command
+//     discretisation (36 segments instead of the 30 the calibration uses), by explicit dynamics
+//     at a slower loading (the calibration solves statically) and 2 % Gaussian noise, written as a CSV in mm and kN, is calibrated back by the command
 //     line: MOE and MOR within 2 %, alpha_NL and alpha_Unld within 10 %, with the report,
 //     the fit, the calibrated scenario (which runs) and the figure;
 //   - an impact's own parameters (contact, damping) with the material held;
@@ -204,6 +204,7 @@ TEST(SimulateErrors, AnUnstableRunNamesTheExperimentNotTheScenarioTimeStep) {
   e.file = "stem.toml";
   SimulationSettings unstable;
   unstable.time_step_safety = 3.0;  // three times the stability limit
+  unstable.quasi_static_solver = SolverKind::Dynamic;  // the static solver has no time step
   const PreparedExperiment prep = prepare_experiment(e, truth(), unstable);
   try {
     simulate(prep, truth());
@@ -260,6 +261,7 @@ TEST(CalibrationRoundTrip, AQuasiStaticCurveWithNoiseGivesItsParametersBack) {
   lab.segments = 36;
   lab.quasi_static_periods = 40;
   lab.time_step_safety = 0.5;
+  lab.quasi_static_solver = SolverKind::Dynamic;  // the calibration's default is static
   const SimulatedCurve measured = simulate(prepare_experiment(e, truth(), lab), truth());
   ASSERT_TRUE(measured.broke);
   double peak = 0.0;
@@ -307,7 +309,13 @@ TEST(CalibrationRoundTrip, AQuasiStaticCurveWithNoiseGivesItsParametersBack) {
   EXPECT_TRUE(j["literature"]["moe_gpa"]["inside"].get<bool>());
   const auto& fit = j["experiments"][0];
   EXPECT_EQ(fit["name"], "stem A");
-  EXPECT_LT(fit["force_nrmse"].get<double>(), 0.03) << "about the noise";
+  // Before the failure the fit is at the noise (2 % of the peak); the failure itself within 2 %
+  // of the measured displacement (a break one sample off counts that sample fully in the NRMSE
+  // of the whole curve, issue 16 §3).
+  EXPECT_LT(fit["force_nrmse_before_failure"].get<double>(), 0.025) << "about the noise";
+  ASSERT_TRUE(fit["failure_displacement_error"].is_number());
+  EXPECT_LT(std::abs(fit["failure_displacement_error"].get<double>()), 0.02);
+  EXPECT_LT(fit["force_nrmse"].get<double>(), 0.05);
   EXPECT_LT(std::abs(fit["peak_force_error"].get<double>()), 0.05);
   EXPECT_TRUE(fit["measured_failure"].get<bool>());
   // The calibrated scenario runs and breaks the stem as the measurement did.

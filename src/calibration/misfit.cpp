@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "core/piecewise_linear.hpp"
 
@@ -87,6 +88,29 @@ Misfit misfit(const PreparedExperiment& e, const SimulatedCurve& s, double until
     m.displacement_nrmse = norm(r);
     m.value = std::sqrt(0.5 * (m.force_nrmse * m.force_nrmse +
                                m.displacement_nrmse * m.displacement_nrmse));
+  }
+  // Before the failure: while both are intact, up to the last measured sample before the fall
+  // and the last simulated row before the break.
+  double intact = e.measured_failure_time >= 0.0 ? e.intact_until : -1.0;
+  if (s.broke) {
+    const auto row = std::lower_bound(s.time.begin(), s.time.end(), s.failure_time);
+    if (row != s.time.begin()) intact = intact > 0.0 ? std::min(intact, *(row - 1)) : *(row - 1);
+  }
+  m.force_nrmse_before_failure = m.force_nrmse;
+  if (intact > 0.0 && (until <= 0.0 || until > intact)) {
+    r.clear();
+    scaled_differences(e, s, /*displacement=*/false, 1.0, intact, r);
+    m.force_nrmse_before_failure = norm(r);
+  }
+  m.failure_error = std::numeric_limits<double>::quiet_NaN();
+  if (e.measured_failure_time >= 0.0 && s.broke) {
+    if (e.experiment.kind == ExperimentKind::Impact) {
+      m.failure_error = s.failure_time - e.measured_failure_time;
+    } else {
+      const double measured =
+          interpolate_linear(e.sample_time, e.experiment.curve.displacement, e.measured_failure_time);
+      if (measured != 0.0) m.failure_error = s.displacement_at(s.failure_time) / measured - 1.0;
+    }
   }
   const std::vector<double>& force = e.experiment.curve.force;
   m.peak_force_measured = *std::max_element(force.begin(), force.end());

@@ -13,6 +13,13 @@
 //                      measured)
 //   misfit             m   = e_F (quasi-static), sqrt((e_F^2 + e_d^2) / 2) (impact with d)
 //   peak-force error   (max F_sim - max F) / max F   (reported, not part of m)
+//   before failure     e_F while both are intact (up to the last measured sample before the
+//                      fall and the last simulated row before the break), and the
+//                      failure's error apart: quasi-static (d_sim(t_fail,sim) - d(t_fail)) /
+//                      d(t_fail), the nose displacements at the simulated and measured
+//                      failures; impact (t_fail,sim - t_fail) [s]. Reported, not part of m: a
+//                      simulated break a sample early or late counts that sample as a 100 %
+//                      error in e_F, which says nothing about the curve before it.
 // Comparing the interpolated curves rather than the samples keeps m continuous when a failure
 // moves from one sample interval to the next (the area between a sharp simulated drop and the
 // measured one changes smoothly), which the derivative-free search needs.
@@ -32,6 +39,10 @@ struct Misfit {
   double peak_force_measured = 0.0;  // [N]
   double peak_force_simulated = 0.0; // [N] the largest force of the whole simulated history
   double peak_force_error = 0.0;     // relative
+  double force_nrmse_before_failure = 0.0;  // e_F up to the measured failure (all: none)
+  // Quasi-static: relative error of the nose displacement at failure; impact: of the failure
+  // time [s]. NaN unless both the measurement and the simulation broke.
+  double failure_error = 0.0;
 };
 
 // [s] width of the moving average through which impact curves are compared.

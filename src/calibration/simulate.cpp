@@ -126,7 +126,9 @@ PreparedExperiment prepare_experiment(const ExperimentSpec& e, const ParamValues
   prep.nose_velocity_z.times = times;
   prep.nose_velocity_z.values = values;
   prep.duration = t + period;  // and a period at rest
-  prep.history_interval = prep.duration / 4000.0;
+  prep.solver = settings.quasi_static_solver;
+  prep.history_interval =
+      prep.duration / (prep.solver == SolverKind::Static ? kStaticLoadSteps : 4000.0);
 
   // The time at which the nose passes each measured displacement (bisection in its leg).
   const PiecewiseLinear velocity(times, values);
@@ -183,6 +185,7 @@ ScenarioSpec experiment_scenario(const PreparedExperiment& prep, const ParamValu
                                  e.file);
   spec.simulation.duration = prep.duration;
   spec.simulation.time_step_safety = prep.time_step_safety;
+  spec.simulation.solver = prep.solver;
   spec.simulation.gravity = impact ? Vec3(0.0, 0.0, -kGravity) : Vec3::Zero();
   spec.simulation.local_damping = impact ? 0.0 : kQuasiStaticLocalDamping;
   if (!impact && allow_failure) spec.simulation.stop_after_failure = 0.002;

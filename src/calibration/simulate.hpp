@@ -40,13 +40,22 @@ struct SimulationSettings {
   // Quasi-static: first-mode periods before the estimated elastic limit is reached (sets the
   // nose speed when the lab rate is slower).
   double quasi_static_periods = 10.0;
+  // How quasi-static experiments are solved: as equilibria along the nose's path (the static
+  // solver, docs/model.md section 14; kStaticLoadSteps history rows) or by explicit dynamics
+  // (the path at the speed above). Impacts are always dynamic.
+  SolverKind quasi_static_solver = SolverKind::Static;
 };
+
+// History rows of a static quasi-static simulation (the load steps between the path's
+// breakpoints and the events): the sampled curve is interpolated between them.
+inline constexpr int kStaticLoadSteps = 1000;
 
 // What is fixed for all the simulations of one experiment in a calibration.
 struct PreparedExperiment {
   ExperimentSpec experiment;
   int segments = 0;
   double time_step_safety = 0.8;
+  SolverKind solver = SolverKind::Dynamic;  // quasi-static: SimulationSettings::quasi_static_solver
   double duration = 0.0;          // [s] simulated
   double history_interval = 0.0;  // [s]
   std::vector<double> sample_time;  // [s] simulated time of each measured sample

@@ -353,6 +353,7 @@ struct CalibrateCommand {
   std::vector<std::string> fix;  // NAME=VALUE
   bool strain_rate_factor = false;
   int segments = 0;
+  std::string solver = "static";  // of the quasi-static experiments
   int starts = 0;
   int threads = 0;
   bool quiet = false;
@@ -367,6 +368,7 @@ int command_calibrate(const CalibrateCommand& c) {
   for (const std::string& item : c.fix) options.fixed.push_back(parse_fixed_parameter(item));
   options.fit_strain_rate_factor = c.strain_rate_factor;
   options.simulation.segments = c.segments;
+  options.simulation.quasi_static_solver = c.solver == "dynamic" ? SolverKind::Dynamic : SolverKind::Static;
   options.starts = c.starts;
   options.threads = c.threads;
   StatusLine status(1.0, 5.0);
@@ -393,12 +395,24 @@ int command_calibrate(const CalibrateCommand& c) {
                  info.display_unit,
                  std::isfinite(se) ? fmt::format("{:.2g}", se * info.display_scale) : std::string("(not determined)"));
     }
-    for (const ExperimentFit& f : r.fits)
-      fmt::print("  {}: force NRMSE {:.3g}{}, peak force {:.4g} kN measured, {:.4g} kN calibrated ({:+.1f} %)\n",
-                 f.prepared.experiment.name, f.misfit.force_nrmse,
+    for (const ExperimentFit& f : r.fits) {
+      // The fit before the failure and the failure's own error apart (calibration/misfit.hpp).
+      std::string failure;
+      if (f.prepared.measured_failure_time >= 0.0) {
+        failure = fmt::format(" ({:.3g} before the failure", f.misfit.force_nrmse_before_failure);
+        if (!std::isfinite(f.misfit.failure_error))
+          failure += f.curve.broke ? ")" : "; the calibrated stem does not break)";
+        else if (f.prepared.experiment.kind == ExperimentKind::Impact)
+          failure += fmt::format("; it breaks {:+.3g} ms from the measured time)", 1e3 * f.misfit.failure_error);
+        else
+          failure += fmt::format("; it breaks at {:+.2f} % of the measured displacement)", 100.0 * f.misfit.failure_error);
+      }
+      fmt::print("  {}: force NRMSE {:.3g}{}{}, peak force {:.4g} kN measured, {:.4g} kN calibrated ({:+.1f} %)\n",
+                 f.prepared.experiment.name, f.misfit.force_nrmse, failure,
                  f.misfit.displacement_nrmse >= 0.0 ? fmt::format(", displacement NRMSE {:.3g}", f.misfit.displacement_nrmse) : "",
                  1e-3 * f.misfit.peak_force_measured, 1e-3 * f.misfit.peak_force_simulated,
                  100.0 * f.misfit.peak_force_error);
+    }
   }
   std::vector<std::string> written = write_calibration_outputs(c.out_dir, r);
   const int figure = run_script("plot_calibration.py", c.out_dir);
@@ -559,6 +573,11 @@ int main(int argc, char** argv) {
   calibrate_cmd->add_option("--segments", calibrate_args.segments,
                             "Segments of the simulated stems (default: about span / 25)")
       ->check(CLI::Range(2, 1000));
+  calibrate_cmd->add_option("--solver", calibrate_args.solver,
+                            "How the quasi-static experiments are simulated: static (equilibria along "
+                            "the nose's path, the default) or dynamic (explicit dynamics at a quasi-static speed)")
+      ->check(CLI::IsMember({"static", "dynamic"}))
+      ->capture_default_str();
   calibrate_cmd->add_option("--starts", calibrate_args.starts, "Local searches (default: 2; 16 for impacts alone)")
       ->check(CLI::Range(1, 64));
   calibrate_cmd->add_option("--threads", calibrate_args.threads, "Simulations at once (default: all cores)")

@@ -58,14 +58,17 @@ py::list validate(const py::object& group) {
 }
 
 py::dict calibrate_experiments(const py::list& experiments, const py::object& out, const py::list& fix,
-                               bool strain_rate_factor, int segments, int starts, int threads,
-                               const py::object& progress) {
+                               bool strain_rate_factor, int segments, const std::string& solver,
+                               int starts, int threads, const py::object& progress) {
   std::vector<ExperimentSpec> specs;
   for (const py::handle e : experiments) specs.push_back(parse_experiment_file(path_text(e)));
   CalibrationOptions options;
   for (const py::handle item : fix) options.fixed.push_back(parse_fixed_parameter(item.cast<std::string>()));
   options.fit_strain_rate_factor = strain_rate_factor;
   options.simulation.segments = segments;
+  if (solver != "static" && solver != "dynamic")
+    throw InputError({}, "solver", fmt::format("got '{}', expected 'static' or 'dynamic'", solver));
+  options.simulation.quasi_static_solver = solver == "dynamic" ? SolverKind::Dynamic : SolverKind::Static;
   options.starts = starts;
   options.threads = threads;
   std::optional<py::error_already_set> error;
@@ -165,7 +168,7 @@ py::dict run_campaign_file(const py::object& file, const py::object& out, int jo
 void bind_studies(py::module_& m) {
   m.def("_validate", &validate, py::arg("group") = py::none());
   m.def("_calibrate", &calibrate_experiments, py::arg("experiments"), py::arg("out"), py::arg("fix"),
-        py::arg("strain_rate_factor"), py::arg("segments"), py::arg("starts"), py::arg("threads"),
+        py::arg("strain_rate_factor"), py::arg("segments"), py::arg("solver"), py::arg("starts"), py::arg("threads"),
         py::arg("progress"));
   m.def("_campaign", &run_campaign_file, py::arg("file"), py::arg("out"), py::arg("jobs"), py::arg("shard"),
         py::arg("progress"));

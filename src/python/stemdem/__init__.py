@@ -142,16 +142,17 @@ def validate(group=None):
 
 
 def calibrate(experiments, out=None, fix=None, strain_rate_factor=False, segments=None,
-              starts=None, threads=None, progress=None):
+              starts=None, threads=None, progress=None, solver="static"):
     """Calibrates the stem model on experiment files (docs/calibration.md), as
     `stemdem calibrate EXPERIMENTS... [--fix NAME=VALUE]...` does, and returns the content of
     calibration.json (a dict). out: also write the output files there (not the figure).
-    fix: dict name -> value [SI] of parameters held. progress: callable(evaluations, best_J)."""
+    fix: dict name -> value [SI] of parameters held. progress: callable(evaluations, best_J).
+    solver: how quasi-static experiments are simulated, "static" (equilibria) or "dynamic"."""
     if isinstance(experiments, (str, bytes, _os.PathLike)):
         experiments = [experiments]
     items = [f"{name}={float(value)!r}" for name, value in (fix or {}).items()]
     fields = _stemdem._calibrate(list(experiments), out, items, bool(strain_rate_factor),
-                                 segments or 0, starts or 0, threads or 0, progress)
+                                 segments or 0, str(solver), starts or 0, threads or 0, progress)
     return fields["calibration"]
 
 
