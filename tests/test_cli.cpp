@@ -214,6 +214,24 @@ TEST_F(Cli, MissingOrUnknownCommandExitsWith2) {
   EXPECT_EQ(stemdem({"simulate"}).exit_code(), 2);
 }
 
+// A numeric option's value that is not a number, or not of its kind, is said so in those words
+// (cli/common.hpp), with exit 2.
+TEST_F(Cli, ANonNumberOptionValueSaysWhatWasGotAndExpected) {
+  const std::string scenario = three_point_example();
+  const Outcome count = stemdem({"modes", scenario, "--count", "abc"});
+  EXPECT_EQ(count.exit_code(), 2);
+  EXPECT_THAT(count.err, HasSubstr("--count: got 'abc', expected a whole number in [1, 3000]"));
+  const Outcome real = stemdem({"modes", scenario, "--count", "2.0"});
+  EXPECT_EQ(real.exit_code(), 2);
+  EXPECT_THAT(real.err, HasSubstr("--count: got the real number 2.0, expected a whole number in [1, 3000]"));
+  const Outcome interval = stemdem({"run", scenario, "--checkpoint-interval", "abc"});
+  EXPECT_EQ(interval.exit_code(), 2);
+  EXPECT_THAT(interval.err, HasSubstr("--checkpoint-interval: got 'abc', expected a number > 0 [s]"));
+  const Outcome jobs = stemdem({"campaign", "c.toml", "--jobs", "0"});
+  EXPECT_EQ(jobs.exit_code(), 2);
+  EXPECT_THAT(jobs.err, HasSubstr("--jobs: got 0, expected a whole number in [1, 4096]"));
+}
+
 TEST_F(Cli, UnknownValidationGroupExitsWith2) {
   const Outcome o = stemdem({"validate", "--group", "no_such_group"});
   EXPECT_EQ(o.exit_code(), 2);

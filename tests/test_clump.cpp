@@ -402,6 +402,30 @@ TEST(ClumpPresets, ThePlatyLayerCoversItsRectangle) {
   EXPECT_NEAR(std::abs(p.principal_axes(0, 0)), 1.0, 1e-9);
 }
 
+// Counted without building: a platy layer of half-sides (0.3, 0.2, 0.05) has its centres over
+// [-0.25, 0.25] x [-0.15, 0.15] at most c = 0.05 apart: 10 + 1 by 6 + 1 of them.
+TEST(ClumpPresets, TheSphereCountIsTheNumberBuilt) {
+  EXPECT_EQ(clump_preset_sphere_count(ClumpPreset::Platy, Vec3(0.3, 0.2, 0.05)), 77.0);
+  EXPECT_EQ(clump_preset(ClumpPreset::Platy, Vec3(0.3, 0.2, 0.05)).size(), 77u);
+  for (const Vec3& h : {Vec3(0.9, 0.5, 0.3), Vec3(3.0, 0.6, 0.6), Vec3(0.5, 0.5, 0.5), Vec3(2.0, 0.5, 0.05)})
+    EXPECT_EQ(clump_preset_sphere_count(ClumpPreset::Elongated, h),
+              static_cast<double>(clump_preset(ClumpPreset::Elongated, h).size()));
+  for (const Vec3& h : {Vec3(0.9, 0.5, 0.3), Vec3(3.0, 0.6, 0.6), Vec3(0.5, 0.5, 0.5)})
+    EXPECT_EQ(clump_preset_sphere_count(ClumpPreset::Box, h),
+              static_cast<double>(clump_preset(ClumpPreset::Box, h).size()));
+}
+
+// The count grows with the proportions: a row of 1e308 / 0.6 spheres (it used to loop forever)
+// and a layer or a box of some 1e600 are refused at once.
+TEST(ClumpPresets, ABlockOfTooManySpheresIsRefusedAtOnce) {
+  EXPECT_GT(clump_preset_sphere_count(ClumpPreset::Elongated, Vec3(1e308, 0.6, 0.6)), kMaxPresetSpheres);
+  EXPECT_THROW(clump_preset(ClumpPreset::Elongated, Vec3(1e308, 0.6, 0.6)), std::invalid_argument);
+  EXPECT_THROW(clump_preset(ClumpPreset::Platy, Vec3(1e308, 1e308, 1e-300)), std::invalid_argument);
+  EXPECT_THROW(clump_preset(ClumpPreset::Box, Vec3(1e308, 1e308, 1e-300)), std::invalid_argument);
+  // 100 m by 0.5 m: an elongated row of about pi 100 / 0.5 spheres is still a block.
+  EXPECT_NO_THROW(clump_preset(ClumpPreset::Elongated, Vec3(100.0, 0.5, 0.5)));
+}
+
 TEST(Clump, InvalidInputThrows) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   EXPECT_THROW(clump_mass_properties({}, 1000.0), std::invalid_argument);

@@ -195,6 +195,11 @@ std::vector<BadGrid> bad_grids() {
   add("TooManyOnALine", edited("4 5 6.25", "4 5 6.25 7.5"), "4 5", 10, "",
       {"found 7 values, expected nrows x ncols = 2 x 3 = 6", "with '7.5'"});
   add("Empty", "", "", 0, "ncols", {"missing header key 'ncols'"});
+  // A word of a damaged file is quoted with its first 100 bytes at most.
+  add("LongValueShortened", edited("4 5 6.25", "4 " + std::string(5000, 'x') + " 6.25"), "4 xx", 3, "",
+      {"value '" + std::string(100, 'x') + "...' (row 2 from the top, column 2) is not a number"});
+  add("LongKeyShortened", edited("cellsize 2\n", std::string(5000, 'k') + " 2\n"), "kkk", 1,
+      std::string(100, 'k') + "...", {"unknown header key '" + std::string(100, 'k') + "...': expected"});
   return out;
 }
 

@@ -426,6 +426,19 @@ TEST(CurveCsv, CommentsBlankLinesSpacesAndAnyColumnOrder) {
   EXPECT_TRUE(c.time.empty());
 }
 
+// A cell of a damaged file is quoted with its first 100 bytes at most.
+TEST(CurveCsv, AVeryLongCellIsQuotedShortened) {
+  const std::string huge = "9" + std::string(5000, '9');  // beyond the range of a double
+  const InputError e = error_of([&] {
+    parse_curve_csv("displacement [mm], force [N]\n0, 0\n1, " + huge + "\n", "c.csv",
+                    ExperimentKind::QuasiStatic);
+  });
+  const std::string message = e.what();
+  EXPECT_THAT(message, HasSubstr("c.csv:3:4: key 'force [N]': got " + std::string(100, '9') +
+                                 "..., expected a number [N] within the range of a double"));
+  EXPECT_LT(message.size(), 250u) << message;
+}
+
 TEST(CurveCsv, TimeIsCheckedInQuasiStaticCurvesToo) {
   EXPECT_THROW(parse_curve_csv("time [s], displacement [m], force [N]\n1, 0, 0\n1, 1, 1\n", "c.csv",
                                ExperimentKind::QuasiStatic),

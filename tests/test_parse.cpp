@@ -1114,7 +1114,21 @@ std::vector<BadInput> bad_cases() {
       bad("SyntaxErrorDuplicateKey", edit("density = 900", "density = 900\ndensity = 800"),
           {"TOML syntax error", "density"}, "density = 800"),
       bad("SyntaxErrorUnterminatedString", edit("name = \"stem\"", "name = \"stem"),
-          {"TOML syntax error"}, "name = \"stem"),
+          {":8: TOML syntax error: unterminated string: the string that starts here, "
+           "\"stem, has no closing \" before the end of its line",
+           "write \"\"\"...\"\"\" for text over several lines"},
+          "name = \"stem"),
+      bad("SyntaxErrorUnterminatedLiteralString", edit("name = \"stem\"", "name = 'stem"),
+          {":8: TOML syntax error: unterminated string", "'stem, has no closing ' before the end of its line"},
+          "name = 'stem"),
+      bad("SyntaxErrorEscapedQuoteLeavesAStringOpen", edit("name = \"stem\"", "name = \"stem\\\""),
+          {"unterminated string", "\\\" inside a string is an escaped quote, not its end"},
+          "name = \"stem"),
+      bad("SyntaxErrorUnterminatedMultiLineString",
+          appended("[scenario]\ndescription = \"\"\"a text\nover lines\n"),
+          {"unterminated string: the multi-line string that starts here, \"\"\"a text, has no "
+           "closing \"\"\" before the end of the file"},
+          "description"),
       bad("NestedTooDeeply", appended("[" + repeated("a.", 100) + "b]\nc = 1\n"),
           {"nested more than 64 levels"}, "[a.a."),
       bad("NestedTooDeeplyInline", appended("[output]\nprobe = " + repeated("{ a = ", 100) + "\n"),
@@ -1242,7 +1256,16 @@ std::vector<BadInput> bad_cases() {
       bad("ZeroSegments", edit("segments = 20", "segments = 0"),
           {"key 'stems[0].segments'", "got 0, expected an integer in [1, 10000000]"}, "segments"),
       bad("FractionalSegments", edit("segments = 20", "segments = 2.5"),
-          {"key 'stems[0].segments'", "got 2.5, expected an integer"}, "segments"),
+          {"key 'stems[0].segments'", "got the real number 2.5, expected an integer"}, "segments"),
+      bad("WholeRealNumberSegments", edit("segments = 20", "segments = 20.0"),
+          {"key 'stems[0].segments'",
+           "got the real number 20.0, expected an integer in [1, 10000000]: write 20 (a whole "
+           "number without a decimal point or exponent)"},
+          "segments"),
+      bad("SubnormalDiameter", edit("diameter = 0.08", "diameter = 1e-320"),
+          {"key 'stems[0].diameter'", "got 1e-320 m, expected a number > 0 [m]",
+           "diameter = 1e-320 m is below 2.2250738585072014e-308, the smallest normal double"},
+          "diameter"),
       bad("HugeSegments", edit("segments = 20", "segments = 10000000000"),
           {"key 'stems[0].segments'", "got 10000000000, expected an integer in [1, 10000000]"},
           "segments"),
@@ -1253,7 +1276,8 @@ std::vector<BadInput> bad_cases() {
       bad("SupportWithoutStem", edit("[[supports]]\nstem = \"stem\"\n", "[[supports]]\n"),
           {"key 'supports[0].stem'", "missing required key 'stem'"}, "[[supports]]"),
       bad("NodeIndexFractional", edit("node = 0", "node = 0.5"),
-          {"key 'supports[0].node'", "got 0.5, expected an integer", "use 'at'"}, "node = 0.5"),
+          {"key 'supports[0].node'", "got the real number 0.5, expected an integer", "use 'at'"},
+          "node = 0.5"),
       bad("AtAboveOne", edit("node = 0", "at = 1.5"),
           {"key 'supports[0].at'", "got 1.5, expected a number in [0, 1]", "at = 1.5 must be <= 1"},
           "at = 1.5"),
@@ -1829,6 +1853,17 @@ std::vector<BadInput> bad_cases() {
   };
 }
 
+// A key of a damaged file can be of any length: the message quotes 60 bytes of it, with "...".
+TEST(Parse, AVeryLongKeyIsQuotedShortened) {
+  const std::string key(5000, 'k');
+  const InputError e = parse_error(edit("segments = 20", "segments = 20\n" + key + " = 1"));
+  const std::string message = e.what();
+  EXPECT_THAT(message, HasSubstr("key 'stems[0]." + std::string(60, 'k') + "...': unknown key '" +
+                                 std::string(60, 'k') + "...'"));
+  EXPECT_LT(message.size(), 400u) << message;  // the valid keys are listed too
+  EXPECT_EQ(e.key(), "stems[0]." + std::string(60, 'k') + "...");
+}
+
 class BadScenario : public ::testing::TestWithParam<BadInput> {};
 
 // The error of a bad case: at bad.toml and the case's line, with every expected part.
@@ -2053,6 +2088,15 @@ std::vector<BadInput> rule_cases() {
           {"key 'bodies[0].semi_axes'",
            "missing required key 'semi_axes' [m] for a preset clump, expected 3 numbers > 0"},
           "[[bodies]]"),
+      // The preset's spheres are counted first: 1e308 / 0.05 of them would never be built.
+      bad("PlatyPresetOfTooManySpheres", preset_edit("[0.3, 0.2, 0.05]", "[1e308, 0.2, 0.05]"),
+          {"semi_axes'", "got [1e+308, 0.2, 0.05], expected proportions that the \"platy\" preset "
+           "can build: it would take more than 20000 spheres; make the block less flat"},
+          "semi_axes"),
+      bad("ElongatedPresetOfTooManySpheres",
+          preset_edit("\"platy\"\nsemi_axes = [0.3, 0.2, 0.05]", "\"elongated\"\nsemi_axes = [1e308, 0.6, 0.6]"),
+          {"semi_axes'", "\"elongated\" preset can build", "make the block less elongated"},
+          "semi_axes"),
       bad("SemiAxesZero", preset_edit("[0.3, 0.2, 0.05]", "[0.3, 0, 0.05]"),
           {"key 'bodies[0].semi_axes'", "got [0.3, 0, 0.05], expected 3 numbers > 0 [m]"},
           "semi_axes ="),

@@ -135,6 +135,23 @@ TEST_F(Prepare, AnEndOfAnInputThatTheScenarioRefusesIsAnError) {
   }
 }
 
+// A path of any length is quoted with its first 100 bytes at most (core/format.hpp: shortened),
+// the scenario's key that does not match it too.
+TEST_F(Prepare, AVeryLongPathIsQuotedShortened) {
+  const std::string key(5000, 'x');
+  try {
+    (void)prepare(replaced(kCampaign, "bodies.rock.density", "bodies.rock." + key));
+    FAIL() << "a path that is not in the scenario";
+  } catch (const InputError& e) {
+    const std::string message = e.what();
+    EXPECT_EQ(e.key(), "inputs[1].path");
+    EXPECT_THAT(message, HasSubstr("got \"bodies.rock." + std::string(88, 'x') + "...\", expected a key "
+                                   "of the base scenario"));
+    EXPECT_THAT(message, HasSubstr("'bodies.rock' has no key '" + std::string(100, 'x') + "...'"));
+    EXPECT_LT(message.size(), 600u) << message;
+  }
+}
+
 TEST_F(Prepare, TheFingerprintChangesWithTheCampaignAndTheScenario) {
   const std::uint64_t a = prepare(kCampaign)->fingerprint;
   EXPECT_EQ(prepare(kCampaign)->fingerprint, a);

@@ -234,7 +234,7 @@ class CsvReader {
         fail(line.number, cells.front().column, "",
              fmt::format("got the number {} where the header should be, expected a header line "
                          "first, naming the columns with their units, such as \"{}\"",
-                         first, example_header()));
+                         shortened(first), example_header()));
       }
     }
     for (std::size_t i = 0; i < cells.size(); ++i) {
@@ -335,7 +335,7 @@ class CsvReader {
         if (!curve.time.empty() && value <= curve.time.back()) {
           fail(line.number, cell.column, cell_key(column.header),
                fmt::format("got {} {} after {} {} at line {}, expected strictly increasing times",
-                           cell.text, column.unit, previous_time_, column.unit,
+                           shortened(cell.text), column.unit, shortened(previous_time_), column.unit,
                            previous_time_line_));
         }
         previous_time_ = std::string(cell.text);
@@ -368,11 +368,12 @@ class CsvReader {
       fail_cell(fmt::format("got {}, expected a number{}", quote(cell.text), unit));
     if (error == std::errc::result_out_of_range) {
       fail_cell(
-          fmt::format("got {}, expected a number{} within the range of a double", cell.text, unit));
+          fmt::format("got {}, expected a number{} within the range of a double",
+                      shortened(cell.text), unit));
     }
     if (!std::isfinite(raw)) {
       fail_cell(fmt::format("got {}, expected a finite number{} (nan and inf are not allowed)",
-                            cell.text, unit));
+                            shortened(cell.text), unit));
     }
     if (column.exponent == 0) return raw;
     // Shift the decimal exponent in the text rather than multiply by 0.001 (not a double): the
@@ -397,14 +398,14 @@ class CsvReader {
         fail_cell(
             fmt::format("got {}, expected a number{} whose value in {} is within the range "
                         "of a double",
-                        cell.text, unit, column.kind->si));
+                        shortened(cell.text), unit, column.kind->si));
       }
     } else {
       si = raw * power_of_ten(column.exponent);  // a zero with a huge exponent: 0e99999999
     }
     if (!std::isfinite(si)) {
-      fail_cell(fmt::format("got {}, expected a number{} whose value in {} is finite", cell.text,
-                            unit, column.kind->si));
+      fail_cell(fmt::format("got {}, expected a number{} whose value in {} is finite",
+                            shortened(cell.text), unit, column.kind->si));
     }
     return si;
   }

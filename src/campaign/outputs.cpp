@@ -8,6 +8,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include "core/format.hpp"
 #include "core/names.hpp"
 #include "physics/energy_terms.hpp"
 #include "run/runner.hpp"
@@ -75,7 +76,7 @@ const auto* find_field(const Table& table, const std::string& name) {
 [[noreturn]] void unknown(const std::string& what, const std::string& got,
                           const std::vector<std::string>& valid) {
   const std::string near = nearest_name(got, valid);
-  throw std::invalid_argument(fmt::format("unknown {} '{}': {}", what, got,
+  throw std::invalid_argument(fmt::format("unknown {} '{}': {}", what, shortened(got),
                                           near.empty() ? fmt::format("expected one of {}", fmt::join(valid, ", "))
                                                        : fmt::format("did you mean '{}'?", near)));
 }
@@ -105,12 +106,12 @@ OutputReader output_reader(const std::string& name, const CompiledScenario& sc) 
   const auto need_verdict = [&] {
     if (!sc.verdict)
       throw std::invalid_argument(fmt::format("output '{}' needs a verdict: the base scenario has no "
-                                              "[verdict] table (and no structure to judge by)", name));
+                                              "[verdict] table (and no structure to judge by)", shortened(name)));
   };
   const auto need_probe = [&] {
     if (!sc.probe)
       throw std::invalid_argument(fmt::format("output '{}' needs a probe: the base scenario has none "
-                                              "([output] probe)", name));
+                                              "([output] probe)", shortened(name)));
   };
   if (dot == std::string::npos) {
     if (name == "verdict") {
@@ -210,7 +211,7 @@ OutputReader output_reader(const std::string& name, const CompiledScenario& sc) 
   if (head == "stems") {
     if (rock_names(sc).empty())
       throw std::invalid_argument(fmt::format("output '{}': the energy per stem needs a rock (a free "
-                                              "sphere or clump) in the base scenario", name));
+                                              "sphere or clump) in the base scenario", shortened(name)));
     std::vector<std::string> stems;
     for (const auto& s : sc.model.stems) stems.push_back(s.name);
     if (std::find(stems.begin(), stems.end(), entry) == stems.end()) unknown("stem", entry, stems);

@@ -101,20 +101,20 @@ std::optional<Walk> walk(const toml::table& document, const std::vector<Segment>
         if (found == nullptr) {
           const auto names = entry_names(*entries);
           const auto near = nearest_name(s.key, names);
-          *why = fmt::format("'{}' has no entry named '{}'{}", at, s.key,
+          *why = fmt::format("'{}' has no entry named '{}'{}", shortened(at), shortened(s.key),
                              !near.empty() ? fmt::format(" (did you mean '{}'?)", near)
                                   : fmt::format(" (its entries: {})", fmt::join(names, ", ")));
           return std::nullopt;
         }
         at += "." + s.key;
         if (s.index) {
-          *why = fmt::format("'{}[{}]': an entry of '{}' is a table, not an array", at, *s.index, at);
+          *why = fmt::format("'{}[{}]': an entry of '{}' is a table, not an array", shortened(at), *s.index, shortened(at));
           return std::nullopt;
         }
         node = found;
         continue;
       }
-      *why = fmt::format("'{}' is a value, not a table: nothing is under it", at);
+      *why = fmt::format("'{}' is a value, not a table: nothing is under it", shortened(at));
       return std::nullopt;
     }
     const toml::node* child = table->get(s.key);
@@ -129,7 +129,7 @@ std::optional<Walk> walk(const toml::table& document, const std::vector<Segment>
       std::vector<std::string> keys;
       for (const auto& [k, v] : *table) keys.emplace_back(k.str());
       const auto near = nearest_name(s.key, keys);
-      *why = fmt::format("{} has no key '{}' ({})", at.empty() ? "the scenario" : "'" + at + "'", s.key,
+      *why = fmt::format("{} has no key '{}' ({})", at.empty() ? "the scenario" : "'" + shortened(at) + "'", shortened(s.key),
                          !near.empty() ? fmt::format("did you mean '{}'?", near)
                               : "its keys: " + keys_of(keys));
       return std::nullopt;
@@ -141,11 +141,11 @@ std::optional<Walk> walk(const toml::table& document, const std::vector<Segment>
     if (s.index) {
       const toml::array* a = child->as_array();
       if (a == nullptr) {
-        *why = fmt::format("'{}' is not an array: it has no element [{}]", at, *s.index);
+        *why = fmt::format("'{}' is not an array: it has no element [{}]", shortened(at), *s.index);
         return std::nullopt;
       }
       if (*s.index >= a->size()) {
-        *why = fmt::format("'{}' has {} element(s): [{}] is past its end", at, a->size(), *s.index);
+        *why = fmt::format("'{}' has {} element(s): [{}] is past its end", shortened(at), a->size(), *s.index);
         return std::nullopt;
       }
       node = a->get(*s.index);
@@ -164,7 +164,7 @@ std::optional<KeyTarget> locate_key(const toml::table& document, std::string_vie
                                     std::string* why) {
   const auto segments = split_path(path);
   if (!segments) {
-    *why = fmt::format("'{}' is not a key path (keys joined by '.', an index as [i])", path);
+    *why = fmt::format("'{}' is not a key path (keys joined by '.', an index as [i])", shortened(path));
     return std::nullopt;
   }
   const auto w = walk(document, *segments, why);
@@ -193,7 +193,7 @@ std::optional<KeyTarget> locate_key(const toml::table& document, std::string_vie
   } else if (is_vector(n)) {
     target.kind = KeyKind::Vector;
   } else {
-    *why = fmt::format("'{}' is {}, not a number, a word or a vector of numbers", path,
+    *why = fmt::format("'{}' is {}, not a number, a word or a vector of numbers", shortened(path),
                        n.is_table() ? "a table" : n.is_array() ? "an array that is not a vector of numbers"
                                                                : "a boolean or a date");
     return std::nullopt;
@@ -210,13 +210,13 @@ void set_key(toml::table& document, std::string_view path, const CampaignValue& 
   toml::node& n = const_cast<toml::node&>(*w->node);
   if (const auto* word = std::get_if<std::string>(&value)) {
     if (!n.is_string())
-      throw std::invalid_argument(fmt::format("'{}' takes a number, got the word \"{}\"", path, *word));
+      throw std::invalid_argument(fmt::format("'{}' takes a number, got the word \"{}\"", shortened(path), shortened(*word)));
     *n.as_string() = *word;
     return;
   }
   const double x = std::get<double>(value);
   if (n.is_string())
-    throw std::invalid_argument(fmt::format("'{}' takes a word, got the number {}", path, format_number(x)));
+    throw std::invalid_argument(fmt::format("'{}' takes a word, got the number {}", shortened(path), format_number(x)));
   if (n.is_integer() && !as_float && std::nearbyint(x) == x && std::abs(x) <= 9.0e15) {
     *n.as_integer() = static_cast<std::int64_t>(x);
     return;
@@ -253,18 +253,18 @@ void set_key(toml::table& document, std::string_view path, const CampaignValue& 
 const toml::node* node_at(const toml::table& document, std::string_view path, std::string* why) {
   const auto segments = split_path(path);
   if (!segments) {
-    *why = fmt::format("'{}' is not a key path (keys joined by '.', an index as [i])", path);
+    *why = fmt::format("'{}' is not a key path (keys joined by '.', an index as [i])", shortened(path));
     return nullptr;
   }
   const auto w = walk(document, *segments, why);
-  if (w && w->node == nullptr) *why = fmt::format("'{}' is not a key of the scenario", path);
+  if (w && w->node == nullptr) *why = fmt::format("'{}' is not a key of the scenario", shortened(path));
   return w ? w->node : nullptr;
 }
 
 bool put_node(toml::table& document, std::string_view path, const toml::node& value, std::string* why) {
   auto segments = split_path(path);
   if (!segments) {
-    *why = fmt::format("'{}' is not a key path (keys joined by '.', an index as [i])", path);
+    *why = fmt::format("'{}' is not a key path (keys joined by '.', an index as [i])", shortened(path));
     return false;
   }
   Segment last = segments->back();
@@ -278,7 +278,7 @@ bool put_node(toml::table& document, std::string_view path, const toml::node& va
   }
   auto* table = const_cast<toml::table*>(holder != nullptr ? holder->as_table() : nullptr);
   if (table == nullptr) {
-    *why = fmt::format("'{}' is not under a table", path);
+    *why = fmt::format("'{}' is not under a table", shortened(path));
     return false;
   }
   if (!last.index) {
@@ -287,8 +287,8 @@ bool put_node(toml::table& document, std::string_view path, const toml::node& va
   }
   auto* array = table->get(last.key) != nullptr ? table->get(last.key)->as_array() : nullptr;
   if (array == nullptr || *last.index >= array->size()) {
-    *why = array == nullptr ? fmt::format("'{}' is not an array: it has no element [{}]", last.key, *last.index)
-                            : fmt::format("'{}' has {} element(s): [{}] is past its end", last.key,
+    *why = array == nullptr ? fmt::format("'{}' is not an array: it has no element [{}]", shortened(last.key), *last.index)
+                            : fmt::format("'{}' has {} element(s): [{}] is past its end", shortened(last.key),
                                           array->size(), *last.index);
     return false;
   }

@@ -135,12 +135,12 @@ std::unique_ptr<PreparedCampaign> prepare_campaign(CampaignSpec spec, const std:
     const std::string key = fmt::format("inputs[{}].path", k);
     if (!target)
       throw InputError(in.where, key, fmt::format("got \"{}\", expected a key of the base scenario {}: {}",
-                                                  in.path, file, why));
+                                                  shortened(in.path), file, why));
     const bool words = in.distribution == Distribution::Choice &&
                        std::holds_alternative<std::string>(in.choices.front());
     if ((target->kind == KeyKind::Word) != words)
       throw InputError(in.where, key,
-                       fmt::format("got \"{}\", {} in the base scenario, but the input draws {}", in.path,
+                       fmt::format("got \"{}\", {} in the base scenario, but the input draws {}", shortened(in.path),
                                    target->kind == KeyKind::Word ? "a word" : "a number",
                                    words ? "words" : "numbers"));
     for (const auto& choice : in.choices)
@@ -194,10 +194,10 @@ std::unique_ptr<PreparedCampaign> prepare_campaign(CampaignSpec spec, const std:
       } catch (const InputError& e) {
         throw InputError(in.where, fmt::format("inputs[{}]", k),
                          fmt::format("its value {} at '{}' does not fit the base scenario: {}",
-                                     show_value(v), in.path, e.what()));
+                                     show_value(v), shortened(in.path), e.what()));
       } catch (const std::invalid_argument& e) {
         throw InputError(in.where, fmt::format("inputs[{}]", k),
-                         fmt::format("its value {} at '{}' does not fit: {}", show_value(v), in.path,
+                         fmt::format("its value {} at '{}' does not fit: {}", show_value(v), shortened(in.path),
                                      e.what()));
       }
     }

@@ -5,9 +5,14 @@
 #include <signal.h>
 #include <unistd.h>
 
-#include <cstdio>
-
+#include <charconv>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <limits>
+#include <string>
+
+#include "core/format.hpp"
 
 namespace stemdem {
 
@@ -62,6 +67,50 @@ bool StatusLine::show(double wall_seconds, std::string_view text, bool final) {
 void StatusLine::end() {
   if (drawn_) fmt::print(stderr, "\n");
   drawn_ = false;
+}
+
+namespace {
+
+// The value as the user wrote it, quoted and shortened.
+std::string shown(std::string_view text) { return fmt::format("'{}'", shortened(text)); }
+
+// text as a whole double (strtod's syntax: 2.5, 1e3, inf), or nullopt.
+bool read_double(std::string_view text, double& value) {
+  const std::string copy(text);
+  char* end = nullptr;
+  value = std::strtod(copy.c_str(), &end);
+  return !copy.empty() && end == copy.c_str() + copy.size();
+}
+
+}  // namespace
+
+std::string check_whole_number(std::string_view text, long long lo, long long hi) {
+  const std::string expected = fmt::format("a whole number in [{}, {}]", lo, hi);
+  std::string_view digits = text;
+  if (digits.size() > 1 && digits.front() == '+' && digits[1] != '-') digits.remove_prefix(1);
+  long long value = 0;
+  const auto [end, error] = std::from_chars(digits.data(), digits.data() + digits.size(), value);
+  if (!digits.empty() && end == digits.data() + digits.size()) {
+    if (error == std::errc() && value >= lo && value <= hi) return "";
+    return fmt::format("got {}, expected {}", shortened(text), expected);  // out of range
+  }
+  if (double real = 0.0; read_double(text, real))
+    return fmt::format("got the real number {}, expected {}", shortened(text), expected);
+  return fmt::format("got {}, expected {}", shown(text), expected);
+}
+
+std::string check_positive_number(std::string_view text, std::string_view unit) {
+  const std::string expected =
+      fmt::format("a number > 0{}", unit.empty() ? std::string() : fmt::format(" [{}]", unit));
+  double value = 0.0;
+  if (!read_double(text, value)) return fmt::format("got {}, expected {}", shown(text), expected);
+  if (!std::isfinite(value))
+    return fmt::format("got {}, expected a finite {}", shortened(text), expected.substr(2));
+  if (!(value > 0.0)) return fmt::format("got {}, expected {}", shortened(text), expected);
+  if (value < std::numeric_limits<double>::min())
+    return fmt::format("got {}, expected {}: it is below {}, the smallest normal double", shortened(text),
+                       expected, format_number(std::numeric_limits<double>::min()));
+  return "";
 }
 
 }  // namespace stemdem

@@ -18,6 +18,15 @@ void install_stop_handlers();
 // A wall-clock duration for people: "42 s", "12 min 05 s", "3 h 04 min".
 std::string format_duration(double seconds);
 
+// The checks of numeric option values, in the user's words: "" when `text` is a whole number in
+// [lo, hi] (a number > 0), else what was got and expected, for example "got 'abc', expected a
+// whole number in [1, 3000]" or "got the real number 2.5, expected a whole number in [1, 64]".
+// (CLI11's own range checks say "Value abc not in range 1 to 3000" of a word, and quote the
+// largest double in full for a positive number.) The command line prefixes the option's name.
+std::string check_whole_number(std::string_view text, long long lo, long long hi);
+// unit: of the value, "s" ("" for none).
+std::string check_positive_number(std::string_view text, std::string_view unit);
+
 // A status line on stderr for long commands: redrawn in place on a terminal (at most every
 // tty_interval [s]), a plain line every plain_interval [s] otherwise (logs, batch jobs). The
 // caller says when: show() at any rate, with the wall time; a final show() is always printed.

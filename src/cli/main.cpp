@@ -44,6 +44,17 @@ namespace {
 
 using namespace stemdem;
 
+// Checks of numeric option values that say what was got and expected (cli/common.hpp), with the
+// descriptions of CLI11's own in --help.
+CLI::Validator whole_number(long long lo, long long hi) {
+  return CLI::Validator([lo, hi](std::string& text) { return check_whole_number(text, lo, hi); },
+                        fmt::format("INT in [{} - {}]", lo, hi));
+}
+CLI::Validator positive_number(std::string unit) {
+  return CLI::Validator([unit](std::string& text) { return check_positive_number(text, unit); },
+                        "POSITIVE");
+}
+
 // One line per rock: its verdict (run/verdict.hpp), when and where; the scenario's with several.
 void print_verdicts(const CompiledScenario& sc, const RunResult& r) {
   if (!sc.verdict) return;
@@ -484,7 +495,7 @@ int main(int argc, char** argv) {
       "--checkpoint-interval", run_args.checkpoint_interval,
       "Simulated time [s] between checkpoints (DIR/checkpoint.bin); overrides [output] "
       "checkpoint_interval");
-  interval_option->check(CLI::PositiveNumber);
+  interval_option->check(positive_number("s"));
   run_cmd->add_option("--resume", run_args.resume_dir,
                       "Continue the run in DIR from DIR/checkpoint.bin, with DIR/scenario.toml")
       ->excludes(scenario_option)
@@ -505,7 +516,7 @@ int main(int argc, char** argv) {
       ->check(CLI::ExistingFile);
   modes_cmd->add_option("--count,-n", modes_args.count, "Number of modes, the lowest")
       ->capture_default_str()
-      ->check(CLI::Range(1, stemdem::kMaxModalDofs));
+      ->check(whole_number(1, stemdem::kMaxModalDofs));
   modes_cmd->add_option("--out,-o", modes_args.out_dir, "Output folder for modes.csv, mode_shapes.csv, "
                         "paraview/modes.pvd")
       ->capture_default_str();
@@ -534,11 +545,11 @@ int main(int argc, char** argv) {
                           "Also fit a factor on MOE, sigma_el and MOR of impacts (needs quasi-static and impact experiments)");
   calibrate_cmd->add_option("--segments", calibrate_args.segments,
                             "Segments of the simulated stems (default: about span / 25)")
-      ->check(CLI::Range(2, 1000));
+      ->check(whole_number(2, 1000));
   calibrate_cmd->add_option("--starts", calibrate_args.starts, "Local searches (default: 2; 16 for impacts alone)")
-      ->check(CLI::Range(1, 64));
+      ->check(whole_number(1, 64));
   calibrate_cmd->add_option("--threads", calibrate_args.threads, "Simulations at once (default: all cores)")
-      ->check(CLI::Range(1, 1024));
+      ->check(whole_number(1, 1024));
   calibrate_cmd->add_flag("--quiet,-q", calibrate_args.quiet, "Print nothing but errors and warnings");
 
   CampaignCommand campaign_args;
@@ -550,7 +561,7 @@ int main(int argc, char** argv) {
                            "Output folder (default: out/NAME); rerunning into it runs only what is missing");
   campaign_cmd->add_option("--jobs,-j", campaign_args.jobs,
                            "Samples run at once (default: the cores this process may use; 1 per MPI rank under mpirun)")
-      ->check(CLI::Range(1, 4096));
+      ->check(whole_number(1, 4096));
   campaign_cmd->add_option("--shard", campaign_args.shard,
                            "Run only shard I of N (samples with index mod N = I - 1), into OUT/shard-I-of-N");
   campaign_cmd->add_flag("--quiet,-q", campaign_args.quiet, "Print nothing but errors and warnings");

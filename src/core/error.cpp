@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include "core/format.hpp"
+
 namespace stemdem {
 
 std::string format_location(const SourceLocation& where) {
@@ -14,7 +16,8 @@ std::string format_location(const SourceLocation& where) {
 static std::string compose(const SourceLocation& where, const std::string& key,
                            const std::string& message) {
   if (key.empty()) return fmt::format("{}: {}", format_location(where), message);
-  return fmt::format("{}: key '{}': {}", format_location(where), key, message);
+  // The key of a damaged file can be huge (its components are shortened, not their number).
+  return fmt::format("{}: key '{}': {}", format_location(where), shortened(key), message);
 }
 
 InputError::InputError(SourceLocation where, std::string key, const std::string& message)

@@ -53,6 +53,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <stdexcept>
 #include <utility>
@@ -336,33 +337,49 @@ void check_semi_axes(const Vec3& s) {
                     s.x(), s.y(), s.z()));
 }
 
+// The number of intervals of grid_line (a double: it may be huge before the count is checked).
+double grid_intervals(double extent, double max_spacing) {
+  if (!(extent > 0.0)) return 0.0;
+  return std::max(1.0, std::ceil(2.0 * extent / max_spacing - 1e-9));
+}
+
 // Centres spaced at most max_spacing apart over [-extent, extent], symmetric, in ascending order.
 std::vector<double> grid_line(double extent, double max_spacing) {
   if (!(extent > 0.0)) return {0.0};
-  const int intervals = std::max(1, static_cast<int>(std::ceil(2.0 * extent / max_spacing - 1e-9)));
+  const int intervals = static_cast<int>(grid_intervals(extent, max_spacing));
   std::vector<double> xs;
   for (int i = 0; i <= intervals; ++i) xs.push_back(-extent + 2.0 * extent * i / intervals);
   return xs;
 }
 
-std::vector<ClumpSphere> elongated(const Vec3& s) {
+// The half row of the elongated preset, (x0, r) with x0 >= 0 from the middle out; stops once it
+// holds more than max_size entries (for counting them).
+std::vector<std::pair<double, double>> elongated_half_row(const Vec3& s, double max_size) {
   const double a = s.x(), c = s.z();
   const double tip = a - c * c / a;  // [m] centre of the end sphere
-  if (!(tip > 0.0)) return {ClumpSphere{Vec3::Zero(), a}};
+  if (!(tip > 0.0)) return {};
   const double inscribed2 = a * a - c * c;
   const auto radius = [&](double x0) {
     return c * std::sqrt(std::max(0.0, 1.0 - x0 * x0 / inscribed2));
   };
-  std::vector<std::pair<double, double>> half_row{{0.0, c}};  // (x0, r), x0 >= 0
-  for (double x0 = 0.0;;) {
+  std::vector<std::pair<double, double>> half_row{{0.0, c}};
+  for (double x0 = 0.0; static_cast<double>(half_row.size()) <= max_size;) {
     const double next = x0 + kElongatedStep * radius(x0);
-    if (next >= tip) {
+    // A step that does not move x0 (a radius below its precision) would never reach the tip.
+    if (next >= tip || !(next > x0)) {
       half_row.emplace_back(tip, a - tip);
       break;
     }
     half_row.emplace_back(next, radius(next));
     x0 = next;
   }
+  return half_row;
+}
+
+std::vector<ClumpSphere> elongated(const Vec3& s) {
+  const std::vector<std::pair<double, double>> half_row =
+      elongated_half_row(s, std::numeric_limits<double>::infinity());
+  if (half_row.empty()) return {ClumpSphere{Vec3::Zero(), s.x()}};
   std::vector<ClumpSphere> out;
   for (std::size_t i = half_row.size() - 1; i >= 1; --i)
     out.push_back({Vec3(-half_row[i].first, 0.0, 0.0), half_row[i].second});
@@ -410,9 +427,39 @@ ClumpMassProperties clump_mass_properties_integrated(const std::vector<ClumpSphe
   return p;
 }
 
+double clump_preset_sphere_count(ClumpPreset preset, const Vec3& s, double cap) {
+  switch (preset) {
+    case ClumpPreset::Elongated: {
+      const double half = static_cast<double>(elongated_half_row(s, cap).size());
+      return half == 0.0 ? 1.0 : 2.0 * half - 1.0;
+    }
+    case ClumpPreset::Platy: {
+      const double c = s.z();
+      return (grid_intervals(s.x() - c, kPlatySpacing * c) + 1.0) *
+             (grid_intervals(s.y() - c, kPlatySpacing * c) + 1.0);
+    }
+    case ClumpPreset::Box: {
+      const double r = s.minCoeff() / kBoxRadiusDivisor;
+      double count = 1.0;
+      for (int d = 0; d < 3; ++d) count *= grid_intervals(s(d) - r, kBoxSpacing * r) + 1.0;
+      return count;
+    }
+  }
+  return 0.0;
+}
+
 std::vector<ClumpSphere> clump_preset(ClumpPreset preset, const Vec3& semi_axes) {
   check_semi_axes(semi_axes);
   const double a = semi_axes.x(), b = semi_axes.y(), c = semi_axes.z();
+  // Checked before the order of the axes: a wrong order gives no count to check.
+  const bool ordered = preset == ClumpPreset::Elongated ? a >= b && b >= c
+                       : preset == ClumpPreset::Platy   ? c <= a && c <= b
+                                                        : true;
+  if (ordered && clump_preset_sphere_count(preset, semi_axes) > kMaxPresetSpheres)
+    throw std::invalid_argument(fmt::format(
+        "clump preset: got semi-axes ({}, {}, {}) m, more than {} spheres: expected a block "
+        "less elongated or less flat",
+        a, b, c, kMaxPresetSpheres));
   switch (preset) {
     case ClumpPreset::Elongated:
       if (!(a >= b && b >= c))

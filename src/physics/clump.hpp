@@ -60,8 +60,17 @@ ClumpMassProperties clump_mass_properties_integrated(const std::vector<ClumpSphe
 // cannot be flattened, so the row is inscribed in the spheroid of semi-axes a, c, c: it touches
 // x = +-a and z = +-c, and reaches y = +-c only, short of b when b > c).
 // Throws std::invalid_argument for a semi-axis <= 0 (or not finite), for elongated unless
-// a >= b >= c, and for platy unless c <= a and c <= b.
+// a >= b >= c, for platy unless c <= a and c <= b, and for more than kMaxPresetSpheres spheres.
 enum class ClumpPreset { Elongated, Platy, Box };
 std::vector<ClumpSphere> clump_preset(ClumpPreset preset, const Vec3& semi_axes);
+
+// The most spheres a preset may build: the count grows with the block's proportions (an
+// elongated row with a / c, a platy layer with a b / c^2, a box with its sides over its smallest),
+// and a block of 1e308 x 0.6 x 0.6 m would never be built. Far above any rock's.
+inline constexpr double kMaxPresetSpheres = 20000.0;
+// The number of spheres clump_preset builds, counted without building them; above `cap` it
+// returns a number > cap (not the count). Valid semi-axes (as clump_preset wants) only.
+double clump_preset_sphere_count(ClumpPreset preset, const Vec3& semi_axes,
+                                 double cap = kMaxPresetSpheres);
 
 }  // namespace stemdem

@@ -3,6 +3,8 @@
 // in reading order (so that wrapped rows need nothing special).
 #include "scenario/esri_grid.hpp"
 
+#include "core/format.hpp"
+
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -136,8 +138,8 @@ HeightGrid parse_esri_grid(std::string_view text, const std::string& file_name) 
     const std::optional<Key> key = key_of(word.text);
     if (!key) {
       throw InputError(
-          at(word.line, word.column), std::string(word.text),
-          fmt::format("unknown header key '{}': expected one of {}", word.text, kAllKeys));
+          at(word.line, word.column), shortened(word.text),
+          fmt::format("unknown header key '{}': expected one of {}", shortened(word.text), kAllKeys));
     }
     const char* name = kKeyNames[*key];
     HeaderValue& slot = header[*key];
@@ -165,12 +167,13 @@ HeightGrid parse_esri_grid(std::string_view text, const std::string& file_name) 
       throw InputError(at(tokens[2].line, tokens[2].column), name,
                        fmt::format("'{}' after the value of '{}': expected one value on a header "
                                    "line",
-                                   tokens[2].text, word.text));
+                                   shortened(tokens[2].text), word.text));
     }
     const Token& value = tokens[1];
     const auto bad_value = [&](const char* expected) {
       return InputError(at(value.line, value.column), name,
-                        fmt::format("'{}' = '{}': expected {}", word.text, value.text, expected));
+                        fmt::format("'{}' = '{}': expected {}", word.text, shortened(value.text),
+                                    expected));
     };
     if (*key == NCols || *key == NRows) {
       const std::optional<long long> whole = whole_number_of(value.text);
@@ -247,7 +250,7 @@ HeightGrid parse_esri_grid(std::string_view text, const std::string& file_name) 
         throw InputError(at(t.line, t.column), "",
                          fmt::format("value '{}' (row {} from the top, column {}) is not a number: "
                                      "expected a height [m]{}",
-                                     t.text, k / grid.columns + 1, k % grid.columns + 1,
+                                     shortened(t.text), k / grid.columns + 1, k % grid.columns + 1,
                                      has_nodata ? " or the NODATA_value" : ""));
       }
       values.push_back(has_nodata && *z == nodata ? std::numeric_limits<double>::quiet_NaN() : *z);
@@ -264,7 +267,8 @@ HeightGrid parse_esri_grid(std::string_view text, const std::string& file_name) 
     throw InputError(at(first_extra->line, first_extra->column), "",
                      fmt::format("found {} values, expected nrows x ncols = {} x {} = {}: the "
                                  "extra ones start here, with '{}'",
-                                 found, grid.rows, grid.columns, expected, first_extra->text));
+                                 found, grid.rows, grid.columns, expected,
+                                 shortened(first_extra->text)));
   }
   // The r-th row from the top is row j = rows - 1 - r from the south.
   grid.height.resize(expected);

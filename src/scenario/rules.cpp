@@ -10,6 +10,7 @@
 #include <utility>
 
 #include "core/format.hpp"
+#include "physics/clump.hpp"
 #include "scenario/toml_reader.hpp"
 
 namespace stemdem {
@@ -315,6 +316,15 @@ void check_body(const BodySpec& b, std::size_t index, const NameSet& stems, Name
              fmt::format("got {}, expected c <= a and c <= b for a \"platy\" clump (its "
                          "thickness 2c along z is its smallest size)",
                          show_vec3(*b.semi_axes)));
+      // The spheres' count grows with the proportions: 1e308 x 0.6 x 0.6 m would never be built.
+      if (clump_preset_sphere_count(*b.preset, *b.semi_axes) > kMaxPresetSpheres)
+        fail(where_of(b.where, keys, "semi_axes"), path, "semi_axes",
+             fmt::format("got {}, expected proportions that the \"{}\" preset can build: it "
+                         "would take more than {} spheres; make the block less {} (or give its "
+                         "'spheres')",
+                         show_vec3(*b.semi_axes), name_of(kClumpPresetNames, *b.preset),
+                         format_number(kMaxPresetSpheres),
+                         *b.preset == ClumpPreset::Platy ? "flat" : "elongated"));
     }
     if (b.rotation_angle != 0.0 && !b.rotation_axis)
       fail(where_of(b.where, keys, "rotation_angle"), path, "rotation_angle",

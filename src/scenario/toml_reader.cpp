@@ -46,7 +46,10 @@ bool is_bare_key(std::string_view s) {
 }
 
 std::string key_text(std::string_view key) {
-  return is_bare_key(key) ? std::string(key) : quote(key);
+  // A bare key is cut like a quoted one (it holds ASCII only: no character to split).
+  constexpr std::size_t kMaxShown = 60;
+  if (!is_bare_key(key)) return quote(key);
+  return key.size() <= kMaxShown ? std::string(key) : std::string(key.substr(0, kMaxShown)) + "...";
 }
 
 namespace {
@@ -163,6 +166,16 @@ double read_number(const Field& f, const Range& range, std::string_view unit) {
     f.fail(fmt::format("got {}, expected a finite number{} (nan and inf are not allowed)",
                        format_number(v), unit_suffix(unit)));
   }
+  // A positive quantity (a diameter, a density, a rate) below the smallest normal double has
+  // lost its precision, and its square is 0: the model built of it would be all zeros and
+  // infinities, refused much later for a reason that names another key.
+  if (range.lo == 0.0 && range.lo_open && v > 0.0 && v < std::numeric_limits<double>::min()) {
+    const std::string u = unit.empty() ? std::string() : fmt::format(" {}", unit);
+    f.fail(fmt::format("got {}{}, expected {}: {} = {}{} is below {}, the smallest normal double "
+                       "(a subnormal number, which has lost its precision and squares to 0)",
+                       format_number(v), u, expected_number(range, unit), f.leaf, format_number(v),
+                       u, format_number(std::numeric_limits<double>::min())));
+  }
   if (!range.contains(v)) {
     std::string message =
         fmt::format("got {}, expected {}", format_number(v), expected_number(range, unit));
@@ -184,6 +197,18 @@ std::int64_t read_integer(const Field& f, std::int64_t lo, std::int64_t hi,
   else
     bounds = fmt::format(" in [{}, {}]", lo, hi);
   const auto* i = f.node->as_integer();
+  // 20.0 is a real number in TOML, not the integer 20: say so in those words, and how to write
+  // it when it is a whole number.
+  if (const auto* real = f.node->as_floating_point()) {
+    const double v = real->get();
+    const bool whole = std::isfinite(v) && v == std::trunc(v) && std::abs(v) < 1e15;
+    const std::string shown = whole ? fmt::format("{:.1f}", v) : format_number(v);
+    f.fail(fmt::format("got the real number {}, expected an integer{}{}{}", shown, bounds, note,
+                       whole ? fmt::format(": write {} (a whole number without a decimal point "
+                                           "or exponent)",
+                                           static_cast<long long>(v))
+                             : ""));
+  }
   if (i == nullptr)
     f.fail(fmt::format("got {}, expected an integer{}{}", describe(*f.node), bounds, note));
   const std::int64_t v = i->get();
@@ -447,10 +472,94 @@ void check_nesting(std::string_view text, const std::string& file_name, const Do
   }
 }
 
+namespace {
+
+// A string of the text left open: a "..." or '...' one at the end of its line, a multi-line
+// """...""" or '''...''' one at the end of the text.
+struct OpenString {
+  std::size_t at;  // offset of its opening quote
+  bool multi;
+  char quote;
+};
+
+// The first string left open in the text (comments skipped, escapes followed), if any.
+std::optional<OpenString> first_open_string(std::string_view text) {
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (c == '#') {
+      while (i + 1 < text.size() && text[i + 1] != '\n') ++i;
+      continue;
+    }
+    if (c != '"' && c != '\'') continue;
+    const std::string_view triple = c == '"' ? R"(""")" : "'''";
+    const bool multi = text.substr(i, 3) == triple;
+    const std::size_t start = i;
+    bool closed = false;
+    for (i += multi ? 3 : 1; i < text.size(); ++i) {
+      const char d = text[i];
+      if (d == '\n' && !multi) return OpenString{start, false, c};
+      if (d == '\\' && c == '"') {
+        if (i + 1 < text.size() && text[i + 1] == '\n' && !multi) return OpenString{start, false, c};
+        ++i;
+      } else if (d == c && (!multi || text.substr(i, 3) == triple)) {
+        if (multi) {
+          i += 2;
+          while (i + 1 < text.size() && text[i + 1] == c) ++i;  // quotes just before the closing
+        }
+        closed = true;
+        break;
+      }
+    }
+    if (!closed) return OpenString{start, multi, c};
+  }
+  return std::nullopt;
+}
+
+// toml++ reports an unterminated string at the end of its line, as "unescaped control
+// characters" (the line break) or "encountered end-of-file": say what it is, where it starts.
+std::optional<InputError> unterminated_string(std::string_view text, const Context& ctx,
+                                              const toml::parse_error& e) {
+  if (e.description().find("string") == std::string_view::npos) return std::nullopt;
+  const auto open = first_open_string(text);
+  if (!open) return std::nullopt;
+  const std::size_t newline = text.rfind('\n', open->at);
+  const std::size_t line_start = newline == std::string_view::npos ? 0 : newline + 1;
+  const auto before = text.substr(0, open->at);
+  const std::int64_t line = 1 + std::count(before.begin(), before.end(), '\n');
+  // Not the string toml++ stopped at: another error.
+  const auto error_line = static_cast<std::int64_t>(e.source().begin.line);
+  if (open->multi ? line > error_line : line != error_line) return std::nullopt;
+  int column = 1;  // in characters, as toml++ counts them
+  for (std::size_t k = line_start; k < open->at; ++k)
+    column += (static_cast<unsigned char>(text[k]) & 0xC0U) != 0x80U ? 1 : 0;
+  std::string_view rest = text.substr(open->at);
+  rest = rest.substr(0, std::min(rest.find('\n'), rest.size()));
+  if (!rest.empty() && rest.back() == '\r') rest.remove_suffix(1);
+  const std::string closing(open->multi ? 3 : 1, open->quote);
+  std::string message = fmt::format(
+      "TOML syntax error: unterminated string: the {}string that starts here, {}, has no closing "
+      "{} before the end of {}",
+      open->multi ? "multi-line " : "", shortened(rest, 40), closing,
+      open->multi ? "the file" : "its line");
+  if (!open->multi) {
+    message += fmt::format(
+        " (a string in {0}...{0} ends on the line it starts; write {0}{0}{0}...{0}{0}{0} for text "
+        "over several lines)",
+        open->quote);
+    if (open->quote == '"' && rest.find("\\\"") != std::string_view::npos)
+      message += "; \\\" inside a string is an escaped quote, not its end";
+  }
+  return InputError(SourceLocation{ctx.file, static_cast<int>(std::min<std::int64_t>(line, INT_MAX)), column},
+                    "", message);
+}
+
+}  // namespace
+
 toml::table parse_toml(std::string_view text, const Context& ctx) {
   try {
     return toml::parse(text, std::string_view(ctx.file));
   } catch (const toml::parse_error& e) {
+    if (auto open = unterminated_string(text, ctx, e)) throw *open;
     throw InputError(ctx.at(e.source()), "", fmt::format("TOML syntax error: {}", e.description()));
   }
 }

@@ -38,7 +38,8 @@ inline constexpr double kInf = std::numeric_limits<double>::infinity();
 // In double quotes, with control characters escaped, cut after 60 bytes (at a character start).
 std::string quote(std::string_view s);
 bool is_bare_key(std::string_view s);
-// A key as it would be written in TOML: bare when possible, quoted otherwise.
+// A key as it would be written in TOML: bare when possible, quoted otherwise; cut after 60 bytes
+// like a quoted value.
 std::string key_text(std::string_view key);
 // The value in TOML-like notation; arrays are shortened.
 std::string show(const toml::node& node, int depth = 0);
@@ -108,9 +109,11 @@ struct Field {
   }
 };
 
-// The one number reader: type, finiteness and range checks with uniform messages.
+// The one number reader: type, finiteness and range checks with uniform messages. A value of a
+// range > 0 below the smallest normal double (subnormal) is refused too.
 double read_number(const Field& f, const Range& range = kAnyNumber, std::string_view unit = {});
-// note: appended to every failure (what the range means, or what to write instead).
+// note: appended to every failure (what the range means, or what to write instead). A real
+// number (20.0) is refused as one: "got the real number 20.0, expected an integer ...".
 std::int64_t read_integer(const Field& f, std::int64_t lo, std::int64_t hi,
                           std::string_view note = {});
 std::string read_string(const Field& f, std::string_view expected = "a string");
@@ -252,7 +255,8 @@ struct DocumentRules {
 
 // Throws InputError at the line where the text is nested deeper than rules.max_depth.
 void check_nesting(std::string_view text, const std::string& file_name, const DocumentRules& rules);
-// Parses TOML text; a syntax error becomes an InputError at its line and column.
+// Parses TOML text; a syntax error becomes an InputError at its line and column (an unterminated
+// string at the line and column where it starts, said in those words).
 toml::table parse_toml(std::string_view text, const Context& ctx);
 // Resource exhaustion while reading a document, as an InputError naming the file.
 [[noreturn]] void fail_unreadable(const Context& ctx, const DocumentRules& rules,
