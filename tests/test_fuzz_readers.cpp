@@ -9,12 +9,14 @@
 // Mutations, 1 to 3 per input, from a fixed seed (STEMDEM_TEST_SEED replays another): a byte
 // changed, a TOML or CSV token inserted, bytes deleted, a line duplicated or deleted, a number
 // replaced by an extreme one (1e308, -0, nan, 1e-320, 2^63, 20.0 for an integer, ...), the file
-// truncated. STEMDEM_FUZZ_ITERATIONS=N runs N inputs per reader instead of the default (a longer
+// truncated, a long run of one character inserted (a huge key, number or cell: the messages must
+// stay short). STEMDEM_FUZZ_ITERATIONS=N runs N inputs per reader instead of the default (a longer
 // run: docs/reliability.md). The checkpoint reader has its own fuzzer (EditedCheckpoint.* in
 // tests/test_checkpoint.cpp).
 #include <gtest/gtest.h>
 
-#include <atomic>
+#include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
@@ -24,11 +26,13 @@
 #include <filesystem>
 #include <functional>
 #include <iostream>
+#include <limits>
 #include <mutex>
 #include <random>
 #include <string>
 #include <string_view>
 #include <thread>
+#include <typeinfo>
 #include <vector>
 
 #include "calibration/experiment.hpp"
@@ -53,6 +57,9 @@ using test::test_seed;
 // A single input that takes longer than this is a hang (the sanitizer build is ~10x slower than
 // the release one, where no input takes more than a few ms).
 constexpr double kHangSeconds = 30.0;
+// The longest message a refused input may get: a location, a key, a value and what was expected,
+// with a list of up to 12 names; not the whole of a damaged line.
+constexpr std::size_t kMaxMessageBytes = 1000;
 
 // Inputs per reader: the default, or STEMDEM_FUZZ_ITERATIONS.
 int iterations(int default_count) {
@@ -132,7 +139,7 @@ class Mutator {
       text = std::string(kTokens[below(kTokens.size())]);
       return;
     }
-    switch (below(10)) {
+    switch (below(11)) {
       case 0: {  // a byte changed, or one of its bits
         const std::size_t at = below(text.size());
         text[at] = below(2) == 0 ? static_cast<char>(rng_())
@@ -175,6 +182,11 @@ class Mutator {
       case 8:  // truncated
         text.resize(below(text.size()));
         break;
+      case 9: {  // a long run of one character (a huge key, number, cell or word)
+        constexpr std::string_view kRunOf = "a9_.x\" ,[";
+        text.insert(below(text.size() + 1), std::string(100 + below(3000), kRunOf[below(kRunOf.size())]));
+        break;
+      }
       default: {  // a random run of bytes inserted
         std::string junk(1 + below(8), '\0');
         for (char& c : junk) c = static_cast<char>(rng_());
@@ -243,7 +255,7 @@ Tally fuzz(const std::vector<std::string>& originals, int count, std::uint64_t s
   Mutator mutator(seed);
   Watchdog watchdog;
   Tally tally;
-  int unexpected = 0;
+  int unexpected = 0, long_messages = 0;
   const auto started = std::chrono::steady_clock::now();
   for (int trial = 0; trial < count; ++trial) {
     const std::size_t original = static_cast<std::size_t>(trial) % originals.size();
@@ -254,8 +266,13 @@ Tally fuzz(const std::vector<std::string>& originals, int count, std::uint64_t s
       ++tally.accepted;
     } catch (const InputError& e) {
       ++tally.refused;
-      // A message says where and what: never empty, never a wall of text.
-      EXPECT_FALSE(std::string_view(e.what()).empty());
+      // A message says where and what: never empty, never a wall of text (the user's text in it
+      // is quoted with about 100 bytes at most: core/format.hpp, shortened).
+      const std::string_view message = e.what();
+      EXPECT_FALSE(message.empty());
+      if (message.size() > kMaxMessageBytes && ++long_messages <= 3)
+        ADD_FAILURE() << "trial " << trial << ": a message of " << message.size()
+                      << " bytes:\n" << message.substr(0, 2000) << "\ninput:\n" << input;
     } catch (const SimulationError&) {
       ++tally.failed;
     } catch (const std::exception& e) {

@@ -202,6 +202,20 @@ TEST(Layout, LogsOnABumpyTerrainRestOnItWithoutOverlap) {
   }
 }
 
+// Found by the fuzz test: the example's terrain (its logs laid out along a given 'downhill')
+// moved to z = 2^63 m, where a rise of the resting
+// height rounds to nothing (a double is 2048 m apart there), looped forever. Now the resting
+// ends, and the layout is refused at a key (there the stumps cannot be placed under the logs).
+TEST(Layout, LogsOnATerrainFarFromTheOriginAreLaidOut) {
+  const std::string path = std::string(STEMDEM_SOURCE_DIR) + "/examples/rockfall/felled_logs_stop.toml";
+  ScenarioSpec input = parse_scenario_file(path);
+  const double far = 9223372036854775807.0;  // [m] 2^63
+  for (BodySpec& b : input.bodies)
+    if (b.shape == BodyShapeSpec::Terrain) b.position.z() = far;
+  const InputError e = test::error_of([&] { (void)expand_structures(input); });
+  EXPECT_EQ(e.key().rfind("structures[0].", 0), 0u) << e.what();
+}
+
 // attachment = "pin": each log end tied by a bilateral link to the nearest node (in height) of
 // its nearest stump, at their initial distance; "cable" the same, tension only.
 TEST(Layout, PinnedLogEndsAreLinkedToTheirNearestStump) {

@@ -49,7 +49,9 @@ double terrain_resting_height(const HeightGrid& grid, double x, double y, double
   double z = surface_height(grid, x, y);
   if (std::isnan(z)) return kNaN;
   const CellRange cells = cells_under(grid, Vec3(x - r, y - r, 0.0), Vec3(x + r, y + r, 0.0));
-  // Each triangle closer than r pushes z past its interval; z only rises, so this ends.
+  // Each triangle closer than r pushes z past its interval; z only rises, so this ends. Far from
+  // the origin (a terrain at z = 9e18 m) the rise can round to nothing while the distance stays
+  // short of r: a pass that raises nothing ends it then too (it looped forever).
   for (bool moved = true; moved;) {
     moved = false;
     for (int j = cells.j_lo; j <= cells.j_hi; ++j)
@@ -59,7 +61,9 @@ double terrain_resting_height(const HeightGrid& grid, double x, double y, double
           if (!triangle_corners(grid, 2 * (j * grid.cell_columns() + i) + half, a, b, c)) continue;
           const Vec3 p(x, y, z);
           if ((p - closest_on_triangle(p, a, b, c).point).norm() >= r) continue;
-          z = clear_of_triangle(x, y, z, r, a, b, c);
+          const double raised = clear_of_triangle(x, y, z, r, a, b, c);
+          if (raised == z) continue;  // rounded to nothing
+          z = raised;
           moved = true;
         }
   }
