@@ -276,6 +276,16 @@ TEST(ExperimentFile, MissingCsvNamesTheKeyThePathAndTheReason) {
   EXPECT_THAT(e.what(), HasSubstr("No such file or directory"));
 }
 
+// A path of any length is quoted with its first 200 bytes at most (twice other text: users may
+// well have long paths), found by the fuzz test.
+TEST(ExperimentFile, AVeryLongCsvPathIsQuotedShortened) {
+  const std::string text = replaced(kQuasiStatic, "\"curve.csv\"", "\"" + std::string(5000, 'p') + "\"");
+  const InputError e = error_of([&] { parse_experiment(text, "bend.toml"); });
+  const std::string message = e.what();
+  EXPECT_THAT(message, HasSubstr("key 'data.file': cannot read CSV file '" + std::string(200, 'p') + "...': "));
+  EXPECT_LT(message.size(), 300u) << message;
+}
+
 TEST(ExperimentFile, CsvThatIsAFolderIsRejected) {
   const TempDir dir;
   const std::string toml = dir.write("bend.toml", replaced(kQuasiStatic, "\"curve.csv\"", "\".\""));

@@ -41,6 +41,7 @@
 #include "campaign/parse.hpp"
 #include "campaign/prepare.hpp"
 #include "core/error.hpp"
+#include "physics/clump.hpp"
 #include "run/runner.hpp"
 #include "scenario/compile.hpp"
 #include "scenario/esri_grid.hpp"
@@ -303,6 +304,8 @@ std::vector<std::string> texts(const std::vector<std::string>& files) {
 // At most this many nodes are compiled (a mutated `segments = 10000000` would take seconds and
 // gigabytes to build: that is the memory check's business, not the readers').
 constexpr double kMaxNodesCompiled = 5000.0;
+// Clump spheres count as this many nodes each (a clump of 500 spheres compiles in about 2 s).
+constexpr double kNodesPerClumpSphere = 25.0;
 // At most this many are run for a few steps.
 constexpr double kMaxNodesRun = 400.0;
 
@@ -324,6 +327,12 @@ double nodes_of(const ScenarioSpec& spec) {
     const double per_log = st.log_length / st.segment_length + 2.0 +
                            stumps * (st.stump_height.value_or(1.0) / st.segment_length + 2.0);
     nodes += logs * per_log;
+  }
+  // A preset clump's spheres cost its mass integration (seconds for a thousand): as nodes.
+  for (const BodySpec& b : spec.bodies) {
+    nodes += kNodesPerClumpSphere * static_cast<double>(b.spheres.size());
+    if (b.preset && b.semi_axes && b.semi_axes->minCoeff() > 0.0)
+      nodes += kNodesPerClumpSphere * clump_preset_sphere_count(*b.preset, *b.semi_axes, kMaxNodesCompiled);
   }
   return std::isfinite(nodes) ? nodes : std::numeric_limits<double>::infinity();
 }

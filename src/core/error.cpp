@@ -7,7 +7,8 @@
 namespace stemdem {
 
 std::string format_location(const SourceLocation& where) {
-  std::string out = where.file.empty() ? std::string("<input>") : where.file;
+  // A path gets twice the bytes of other quoted text: users may well have long ones.
+  std::string out = where.file.empty() ? std::string("<input>") : shortened(where.file, 2 * kMaxQuotedBytes);
   if (where.line > 0) out += fmt::format(":{}", where.line);
   if (where.line > 0 && where.column > 0) out += fmt::format(":{}", where.column);
   return out;

@@ -285,7 +285,7 @@ HeightGrid read_esri_grid(const std::string& path) {
                                                              &std::fclose);
   if (!file) {
     throw InputError(where, "",
-                     fmt::format("cannot open the ESRI grid '{}': {}", path, std::strerror(errno)));
+                     fmt::format("cannot open the ESRI grid '{}': {}", shortened(path, 2 * kMaxQuotedBytes), std::strerror(errno)));
   }
   // A character device (/dev/zero) would never end.
   std::error_code ec;
@@ -293,7 +293,8 @@ HeightGrid read_esri_grid(const std::string& path) {
   if (!ec && !std::filesystem::is_regular_file(status) && !std::filesystem::is_fifo(status) &&
       !std::filesystem::is_directory(status)) {
     throw InputError(where, "",
-                     fmt::format("cannot read the ESRI grid '{}': not a regular file", path));
+                     fmt::format("cannot read the ESRI grid '{}': not a regular file",
+                                 shortened(path, 2 * kMaxQuotedBytes)));
   }
   std::string text;
   std::array<char, 1 << 16> buffer;
@@ -304,7 +305,7 @@ HeightGrid read_esri_grid(const std::string& path) {
   if (std::ferror(file.get())) {
     // A directory opens, then fails here (EISDIR).
     throw InputError(where, "",
-                     fmt::format("cannot read the ESRI grid '{}': {}", path,
+                     fmt::format("cannot read the ESRI grid '{}': {}", shortened(path, 2 * kMaxQuotedBytes),
                                  errno != 0 ? std::strerror(errno) : "read error"));
   }
   return parse_esri_grid(text, path);

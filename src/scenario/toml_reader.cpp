@@ -573,30 +573,31 @@ std::string read_text_file(const std::string& path, std::string_view what,
                            std::string_view expected, const SourceLocation& where,
                            const std::string& key) {
   namespace fs = std::filesystem;
+  const std::string shown_path = shortened(path, 2 * kMaxQuotedBytes);  // paths get twice the bytes
   if (path.empty()) throw InputError(where, key, fmt::format("no {} name given", what));
   std::error_code error;
   const fs::file_status status = fs::status(path, error);
   if (!fs::exists(status)) {
     throw InputError(where, key,
-                     fmt::format("cannot read {} '{}': {}", what, path,
+                     fmt::format("cannot read {} '{}': {}", what, shown_path,
                                  error ? error.message() : "no such file"));
   }
   // Anything but a file or a pipe (a directory, /dev/zero) would fail or never end.
   if (!fs::is_regular_file(status) && !fs::is_fifo(status)) {
     throw InputError(where, key,
-                     fmt::format("cannot read {} '{}': it is {}, expected {}", what, path,
+                     fmt::format("cannot read {} '{}': it is {}, expected {}", what, shown_path,
                                  fs::is_directory(status) ? "a directory" : "not a regular file",
                                  expected));
   }
   std::ifstream in(path, std::ios::binary);
   if (!in) {
     throw InputError(where, key,
-                     fmt::format("cannot open {} '{}': {}", what, path,
+                     fmt::format("cannot open {} '{}': {}", what, shown_path,
                                  std::generic_category().message(errno)));
   }
   std::ostringstream text;
   text << in.rdbuf();
-  if (in.bad()) throw InputError(where, key, fmt::format("error while reading {} '{}'", what, path));
+  if (in.bad()) throw InputError(where, key, fmt::format("error while reading {} '{}'", what, shown_path));
   return text.str();
 }
 
