@@ -74,7 +74,7 @@ namespace {
 // The value as the user wrote it, quoted and shortened.
 std::string shown(std::string_view text) { return fmt::format("'{}'", shortened(text)); }
 
-// text as a whole double (strtod's syntax: 2.5, 1e3, inf), or nullopt.
+// Whether the whole of text is a double (strtod's syntax: 2.5, 1e3, inf), read into value.
 bool read_double(std::string_view text, double& value) {
   const std::string copy(text);
   char* end = nullptr;

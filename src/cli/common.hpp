@@ -19,8 +19,9 @@ void install_stop_handlers();
 std::string format_duration(double seconds);
 
 // The checks of numeric option values, in the user's words: "" when `text` is a whole number in
-// [lo, hi] (a number > 0), else what was got and expected, for example "got 'abc', expected a
-// whole number in [1, 3000]" or "got the real number 2.5, expected a whole number in [1, 64]".
+// [lo, hi] (check_whole_number) or a normal number > 0 (check_positive_number), else what was got
+// and expected, for example "got 'abc', expected a whole number in [1, 3000]" or "got the real
+// number 2.5, expected a whole number in [1, 64]".
 // (CLI11's own range checks say "Value abc not in range 1 to 3000" of a word, and quote the
 // largest double in full for a positive number.) The command line prefixes the option's name.
 std::string check_whole_number(std::string_view text, long long lo, long long hi);
