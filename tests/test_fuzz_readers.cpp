@@ -62,7 +62,15 @@ constexpr double kHangSeconds = 30.0;
 // with a list of up to 12 names; not the whole of a damaged line.
 constexpr std::size_t kMaxMessageBytes = 1000;
 
-// Inputs per reader: the default, or STEMDEM_FUZZ_ITERATIONS.
+// The sanitizer build runs some 5-10 times slower (13 s for the defaults): half of them there
+// keep it under 10 s.
+#if defined(__SANITIZE_ADDRESS__)
+constexpr int kSanitizerDivisor = 2;
+#else
+constexpr int kSanitizerDivisor = 1;
+#endif
+
+// Inputs per reader: the default (halved in the sanitizer build), or STEMDEM_FUZZ_ITERATIONS.
 int iterations(int default_count) {
   if (const char* env = std::getenv("STEMDEM_FUZZ_ITERATIONS")) {
     char* end = nullptr;
@@ -72,7 +80,7 @@ int iterations(int default_count) {
                                   "': expected a whole number >= 1");
     return static_cast<int>(std::min<long>(n, 100000000));
   }
-  return default_count;
+  return default_count / kSanitizerDivisor;
 }
 
 // --- Mutations ---------------------------------------------------------------------------------
