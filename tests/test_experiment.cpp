@@ -276,6 +276,16 @@ TEST(ExperimentFile, MissingCsvNamesTheKeyThePathAndTheReason) {
   EXPECT_THAT(e.what(), HasSubstr("No such file or directory"));
 }
 
+// A path of any length is quoted with its first 200 bytes at most (twice other text: users may
+// well have long paths), found by the fuzz test.
+TEST(ExperimentFile, AVeryLongCsvPathIsQuotedShortened) {
+  const std::string text = replaced(kQuasiStatic, "\"curve.csv\"", "\"" + std::string(5000, 'p') + "\"");
+  const InputError e = error_of([&] { parse_experiment(text, "bend.toml"); });
+  const std::string message = e.what();
+  EXPECT_THAT(message, HasSubstr("key 'data.file': cannot read CSV file '" + std::string(200, 'p') + "...': "));
+  EXPECT_LT(message.size(), 300u) << message;
+}
+
 TEST(ExperimentFile, CsvThatIsAFolderIsRejected) {
   const TempDir dir;
   const std::string toml = dir.write("bend.toml", replaced(kQuasiStatic, "\"curve.csv\"", "\".\""));
@@ -435,6 +445,19 @@ TEST(CurveCsv, ColumnNamesAreReadInAnyCase) {
   EXPECT_EQ(c.force, (std::vector<double>{0.0, 500000.0}));
   EXPECT_EQ(si_factor("Force", "kN"), std::optional<double>(1000.0));
   EXPECT_EQ(si_factor("force", "KN"), std::nullopt);
+}
+
+// A cell of a damaged file is quoted with its first 100 bytes at most.
+TEST(CurveCsv, AVeryLongCellIsQuotedShortened) {
+  const std::string huge = "9" + std::string(5000, '9');  // beyond the range of a double
+  const InputError e = error_of([&] {
+    parse_curve_csv("displacement [mm], force [N]\n0, 0\n1, " + huge + "\n", "c.csv",
+                    ExperimentKind::QuasiStatic);
+  });
+  const std::string message = e.what();
+  EXPECT_THAT(message, HasSubstr("c.csv:3:4: key 'force [N]': got " + std::string(100, '9') +
+                                 "..., expected a number [N] within the range of a double"));
+  EXPECT_LT(message.size(), 250u) << message;
 }
 
 TEST(CurveCsv, TimeIsCheckedInQuasiStaticCurvesToo) {
