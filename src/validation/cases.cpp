@@ -156,7 +156,7 @@ double period_from_zero_crossings(const std::vector<double>& t, const std::vecto
 }
 
 // ----------------------------------------------------------------------------------------------
-// Static deflections by dynamic relaxation.
+// Static deflections by dynamic relaxation, and by the static solver.
 
 namespace {
 
@@ -174,9 +174,17 @@ double relaxed_deflection(ScenarioSpec spec, NodeIndex node, double force) {
   return -(s.position[node] - sc.model.node_initial_position[node]).z();
 }
 
-}  // namespace
+// The deflection of `node` under the constant loads solved by the static solver (run/equilibrium.hpp):
+// one equilibrium at t = 0 and one at the end of the scenario (a single history row).
+double static_deflection(ScenarioSpec spec, NodeIndex node) {
+  spec.simulation.solver = SolverKind::Static;
+  spec.output.history_interval = spec.simulation.duration;
+  const CompiledScenario sc = compile(spec);
+  const RunResult r = run(sc);
+  return -(r.final_state.position[node] - sc.model.node_initial_position[node]).z();
+}
 
-double cantilever_tip_deflection(int segments, double shear_modulus, double force) {
+ScenarioSpec cantilever_spec(int segments, double shear_modulus, double force) {
   MaterialSpec mat = validation_wood();
   mat.shear_modulus = shear_modulus;
   ScenarioSpec spec = beam_scenario(mat, straight_stem("beam", kLength, kDiameter, segments), 1.0);
@@ -185,10 +193,10 @@ double cantilever_tip_deflection(int segments, double shear_modulus, double forc
   load.node = node_of("beam", -1);
   load.force = Vec3(0.0, 0.0, -force);
   spec.loads.push_back(load);
-  return relaxed_deflection(spec, segments, force);
+  return spec;
 }
 
-double simply_supported_deflection(int segments, double force) {
+ScenarioSpec simply_supported_spec(int segments, double force) {
   if (segments % 2) throw std::invalid_argument("an even number of segments puts a node at mid-span");
   ScenarioSpec spec = beam_scenario(validation_wood(), straight_stem("beam", kLength, kDiameter, segments), 1.0);
   spec.supports.push_back(fixed_dofs("beam", 0, kPinned));
@@ -197,7 +205,25 @@ double simply_supported_deflection(int segments, double force) {
   load.node = node_of("beam", segments / 2);
   load.force = Vec3(0.0, 0.0, -force);
   spec.loads.push_back(load);
-  return relaxed_deflection(spec, segments / 2, force);
+  return spec;
+}
+
+}  // namespace
+
+double cantilever_tip_deflection(int segments, double shear_modulus, double force) {
+  return relaxed_deflection(cantilever_spec(segments, shear_modulus, force), segments, force);
+}
+
+double simply_supported_deflection(int segments, double force) {
+  return relaxed_deflection(simply_supported_spec(segments, force), segments / 2, force);
+}
+
+double static_cantilever_tip_deflection(int segments, double force) {
+  return static_deflection(cantilever_spec(segments, *validation_wood().shear_modulus, force), segments);
+}
+
+double static_simply_supported_deflection(int segments, double force) {
+  return static_deflection(simply_supported_spec(segments, force), segments / 2);
 }
 
 // ----------------------------------------------------------------------------------------------
@@ -566,6 +592,7 @@ std::vector<std::string> validation_case_groups() {
   for (const std::string& g : contact_validation_groups()) groups.push_back(g);
   for (const std::string& g : rock_validation_groups()) groups.push_back(g);
   groups.push_back("modes");  // last: the earlier groups keep their place in the table
+  groups.push_back("static_solver");
   return groups;
 }
 
@@ -606,6 +633,28 @@ std::vector<ValidationCase> run_validation_group(const std::string& group) {
                                  "{:.2e} {:.2e} {:.2e} {:.2e}", errors[0], errors[1], errors[2],
                                  errors[3], errors[4]));
     out.push_back(c);
+  } else if (group == "static_solver") {
+    // The static solver against the exact solution of the discrete chain (statically
+    // determinate): bond k (midpoint x_k = (k + 1/2) l) carries the moment M_k, turns by
+    // M_k l / (E I) and slips by S_k / k_s, k_s = kappa G A / l; by virtual work the deflection
+    // under the load is sum a_k M_k l/(E I) + sum b_k S_k / k_s with a_k, b_k the moment and shear
+    // of a unit load there. Cantilever (n bonds): M_k = F (L - x_k), sum (L - x_k)^2 =
+    // l^2 (n^3/3 - n/12), so delta = F L^3/(3EI) (1 - 1/(4 n^2)) + F L/(kappa G A). Simply
+    // supported, central load (m = n/2 bonds a side): M_k = F x_k / 2, delta =
+    // F L^3/(48EI) (1 - 1/n^2) + F L/(4 kappa G A). The geometric nonlinearity of the co-rotational
+    // chain at 50 N is ~1e-6 (the rotations are ~1e-3 rad).
+    const int n = 20;
+    const double nn = static_cast<double>(n);
+    out.push_back(make_case(
+        "static solver: cantilever tip deflection, 20 segments", static_cantilever_tip_deflection(n, force),
+        bending_cantilever * (1.0 - 1.0 / (4.0 * nn * nn)) + shear_cantilever, 1e-5, "m",
+        "discrete chain: F L^3/(3EI) (1 - 1/(4n^2)) + F L/(kappa G A)"));
+    out.push_back(make_case(
+        "static solver: simply supported mid-span deflection, 20 segments",
+        static_simply_supported_deflection(n, force),
+        force * std::pow(kLength, 3) / (48.0 * e * sec.inertia) * (1.0 - 1.0 / (nn * nn)) +
+            force * kLength / (4.0 * kappa * g * sec.area),
+        1e-5, "m", "discrete chain: F L^3/(48EI) (1 - 1/n^2) + F L/(4 kappa G A)"));
   } else if (group == "simply_supported") {
     out.push_back(make_case("simply supported mid-span deflection, central load, 20 segments",
                             simply_supported_deflection(20, force),

@@ -50,6 +50,9 @@ double period_from_zero_crossings(const std::vector<double>& t, const std::vecto
 double cantilever_tip_deflection(int segments, double shear_modulus, double force);
 // Static mid-span deflection [m] of a simply supported beam under a central force F.
 double simply_supported_deflection(int segments, double force);
+// The same two by the static solver ([simulation] solver = "static"), wood G: [m].
+double static_cantilever_tip_deflection(int segments, double force);
+double static_simply_supported_deflection(int segments, double force);
 
 enum class BeamSupport { Cantilever, SimplySupported };
 // Their names in the case names.
