@@ -4,6 +4,8 @@
 // next step (after a restore they show the abandoned state).
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <memory>
@@ -18,8 +20,10 @@ namespace {
 
 static_assert(sizeof(Vec3) == 3 * sizeof(double), "Vec3 rows are viewed as 3 packed doubles");
 
-// Steps are taken in chunks of this many, so that Ctrl-C is seen between them.
-constexpr std::int64_t kChunkSteps = 4096;
+// Steps are taken in chunks of about this much wall time, so that Ctrl-C is seen between them
+// as soon at 200 000 segments as at 20 (a fixed count of steps took tens of seconds there).
+constexpr double kChunkSeconds = 0.01;
+constexpr std::int64_t kMaxChunkSteps = 1 << 20;
 
 // A runner with the scenario and options it refers to, shared with the views into its state.
 struct Engine {
@@ -69,7 +73,7 @@ class Simulation {
       const State& s = state();
       if (s.time >= t - 1e-9 * dt) return s.step;  // reached
       const double left = std::ceil((t - s.time) / dt);
-      return s.step + static_cast<std::int64_t>(std::min(left, static_cast<double>(kChunkSteps)));
+      return s.step + static_cast<std::int64_t>(std::min(left, static_cast<double>(kMaxChunkSteps)));
     });
     return state().step - start;
   }
@@ -148,11 +152,16 @@ class Simulation {
     {
       const py::gil_scoped_release release;
       Runner& runner = engine_->runner;
+      std::int64_t chunk = 1;  // steps, resized to kChunkSeconds by the last chunk's rate
       while (!runner.done() && !interrupt_requested()) {
         const std::int64_t now = runner.state().step;
         const std::int64_t goal = target();
         if (goal <= now) break;
-        runner.advance(goal - now > kChunkSteps ? now + kChunkSteps : goal);
+        const auto start = std::chrono::steady_clock::now();
+        runner.advance(goal - now > chunk ? now + chunk : goal);
+        const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        const double rate = static_cast<double>(runner.state().step - now) / std::max(seconds, 1e-9);
+        chunk = static_cast<std::int64_t>(std::clamp(kChunkSeconds * rate, 1.0, double(kMaxChunkSteps)));
       }
     }
     raise_if_interrupted();
