@@ -4,7 +4,7 @@
 //   examples/press_three_point.toml    cylinder supports and nose, 24 segments, to failure;
 // with solver = "dynamic" (the files as they are) and "static" (the same model as a sequence of
 // equilibria, run/equilibrium.hpp). Counters: the steps (dynamic: time steps; static: load
-// steps) and the first-yield load, so that the two solvers' answers sit next to their costs.
+// steps), the peak and first-yield loads, so that the two solvers' answers sit next to their costs.
 #include <benchmark/benchmark.h>
 
 #include <string>
@@ -29,9 +29,12 @@ void run_lab(benchmark::State& bench, const char* example, SolverKind solver) {
   RunResult r;
   for (auto _ : bench) {
     r = run(sc);
+    // (On an integer: GCC 12 with benchmark's "+m,r" constraint on a double read the peak load
+    // back as 0 here, while the run had it right.)
     benchmark::DoNotOptimize(r.steps);
     }
   bench.counters["steps"] = static_cast<double>(r.steps);
+  bench.counters["peak_load_N"] = r.peak_load;
   bench.counters["first_yield_load_N"] = r.first_yield_load;
 }
 
