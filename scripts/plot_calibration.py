@@ -56,7 +56,9 @@ def main():
             panels.append((e, fit, "displacement"))
     columns = min(2, len(panels))
     rows = math.ceil(len(panels) / columns)
-    fig, axes = plt.subplots(rows, columns, figsize=(7 * columns, 4.8 * rows), squeeze=False)
+    # Constrained layout places the panels right under the title block, whatever its lines.
+    fig, axes = plt.subplots(rows, columns, figsize=(7 * columns, 4.8 * rows), squeeze=False,
+                             layout="constrained")
     for ax in axes.flat[len(panels):]:
         ax.set_visible(False)
     for ax, (e, fit, what) in zip(axes.flat, panels):
@@ -74,7 +76,10 @@ def main():
             ax.plot(x_model, [1e-3 * v for v in fit["calibrated_force"]], "-", lw=1.6, color="C3",
                     label="calibrated model")
             ax.set_ylabel("force on the stem [kN]")
-            quality = f"force NRMSE {e['force_nrmse']:.3f}, peak {100 * e['peak_force_error']:+.1f} %"
+            quality = f"force NRMSE {e['force_nrmse']:.3f}"
+            if e.get("measured_failure") and e.get("force_nrmse_before_failure") is not None:
+                quality += f" ({e['force_nrmse_before_failure']:.3f} before the failure)"
+            quality += f", peak {100 * e['peak_force_error']:+.1f} %"
         else:
             ax.plot(x_measured, [1e3 * v for v in fit["measured_displacement"]], ".", ms=2.5,
                     color="0.55", label="measured")
@@ -96,7 +101,6 @@ def main():
         lines.append(f"{q['symbol']} = {q['display_value']:.4g}{err} {q['display_unit'] if q['display_unit'] != '-' else ''}")
     rows_of_text = ["  ".join(lines[i:i + 3]) for i in range(0, len(lines), 3)]
     fig.suptitle("stemdem calibration\n" + "\n".join(rows_of_text), fontsize=9)
-    fig.tight_layout(rect=(0, 0, 1, 1.0 - 0.035 * (len(rows_of_text) + 1) / rows))
     out = os.path.join(folder, "calibration.png")
     fig.savefig(out, dpi=150)
     print(f"  wrote {out}")
