@@ -379,7 +379,7 @@ int command_calibrate(const CalibrateCommand& c) {
   for (const std::string& item : c.fix) options.fixed.push_back(parse_fixed_parameter(item));
   options.fit_strain_rate_factor = c.strain_rate_factor;
   options.simulation.segments = c.segments;
-  options.simulation.quasi_static_solver = c.solver == "dynamic" ? SolverKind::Dynamic : SolverKind::Static;
+  options.simulation.quasi_static_solver = *value_of(kSolverNames, c.solver);  // checked by the option
   options.starts = c.starts;
   options.threads = c.threads;
   StatusLine status(1.0, 5.0);
@@ -587,7 +587,7 @@ int main(int argc, char** argv) {
   calibrate_cmd->add_option("--solver", calibrate_args.solver,
                             "How the quasi-static experiments are simulated: static (equilibria along "
                             "the nose's path, the default) or dynamic (explicit dynamics at a quasi-static speed)")
-      ->check(CLI::IsMember({"static", "dynamic"}))
+      ->check(CLI::IsMember(names_of(kSolverNames)))
       ->capture_default_str();
   calibrate_cmd->add_option("--starts", calibrate_args.starts, "Local searches (default: 2; 16 for impacts alone)")
       ->check(whole_number(1, 64));

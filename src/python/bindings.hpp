@@ -39,6 +39,8 @@ py::dict table_units(const HistoryTable& table);
 // (n, 3) float64 array (a copy).
 py::array_t<double> vec3_rows(const std::vector<Vec3>& rows);
 py::tuple vec3_tuple(const Vec3& v);
+// A str or os.PathLike as the path text it names (os.fspath).
+std::string path_text(const py::handle& path);
 
 // Everything a run gives, as the dict that stemdem.Result wraps (src/python/stemdem/__init__.py):
 // summary (summary.json), history, bonds, trajectories, events, ... out and files when written.

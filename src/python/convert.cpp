@@ -245,6 +245,10 @@ py::list events(const Model& m, const std::vector<BondEvent>& list) {
 
 }  // namespace
 
+std::string path_text(const py::handle& path) {
+  return py::str(py::module_::import("os").attr("fspath")(path)).cast<std::string>();
+}
+
 py::dict result_dict(const CompiledScenario& sc, const RunResult& r, const std::optional<std::string>& out,
                      const std::vector<std::string>& files) {
   py::dict d;

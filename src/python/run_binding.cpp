@@ -32,7 +32,7 @@ py::dict run_scenario(const Scenario& scenario, const py::object& out, const py:
     return result_dict(*compiled, result);
   }
   FolderRunRequest request;
-  request.dir = py::str(py::module_::import("os").attr("fspath")(out)).cast<std::string>();
+  request.dir = path_text(out);
   request.scenario_text = scenario.text();
   request.scenario_file = scenario.name();
   if (!checkpoint_interval.is_none()) request.checkpoint_interval = checkpoint_interval.cast<double>();
@@ -54,7 +54,7 @@ py::dict modes_of(const Scenario& scenario, int count, const py::object& out) {
   ModalResult result;
   std::vector<std::string> written;
   const std::string dir =
-      out.is_none() ? std::string() : py::str(py::module_::import("os").attr("fspath")(out)).cast<std::string>();
+      out.is_none() ? std::string() : path_text(out);
   {
     const py::gil_scoped_release release;
     compiled.emplace(compile(spec));

@@ -143,11 +143,11 @@ Scenario.default() build one otherwise. Every constructor and every edit checks 
     sc["bodies.weight.position[2]"]                           # a vector's component
 )")
       .def(py::init([](const py::object& path) {
-             return Scenario::from_file(py::str(py::module_::import("os").attr("fspath")(path)).cast<std::string>());
+             return Scenario::from_file(path_text(path));
            }),
            py::arg("path"), "Reads and checks a scenario file (relative paths in it resolve from its folder).")
       .def_static("from_file", [](const py::object& path) {
-             return Scenario::from_file(py::str(py::module_::import("os").attr("fspath")(path)).cast<std::string>());
+             return Scenario::from_file(path_text(path));
            }, py::arg("path"), "Reads and checks a scenario file.")
       .def_static("from_toml", &Scenario::from_text, py::arg("text"), py::arg("name") = "<string>",
                   "A scenario from TOML text; `name` is used in messages, and relative paths resolve "

@@ -23,10 +23,6 @@
 namespace stemdem::python {
 namespace {
 
-std::string path_text(const py::handle& path) {
-  return py::str(py::module_::import("os").attr("fspath")(path)).cast<std::string>();
-}
-
 py::list validate(const py::object& group) {
   std::vector<ValidationCase> cases;
   {
@@ -66,9 +62,10 @@ py::dict calibrate_experiments(const py::list& experiments, const py::object& ou
   for (const py::handle item : fix) options.fixed.push_back(parse_fixed_parameter(item.cast<std::string>()));
   options.fit_strain_rate_factor = strain_rate_factor;
   options.simulation.segments = segments;
-  if (solver != "static" && solver != "dynamic")
-    throw InputError({}, "solver", fmt::format("got '{}', expected 'static' or 'dynamic'", solver));
-  options.simulation.quasi_static_solver = solver == "dynamic" ? SolverKind::Dynamic : SolverKind::Static;
+  const std::optional<SolverKind> kind = value_of(kSolverNames, solver);
+  if (!kind)
+    throw InputError({}, "solver", fmt::format("got '{}', expected one of {}", solver, fmt::join(names_of(kSolverNames), ", ")));
+  options.simulation.quasi_static_solver = *kind;
   options.starts = starts;
   options.threads = threads;
   std::optional<py::error_already_set> error;
