@@ -64,18 +64,18 @@ TouchGeometry touch_geometry(const Vec3& xi, const Vec3& xj, const Vec3& b0, con
   const SegmentPair st = closest_between_segments(xi, xj, b0, b1);
   return geometry_at(xi, xj, b0, b1, reach, st.s, st.t);
 }
-// The same closest points with the clamping of the touch `at` held (a parameter at an end of its
+// The same closest points with the clamping of the touch at (s_at, t_at) held (a parameter at an end of its
 // segment stays there, a free one is the unclamped minimiser): a smooth function of the node
 // positions, whose derivatives are the one-sided ones of the branch the touch is on. The
 // distance is C1 across a change of branch but the weights are not, and a tangent averaged
 // over both branches makes Newton converge only linearly near a joint.
 TouchGeometry touch_geometry_on(const Vec3& xi, const Vec3& xj, const Vec3& b0, const Vec3& b1,
-                                double reach, const TouchGeometry& at) {
-  const bool s_free = at.s > 0.0 && at.s < 1.0, t_free = at.t > 0.0 && at.t < 1.0;
+                                double reach, double s_at, double t_at) {
+  const bool s_free = s_at > 0.0 && s_at < 1.0, t_free = t_at > 0.0 && t_at < 1.0;
   const Vec3 d1 = xj - xi, d2 = b1 - b0, r = xi - b0;
   const double a = d1.squaredNorm(), e = d2.squaredNorm(), b = d1.dot(d2);
   const double c = d1.dot(r), f = d2.dot(r);
-  double s = at.s, t = at.t;
+  double s = s_at, t = t_at;
   if (s_free && t_free) {
     const double denom = a * e - b * b;
     s = (b * f - c * e) / denom;
@@ -220,8 +220,8 @@ void EquilibriumSolver::add_touch(std::size_t p, NodeIndex node_i, NodeIndex nod
   // needs their stiffness in the first iteration. An open contact stays out of the tangent (a
   // stiff spring that is not there would make Newton crawl).
   if (g.dist <= 0.0 || g.overlap <= -1e-12 * reach) return;
-  touches_.push_back({p, node_i, node_j, sign, reach, g.s, g.overlap, g.normal,
-                      radius * body.radius / reach});
+  touches_.push_back({p, node_i, node_j, sign, reach, xb - half, xb + half, g.s, g.t, g.overlap,
+                      g.normal, radius * body.radius / reach});
 }
 
 void EquilibriumSolver::evaluate(std::span<const BondState> committed, double t, bool tangent) {
@@ -284,21 +284,16 @@ void EquilibriumSolver::evaluate(std::span<const BondState> committed, double t,
     // touch along the segment (its weights), by central differences of the geometry (exact
     // functions of the node positions; the step 1e-6 of the reach keeps both errors ~1e-9).
     const double kn = normal_stiffness(law, std::max(touch.overlap, 1e-6 * touch.r_eff), touch.r_eff);
-    const BodyParams& body = m_.bodies[static_cast<std::size_t>(pair.body)];
-    const Vec3& xb = body_position_[static_cast<std::size_t>(pair.body)];
-    const Vec3 half = body.shape == BodyShape::Cylinder ? Vec3(0.5 * body.length * body.axis) : Vec3::Zero();
     const int count = joint ? 1 : 2;
     const NodeIndex nodes[2] = {touch.node_i, joint ? touch.node_i : touch.node_j};
     const double h = 1e-6 * touch.reach;
-    const TouchGeometry at = touch_geometry(cfg_.position[nodes[0]], cfg_.position[nodes[1]],
-                                            xb - half, xb + half, touch.reach);
     for (int c = 0; c < count; ++c)
       for (int q = 0; q < 3; ++q) {
         Vec3 x[2] = {cfg_.position[nodes[0]], cfg_.position[nodes[1]]};
         x[c](q) += h;
-        const TouchGeometry up = touch_geometry_on(x[0], x[1], xb - half, xb + half, touch.reach, at);
+        const TouchGeometry up = touch_geometry_on(x[0], x[1], touch.axis_a, touch.axis_b, touch.reach, touch.s, touch.t);
         x[c](q) -= 2.0 * h;
-        const TouchGeometry down = touch_geometry_on(x[0], x[1], xb - half, xb + half, touch.reach, at);
+        const TouchGeometry down = touch_geometry_on(x[0], x[1], touch.axis_a, touch.axis_b, touch.reach, touch.s, touch.t);
         const double d_s = joint ? 0.0 : (up.s - down.s) / (2.0 * h);
         const double d_overlap = (up.overlap - down.overlap) / (2.0 * h);
         const Vec3 d_n = (up.normal - down.normal) / (2.0 * h);

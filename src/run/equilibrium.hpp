@@ -68,7 +68,9 @@ class EquilibriumSolver {
     NodeIndex node_i, node_j;  // node_j < 0: a joint (one node)
     double sign;       // +1 a segment, -1 a joint (counted once: inclusion-exclusion)
     double reach;      // [m] sum of the radii
+    Vec3 axis_a, axis_b;  // [m] the body's axis (a sphere: both its centre)
     double s;          // on the segment, in [0, 1]
+    double t;          // on the body's axis, in [0, 1]
     double overlap;    // [m]
     Vec3 normal;       // from the body to the segment
     double r_eff;      // [m]
