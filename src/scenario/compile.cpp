@@ -56,7 +56,7 @@ StemMaterial resolve_material(const MaterialSpec& s) {
 StemGeometry resolve_geometry(const StemSpec& s, std::size_t index) {
   StemGeometry g;
   g.start = s.start;
-  g.end = s.end ? *s.end : s.start + s.direction->normalized() * *s.length;
+  g.end = stem_end(s);
   if (s.diameter) {
     g.base_radius = g.top_radius = 0.5 * *s.diameter;
   } else {
@@ -70,7 +70,7 @@ StemGeometry resolve_geometry(const StemSpec& s, std::size_t index) {
   // segment_length: the nearest whole number of segments, at least 1, and at most the bound of
   // `segments`.
   const double length = (g.end - g.start).norm();
-  const double count = std::round(length / *s.segment_length);
+  const double count = segments_of_length(s);
   if (!(count <= keys::kSegmentCount.hi)) {
     fail(where_of(s.where, s.key_where, "segment_length"), fmt::format("stems[{}]", index),
          "segment_length",

@@ -45,10 +45,17 @@ std::string gigabytes(double bytes) {
 
 }  // namespace
 
+Vec3 stem_end(const StemSpec& s) {
+  return s.end ? *s.end : s.start + s.direction->normalized() * *s.length;
+}
+
+double segments_of_length(const StemSpec& s) {
+  return std::round((stem_end(s) - s.start).norm() / *s.segment_length);
+}
+
 std::int64_t stem_segment_count(const StemSpec& s) {
   if (s.segments) return *s.segments;
-  const Vec3 end = s.end ? *s.end : s.start + s.direction->normalized() * *s.length;
-  const double count = std::round((end - s.start).norm() / *s.segment_length);
+  const double count = segments_of_length(s);
   // compile() refuses a count beyond the bound; here it only has to stay countable.
   return std::max<std::int64_t>(1, static_cast<std::int64_t>(std::min(count, keys::kSegmentCount.hi)));
 }

@@ -49,6 +49,11 @@ inline constexpr std::int64_t kHistoryColumnsPerProbe = 4;
 // its kValueBudget is this).
 inline constexpr double kBondSampleBudget = 4194304.0;  // 2^22
 
+// A stem's end point [m]: `end`, or `start` + `length` along `direction`.
+Vec3 stem_end(const StemSpec& stem);
+// The nearest whole number of `segment_length` in the stem's length (unbounded: compile()
+// refuses a count beyond the bound of `segments`).
+double segments_of_length(const StemSpec& stem);
 // Segments of a stem as compile() will make them (segment_length: the nearest whole number, at
 // least 1; capped at the bound compile() refuses beyond).
 std::int64_t stem_segment_count(const StemSpec& stem);
